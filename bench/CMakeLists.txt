@@ -1,0 +1,19 @@
+# The harness: the `semloc` command (runner, reports, plots) and micro-benchmarks.
+add_library(semloc_harness
+  harness/plot.cc
+  harness/commands.cc
+)
+target_include_directories(semloc_harness PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(semloc_harness
+  PUBLIC semloc_sim semloc_localization
+  PRIVATE semloc_warnings ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_include_directories(semloc_harness PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+add_executable(semloc semloc_main.cc)
+target_link_libraries(semloc PRIVATE semloc_harness semloc_warnings CLI11::CLI11)
+
+if(SEMLOC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(semloc_micro_benchmarks micro/sim_benchmark.cc)
+  target_link_libraries(semloc_micro_benchmarks PRIVATE semloc_sim semloc_warnings benchmark::benchmark_main)
+endif()

@@ -1,0 +1,2 @@
+// Placeholder replaced below.
+#include <benchmark/benchmark.h>

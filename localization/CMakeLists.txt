@@ -1,0 +1,14 @@
+# libsemloc_localization: the real pipeline. Knows nothing of sim/.
+add_library(semloc_localization
+  core/angles.cc
+  core/csv.cc
+  core/dataset.cc
+  core/equirect.cc
+  core/rng.cc
+  core/stage_timer.cc
+)
+add_library(semloc::localization ALIAS semloc_localization)
+target_include_directories(semloc_localization PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(semloc_localization
+  PUBLIC Eigen3::Eigen
+  PRIVATE semloc_warnings nlohmann_json::nlohmann_json)

@@ -1,0 +1,132 @@
+#include "localization/core/csv.h"
+
+#include <cerrno>
+#include <charconv>
+#include <cstdarg>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "localization/core/error.h"
+
+namespace semloc {
+namespace {
+std::vector<std::string> Split(std::string_view line) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = line.find(',', start);
+    out.emplace_back(line.substr(start, comma == std::string_view::npos ? comma : comma - start));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + v[i];
+  return s;
+}
+}  // namespace
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, std::string("cannot open file: ") + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path, 0, "read error");
+  return ss.str();
+}
+
+CsvReader::CsvReader(std::string path, const std::vector<std::string>& expected_header)
+    : path_(std::move(path)), text_(ReadFile(path_)) {
+  if (!Next()) Fail("empty file: expected the header line '" + Join(expected_header) + "'");
+  header_ = fields_;
+  if (!expected_header.empty() && header_ != expected_header) {
+    Fail("header is '" + Join(header_) + "', expected '" + Join(expected_header) + "'");
+  }
+}
+
+bool CsvReader::Next() {
+  if (pos_ >= text_.size()) return false;
+  size_t end = text_.find('\n', pos_);
+  if (end == std::string::npos) end = text_.size();
+  std::string_view line(text_.data() + pos_, end - pos_);
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  pos_ = end + 1;
+  ++line_;
+  if (line.empty()) Fail("blank line");
+  fields_ = Split(line);
+  return true;
+}
+
+void CsvReader::ExpectColumns(size_t n) const {
+  if (fields_.size() != n) {
+    Fail("expected " + std::to_string(n) + " columns, found " + std::to_string(fields_.size()));
+  }
+}
+
+double CsvReader::Double(size_t column) const {
+  const std::string& f = fields_.at(column);
+  double value = 0;
+  const char* first = f.data();
+  if (!f.empty() && f[0] == '+') ++first;
+  auto [ptr, ec] = std::from_chars(first, f.data() + f.size(), value);
+  if (f.empty() || ec != std::errc() || ptr != f.data() + f.size()) {
+    const std::string name = column < header_.size() ? header_[column] : std::to_string(column);
+    Fail("column '" + name + "': expected a number, found '" + f + "'");
+  }
+  return value;
+}
+
+long long CsvReader::Int(size_t column) const {
+  const std::string& f = fields_.at(column);
+  long long value = 0;
+  auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
+  if (f.empty() || ec != std::errc() || ptr != f.data() + f.size()) {
+    const std::string name = column < header_.size() ? header_[column] : std::to_string(column);
+    Fail("column '" + name + "': expected an integer, found '" + f + "'");
+  }
+  return value;
+}
+
+void CsvReader::Fail(const std::string& what) const { throw InputError(path_, line_, what); }
+
+void AppendF(std::string* out, const char* format, ...) {
+  char buffer[512];
+  va_list args;
+  va_start(args, format);
+  const int n = std::vsnprintf(buffer, sizeof buffer, format, args);
+  va_end(args);
+  if (n < static_cast<int>(sizeof buffer)) {
+    out->append(buffer, n);
+    return;
+  }
+  std::string big(n + 1, '\0');
+  va_start(args, format);
+  std::vsnprintf(big.data(), big.size(), format, args);
+  va_end(args);
+  out->append(big.data(), n);
+}
+
+void WriteFileAtomically(const std::string& path, std::string_view text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path, 0, std::string("cannot write file: ") + std::strerror(errno));
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw InputError(path, 0, "write failed");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw InputError(path, 0, "cannot rename temporary file: " + ec.message());
+}
+
+}  // namespace semloc

@@ -1,0 +1,441 @@
+#include "localization/core/dataset.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "localization/core/csv.h"
+#include "localization/core/error.h"
+
+namespace semloc {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+constexpr int kFormatVersion = 1;
+const std::vector<std::string> kFramesHeader = {"frame", "t"};
+const std::vector<std::string> kImuHeader = {"t", "gx", "gy", "gz", "ax", "ay", "az"};
+const std::vector<std::string> kOdomHeader = {"t", "x", "y", "theta"};
+const std::vector<std::string> kDetHeader = {"frame", "class", "u", "v", "w", "h", "score"};
+const std::vector<std::string> kFeatHeader = {"frame", "id", "u", "v", "bx", "by", "bz"};
+const std::vector<std::string> kEventsHeader = {"t", "type", "x", "y", "theta"};
+
+std::string LaserHeader(int beams) {
+  std::string h = "frame,t";
+  for (int i = 0; i < beams; ++i) AppendF(&h, ",r%d", i);
+  return h + "\n";
+}
+
+std::string Header(const std::vector<std::string>& cols) {
+  std::string h;
+  for (size_t i = 0; i < cols.size(); ++i) h += (i ? "," : "") + cols[i];
+  return h + "\n";
+}
+
+json MetaToJson(const DatasetMeta& m) {
+  json j;
+  j["format"] = "semloc-dataset";
+  j["version"] = kFormatVersion;
+  j["scenario"] = m.scenario;
+  j["seed"] = m.seed;
+  j["duration_s"] = m.duration_s;
+  j["camera"] = m.camera ? json{{"width", m.camera->width}, {"height", m.camera->height}} : json();
+  j["laser"] = m.laser ? json{{"angle_min", m.laser->angle_min},
+                              {"angle_increment", m.laser->angle_increment},
+                              {"range_min", m.laser->range_min},
+                              {"range_max", m.laser->range_max},
+                              {"beams", m.laser->beams}}
+                       : json();
+  j["imu"] = m.imu;
+  j["odometry"] = m.odometry;
+  j["classes"] = m.classes;
+  return j;
+}
+
+DatasetMeta MetaFromJson(const std::string& path) {
+  json j;
+  try {
+    j = json::parse(ReadFile(path));
+    DatasetMeta m;
+    if (j.at("format").get<std::string>() != "semloc-dataset") {
+      throw InputError(path, 0, "key 'format': expected \"semloc-dataset\"");
+    }
+    if (j.at("version").get<int>() != kFormatVersion) {
+      throw InputError(path, 0, "key 'version': expected " + std::to_string(kFormatVersion));
+    }
+    m.scenario = j.at("scenario").get<std::string>();
+    m.seed = j.at("seed").get<uint64_t>();
+    m.duration_s = j.at("duration_s").get<double>();
+    if (!j.at("camera").is_null()) {
+      m.camera = EquirectCamera{j["camera"].at("width").get<int>(), j["camera"].at("height").get<int>()};
+      if (m.camera->width <= 0 || m.camera->height <= 0) {
+        throw InputError(path, 0, "key 'camera': expected a positive width and height");
+      }
+    }
+    if (!j.at("laser").is_null()) {
+      const json& l = j["laser"];
+      m.laser = LaserInfo{l.at("angle_min").get<double>(), l.at("angle_increment").get<double>(),
+                          l.at("range_min").get<double>(), l.at("range_max").get<double>(),
+                          l.at("beams").get<int>()};
+      if (m.laser->beams <= 0) throw InputError(path, 0, "key 'laser.beams': expected > 0");
+    }
+    m.imu = j.at("imu").get<bool>();
+    m.odometry = j.at("odometry").get<bool>();
+    m.classes = j.at("classes").get<std::vector<std::string>>();
+    return m;
+  } catch (const json::exception& e) {
+    throw InputError(path, 0, std::string("bad meta.json: ") + e.what());
+  }
+}
+
+double Quat(double yaw, bool z) { return z ? std::sin(yaw / 2) : std::cos(yaw / 2); }
+}  // namespace
+
+long GlitchCounts::Total() const {
+  long n = 0;
+  for (const auto& [k, v] : skipped) n += v;
+  return n;
+}
+
+void AppendTumLine(std::string* out, double t, const Eigen::Vector3d& p, double yaw) {
+  AppendF(out, "%.6f %.6f %.6f %.6f 0 0 %.9f %.9f\n", t, p.x(), p.y(), p.z(), Quat(yaw, true),
+          Quat(yaw, false));
+}
+
+std::string FloorPlanToJson(const FloorPlan& plan) {
+  json walls = json::array(), objects = json::array();
+  for (const Wall& w : plan.walls) {
+    json pts = json::array();
+    for (const auto& p : w.points) pts.push_back({p.x(), p.y()});
+    walls.push_back({{"points", pts}, {"height", w.height_m}});
+  }
+  for (const MapObject& o : plan.objects) {
+    objects.push_back({{"class", o.class_name}, {"x", o.x}, {"y", o.y}, {"z", o.z}, {"yaw", o.yaw},
+                       {"size", {o.size.x(), o.size.y(), o.size.z()}}});
+  }
+  return json{{"walls", walls}, {"objects", objects}}.dump(1) + "\n";
+}
+
+FloorPlan FloorPlanFromJson(const std::string& text, const std::string& path) {
+  try {
+    const json j = json::parse(text);
+    FloorPlan plan;
+    for (const json& w : j.at("walls")) {
+      Wall wall;
+      wall.height_m = w.at("height").get<double>();
+      for (const json& p : w.at("points")) wall.points.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
+      plan.walls.push_back(std::move(wall));
+    }
+    for (const json& o : j.at("objects")) {
+      MapObject obj;
+      obj.class_name = o.at("class").get<std::string>();
+      obj.x = o.at("x").get<double>();
+      obj.y = o.at("y").get<double>();
+      obj.z = o.at("z").get<double>();
+      obj.yaw = o.at("yaw").get<double>();
+      obj.size = {o.at("size").at(0).get<double>(), o.at("size").at(1).get<double>(),
+                  o.at("size").at(2).get<double>()};
+      plan.objects.push_back(std::move(obj));
+    }
+    return plan;
+  } catch (const json::exception& e) {
+    throw InputError(path, 0, std::string("bad map: ") + e.what());
+  }
+}
+
+// ---------------------------------------------------------------- writer
+
+DatasetWriter::DatasetWriter(DatasetMeta meta, FloorPlan map)
+    : meta_(std::move(meta)), map_(std::move(map)) {
+  frames_ = Header(kFramesHeader);
+  imu_ = Header(kImuHeader);
+  odom_ = Header(kOdomHeader);
+  detections_ = Header(kDetHeader);
+  features_ = Header(kFeatHeader);
+  events_ = Header(kEventsHeader);
+  if (meta_.laser) laser_ = LaserHeader(meta_.laser->beams);
+}
+
+void DatasetWriter::Add(const SensorFrame& f, const GroundTruthPose& truth) {
+  const long long k = f.index;
+  AppendF(&frames_, "%lld,%.6f\n", k, f.t);
+  for (const ImuSample& s : f.imu) {
+    AppendF(&imu_, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", s.t, s.gyro_rad_s.x(), s.gyro_rad_s.y(),
+            s.gyro_rad_s.z(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z());
+  }
+  for (const OdomSample& o : f.odom) AppendF(&odom_, "%.6f,%.6f,%.6f,%.6f\n", o.t, o.x, o.y, o.theta);
+  if (f.camera) {
+    for (const Detection& d : f.camera->detections) {
+      AppendF(&detections_, "%lld,%s,%.3f,%.3f,%.3f,%.3f,%.4f\n", k, d.class_name.c_str(), d.u, d.v,
+              d.w, d.h, d.score);
+    }
+    for (const FeatureObservation& o : f.camera->features) {
+      AppendF(&features_, "%lld,%lld,%.3f,%.3f,%.7f,%.7f,%.7f\n", k, static_cast<long long>(o.id),
+              o.u, o.v, o.bearing.x(), o.bearing.y(), o.bearing.z());
+    }
+  }
+  if (f.scan && meta_.laser) {
+    AppendF(&laser_, "%lld,%.6f", k, f.scan->t);
+    for (float r : f.scan->ranges) AppendF(&laser_, ",%.3f", r);
+    laser_ += "\n";
+  }
+  AppendTumLine(&truth_, truth.t, truth.position, truth.yaw);
+}
+
+void DatasetWriter::AddEvent(const KidnapEvent& e) {
+  AppendF(&events_, "%.6f,kidnap,%.6f,%.6f,%.6f\n", e.t, e.x, e.y, e.theta);
+}
+
+void DatasetWriter::Write(const std::string& dir) const {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir, 0, "cannot create output directory: " + ec.message());
+  const fs::path d(dir);
+  WriteFileAtomically(d / "meta.json", MetaToJson(meta_).dump(1) + "\n");
+  WriteFileAtomically(d / "map.json", FloorPlanToJson(map_));
+  WriteFileAtomically(d / "frames.csv", frames_);
+  WriteFileAtomically(d / "groundtruth.tum", truth_);
+  WriteFileAtomically(d / "events.csv", events_);
+  if (meta_.imu) WriteFileAtomically(d / "imu.csv", imu_);
+  if (meta_.odometry) WriteFileAtomically(d / "odometry.csv", odom_);
+  if (meta_.camera) {
+    WriteFileAtomically(d / "detections.csv", detections_);
+    WriteFileAtomically(d / "features.csv", features_);
+  }
+  if (meta_.laser) WriteFileAtomically(d / "laser.csv", laser_);
+}
+
+// ---------------------------------------------------------------- reader
+
+DatasetReader::DatasetReader(const std::string& dir, ReadOptions options) : options_(options) {
+  if (!fs::is_directory(dir)) throw InputError(dir, 0, "not a dataset directory");
+  meta_ = MetaFromJson((fs::path(dir) / "meta.json").string());
+  const std::string map_path = (fs::path(dir) / "map.json").string();
+  map_ = FloorPlanFromJson(ReadFile(map_path), map_path);
+  ReadFrames(dir);
+  if (meta_.imu) ReadImu(dir);
+  if (meta_.odometry) ReadOdometry(dir);
+  if (meta_.camera) {
+    ReadDetections(dir);
+    ReadFeatures(dir);
+  }
+  if (meta_.laser) ReadLaser(dir);
+}
+
+bool DatasetReader::Next(SensorFrame* frame) {
+  if (next_ >= frames_.size()) return false;
+  *frame = frames_[next_++];
+  return true;
+}
+
+size_t DatasetReader::FrameFor(double t) const {
+  auto it = std::lower_bound(frames_.begin(), frames_.end(), t,
+                             [](const SensorFrame& f, double v) { return f.t < v; });
+  return it == frames_.end() ? frames_.size() - 1 : static_cast<size_t>(it - frames_.begin());
+}
+
+void DatasetReader::ReadFrames(const std::string& dir) {
+  CsvReader csv((fs::path(dir) / "frames.csv").string(), kFramesHeader);
+  while (csv.Next()) {
+    csv.ExpectColumns(2);
+    SensorFrame f;
+    f.index = csv.Int(0);
+    f.t = csv.Double(1);
+    if (!std::isfinite(f.t)) csv.Fail("column 't': expected a finite time");
+    if (f.index != static_cast<long long>(frames_.size())) {
+      csv.Fail("column 'frame': expected " + std::to_string(frames_.size()));
+    }
+    if (!frames_.empty() && f.t <= frames_.back().t) csv.Fail("column 't': time does not increase");
+    if (meta_.camera) f.camera = CameraFrame{*meta_.camera, {}, {}};
+    frames_.push_back(std::move(f));
+  }
+  if (frames_.empty()) csv.Fail("no frames");
+}
+
+namespace {
+// Tracks the glitch policy for one stream: strict -> error, else skip and count.
+class Glitches {
+ public:
+  Glitches(const CsvReader& csv, bool strict, GlitchCounts* counts)
+      : csv_(csv), strict_(strict), counts_(counts) {}
+  // Returns true when the row must be skipped.
+  bool Check(bool ok, const std::string& what) {
+    if (ok) return false;
+    if (strict_) csv_.Fail(what);
+    const std::string file = fs::path(csv_.path()).filename().string();
+    ++counts_->skipped[file + ": " + what];
+    return true;
+  }
+
+ private:
+  const CsvReader& csv_;
+  bool strict_;
+  GlitchCounts* counts_;
+};
+
+bool AllFinite(const CsvReader& csv, size_t from, size_t to) {
+  for (size_t i = from; i < to; ++i)
+    if (!std::isfinite(csv.Double(i))) return false;
+  return true;
+}
+}  // namespace
+
+void DatasetReader::ReadImu(const std::string& dir) {
+  CsvReader csv((fs::path(dir) / "imu.csv").string(), kImuHeader);
+  Glitches g(csv, options_.strict, &glitches_);
+  double last_t = -INFINITY;
+  while (csv.Next()) {
+    csv.ExpectColumns(7);
+    if (g.Check(AllFinite(csv, 0, 7), "non-finite value")) continue;
+    ImuSample s;
+    s.t = csv.Double(0);
+    if (g.Check(s.t > last_t, "time does not increase")) continue;
+    last_t = s.t;
+    s.gyro_rad_s = {csv.Double(1), csv.Double(2), csv.Double(3)};
+    s.accel_m_s2 = {csv.Double(4), csv.Double(5), csv.Double(6)};
+    frames_[FrameFor(s.t)].imu.push_back(s);
+  }
+}
+
+void DatasetReader::ReadOdometry(const std::string& dir) {
+  CsvReader csv((fs::path(dir) / "odometry.csv").string(), kOdomHeader);
+  Glitches g(csv, options_.strict, &glitches_);
+  double last_t = -INFINITY;
+  while (csv.Next()) {
+    csv.ExpectColumns(4);
+    if (g.Check(AllFinite(csv, 0, 4), "non-finite value")) continue;
+    OdomSample o{csv.Double(0), csv.Double(1), csv.Double(2), csv.Double(3)};
+    if (g.Check(o.t > last_t, "time does not increase")) continue;
+    last_t = o.t;
+    frames_[FrameFor(o.t)].odom.push_back(o);
+  }
+}
+
+void DatasetReader::ReadDetections(const std::string& dir) {
+  CsvReader csv((fs::path(dir) / "detections.csv").string(), kDetHeader);
+  Glitches g(csv, options_.strict, &glitches_);
+  const std::set<std::string> classes(meta_.classes.begin(), meta_.classes.end());
+  long long last_frame = 0;
+  while (csv.Next()) {
+    csv.ExpectColumns(7);
+    const long long k = csv.Int(0);
+    if (k < 0 || k >= static_cast<long long>(frames_.size())) {
+      csv.Fail("column 'frame': " + std::to_string(k) + " is not a frame of frames.csv");
+    }
+    if (k < last_frame) csv.Fail("column 'frame': frames go backwards");
+    last_frame = k;
+    if (g.Check(AllFinite(csv, 2, 7), "non-finite value")) continue;
+    if (g.Check(classes.count(csv.String(1)) > 0, "unknown class")) continue;
+    Detection d{csv.String(1), csv.Double(2), csv.Double(3), csv.Double(4), csv.Double(5), csv.Double(6)};
+    if (d.w <= 0 || d.h <= 0) csv.Fail("box size must be positive");
+    frames_[k].camera->detections.push_back(std::move(d));
+  }
+}
+
+void DatasetReader::ReadFeatures(const std::string& dir) {
+  CsvReader csv((fs::path(dir) / "features.csv").string(), kFeatHeader);
+  Glitches g(csv, options_.strict, &glitches_);
+  long long last_frame = 0;
+  while (csv.Next()) {
+    csv.ExpectColumns(7);
+    const long long k = csv.Int(0);
+    if (k < 0 || k >= static_cast<long long>(frames_.size())) {
+      csv.Fail("column 'frame': " + std::to_string(k) + " is not a frame of frames.csv");
+    }
+    if (k < last_frame) csv.Fail("column 'frame': frames go backwards");
+    last_frame = k;
+    if (g.Check(AllFinite(csv, 2, 7), "non-finite value")) continue;
+    FeatureObservation o;
+    o.id = csv.Int(1);
+    o.u = csv.Double(2);
+    o.v = csv.Double(3);
+    o.bearing = Eigen::Vector3d(csv.Double(4), csv.Double(5), csv.Double(6)).normalized();
+    frames_[k].camera->features.push_back(o);
+  }
+}
+
+void DatasetReader::ReadLaser(const std::string& dir) {
+  const LaserInfo& info = *meta_.laser;
+  std::vector<std::string> header = {"frame", "t"};
+  for (int i = 0; i < info.beams; ++i) header.push_back("r" + std::to_string(i));
+  CsvReader csv((fs::path(dir) / "laser.csv").string(), header);
+  Glitches g(csv, options_.strict, &glitches_);
+  double last_t = -INFINITY;
+  while (csv.Next()) {
+    csv.ExpectColumns(2 + info.beams);
+    const long long k = csv.Int(0);
+    if (k < 0 || k >= static_cast<long long>(frames_.size())) {
+      csv.Fail("column 'frame': " + std::to_string(k) + " is not a frame of frames.csv");
+    }
+    LaserScan scan;
+    scan.t = csv.Double(1);
+    if (!std::isfinite(scan.t)) csv.Fail("column 't': expected a finite time");
+    if (g.Check(scan.t > last_t, "time does not increase")) continue;
+    last_t = scan.t;
+    scan.angle_min = info.angle_min;
+    scan.angle_increment = info.angle_increment;
+    scan.range_min = info.range_min;
+    scan.range_max = info.range_max;
+    scan.ranges.resize(info.beams);
+    for (int i = 0; i < info.beams; ++i) {
+      double r = csv.Double(2 + i);
+      if (!std::isfinite(r)) {
+        if (options_.strict) csv.Fail("column 'r" + std::to_string(i) + "': non-finite range");
+        ++glitches_.skipped["laser.csv: non-finite range read as no return"];
+        r = info.range_max;
+      }
+      scan.ranges[i] = static_cast<float>(r);
+    }
+    frames_[k].scan = std::move(scan);
+  }
+}
+
+std::vector<GroundTruthPose> ReadTum(const std::string& path) {
+  const std::string text = ReadFile(path);
+  std::vector<GroundTruthPose> out;
+  size_t pos = 0;
+  int line = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string row = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line;
+    if (row.empty() || row[0] == '#') continue;
+    double v[8];
+    char tail = 0;
+    if (std::sscanf(row.c_str(), "%lf %lf %lf %lf %lf %lf %lf %lf %c", &v[0], &v[1], &v[2], &v[3],
+                    &v[4], &v[5], &v[6], &v[7], &tail) != 8) {
+      throw InputError(path, line, "expected 8 numbers 't x y z qx qy qz qw'");
+    }
+    for (double x : v)
+      if (!std::isfinite(x)) throw InputError(path, line, "non-finite value");
+    GroundTruthPose p;
+    p.t = v[0];
+    p.position = {v[1], v[2], v[3]};
+    // yaw of the quaternion (x, y, z, w) = (v4, v5, v6, v7)
+    p.yaw = std::atan2(2 * (v[7] * v[6] + v[4] * v[5]), 1 - 2 * (v[5] * v[5] + v[6] * v[6]));
+    if (!out.empty() && p.t < out.back().t) throw InputError(path, line, "time goes backwards");
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<GroundTruthPose> ReadGroundTruth(const std::string& dir) {
+  return ReadTum((fs::path(dir) / "groundtruth.tum").string());
+}
+
+std::vector<KidnapEvent> ReadEvents(const std::string& dir) {
+  CsvReader csv((fs::path(dir) / "events.csv").string(), kEventsHeader);
+  std::vector<KidnapEvent> out;
+  while (csv.Next()) {
+    csv.ExpectColumns(5);
+    if (csv.String(1) != "kidnap") csv.Fail("column 'type': expected 'kidnap'");
+    out.push_back({csv.Double(0), csv.Double(2), csv.Double(3), csv.Double(4)});
+  }
+  return out;
+}
+
+}  // namespace semloc

@@ -1,0 +1,100 @@
+// semloc's recorded dataset: a directory of CSV / TUM / JSON files described in
+// docs/dataset-format.md. `semloc sim` writes it; DatasetReader replays it through the
+// same FrameSource interface as the live simulator, so a real recording converted to
+// this format runs the same pipeline.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "localization/core/floor_plan.h"
+#include "localization/core/messages.h"
+
+namespace semloc {
+
+struct LaserInfo {
+  double angle_min = 0, angle_increment = 0, range_min = 0, range_max = 0;
+  int beams = 0;
+};
+
+struct DatasetMeta {
+  std::string scenario;
+  uint64_t seed = 0;
+  double duration_s = 0;
+  std::optional<EquirectCamera> camera;
+  std::optional<LaserInfo> laser;
+  bool imu = false;
+  bool odometry = false;
+  std::vector<std::string> classes;  // every class a detection may carry
+};
+
+class DatasetWriter {
+ public:
+  DatasetWriter(DatasetMeta meta, FloorPlan map);
+  void Add(const SensorFrame& frame, const GroundTruthPose& truth);
+  void AddEvent(const KidnapEvent& event);
+  // Writes every file into dir (created if needed), each via a temporary name.
+  void Write(const std::string& dir) const;
+
+ private:
+  DatasetMeta meta_;
+  FloorPlan map_;
+  std::string frames_, imu_, odom_, detections_, features_, laser_, truth_, events_;
+};
+
+// Counts of samples a real sensor would glitch on, skipped by the tolerant reader.
+struct GlitchCounts {
+  std::map<std::string, long> skipped;  // e.g. "imu.csv: non-finite value" -> 3
+  long Total() const;
+};
+
+struct ReadOptions {
+  // strict: every non-finite value or backwards timestamp is an error naming file and
+  // line. Otherwise such sensor samples are skipped and counted (docs/dataset-format.md).
+  bool strict = false;
+};
+
+class DatasetReader : public FrameSource {
+ public:
+  DatasetReader(const std::string& dir, ReadOptions options = {});
+  bool Next(SensorFrame* frame) override;
+
+  const DatasetMeta& meta() const { return meta_; }
+  const FloorPlan& map() const { return map_; }
+  const GlitchCounts& glitches() const { return glitches_; }
+  size_t size() const { return frames_.size(); }
+
+ private:
+  void ReadFrames(const std::string& dir);
+  void ReadImu(const std::string& dir);
+  void ReadOdometry(const std::string& dir);
+  void ReadDetections(const std::string& dir);
+  void ReadFeatures(const std::string& dir);
+  void ReadLaser(const std::string& dir);
+  // Index of the frame that receives a sample at time t (first frame with t_frame >= t).
+  size_t FrameFor(double t) const;
+
+  ReadOptions options_;
+  DatasetMeta meta_;
+  FloorPlan map_;
+  GlitchCounts glitches_;
+  std::vector<SensorFrame> frames_;
+  size_t next_ = 0;
+};
+
+// Ground truth and events, for the evaluator only (the pipeline never reads them).
+std::vector<GroundTruthPose> ReadGroundTruth(const std::string& dir);
+std::vector<KidnapEvent> ReadEvents(const std::string& dir);
+
+// TUM trajectory lines "t x y z qx qy qz qw" for a planar pose (rotation about z).
+void AppendTumLine(std::string* out, double t, const Eigen::Vector3d& position, double yaw);
+std::vector<GroundTruthPose> ReadTum(const std::string& path);
+
+// The floor plan as JSON (map.json) and back.
+std::string FloorPlanToJson(const FloorPlan& plan);
+FloorPlan FloorPlanFromJson(const std::string& text, const std::string& path);
+
+}  // namespace semloc

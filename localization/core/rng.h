@@ -1,0 +1,37 @@
+// Seeded randomness. Every random source is an explicitly passed Rng derived from the
+// run's seed and a stream name (OpenVINS style: one stream per sensor, so changing one
+// sensor's noise does not reshuffle another's). The distributions are written here
+// on top of std::mt19937_64 (whose sequence the standard fixes), so a seed gives the
+// same numbers with any standard library.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string_view>
+
+namespace semloc {
+
+// A 64-bit seed for the named stream of a run.
+uint64_t DeriveSeed(uint64_t run_seed, std::string_view stream);
+
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : engine_(seed) {}
+  Rng(uint64_t run_seed, std::string_view stream) : engine_(DeriveSeed(run_seed, stream)) {}
+
+  double Uniform();                       // [0, 1)
+  double Uniform(double lo, double hi);   // [lo, hi)
+  int UniformInt(int n);                  // {0, ..., n-1}, n > 0
+  double Normal();                        // N(0, 1)
+  double Normal(double sigma) { return sigma * Normal(); }
+  int Poisson(double lambda);             // lambda >= 0
+  bool Bernoulli(double p) { return Uniform() < p; }
+  uint64_t Bits() { return engine_(); }
+
+ private:
+  std::mt19937_64 engine_;
+  bool has_spare_ = false;
+  double spare_ = 0.0;
+};
+
+}  // namespace semloc

@@ -1,0 +1,179 @@
+#include "sim/sensors/camera_model.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "localization/core/angles.h"
+
+namespace semloc::sim {
+namespace {
+constexpr double kRadToDeg = 180.0 / kPi;
+constexpr double kOcclusionMarginM = 0.1;  // rays stop short of the target (objects sit in walls)
+
+Eigen::Vector3d ToCamera(const Eigen::Vector3d& p, const Eigen::Vector3d& cam, double yaw) {
+  const Eigen::Vector3d d = p - cam;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()};
+}
+}  // namespace
+
+std::optional<TrueBox> ProjectBox(const MapObject& o, const EquirectCamera& camera, const Eigen::Vector3d& cam,
+                                  double yaw) {
+  // Inside the footprint (e.g. under a table): no meaningful box.
+  const double c = std::cos(o.yaw), s = std::sin(o.yaw);
+  const Eigen::Vector2d rel(cam.x() - o.x, cam.y() - o.y);
+  const double lx = c * rel.x() + s * rel.y(), ly = -s * rel.x() + c * rel.y();
+  if (std::abs(lx) <= o.size.x() / 2 && std::abs(ly) <= o.size.y() / 2) return std::nullopt;
+
+  const Eigen::Vector3d centre_cam = ToCamera({o.x, o.y, o.z + o.size.z() / 2}, cam, yaw);
+  const double az_c = std::atan2(centre_cam.y(), centre_cam.x());
+  double dmin = INFINITY, dmax = -INFINITY, emin = INFINITY, emax = -INFINITY;
+  for (const Eigen::Vector3d& corner : CollisionWorld::Corners(o)) {
+    const Eigen::Vector3d p = ToCamera(corner, cam, yaw);
+    const double d = AngleDiff(std::atan2(p.y(), p.x()), az_c);
+    const double e = std::atan2(p.z(), std::hypot(p.x(), p.y()));
+    dmin = std::min(dmin, d);
+    dmax = std::max(dmax, d);
+    emin = std::min(emin, e);
+    emax = std::max(emax, e);
+  }
+  if (dmax - dmin >= kPi) return std::nullopt;
+  TrueBox b;
+  const double az_mid = az_c + (dmin + dmax) / 2;
+  b.u = camera.UFromBearing(az_mid);
+  b.w = (dmax - dmin) / camera.RadPerPixel();
+  const double v_top = camera.VFromElevation(emax), v_bottom = camera.VFromElevation(emin);
+  b.v = (v_top + v_bottom) / 2;
+  b.h = v_bottom - v_top;
+  b.apparent_size_deg = std::sqrt((dmax - dmin) * (emax - emin)) * kRadToDeg;
+  return b;
+}
+
+double VisibleFraction(const CollisionWorld& world, const MapObject& o, int index, const Eigen::Vector3d& cam,
+                       double min_fraction) {
+  const auto corners = CollisionWorld::Corners(o);
+  const Eigen::Vector3d centre(o.x, o.y, o.z + o.size.z() / 2);
+  constexpr int kPoints = 9;
+  int clear = 0;
+  for (int i = 0; i < kPoints; ++i) {
+    const Eigen::Vector3d p = i == 0 ? centre : Eigen::Vector3d(centre + 0.8 * (corners[i - 1] - centre));
+    const Eigen::Vector3d d = p - cam;
+    const double len = d.norm();
+    if (len > kOcclusionMarginM &&
+        world.LineOfSight(cam, cam + d * ((len - kOcclusionMarginM) / len), index)) {
+      ++clear;
+    }
+    const int left = kPoints - 1 - i;
+    if (clear >= min_fraction * kPoints && min_fraction > 0) return static_cast<double>(clear + left) / kPoints;
+    if (clear + left < min_fraction * kPoints) return static_cast<double>(clear) / kPoints;
+  }
+  return static_cast<double>(clear) / kPoints;
+}
+
+std::vector<TrueBox> VisibleBoxes(const FloorPlan& plan, const CollisionWorld& world, const CameraSpec& spec,
+                                  const Eigen::Vector3d& cam, double yaw) {
+  const EquirectCamera camera{spec.width, spec.height};
+  std::vector<TrueBox> out;
+  for (size_t k = 0; k < plan.objects.size(); ++k) {
+    const MapObject& o = plan.objects[k];
+    if (std::hypot(o.x - cam.x(), o.y - cam.y()) > spec.max_range_m) continue;
+    std::optional<TrueBox> box = ProjectBox(o, camera, cam, yaw);
+    if (!box || box->apparent_size_deg < spec.min_apparent_size_deg) continue;
+    box->visible_fraction = VisibleFraction(world, o, static_cast<int>(k), cam, spec.min_visible_fraction);
+    if (box->visible_fraction < spec.min_visible_fraction || box->visible_fraction == 0) continue;
+    box->object = static_cast<int>(k);
+    out.push_back(*box);
+  }
+  return out;
+}
+
+DetectionNoise::DetectionNoise(const CameraSpec& spec, const FloorPlan& plan, const std::vector<std::string>& classes,
+                               uint64_t run_seed)
+    : spec_(spec), camera_{spec.width, spec.height}, classes_(classes), rng_(run_seed, "camera") {
+  for (const MapObject& o : plan.objects) object_classes_.push_back(o.class_name);
+  for (const MapObject& o : plan.objects)
+    if (std::find(fp_classes_.begin(), fp_classes_.end(), o.class_name) == fp_classes_.end())
+      fp_classes_.push_back(o.class_name);
+  if (fp_classes_.empty()) fp_classes_ = classes_;
+  gm_.resize(plan.objects.size());
+  for (Eigen::Vector4d& g : gm_) {  // start in the stationary distribution
+    g = {rng_.Normal(spec_.center_gm_px), rng_.Normal(spec_.center_gm_px), rng_.Normal(spec_.size_gm_frac),
+         rng_.Normal(spec_.size_gm_frac)};
+  }
+}
+
+double DetectionNoise::MissProbability(double s, double yaw_rate) const {
+  double p = spec_.miss_base +
+             spec_.miss_small * std::exp(-std::max(0.0, s - spec_.min_apparent_size_deg) / spec_.miss_size_scale_deg);
+  p += spec_.blur_miss_per_rad_s * std::max(0.0, std::abs(yaw_rate) - spec_.blur_threshold_rad_s);
+  return std::clamp(p, 0.0, 1.0);
+}
+
+std::string DetectionNoise::Confuse(const std::string& c) {
+  auto row = spec_.confusion.find(c);
+  if (row != spec_.confusion.end()) {
+    double u = rng_.Uniform(), acc = 0;
+    for (const auto& [to, p] : row->second) {
+      acc += p;
+      if (u < acc) return to;
+    }
+    return c;
+  }
+  if (classes_.size() > 1 && rng_.Bernoulli(spec_.confusion_rate)) {
+    int k = rng_.UniformInt(static_cast<int>(classes_.size()) - 1);
+    if (classes_[k] == c) k = static_cast<int>(classes_.size()) - 1;  // uniform over the others
+    return classes_[k];
+  }
+  return c;
+}
+
+std::vector<Detection> DetectionNoise::Apply(const std::vector<TrueBox>& boxes, double t, double yaw_rate) {
+  // Advance every object's Gauss-Markov state: x <- phi x + sigma sqrt(1 - phi^2) n.
+  const double dt = started_ ? t - last_t_ : 0.0;
+  started_ = true;
+  last_t_ = t;
+  const double phi = std::exp(-std::max(dt, 0.0) / spec_.gm_tau_s);
+  const double q = std::sqrt(1 - phi * phi);
+  for (Eigen::Vector4d& g : gm_) {
+    g[0] = phi * g[0] + q * rng_.Normal(spec_.center_gm_px);
+    g[1] = phi * g[1] + q * rng_.Normal(spec_.center_gm_px);
+    g[2] = phi * g[2] + q * rng_.Normal(spec_.size_gm_frac);
+    g[3] = phi * g[3] + q * rng_.Normal(spec_.size_gm_frac);
+  }
+  std::vector<Detection> out;
+  for (const TrueBox& b : boxes) {
+    const double miss = MissProbability(b.apparent_size_deg, yaw_rate);
+    const Eigen::Vector4d& g = gm_[b.object];
+    const double nu = rng_.Normal(spec_.center_white_px), nv = rng_.Normal(spec_.center_white_px);
+    const double nw = rng_.Normal(spec_.size_white_frac), nh = rng_.Normal(spec_.size_white_frac);
+    const double score_noise = rng_.Normal(0.03);
+    const bool missed = rng_.Bernoulli(miss);
+    const std::string label = Confuse(object_classes_[b.object]);
+    if (missed) continue;
+    Detection d;
+    d.class_name = label;
+    d.u = std::fmod(b.u + g[0] + nu + camera_.width, camera_.width);
+    d.v = std::clamp(b.v + g[1] + nv, 0.0, static_cast<double>(camera_.height));
+    d.w = std::max(1.0, b.w * (1 + g[2] + nw));
+    d.h = std::max(1.0, b.h * (1 + g[3] + nh));
+    d.score = std::clamp(0.5 + 0.45 * (1 - std::exp(-b.apparent_size_deg / 10.0)) + score_noise, 0.05, 0.99);
+    out.push_back(std::move(d));
+  }
+  const int fps = rng_.Poisson(spec_.false_positives_per_frame);
+  const double px_per_deg = 1.0 / (camera_.RadPerPixel() * kRadToDeg);
+  for (int i = 0; i < fps; ++i) {
+    Detection d;
+    d.class_name = fp_classes_[rng_.UniformInt(static_cast<int>(fp_classes_.size()))];
+    d.u = rng_.Uniform(0, camera_.width);
+    d.v = std::clamp(camera_.height / 2 + rng_.Normal(camera_.height / 10.0), 0.0, double(camera_.height));
+    const double size_deg = std::max(spec_.min_apparent_size_deg, 1.0) * rng_.Uniform(1, 4);
+    d.w = size_deg * px_per_deg * rng_.Uniform(0.6, 1.6);
+    d.h = size_deg * px_per_deg * rng_.Uniform(0.6, 1.6);
+    d.score = rng_.Uniform(0.3, 0.6);
+    out.push_back(std::move(d));
+  }
+  std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) { return a.u < b.u; });
+  return out;
+}
+
+}  // namespace semloc::sim

@@ -1,0 +1,65 @@
+// 360-degree camera detections. The noise-free model (ProjectBox, VisibleBoxes) finds
+// the objects in range, with a clear line of sight to enough of them and a large enough
+// apparent size, and gives each the extent of its 8 corners on the sphere. The noise
+// layer (DetectionNoise) adds white and first-order Gauss-Markov jitter of centre and
+// size, size-dependent and motion-blur misses, Poisson false positives, a class
+// confusion matrix and a score. Conventions: localization/core/equirect.h.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "localization/core/messages.h"
+#include "localization/core/rng.h"
+#include "sim/world/collision_world.h"
+#include "sim/world/scenario.h"
+
+namespace semloc::sim {
+
+struct TrueBox {
+  int object = -1;
+  double u = 0, v = 0, w = 0, h = 0;  // pixels; u in [0, W), may wrap across the seam
+  double apparent_size_deg = 0;       // sqrt of the box's angular width x height
+  double visible_fraction = 0;
+};
+
+// The box of one object seen from a camera at camera_position with heading camera_yaw,
+// ignoring occlusion; nullopt when the camera is inside the box's footprint or the box
+// spans more than 180 degrees of azimuth.
+std::optional<TrueBox> ProjectBox(const MapObject& object, const EquirectCamera& camera,
+                                  const Eigen::Vector3d& camera_position, double camera_yaw);
+
+// Fraction of the object's 9 sample points (centre and corners pulled 20% inwards)
+// with a clear line of sight from the camera. Stops early once the answer relative to
+// min_fraction is known (then the value is a bound, not exact).
+double VisibleFraction(const CollisionWorld& world, const MapObject& object, int index,
+                       const Eigen::Vector3d& camera_position, double min_fraction);
+
+std::vector<TrueBox> VisibleBoxes(const FloorPlan& plan, const CollisionWorld& world, const CameraSpec& spec,
+                                  const Eigen::Vector3d& camera_position, double camera_yaw);
+
+class DetectionNoise {
+ public:
+  DetectionNoise(const CameraSpec& spec, const FloorPlan& plan, const std::vector<std::string>& classes,
+                 uint64_t run_seed);
+  // Boxes seen at time t while turning at yaw_rate -> the detector's output.
+  std::vector<Detection> Apply(const std::vector<TrueBox>& boxes, double t, double yaw_rate);
+
+  double MissProbability(double apparent_size_deg, double yaw_rate) const;
+
+ private:
+  std::string Confuse(const std::string& true_class);
+
+  CameraSpec spec_;
+  EquirectCamera camera_;
+  std::vector<std::string> object_classes_;
+  std::vector<std::string> classes_;     // every class
+  std::vector<std::string> fp_classes_;  // classes false positives are drawn from
+  Rng rng_;
+  std::vector<Eigen::Vector4d> gm_;  // per object: du, dv (px), dw, dh (fraction)
+  double last_t_ = 0;
+  bool started_ = false;
+};
+
+}  // namespace semloc::sim

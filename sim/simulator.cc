@@ -1,0 +1,82 @@
+#include "sim/simulator.h"
+
+#include <cmath>
+
+namespace semloc::sim {
+
+Simulator::Simulator(const Scenario& s)
+    : scenario_(s), trajectory_(s.trajectory, s.duration_s), world_(s.world) {
+  const SensorSpecs& sp = s.sensors;
+  if (sp.camera.enabled) {
+    detection_noise_.emplace(sp.camera, s.world, s.classes, s.seed);
+    if (sp.features.enabled) {
+      feature_camera_.emplace(sp.features, EquirectCamera{sp.camera.width, sp.camera.height},
+                              GenerateFeaturePoints(s.world, sp.features, s.seed), s.seed);
+    }
+    frame_rate_ = sp.camera.rate_hz;
+  } else {
+    frame_rate_ = sp.laser.rate_hz;
+  }
+  if (sp.imu.enabled) imu_.emplace(sp.imu, s.seed);
+  if (sp.odometry.enabled) odometry_.emplace(sp.odometry, s.seed);
+  if (sp.laser.enabled) laser_.emplace(sp.laser, s.seed);
+}
+
+DatasetMeta Simulator::Meta() const {
+  DatasetMeta m;
+  m.scenario = scenario_.name;
+  m.seed = scenario_.seed;
+  m.duration_s = scenario_.duration_s;
+  const SensorSpecs& sp = scenario_.sensors;
+  if (sp.camera.enabled) m.camera = EquirectCamera{sp.camera.width, sp.camera.height};
+  if (laser_) {
+    m.laser = LaserInfo{laser_->angle_min(), laser_->angle_increment(), sp.laser.range_min_m, sp.laser.range_max_m,
+                        sp.laser.beams};
+  }
+  m.imu = sp.imu.enabled;
+  m.odometry = sp.odometry.enabled;
+  m.classes = scenario_.classes;
+  return m;
+}
+
+bool Simulator::Next(SensorFrame* f) {
+  const double t = frame_ / frame_rate_;
+  if (t > scenario_.duration_s + 1e-9) return false;
+  *f = SensorFrame{};
+  f->index = frame_++;
+  f->t = t;
+  const SensorSpecs& sp = scenario_.sensors;
+  if (imu_) {
+    for (; imu_k_ / sp.imu.rate_hz <= t + 1e-12; ++imu_k_) {
+      f->imu.push_back(imu_->Measure(trajectory_.At(imu_k_ / sp.imu.rate_hz)));
+    }
+  }
+  if (odometry_) {
+    for (; odom_k_ / sp.odometry.rate_hz <= t + 1e-12; ++odom_k_) {
+      const double to = odom_k_ / sp.odometry.rate_hz;
+      f->odom.push_back(odometry_->Step(to, trajectory_.BodyMotion(last_odom_t_, to)));
+      last_odom_t_ = to;
+    }
+  }
+  if (laser_) {
+    std::optional<double> scan_t;
+    for (; laser_k_ / sp.laser.rate_hz <= t + 1e-12; ++laser_k_) scan_t = laser_k_ / sp.laser.rate_hz;
+    if (scan_t) {
+      const MotionState m = trajectory_.At(*scan_t);
+      f->scan = laser_->Scan(world_, {m.position.x(), m.position.y(), m.yaw}, *scan_t);
+    }
+  }
+  const MotionState m = trajectory_.At(t);
+  if (detection_noise_) {
+    CameraFrame cam;
+    cam.camera = EquirectCamera{sp.camera.width, sp.camera.height};
+    const auto boxes = VisibleBoxes(scenario_.world, world_, sp.camera, m.position, m.yaw);
+    cam.detections = detection_noise_->Apply(boxes, t, m.yaw_rate);
+    if (feature_camera_) cam.features = feature_camera_->Observe(world_, m.position, m.yaw);
+    f->camera = std::move(cam);
+  }
+  truth_ = GroundTruthPose{t, m.position, m.yaw};
+  return true;
+}
+
+}  // namespace semloc::sim

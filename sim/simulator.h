@@ -1,0 +1,53 @@
+// The live frame source: steps a scenario's trajectory and sensors and hands out
+// SensorFrames (the pipeline's input) and, separately, the ground truth of each frame
+// (the evaluator's). Frames are taken at the camera's times (k / rate), or at the
+// laser's when there is no camera; each carries the IMU and odometry samples since the
+// previous frame and the newest laser scan taken since then.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "localization/core/dataset.h"
+#include "localization/core/messages.h"
+#include "sim/motion/trajectory.h"
+#include "sim/sensors/camera_model.h"
+#include "sim/sensors/feature_model.h"
+#include "sim/sensors/imu_model.h"
+#include "sim/sensors/laser_model.h"
+#include "sim/sensors/odometry_model.h"
+#include "sim/world/collision_world.h"
+#include "sim/world/scenario.h"
+
+namespace semloc::sim {
+
+class Simulator : public FrameSource {
+ public:
+  explicit Simulator(const Scenario& scenario);
+  bool Next(SensorFrame* frame) override;
+
+  // Ground truth of the frame Next() returned last.
+  const GroundTruthPose& truth() const { return truth_; }
+  const Scenario& scenario() const { return scenario_; }
+  const Trajectory& trajectory() const { return trajectory_; }
+  const CollisionWorld& world() const { return world_; }
+  DatasetMeta Meta() const;
+  double frame_rate_hz() const { return frame_rate_; }
+
+ private:
+  const Scenario& scenario_;
+  Trajectory trajectory_;
+  CollisionWorld world_;
+  std::optional<DetectionNoise> detection_noise_;
+  std::optional<FeatureCamera> feature_camera_;
+  std::optional<ImuModel> imu_;
+  std::optional<OdometryModel> odometry_;
+  std::optional<LaserModel> laser_;
+  double frame_rate_ = 0;
+  int64_t frame_ = 0;
+  int64_t imu_k_ = 0, odom_k_ = 0, laser_k_ = 0;
+  double last_odom_t_ = 0;
+  GroundTruthPose truth_;
+};
+
+}  // namespace semloc::sim

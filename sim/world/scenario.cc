@@ -1,0 +1,340 @@
+#include "sim/world/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "localization/core/csv.h"
+#include "localization/core/error.h"
+#include "sim/world/geometry2d.h"
+#include "sim/world/yaml_section.h"
+
+namespace semloc::sim {
+namespace {
+
+void ReadWorld(YamlSection world, Scenario* s) {
+  auto walls = world.Sequence("walls");
+  if (walls.empty()) world.Fail("walls", "expected at least one wall");
+  for (YamlSection& w : walls) {
+    Wall wall;
+    for (const auto& p : w.Tuples("points", 2, 2)) wall.points.emplace_back(p[0], p[1]);
+    if (wall.points.size() < 2) w.Fail("points", "a wall needs at least 2 points");
+    w.Get("height", &wall.height_m, 0.0);
+    w.Finish();
+    s->world.walls.push_back(std::move(wall));
+  }
+  for (YamlSection& o : world.Sequence("objects")) {
+    MapObject obj;
+    obj.class_name = o.RequireString("class");
+    obj.x = o.RequireDouble("x");
+    obj.y = o.RequireDouble("y");
+    o.Get("z", &obj.z);
+    o.Get("yaw", &obj.yaw);
+    const std::vector<double> size = o.Numbers("size", 3, 3);
+    for (double v : size)
+      if (!(v > 0)) o.Fail("size", "expected every size > 0");
+    obj.size = {size[0], size[1], size[2]};
+    if (!InsideWorld(s->world, {obj.x, obj.y})) o.Fail("x", "object lies outside every wall");
+    o.Finish();
+    s->world.objects.push_back(std::move(obj));
+  }
+  world.Finish();
+}
+
+void ReadTrajectory(YamlSection t, Scenario* s) {
+  TrajectorySpec& spec = s->trajectory;
+  const auto points = t.Tuples("waypoints", 2, 3);
+  if (points.empty()) t.Fail("waypoints", "expected at least one waypoint");
+  for (size_t i = 0; i < points.size(); ++i) {
+    Waypoint w;
+    w.position = {points[i][0], points[i][1]};
+    if (points[i].size() == 3) {
+      w.has_heading = true;
+      w.heading_rad = points[i][2];
+    }
+    if (!InsideWorld(s->world, w.position)) {
+      t.Fail("waypoints", "waypoint " + std::to_string(i) + " lies outside every wall");
+    }
+    spec.waypoints.push_back(w);
+  }
+  t.Get("speed", &spec.speed_m_s, 0.0);
+  t.Get("max_accel", &spec.max_accel_m_s2, 0.0);
+  t.Get("max_yaw_rate", &spec.max_yaw_rate_rad_s, 0.0);
+  t.Get("loop", &spec.loop);
+  t.Get("camera_height", &spec.camera_height_m, 0.0);
+  const int n = static_cast<int>(spec.waypoints.size());
+  for (YamlSection& p : t.Sequence("pauses")) {
+    PauseSpec pause;
+    p.Get("at", &pause.at, 0);
+    if (pause.at >= n) p.Fail("at", "expected a waypoint index < " + std::to_string(n));
+    p.Get("duration", &pause.duration_s, 0.0);
+    p.Finish();
+    spec.pauses.push_back(pause);
+  }
+  for (YamlSection& r : t.Sequence("rotations")) {
+    RotationSpec rot;
+    r.Get("at", &rot.at, 0);
+    if (rot.at >= n) r.Fail("at", "expected a waypoint index < " + std::to_string(n));
+    r.Get("angle", &rot.angle_rad);
+    if (rot.angle_rad == 0) r.Fail("angle", "expected a non-zero angle");
+    r.Finish();
+    spec.rotations.push_back(rot);
+  }
+  if (t.Has("gait")) {
+    YamlSection g = t.Child("gait");
+    spec.gait.enabled = true;
+    g.Get("enabled", &spec.gait.enabled);
+    g.GetNonNegative("bob_amplitude", &spec.gait.bob_amplitude_m);
+    g.Get("step_frequency", &spec.gait.step_frequency_hz, 0.0);
+    g.GetNonNegative("sway_amplitude", &spec.gait.sway_amplitude_rad);
+    g.Finish();
+  } else {
+    t.Take("gait");
+  }
+  for (YamlSection& k : t.Sequence("kidnaps")) {
+    KidnapSpec kid;
+    kid.t = k.RequireDouble("t", 0.0);
+    const auto to = k.Numbers("to", 3, 3);
+    kid.to = {to[0], to[1], to[2]};
+    if (!InsideWorld(s->world, kid.to.head<2>())) k.Fail("to", "kidnap target lies outside every wall");
+    k.Get("resume", &kid.resume, -1);
+    if (kid.resume >= n) k.Fail("resume", "expected a waypoint index < " + std::to_string(n));
+    k.Finish();
+    if (!spec.kidnaps.empty() && kid.t <= spec.kidnaps.back().t) k.Fail("t", "kidnap times must increase");
+    spec.kidnaps.push_back(kid);
+  }
+  t.Finish();
+  // Every leg the plan walks must stay clear of the walls.
+  auto check_leg = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const std::string& what) {
+    for (const Wall& w : s->world.walls)
+      for (size_t i = 0; i + 1 < w.points.size(); ++i)
+        if (SegmentsIntersect(a, b, w.points[i], w.points[i + 1])) t.Fail("waypoints", what + " crosses a wall");
+  };
+  const auto& wp = spec.waypoints;
+  for (size_t i = 0; i + 1 < wp.size(); ++i) {
+    check_leg(wp[i].position, wp[i + 1].position,
+              "the leg from waypoint " + std::to_string(i) + " to " + std::to_string(i + 1));
+  }
+  if (spec.loop && wp.size() > 2) check_leg(wp.back().position, wp.front().position, "the leg closing the loop");
+  for (const KidnapSpec& k : spec.kidnaps) {
+    int resume = k.resume;
+    if (resume < 0) {
+      double best = INFINITY;
+      for (size_t j = 0; j < wp.size(); ++j)
+        if ((wp[j].position - k.to.head<2>()).norm() < best) best = (wp[j].position - k.to.head<2>()).norm(), resume = static_cast<int>(j);
+    }
+    check_leg(k.to.head<2>(), wp[resume].position, "the leg from the kidnap target to its resume waypoint");
+  }
+}
+
+void ReadCamera(YamlSection c, const Scenario& s, CameraSpec* cam) {
+  cam->enabled = true;
+  c.Get("enabled", &cam->enabled);
+  c.Get("rate", &cam->rate_hz, 0.0);
+  c.Get("width", &cam->width, 16);
+  c.Get("height", &cam->height, 8);
+  c.Get("max_range", &cam->max_range_m, 0.0);
+  c.GetNonNegative("min_apparent_size_deg", &cam->min_apparent_size_deg);
+  c.GetProbability("min_visible_fraction", &cam->min_visible_fraction);
+  c.GetNonNegative("center_white_px", &cam->center_white_px);
+  c.GetNonNegative("center_gm_px", &cam->center_gm_px);
+  c.GetNonNegative("size_white_frac", &cam->size_white_frac);
+  c.GetNonNegative("size_gm_frac", &cam->size_gm_frac);
+  c.Get("gm_tau", &cam->gm_tau_s, 0.0);
+  c.GetProbability("miss_base", &cam->miss_base);
+  c.GetProbability("miss_small", &cam->miss_small);
+  c.Get("miss_size_scale_deg", &cam->miss_size_scale_deg, 0.0);
+  c.GetNonNegative("blur_threshold", &cam->blur_threshold_rad_s);
+  c.GetNonNegative("blur_miss_per_rad_s", &cam->blur_miss_per_rad_s);
+  c.GetNonNegative("false_positives_per_frame", &cam->false_positives_per_frame);
+  c.GetProbability("confusion_rate", &cam->confusion_rate);
+  if (c.Has("confusion")) {
+    YamlSection rows = c.Child("confusion");
+    for (auto it = rows.node().begin(); it != rows.node().end(); ++it) {
+      const std::string from = it->first.Scalar();
+      if (std::find(s.classes.begin(), s.classes.end(), from) == s.classes.end()) {
+        rows.Fail(from, "unknown class");
+      }
+      YamlSection row = rows.Child(from);
+      double sum = 0;
+      for (auto jt = row.node().begin(); jt != row.node().end(); ++jt) {
+        const std::string to = jt->first.Scalar();
+        if (std::find(s.classes.begin(), s.classes.end(), to) == s.classes.end()) {
+          row.Fail(to, "unknown class");
+        }
+        double p = 0;
+        row.GetProbability(to, &p);
+        cam->confusion[from][to] = p;
+        sum += p;
+      }
+      if (std::abs(sum - 1.0) > 1e-6) rows.Fail(from, "expected probabilities that sum to 1");
+      row.Finish();
+    }
+    rows.Finish();
+  } else {
+    c.Take("confusion");
+  }
+  c.Finish();
+}
+
+void ReadSensors(YamlSection sensors, Scenario* s) {
+  SensorSpecs& spec = s->sensors;
+  if (sensors.Has("camera")) {
+    ReadCamera(sensors.Child("camera"), *s, &spec.camera);
+  } else {
+    sensors.Take("camera");
+  }
+  if (sensors.Has("features")) {
+    YamlSection f = sensors.Child("features");
+    spec.features.enabled = true;
+    f.Get("enabled", &spec.features.enabled);
+    f.GetNonNegative("object_density_per_m2", &spec.features.object_density_per_m2);
+    f.Get("max_per_object", &spec.features.max_per_object, 0);
+    f.GetNonNegative("wall_density_per_m2", &spec.features.wall_density_per_m2);
+    f.GetNonNegative("pixel_noise_px", &spec.features.pixel_noise_px);
+    f.GetProbability("outlier_fraction", &spec.features.outlier_fraction);
+    f.Get("max_range", &spec.features.max_range_m, 0.0);
+    f.Finish();
+  } else {
+    sensors.Take("features");
+  }
+  if (sensors.Has("imu")) {
+    YamlSection i = sensors.Child("imu");
+    ImuSpec& imu = spec.imu;
+    imu.enabled = true;
+    i.Get("enabled", &imu.enabled);
+    i.Get("rate", &imu.rate_hz, 0.0);
+    i.GetNonNegative("gyro_noise_density", &imu.gyro_noise_density_rad_s_sqrt_hz);
+    i.GetNonNegative("gyro_random_walk", &imu.gyro_random_walk_rad_s2_sqrt_hz);
+    i.GetNonNegative("accel_noise_density", &imu.accel_noise_density_m_s2_sqrt_hz);
+    i.GetNonNegative("accel_random_walk", &imu.accel_random_walk_m_s3_sqrt_hz);
+    i.Get("gyro_bias_initial", &imu.gyro_bias_initial_rad_s);
+    i.Get("accel_bias_initial", &imu.accel_bias_initial_m_s2);
+    i.Finish();
+  } else {
+    sensors.Take("imu");
+  }
+  if (sensors.Has("odometry")) {
+    YamlSection o = sensors.Child("odometry");
+    OdometrySpec& odo = spec.odometry;
+    odo.enabled = true;
+    o.Get("enabled", &odo.enabled);
+    o.Get("rate", &odo.rate_hz, 0.0);
+    o.GetNonNegative("alpha1", &odo.alpha1);
+    o.GetNonNegative("alpha2", &odo.alpha2);
+    o.GetNonNegative("alpha3", &odo.alpha3);
+    o.GetNonNegative("alpha4", &odo.alpha4);
+    o.Finish();
+  } else {
+    sensors.Take("odometry");
+  }
+  if (sensors.Has("laser")) {
+    YamlSection l = sensors.Child("laser");
+    LaserSpec& las = spec.laser;
+    las.enabled = true;
+    l.Get("enabled", &las.enabled);
+    l.Get("rate", &las.rate_hz, 0.0);
+    l.Get("fov_deg", &las.fov_deg, 0.0);
+    if (las.fov_deg > 360) l.Fail("fov_deg", "expected at most 360");
+    l.Get("beams", &las.beams, 2);
+    l.GetNonNegative("range_min", &las.range_min_m);
+    l.Get("range_max", &las.range_max_m, 0.0);
+    if (las.range_max_m <= las.range_min_m) l.Fail("range_max", "expected range_max > range_min");
+    l.GetNonNegative("sigma", &las.sigma_m);
+    l.Get("height", &las.height_m, 0.0);
+    l.GetProbability("dropout_prob", &las.dropout_prob);
+    l.GetProbability("short_return_prob", &las.short_return_prob);
+    l.Finish();
+  } else {
+    sensors.Take("laser");
+  }
+  sensors.Finish();
+  if (spec.features.enabled && !spec.camera.enabled) {
+    sensors.Fail("features", "feature points need the camera (sensors.camera)");
+  }
+  if (!spec.camera.enabled && !spec.laser.enabled) {
+    sensors.Fail("camera", "expected a camera or a laser: frames are taken at their times");
+  }
+}
+
+Scenario ParseDocument(YAML::Node root, const std::string& file,
+                       std::shared_ptr<const std::set<std::string>> overridden) {
+  if (!root.IsMap()) throw InputError(file, 1, "expected a YAML map of scenario keys");
+  YamlSection top(root, "", file, overridden);
+  Scenario s;
+  s.file = file;
+  s.overridden = overridden;
+  s.name = top.RequireString("name");
+  top.Get("seed", &s.seed);
+  s.duration_s = top.RequireDouble("duration", 0.0);
+  std::string description;
+  top.Get("description", &description);
+  if (!top.Has("world")) top.Fail("world", "missing required key");
+  ReadWorld(top.Child("world"), &s);
+  s.classes = BuiltinClasses();
+  for (const MapObject& o : s.world.objects)
+    if (std::find(s.classes.begin(), s.classes.end(), o.class_name) == s.classes.end())
+      s.classes.push_back(o.class_name);
+  if (!top.Has("trajectory")) top.Fail("trajectory", "missing required key");
+  ReadTrajectory(top.Child("trajectory"), &s);
+  if (!top.Has("sensors")) top.Fail("sensors", "missing required key");
+  ReadSensors(top.Child("sensors"), &s);
+  s.localization = top.Take("localization");
+  if (s.localization && !s.localization.IsNull() && !s.localization.IsMap()) {
+    top.Fail("localization", "expected a map of pipeline options");
+  }
+  YamlSection expect = top.Child("expect");
+  for (const std::string& key : ExpectKeys()) {
+    if (expect.Has(key)) {
+      double v = 0;
+      expect.GetNonNegative(key, &v);
+      s.expect[key] = v;
+    }
+  }
+  expect.Finish();
+  top.Finish();
+  return s;
+}
+}  // namespace
+
+const std::vector<std::string>& BuiltinClasses() {
+  static const std::vector<std::string> k = {"door", "window", "board", "table", "chair"};
+  return k;
+}
+
+const std::vector<std::string>& ExpectKeys() {
+  static const std::vector<std::string> k = {
+      "position_error_mean_m", "position_error_p95_m",      "position_error_rmse_m",
+      "orientation_error_mean_rad", "convergence_time_s",   "seeds"};
+  return k;
+}
+
+bool InsideWorld(const FloorPlan& world, const Eigen::Vector2d& p, double tolerance_m) {
+  for (const Wall& w : world.walls) {
+    for (size_t i = 0; i + 1 < w.points.size(); ++i)
+      if (DistanceToSegment(p, w.points[i], w.points[i + 1]) <= tolerance_m) return true;
+    const bool closed = w.points.size() >= 3 && (w.points.front() - w.points.back()).norm() < 1e-9;
+    if (closed && InsidePolygon(p, w.points)) return true;
+  }
+  return false;
+}
+
+Scenario ParseScenario(const std::string& text, const std::string& file,
+                       const std::vector<std::string>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(file, e.mark.line + 1, "YAML syntax error: " + e.msg);
+  }
+  auto overridden = std::make_shared<std::set<std::string>>();
+  for (const std::string& o : overrides) overridden->insert(ApplyOverride(root, o));
+  return ParseDocument(root, file, overridden);
+}
+
+Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  if (std::filesystem::is_directory(path)) throw InputError(path, 0, "is a directory, expected a scenario file");
+  return ParseScenario(ReadFile(path), path, overrides);
+}
+
+}  // namespace semloc::sim

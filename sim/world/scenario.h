@@ -1,0 +1,170 @@
+// A scenario: the world, the motion through it, the sensors and their noise, the
+// pipeline options and the regression bounds. Field by field in
+// docs/scenario-format.md; every default is written here inline, with its unit in the
+// name.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "localization/core/floor_plan.h"
+
+namespace semloc::sim {
+
+// ---- motion
+struct PauseSpec {
+  int at = 0;  // waypoint index
+  double duration_s = 1.0;
+};
+struct RotationSpec {
+  int at = 0;
+  double angle_rad = 6.283185307179586;  // signed; counter-clockwise positive
+};
+struct GaitSpec {
+  bool enabled = false;
+  double bob_amplitude_m = 0.02;     // vertical bob of a hand-held camera
+  double step_frequency_hz = 1.8;    // steps per second; bob at this frequency
+  double sway_amplitude_rad = 0.03;  // yaw sway at half the step frequency
+};
+struct KidnapSpec {
+  double t = 0;
+  Eigen::Vector3d to = Eigen::Vector3d::Zero();  // x, y, theta
+  int resume = -1;  // waypoint index to continue with; -1: the nearest waypoint
+};
+struct Waypoint {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  bool has_heading = false;
+  double heading_rad = 0;
+};
+struct TrajectorySpec {
+  std::vector<Waypoint> waypoints;
+  double speed_m_s = 0.8;
+  double max_accel_m_s2 = 0.5;
+  double max_yaw_rate_rad_s = 1.0;
+  bool loop = true;
+  double camera_height_m = 1.2;
+  std::vector<PauseSpec> pauses;
+  std::vector<RotationSpec> rotations;
+  GaitSpec gait;
+  std::vector<KidnapSpec> kidnaps;
+};
+
+// ---- sensors
+struct CameraSpec {
+  bool enabled = false;
+  double rate_hz = 15;
+  int width = 1920, height = 960;
+  double max_range_m = 12.0;
+  double min_apparent_size_deg = 2.0;   // sqrt(w*h) of the box below which nothing is seen
+  double min_visible_fraction = 0.3;    // of the 9 sample points with a clear line of sight
+  // jitter: white + first-order Gauss-Markov (time constant gm_tau_s), on centre (px)
+  // and on size (fraction of the size)
+  double center_white_px = 2.0;
+  double center_gm_px = 6.0;
+  double size_white_frac = 0.04;
+  double size_gm_frac = 0.08;
+  double gm_tau_s = 1.0;
+  // misses: p = miss_base + miss_small * exp(-(s - min_size) / miss_size_scale_deg)
+  double miss_base = 0.05;
+  double miss_small = 0.4;
+  double miss_size_scale_deg = 4.0;
+  // motion blur: extra miss probability blur_miss_per_rad_s * (|yaw rate| - threshold)
+  double blur_threshold_rad_s = 0.8;
+  double blur_miss_per_rad_s = 0.5;
+  double false_positives_per_frame = 0.15;  // Poisson mean
+  double confusion_rate = 0.02;  // label swapped for a uniformly chosen other class
+  // explicit confusion rows (true class -> {reported class: probability}); override rate
+  std::map<std::string, std::map<std::string, double>> confusion;
+};
+
+struct FeatureSpec {
+  bool enabled = false;
+  double object_density_per_m2 = 20;
+  int max_per_object = 30;
+  double wall_density_per_m2 = 1.0;
+  double pixel_noise_px = 0.5;
+  double outlier_fraction = 0.1;  // of frame-to-frame correspondences
+  double max_range_m = 12.0;
+};
+
+// Defaults: a consumer MEMS IMU (white-noise densities of the InvenSense MPU-9250
+// datasheet: 0.01 deg/s/sqrt(Hz), 300 ug/sqrt(Hz); bias random walks typical of
+// Kalibr-calibrated consumer parts).
+struct ImuSpec {
+  bool enabled = false;
+  double rate_hz = 200;
+  double gyro_noise_density_rad_s_sqrt_hz = 1.75e-4;
+  double gyro_random_walk_rad_s2_sqrt_hz = 2.0e-5;
+  double accel_noise_density_m_s2_sqrt_hz = 2.94e-3;
+  double accel_random_walk_m_s3_sqrt_hz = 3.0e-4;
+  Eigen::Vector3d gyro_bias_initial_rad_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_bias_initial_m_s2 = Eigen::Vector3d::Zero();
+};
+
+// Odometry motion model noise (Thrun, Burgard, Fox: Probabilistic Robotics, Table 5.6):
+// alpha1 rot<-rot, alpha2 rot<-trans, alpha3 trans<-trans, alpha4 trans<-rot.
+struct OdometrySpec {
+  bool enabled = false;
+  double rate_hz = 20;
+  double alpha1 = 0.02, alpha2 = 0.01, alpha3 = 0.02, alpha4 = 0.01;
+};
+
+// Defaults: Hokuyo UTM-30LX (270 deg, 1081 beams, 0.1-30 m, +-3 cm accuracy -> sigma 1 cm).
+struct LaserSpec {
+  bool enabled = false;
+  double rate_hz = 10;
+  double fov_deg = 270;
+  int beams = 1081;
+  double range_min_m = 0.1;
+  double range_max_m = 30.0;
+  double sigma_m = 0.01;
+  double height_m = 0.3;
+  double dropout_prob = 0.01;      // beam returns nothing
+  double short_return_prob = 0.005;  // a passer-by: range uniform in [range_min, true range)
+};
+
+struct SensorSpecs {
+  CameraSpec camera;
+  FeatureSpec features;
+  ImuSpec imu;
+  OdometrySpec odometry;
+  LaserSpec laser;
+};
+
+struct Scenario {
+  std::string file;  // where it was loaded from
+  std::string name;
+  uint64_t seed = 1;
+  double duration_s = 60;
+  FloorPlan world;
+  std::vector<std::string> classes;  // door, window, board, table, chair + user classes
+  TrajectorySpec trajectory;
+  SensorSpecs sensors;
+  YAML::Node localization;  // validated by the harness against the pipeline's options
+  std::map<std::string, double> expect;
+  std::shared_ptr<const std::set<std::string>> overridden;
+};
+
+// The built-in object classes; a scenario may use any other name too.
+const std::vector<std::string>& BuiltinClasses();
+
+// Keys the `expect:` block may bound: "<metric>_max" style names are listed in
+// docs/scenario-format.md.
+const std::vector<std::string>& ExpectKeys();
+
+// Loads and validates. overrides are "key.path=value" strings (--set). Throws
+// InputError naming file, line and key.
+Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
+Scenario ParseScenario(const std::string& yaml_text, const std::string& file_name,
+                       const std::vector<std::string>& overrides = {});
+
+// True when p lies inside a closed wall polyline, or within tolerance_m of any wall.
+bool InsideWorld(const FloorPlan& world, const Eigen::Vector2d& p, double tolerance_m = 0.1);
+
+}  // namespace semloc::sim

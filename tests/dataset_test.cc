@@ -1,0 +1,150 @@
+// The recorded dataset: byte-identical for a seed, read back through FrameSource, and
+// damaged files rejected (or glitches skipped and counted) with file and line.
+#include "localization/core/dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "bench/harness/commands.h"
+#include "localization/core/error.h"
+#include "tests/test_util.h"
+
+namespace semloc {
+namespace {
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class DatasetTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("semloc_dataset_test_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    std::ofstream(root_ / "room.yaml") << testing::RoomScenarioYaml();
+    for (const char* name : {"a", "b"}) {
+      harness::SimArgs args{(root_ / "room.yaml").string(), (root_ / name).string(), {}, true};
+      ASSERT_EQ(harness::RunSimCommand(args), 0);
+    }
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+
+  // A copy of dataset a whose file `name` has line `line` (1-based) replaced.
+  fs::path Damaged(const std::string& name, int line, const std::string& replacement) {
+    const fs::path dir = root_ / ("damaged_" + name + std::to_string(line));
+    fs::remove_all(dir);
+    fs::copy(root_ / "a", dir);
+    std::stringstream in(Slurp(dir / name));
+    std::string out, row;
+    for (int k = 1; std::getline(in, row); ++k) out += (k == line ? replacement : row) + "\n";
+    std::ofstream(dir / name, std::ios::trunc) << out;
+    return dir;
+  }
+
+  static fs::path root_;
+};
+fs::path DatasetTest::root_;
+
+TEST_F(DatasetTest, SameSeedGivesByteIdenticalDatasets) {
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(root_ / "a")) {
+    const fs::path other = root_ / "b" / entry.path().filename();
+    ASSERT_TRUE(fs::exists(other)) << other;
+    EXPECT_EQ(Slurp(entry.path()), Slurp(other)) << entry.path().filename();
+    ++files;
+  }
+  EXPECT_EQ(files, 11);  // the 10 files of docs/dataset-format.md and floorplan.png
+}
+
+TEST_F(DatasetTest, ReaderReplaysTheFrames) {
+  DatasetReader reader((root_ / "a").string());
+  EXPECT_EQ(reader.size(), 91u);  // 6 s at 15 Hz, frames 0..90
+  EXPECT_EQ(reader.map().objects.size(), 5u);
+  SensorFrame f;
+  long imu = 0, odom = 0, scans = 0, detections = 0;
+  double last_t = -1;
+  while (reader.Next(&f)) {
+    EXPECT_GT(f.t, last_t);
+    last_t = f.t;
+    for (const ImuSample& s : f.imu) EXPECT_LE(s.t, f.t + 1e-9);
+    imu += static_cast<long>(f.imu.size());
+    odom += static_cast<long>(f.odom.size());
+    scans += f.scan ? 1 : 0;
+    ASSERT_TRUE(f.camera);
+    detections += static_cast<long>(f.camera->detections.size());
+  }
+  EXPECT_EQ(imu, 1201);
+  EXPECT_EQ(odom, 121);
+  EXPECT_EQ(scans, 61);
+  EXPECT_GT(detections, 91);
+  EXPECT_EQ(reader.glitches().Total(), 0);
+  EXPECT_EQ(ReadGroundTruth((root_ / "a").string()).size(), 91u);
+}
+
+TEST_F(DatasetTest, MissingFileIsAnErrorNamingIt) {
+  const fs::path dir = root_ / "missing";
+  fs::remove_all(dir);
+  fs::copy(root_ / "a", dir);
+  fs::remove(dir / "imu.csv");
+  try {
+    DatasetReader reader(dir.string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("imu.csv: cannot open file"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(DatasetTest, BadRowIsAnErrorWithFileAndLine) {
+  const fs::path dir = Damaged("detections.csv", 3, "0,door,12.0,abc,3,4,0.9");
+  try {
+    DatasetReader reader(dir.string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_NE(std::string(e.what()).find("detections.csv:3: column 'v': expected a number, found 'abc'"),
+              std::string::npos)
+        << e.what();
+  }
+  const fs::path dir2 = Damaged("imu.csv", 5, "0.02,1,2,3");
+  EXPECT_THROW(DatasetReader r(dir2.string()), InputError);
+}
+
+TEST_F(DatasetTest, NanIsAnErrorWhenStrictAndSkippedAndCountedOtherwise) {
+  const fs::path dir = Damaged("imu.csv", 10, "0.040000,nan,0,0,0,0,9.81");
+  try {
+    DatasetReader reader(dir.string(), {.strict = true});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("imu.csv:10: non-finite value"), std::string::npos) << e.what();
+  }
+  DatasetReader tolerant(dir.string());
+  EXPECT_EQ(tolerant.glitches().Total(), 1);
+  EXPECT_EQ(tolerant.glitches().skipped.at("imu.csv: non-finite value"), 1);
+}
+
+TEST_F(DatasetTest, TimeGoingBackwardsIsAnErrorOrASkippedSample) {
+  const fs::path dir = Damaged("imu.csv", 10, "0.001000,0,0,0,0,0,9.81");
+  EXPECT_THROW(DatasetReader r(dir.string(), {.strict = true}), InputError);
+  DatasetReader tolerant(dir.string());
+  EXPECT_EQ(tolerant.glitches().skipped.at("imu.csv: time does not increase"), 1);
+  const fs::path frames = Damaged("frames.csv", 5, "3,0.010000");
+  try {
+    DatasetReader r(frames.string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frames.csv:5: column 't': time does not increase"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace semloc

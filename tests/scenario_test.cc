@@ -1,0 +1,165 @@
+// Scenario loading: one test per class of bad input, each checking that the error
+// names the file, the line and the key; and that `semloc sim` exits 2 writing nothing.
+#include "sim/world/scenario.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "localization/core/error.h"
+#include "tests/test_util.h"
+
+namespace semloc::sim {
+namespace {
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
+
+// Parses text and returns the error message (fails the test when it loads).
+std::string ErrorOf(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    ParseScenario(text, "bad.yaml", overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an InputError";
+  return "";
+}
+
+int LineOf(const std::string& text, const std::string& needle) {
+  const size_t pos = text.find(needle);
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + pos, '\n'));
+}
+
+TEST(Scenario, LoadsTheRoomWithDefaults) {
+  const Scenario s = ParseScenario(testing::RoomScenarioYaml(), "room.yaml");
+  EXPECT_EQ(s.name, "room");
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.world.objects.size(), 5u);
+  EXPECT_TRUE(s.sensors.camera.enabled);
+  EXPECT_EQ(s.sensors.camera.width, 960);
+  EXPECT_DOUBLE_EQ(s.sensors.laser.range_max_m, 30.0);
+  EXPECT_EQ(s.sensors.laser.beams, 181);
+  EXPECT_DOUBLE_EQ(s.world.objects[1].z, 0.9);
+}
+
+TEST(Scenario, ShippedScenariosLoad) {
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(SEMLOC_SOURCE_DIR) + "/scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(LoadScenario(entry.path().string())) << entry.path();
+  }
+}
+
+TEST(Scenario, UnknownKeyNamesFileLineAndKey) {
+  const std::string text = Replace(testing::RoomScenarioYaml(), "  speed: 0.8", "  speed: 0.8\n  sped: 1.0");
+  const std::string e = ErrorOf(text);
+  EXPECT_EQ(e, "bad.yaml:" + std::to_string(LineOf(text, "sped")) + ": key 'trajectory.sped': unknown key");
+}
+
+TEST(Scenario, WrongTypeIsAnError) {
+  const std::string text = Replace(testing::RoomScenarioYaml(), "rate: 200", "rate: fast");
+  const std::string e = ErrorOf(text);
+  EXPECT_NE(e.find("bad.yaml:" + std::to_string(LineOf(text, "fast"))), std::string::npos) << e;
+  EXPECT_NE(e.find("sensors.imu.rate': expected a number, found 'fast'"), std::string::npos) << e;
+}
+
+TEST(Scenario, MissingRequiredKeyIsAnError) {
+  const std::string e = ErrorOf(Replace(testing::RoomScenarioYaml(), "duration: 6\n", ""));
+  EXPECT_NE(e.find("key 'duration': missing required key"), std::string::npos) << e;
+  const std::string e2 = ErrorOf(Replace(testing::RoomScenarioYaml(), "class: chair, ", ""));
+  EXPECT_NE(e2.find("world.objects[4].class': missing required key"), std::string::npos) << e2;
+}
+
+TEST(Scenario, NonPositiveSizeIsAnError) {
+  const std::string text = Replace(testing::RoomScenarioYaml(), "size: [0.45, 0.45, 0.9]", "size: [0.45, 0, 0.9]");
+  const std::string e = ErrorOf(text);
+  EXPECT_NE(e.find("bad.yaml:" + std::to_string(LineOf(text, "[0.45, 0, 0.9]"))), std::string::npos) << e;
+  EXPECT_NE(e.find("world.objects[4].size': expected every size > 0"), std::string::npos) << e;
+}
+
+TEST(Scenario, NonPositiveRateIsAnError) {
+  const std::string e = ErrorOf(Replace(testing::RoomScenarioYaml(), "rate: 15", "rate: 0"));
+  EXPECT_NE(e.find("sensors.camera.rate': expected a value > 0, found 0"), std::string::npos) << e;
+}
+
+TEST(Scenario, WallWithOnePointIsAnError) {
+  const std::string e = ErrorOf(Replace(testing::RoomScenarioYaml(), "[[0, 0], [10, 0], [10, 8], [0, 8], [0, 0]]", "[[0, 0]]"));
+  EXPECT_NE(e.find("world.walls[0].points': a wall needs at least 2 points"), std::string::npos) << e;
+}
+
+TEST(Scenario, WaypointOutsideEveryWallIsAnError) {
+  const std::string e = ErrorOf(Replace(testing::RoomScenarioYaml(), "[9, 7], [1, 7]", "[9, 7], [12, 7]"));
+  EXPECT_NE(e.find("trajectory.waypoints': waypoint 3 lies outside every wall"), std::string::npos) << e;
+}
+
+TEST(Scenario, ObjectOutsideEveryWallIsAnError) {
+  const std::string e = ErrorOf(Replace(testing::RoomScenarioYaml(), "x: 7.0, y: 3.0", "x: 17.0, y: 3.0"));
+  EXPECT_NE(e.find("world.objects[4].x': object lies outside every wall"), std::string::npos) << e;
+}
+
+TEST(Scenario, LegThroughAWallIsAnError) {
+  std::string text = Replace(testing::RoomScenarioYaml(), "    - {points: [[0, 0], [10, 0]",
+                             "    - {points: [[5, 0.5], [5, 3]], height: 3}\n    - {points: [[0, 0], [10, 0]");
+  const std::string e = ErrorOf(text);
+  EXPECT_NE(e.find("the leg from waypoint 0 to 1 crosses a wall"), std::string::npos) << e;
+}
+
+TEST(Scenario, UnreadableFileIsAnError) {
+  try {
+    LoadScenario("/nonexistent/scenario.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/scenario.yaml: cannot open file"), std::string::npos);
+  }
+}
+
+TEST(Scenario, YamlSyntaxErrorNamesTheLine) {
+  const std::string e = ErrorOf("name: x\nseed: [1, 2\n");
+  EXPECT_NE(e.find("bad.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
+}
+
+TEST(Scenario, OverridesSetKeysAndNameTheCommandLineOnError) {
+  const Scenario s = ParseScenario(testing::RoomScenarioYaml(), "room.yaml", {"sensors.camera.rate=30", "seed=9"});
+  EXPECT_DOUBLE_EQ(s.sensors.camera.rate_hz, 30);
+  EXPECT_EQ(s.seed, 9u);
+  const std::string e = ErrorOf(testing::RoomScenarioYaml(), {"sensors.camera.rate=-1"});
+  EXPECT_EQ(e, "<command line --set>: key 'sensors.camera.rate': expected a value > 0, found -1");
+  const std::string e2 = ErrorOf(testing::RoomScenarioYaml(), {"sensors.camera.colour=1"});
+  EXPECT_NE(e2.find("sensors.camera.colour': unknown key"), std::string::npos) << e2;
+}
+
+TEST(Scenario, ConfusionRowsMustSumToOne) {
+  const std::string e = ErrorOf(Replace(testing::RoomScenarioYaml(), "camera: {rate: 15,",
+                                        "camera: {confusion: {door: {door: 0.9, window: 0.2}}, rate: 15,"));
+  EXPECT_NE(e.find("sensors.camera.confusion.door': expected probabilities that sum to 1"), std::string::npos) << e;
+}
+
+TEST(SimCommand, BadScenarioExitsTwoAndWritesNothing) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "semloc_bad_input_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream(dir / "bad.yaml") << Replace(testing::RoomScenarioYaml(), "rate: 15", "rate: -3");
+  }
+  const std::string cmd = std::string(SEMLOC_BINARY) + " sim " + (dir / "bad.yaml").string() + " -o " +
+                          (dir / "out").string() + " 2> " + (dir / "stderr.txt").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+  std::ifstream err(dir / "stderr.txt");
+  const std::string message((std::istreambuf_iterator<char>(err)), {});
+  EXPECT_NE(message.find("error: " + (dir / "bad.yaml").string() + ":"), std::string::npos) << message;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace semloc::sim
