@@ -1,2 +1,133 @@
-// Placeholder replaced below.
+// Google Benchmark micro-benchmarks of the simulator: each sensor, a 1000-object
+// building, and the whole 3-minute classroom. Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
+
+#include "localization/core/rng.h"
+#include "sim/simulator.h"
+#include "sim/world/scenario.h"
+
+namespace semloc::sim {
+namespace {
+
+const Scenario& Classroom() {
+  static const Scenario s = LoadScenario(std::string(SEMLOC_SOURCE_DIR) + "/scenarios/classroom.yaml");
+  return s;
+}
+
+// A 1000-object building: a 100 x 40 m hall with a grid of tables, chairs and boards.
+Scenario Building1000() {
+  Scenario s = Classroom();
+  s.world = FloorPlan{};
+  s.world.walls.push_back({{{0, 0}, {100, 0}, {100, 40}, {0, 40}, {0, 0}}, 3.0});
+  Rng rng(5);
+  const char* classes[] = {"table", "chair", "board", "door", "window"};
+  for (int i = 0; i < 1000; ++i) {
+    MapObject o;
+    o.class_name = classes[i % 5];
+    o.x = 1 + (i % 50) * 2.0;
+    o.y = 1 + (i / 50) * 2.0;
+    o.yaw = rng.Uniform(0, 3.14);
+    o.size = {0.6, 0.5, 0.8};
+    s.world.objects.push_back(o);
+  }
+  return s;
+}
+
+void BM_CameraDetections(benchmark::State& state) {
+  const Scenario& s = Classroom();
+  const CollisionWorld world(s.world);
+  DetectionNoise noise(s.sensors.camera, s.world, s.classes, 1);
+  const Trajectory traj(s.trajectory, s.duration_s);
+  int k = 0;
+  for (auto _ : state) {
+    const MotionState m = traj.At((k++ % 2700) / 15.0);
+    benchmark::DoNotOptimize(noise.Apply(VisibleBoxes(s.world, world, s.sensors.camera, m.position, m.yaw), m.t, 0));
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel("frames, 25 objects");
+}
+BENCHMARK(BM_CameraDetections);
+
+void BM_FeatureObservations(benchmark::State& state) {
+  const Scenario& s = Classroom();
+  const CollisionWorld world(s.world);
+  FeatureCamera cam(s.sensors.features, {s.sensors.camera.width, s.sensors.camera.height},
+                    GenerateFeaturePoints(s.world, s.sensors.features, 1), 1);
+  const Trajectory traj(s.trajectory, s.duration_s);
+  int k = 0;
+  for (auto _ : state) {
+    const MotionState m = traj.At((k++ % 2700) / 15.0);
+    benchmark::DoNotOptimize(cam.Observe(world, m.position, m.yaw));
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["points"] = static_cast<double>(cam.points().size());
+}
+BENCHMARK(BM_FeatureObservations);
+
+void BM_Imu(benchmark::State& state) {
+  const Scenario& s = Classroom();
+  const Trajectory traj(s.trajectory, s.duration_s);
+  ImuModel imu(s.sensors.imu, 1);
+  int k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(imu.Measure(traj.At((k++ % 36000) / 200.0)));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Imu);
+
+void BM_Odometry(benchmark::State& state) {
+  const Scenario& s = Classroom();
+  const Trajectory traj(s.trajectory, s.duration_s);
+  OdometryModel odo(OdometrySpec{}, 1);
+  int k = 0;
+  for (auto _ : state) {
+    const double t = (k++ % 3600) / 20.0;
+    benchmark::DoNotOptimize(odo.Step(t, traj.BodyMotion(t, t + 0.05)));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Odometry);
+
+void BM_LaserScan(benchmark::State& state) {
+  const Scenario& s = Classroom();
+  const CollisionWorld world(s.world);
+  LaserModel laser(LaserSpec{}, 1);
+  const Trajectory traj(s.trajectory, s.duration_s);
+  int k = 0;
+  for (auto _ : state) {
+    const MotionState m = traj.At((k++ % 1800) / 10.0);
+    benchmark::DoNotOptimize(laser.Scan(world, {m.position.x(), m.position.y(), m.yaw}, m.t));
+  }
+  state.SetItemsProcessed(state.iterations() * 1081);
+  state.SetLabel("items = beams");
+}
+BENCHMARK(BM_LaserScan);
+
+void BM_Building1000Objects(benchmark::State& state) {
+  const Scenario s = Building1000();
+  const CollisionWorld world(s.world);
+  DetectionNoise noise(s.sensors.camera, s.world, s.classes, 1);
+  int k = 0;
+  for (auto _ : state) {
+    const Eigen::Vector3d cam(2 + (k % 48) * 2.0 + 1.0, 2 + ((k / 48) % 18) * 2.0 + 1.0, 1.2);
+    ++k;
+    benchmark::DoNotOptimize(noise.Apply(VisibleBoxes(s.world, world, s.sensors.camera, cam, 0.3), k / 15.0, 0));
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel("camera frames among 1000 objects");
+}
+BENCHMARK(BM_Building1000Objects);
+
+void BM_SimulateClassroom(benchmark::State& state) {
+  for (auto _ : state) {
+    Simulator sim(Classroom());
+    SensorFrame f;
+    long frames = 0;
+    while (sim.Next(&f)) ++frames;
+    benchmark::DoNotOptimize(frames);
+  }
+  state.SetLabel("180 s: camera 15 Hz + features, IMU 200 Hz, laser 10 Hz");
+}
+BENCHMARK(BM_SimulateClassroom)->Unit(benchmark::kSecond)->Iterations(3);
+
+}  // namespace
+}  // namespace semloc::sim
