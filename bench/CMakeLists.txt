@@ -2,6 +2,8 @@
 add_library(semloc_harness
   harness/plot.cc
   harness/commands.cc
+  harness/evaluator.cc
+  harness/options.cc
 )
 target_include_directories(semloc_harness PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(semloc_harness

@@ -18,6 +18,23 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--set", sim.overrides, "override a scenario key: section.key=value");
   sim_cmd->add_flag("-q,--quiet", sim.quiet, "print nothing on success");
 
+  semloc::harness::RunArgs run;
+  CLI::App* run_cmd = app.add_subcommand("run", "run the localization pipeline on a scenario (or a recorded dataset)");
+  run_cmd->add_option("scenario", run.scenario, "scenario YAML file")->required();
+  run_cmd->add_option("-o,--output", run.output_dir, "output directory")->required();
+  run_cmd->add_option("--set", run.overrides, "override a scenario key: section.key=value");
+  run_cmd->add_option("--dataset", run.dataset, "replay this recorded dataset instead of simulating");
+  run_cmd->add_flag("--check", run.check, "check the scenario's expect: bounds (exit 3 when one fails)");
+  run_cmd->add_flag("-q,--quiet", run.quiet, "print no summary");
+
+  semloc::harness::AblateArgs ablate;
+  CLI::App* ablate_cmd = app.add_subcommand("ablate", "ablation tables (the seeds' tables)");
+  ablate_cmd->add_option("what", ablate.what, "feature-points")->required();
+  ablate_cmd->add_option("scenario", ablate.scenario, "scenario YAML file")->required();
+  ablate_cmd->add_option("--seeds", ablate.seeds, "number of seeds (default 5)");
+  ablate_cmd->add_option("--set", ablate.overrides, "override a scenario key");
+  ablate_cmd->add_option("-o,--output", ablate.output, "also write the table (markdown) to this file");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -25,6 +42,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (sim_cmd->parsed()) return semloc::harness::RunSimCommand(sim);
+    if (run_cmd->parsed()) return semloc::harness::RunPipelineCommand(run);
+    if (ablate_cmd->parsed()) return semloc::harness::RunAblateCommand(ablate);
   } catch (const semloc::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

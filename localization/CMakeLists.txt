@@ -4,8 +4,13 @@ add_library(semloc_localization
   core/csv.cc
   core/dataset.cc
   core/equirect.cc
+  core/geometry2d.cc
   core/rng.cc
   core/stage_timer.cc
+  frontend/box_tracker.cc
+  frontend/spherical_ransac.cc
+  mcl/semantic_mcl.cc
+  pipeline.cc
 )
 add_library(semloc::localization ALIAS semloc_localization)
 target_include_directories(semloc_localization PUBLIC ${PROJECT_SOURCE_DIR})

@@ -50,4 +50,4 @@ sensors:
   imu: {rate: 200}
   laser: {rate: 10, height: 1.0}
 localization: {}
-expect: {}
+expect: {position_error_mean_m: 0.25, orientation_error_mean_rad: 0.08, convergence_time_s: 20, seeds: 3}

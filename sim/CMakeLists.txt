@@ -2,7 +2,6 @@
 # localization/core messages only; the pipeline never links against it.
 add_library(semloc_sim
   world/collision_world.cc
-  world/geometry2d.cc
   world/scenario.cc
   world/yaml_section.cc
   motion/trajectory.cc

@@ -3,10 +3,16 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
 
+#include "bench/harness/evaluator.h"
+#include "bench/harness/options.h"
 #include "bench/harness/plot.h"
 #include "localization/core/dataset.h"
+#include "localization/core/csv.h"
 #include "localization/core/error.h"
+#include "localization/pipeline.h"
 #include "sim/simulator.h"
 #include "sim/world/scenario.h"
 
@@ -49,6 +55,266 @@ int RunSimCommand(const SimArgs& args) {
     std::printf("  wrote %s/ (docs/dataset-format.md) and %s/floorplan.png\n", args.output_dir.c_str(),
                 args.output_dir.c_str());
   }
+  return 0;
+}
+
+namespace {
+
+struct RunResult {
+  std::string scenario;
+  uint64_t seed = 0;
+  FloorPlan map;
+  std::vector<GroundTruthPose> truth;
+  std::vector<FrameEstimate> estimates;
+  std::vector<KidnapEvent> kidnaps;
+  Evaluation eval;
+  StageTimes times;
+  double duration_s = 0, pipeline_s = 0, total_s = 0;
+  long glitches = 0;
+  std::vector<std::pair<std::string, long>> glitch_list;
+  double observations_per_frame = 0;
+};
+
+RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options, const std::string& dataset) {
+  RunResult r;
+  const auto start = std::chrono::steady_clock::now();
+  std::optional<sim::Simulator> simulator;
+  std::optional<DatasetReader> reader;
+  FrameSource* source;
+  if (dataset.empty()) {
+    simulator.emplace(scenario);
+    source = &*simulator;
+    r.map = scenario.world;
+    r.kidnaps = simulator->trajectory().kidnaps();
+    r.scenario = scenario.name;
+    r.seed = scenario.seed;
+  } else {
+    reader.emplace(dataset);
+    source = &*reader;
+    r.map = reader->map();
+    r.truth = ReadGroundTruth(dataset);
+    r.kidnaps = ReadEvents(dataset);
+    r.scenario = reader->meta().scenario;
+    r.seed = reader->meta().seed;
+  }
+  Pipeline pipeline(r.map, options);
+  SensorFrame frame;
+  double pipeline_s = 0, obs = 0;
+  while (source->Next(&frame)) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r.estimates.push_back(pipeline.Process(frame));
+    pipeline_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    obs += r.estimates.back().observations;
+    if (simulator) r.truth.push_back(simulator->truth());
+  }
+  if (reader) {
+    for (const auto& [k, v] : reader->glitches().skipped) r.glitch_list.emplace_back(k, v);
+    r.glitches = reader->glitches().Total();
+  }
+  if (r.truth.size() != r.estimates.size()) {
+    throw InputError(dataset + "/groundtruth.tum", 0,
+                     "has " + std::to_string(r.truth.size()) + " poses for " + std::to_string(r.estimates.size()) +
+                         " frames");
+  }
+  std::vector<Eigen::Vector3d> est;
+  for (const FrameEstimate& e : r.estimates) est.emplace_back(e.pose.x, e.pose.y, e.pose.theta);
+  r.eval = Evaluate(r.truth, est, r.kidnaps);
+  r.times = pipeline.times();
+  r.duration_s = r.truth.empty() ? 0 : r.truth.back().t - r.truth.front().t;
+  r.pipeline_s = pipeline_s;
+  r.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.observations_per_frame = r.estimates.empty() ? 0 : obs / r.estimates.size();
+  return r;
+}
+
+nlohmann::json StatsJson(const ErrorStats& s, bool p95) {
+  nlohmann::json j = {{"mean", s.mean}, {"std", s.std}, {"rmse", s.rmse}};
+  if (p95) j["p95"] = s.p95;
+  return j;
+}
+
+nlohmann::json MetricsJson(const RunResult& r, bool feature_points) {
+  nlohmann::json j;
+  j["scenario"] = r.scenario;
+  j["seed"] = r.seed;
+  j["frames"] = r.estimates.size();
+  j["feature_points"] = feature_points;
+  j["position_error_m"] = StatsJson(r.eval.position, true);
+  j["orientation_error_rad"] = StatsJson(r.eval.orientation, true);
+  j["whole_run"] = {{"position_error_m", StatsJson(r.eval.position_all, true)},
+                    {"orientation_error_rad", StatsJson(r.eval.orientation_all, true)}};
+  j["convergence_time_s"] = r.eval.convergence_time_s ? nlohmann::json(*r.eval.convergence_time_s) : nlohmann::json();
+  nlohmann::json rec = nlohmann::json::array();
+  for (const auto& k : r.eval.kidnap_recovery_s) rec.push_back(k ? nlohmann::json(*k) : nlohmann::json());
+  j["kidnap_recovery_s"] = rec;
+  j["observations_per_frame"] = r.observations_per_frame;
+  j["skipped_samples"] = r.glitches;
+  // Timing fields: the only outputs that differ between identical runs.
+  j["realtime_factor"] = r.pipeline_s > 0 ? r.duration_s / r.pipeline_s : 0.0;
+  j["frames_per_second"] = r.pipeline_s > 0 ? r.estimates.size() / r.pipeline_s : 0.0;
+  nlohmann::json stages;
+  for (const std::string& s : r.times.Stages()) {
+    const StageStats st = r.times.Stats(s);
+    stages[s] = {{"mean", st.mean_ms}, {"p50", st.p50_ms}, {"p95", st.p95_ms}, {"max", st.max_ms}};
+  }
+  j["stages_ms"] = stages;
+  return j;
+}
+
+void WriteRunOutputs(const std::string& dir, const RunResult& r, bool feature_points) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir, 0, "cannot create output directory: " + ec.message());
+  const fs::path d(dir);
+  std::string est_tum, truth_tum, errors = "t,position_error_m,orientation_error_rad,observations,spread_m\n";
+  Track truth{"ground truth", {}, {0, 90, 200}}, estimate{"estimate (MCL)", {}, {220, 40, 40}};
+  for (size_t i = 0; i < r.estimates.size(); ++i) {
+    const FrameEstimate& e = r.estimates[i];
+    AppendTumLine(&est_tum, e.t, {e.pose.x, e.pose.y, r.truth[i].position.z()}, e.pose.theta);
+    AppendTumLine(&truth_tum, r.truth[i].t, r.truth[i].position, r.truth[i].yaw);
+    AppendF(&errors, "%.6f,%.6f,%.6f,%d,%.6f\n", e.t, r.eval.position_error[i], r.eval.orientation_error[i],
+            e.observations, e.pose.position_spread_m);
+    truth.xy.push_back(r.truth[i].position.head<2>());
+    estimate.xy.emplace_back(e.pose.x, e.pose.y);
+  }
+  std::string timings = "stage,mean_ms,p50_ms,p95_ms,max_ms,count\n";
+  for (const std::string& s : r.times.Stages()) {
+    const StageStats st = r.times.Stats(s);
+    AppendF(&timings, "%s,%.6f,%.6f,%.6f,%.6f,%zu\n", s.c_str(), st.mean_ms, st.p50_ms, st.p95_ms, st.max_ms, st.count);
+  }
+  WriteFileAtomically(d / "estimate.tum", est_tum);
+  WriteFileAtomically(d / "groundtruth.tum", truth_tum);
+  WriteFileAtomically(d / "errors.csv", errors);
+  WriteFileAtomically(d / "timings.csv", timings);
+  WriteFileAtomically(d / "metrics.json", MetricsJson(r, feature_points).dump(1) + "\n");
+  WriteFloorPlanPng((d / "trajectory.png").string(), r.map, {truth, estimate},
+                    r.scenario + ": true and estimated trajectories");
+  WriteLinePlotPng((d / "errors.png").string(),
+                   {{"position error (m)", r.eval.t, r.eval.position_error, {220, 40, 40}},
+                    {"orientation error (rad)", r.eval.t, r.eval.orientation_error, {0, 90, 200}}},
+                   r.scenario + ": error over time", "time (s)", "error");
+}
+
+void PrintSummary(const RunResult& r, bool feature_points) {
+  const Evaluation& e = r.eval;
+  std::printf("semloc run: %s, seed %llu, %zu frames, %s\n", r.scenario.c_str(),
+              static_cast<unsigned long long>(r.seed), r.estimates.size(),
+              feature_points ? "boxes + feature points (Kalman tracks)" : "raw boxes (no feature points)");
+  if (e.convergence_time_s) {
+    std::printf("  converged after %.1f s (error < 1 m and 0.3 rad for 10 s)\n", *e.convergence_time_s);
+  } else {
+    std::printf("  did NOT converge (error < 1 m and 0.3 rad for 10 s never held)\n");
+  }
+  std::printf("  after convergence  position m:  mean %.3f  std %.3f  rmse %.3f  p95 %.3f  (%zu frames)\n",
+              e.position.mean, e.position.std, e.position.rmse, e.position.p95, e.position.count);
+  std::printf("                     orient rad:  mean %.3f  std %.3f  rmse %.3f  p95 %.3f\n", e.orientation.mean,
+              e.orientation.std, e.orientation.rmse, e.orientation.p95);
+  std::printf("  whole run          position m:  mean %.3f   orient rad: mean %.3f\n", e.position_all.mean,
+              e.orientation_all.mean);
+  for (size_t k = 0; k < e.kidnap_recovery_s.size(); ++k) {
+    if (e.kidnap_recovery_s[k]) std::printf("  kidnap %zu at %.1f s: recovered after %.1f s\n", k, r.kidnaps[k].t, *e.kidnap_recovery_s[k]);
+    else std::printf("  kidnap %zu at %.1f s: NOT recovered\n", k, r.kidnaps[k].t);
+  }
+  if (r.glitches > 0) {
+    std::printf("  skipped sensor samples: %ld\n", r.glitches);
+    for (const auto& [k, v] : r.glitch_list) std::printf("    %s: %ld\n", k.c_str(), v);
+  }
+  std::printf("  %.2f bearings per frame; pipeline %.2f s for %.1f s of data: %.0f frames/s, real-time factor %.1f"
+              " (run incl. simulation %.2f s)\n",
+              r.observations_per_frame, r.pipeline_s, r.duration_s, r.estimates.size() / std::max(r.pipeline_s, 1e-9),
+              r.duration_s / std::max(r.pipeline_s, 1e-9), r.total_s);
+  std::printf("  %-16s %10s %10s %10s\n", "stage", "mean ms", "p95 ms", "max ms");
+  for (const std::string& s : r.times.Stages()) {
+    const StageStats st = r.times.Stats(s);
+    std::printf("  %-16s %10.4f %10.4f %10.4f\n", s.c_str(), st.mean_ms, st.p95_ms, st.max_ms);
+  }
+}
+
+// Each expect: bound against the measured figure; prints both; true when all hold.
+bool CheckExpect(const sim::Scenario& s, const std::vector<RunResult>& runs) {
+  bool ok = true;
+  auto mean_of = [&](auto f) {
+    double sum = 0;
+    for (const RunResult& r : runs) sum += f(r);
+    return sum / runs.size();
+  };
+  for (const auto& [key, bound] : s.expect) {
+    if (key == "seeds") continue;
+    double measured = 0;
+    if (key == "position_error_mean_m") measured = mean_of([](const RunResult& r) { return r.eval.position.mean; });
+    else if (key == "position_error_p95_m") measured = mean_of([](const RunResult& r) { return r.eval.position.p95; });
+    else if (key == "position_error_rmse_m") measured = mean_of([](const RunResult& r) { return r.eval.position.rmse; });
+    else if (key == "orientation_error_mean_rad") measured = mean_of([](const RunResult& r) { return r.eval.orientation.mean; });
+    else if (key == "convergence_time_s")
+      measured = mean_of([](const RunResult& r) { return r.eval.convergence_time_s.value_or(INFINITY); });
+    const bool pass = measured <= bound;
+    std::printf("  expect %-28s measured %8.4f  bound %8.4f  %s\n", key.c_str(), measured, bound, pass ? "ok" : "FAILED");
+    ok = ok && pass;
+  }
+  return ok;
+}
+
+}  // namespace
+
+int RunPipelineCommand(const RunArgs& args) {
+  const sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
+  const PipelineOptions options = ReadPipelineOptions(scenario);
+  if (!args.dataset.empty()) DatasetReader probe(args.dataset);  // validate before writing anything
+  const RunResult r = RunOnce(scenario, options, args.dataset);
+  WriteRunOutputs(args.output_dir, r, options.feature_points);
+  if (!args.quiet) PrintSummary(r, options.feature_points);
+  if (!args.check) return 0;
+  const int seeds = static_cast<int>(scenario.expect.count("seeds") ? scenario.expect.at("seeds") : 1);
+  std::vector<RunResult> runs = {r};
+  for (int k = 1; k < seeds && args.dataset.empty(); ++k) {
+    std::vector<std::string> o = args.overrides;
+    o.push_back("seed=" + std::to_string(scenario.seed + k));
+    const sim::Scenario sk = sim::LoadScenario(args.scenario, o);
+    runs.push_back(RunOnce(sk, ReadPipelineOptions(sk), ""));
+  }
+  std::printf("semloc run --check: %s over %zu seed(s)\n", scenario.name.c_str(), runs.size());
+  return CheckExpect(scenario, runs) ? 0 : 3;
+}
+
+int RunAblateCommand(const AblateArgs& args) {
+  if (args.what != "feature-points") throw InputError("<command line>", 0, "ablate: unknown ablation '" + args.what + "' (expected feature-points)");
+  if (args.seeds < 1) throw InputError("<command line>", 0, "--seeds: expected >= 1");
+  const sim::Scenario base = sim::LoadScenario(args.scenario, args.overrides);
+  struct Row {
+    std::vector<double> pm, ps, om, os, conv;
+  } rows[2];
+  for (int k = 0; k < args.seeds; ++k) {
+    for (int with = 0; with < 2; ++with) {
+      std::vector<std::string> o = args.overrides;
+      o.push_back("seed=" + std::to_string(base.seed + k));
+      o.push_back(std::string("localization.feature_points=") + (with ? "true" : "false"));
+      const sim::Scenario s = sim::LoadScenario(args.scenario, o);
+      const RunResult r = RunOnce(s, ReadPipelineOptions(s), "");
+      rows[with].pm.push_back(r.eval.position.mean);
+      rows[with].ps.push_back(r.eval.position.std);
+      rows[with].om.push_back(r.eval.orientation.mean);
+      rows[with].os.push_back(r.eval.orientation.std);
+      rows[with].conv.push_back(r.eval.convergence_time_s.value_or(NAN));
+      std::fprintf(stderr, "  seed %llu %s: position %.3f m, orientation %.3f rad\n",
+                   static_cast<unsigned long long>(base.seed + k), with ? "with" : "without", r.eval.position.mean,
+                   r.eval.orientation.mean);
+    }
+  }
+  auto mean = [](const std::vector<double>& v) { return Stats(v).mean; };
+  auto sd = [](const std::vector<double>& v) { return Stats(v).std; };
+  std::string t;
+  AppendF(&t, "Table I analog: %s, %d seeds (mean over seeds +- std across seeds); paper values in brackets\n\n",
+          base.name.c_str(), args.seeds);
+  AppendF(&t, "| Error | Without feature points | With feature points |\n|---|---|---|\n");
+  AppendF(&t, "| Mean (m) | %.3f +- %.3f [0.47] | %.3f +- %.3f [0.40] |\n", mean(rows[0].pm), sd(rows[0].pm),
+          mean(rows[1].pm), sd(rows[1].pm));
+  AppendF(&t, "| Std (m) | %.3f [0.19] | %.3f [0.16] |\n", mean(rows[0].ps), mean(rows[1].ps));
+  AppendF(&t, "| Mean (rad) | %.3f +- %.3f [0.20] | %.3f +- %.3f [0.09] |\n", mean(rows[0].om), sd(rows[0].om),
+          mean(rows[1].om), sd(rows[1].om));
+  AppendF(&t, "| Std (rad) | %.3f [0.19] | %.3f [0.06] |\n", mean(rows[0].os), mean(rows[1].os));
+  AppendF(&t, "| Convergence (s) | %.1f | %.1f |\n", mean(rows[0].conv), mean(rows[1].conv));
+  std::fputs(t.c_str(), stdout);
+  if (!args.output.empty()) WriteFileAtomically(args.output, t);
   return 0;
 }
 

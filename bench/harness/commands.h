@@ -1,5 +1,6 @@
 // The `semloc` subcommands as library functions, so tests can call them. Each returns
-// the process exit code: 0 ok, 2 bad input (nothing written), 1 internal error.
+// the process exit code: 0 ok, 2 bad input (nothing written), 1 internal error, 3 an
+// `expect:` bound failed (run --check).
 #pragma once
 
 #include <string>
@@ -13,7 +14,25 @@ struct SimArgs {
   std::vector<std::string> overrides;  // --set key=value
   bool quiet = false;
 };
-
 int RunSimCommand(const SimArgs& args);
+
+struct RunArgs {
+  std::string scenario;
+  std::string output_dir;
+  std::vector<std::string> overrides;
+  std::string dataset;  // replay a recording instead of simulating
+  bool check = false;   // compare against the scenario's expect: block over expect.seeds seeds
+  bool quiet = false;
+};
+int RunPipelineCommand(const RunArgs& args);
+
+struct AblateArgs {
+  std::string what;  // "feature-points"
+  std::string scenario;
+  std::vector<std::string> overrides;
+  int seeds = 5;
+  std::string output;  // optional: write the table as markdown here
+};
+int RunAblateCommand(const AblateArgs& args);
 
 }  // namespace semloc::harness

@@ -6,7 +6,7 @@
 
 #include "localization/core/csv.h"
 #include "localization/core/error.h"
-#include "sim/world/geometry2d.h"
+#include "localization/core/geometry2d.h"
 #include "sim/world/yaml_section.h"
 
 namespace semloc::sim {
@@ -307,16 +307,6 @@ const std::vector<std::string>& ExpectKeys() {
       "position_error_mean_m", "position_error_p95_m",      "position_error_rmse_m",
       "orientation_error_mean_rad", "convergence_time_s",   "seeds"};
   return k;
-}
-
-bool InsideWorld(const FloorPlan& world, const Eigen::Vector2d& p, double tolerance_m) {
-  for (const Wall& w : world.walls) {
-    for (size_t i = 0; i + 1 < w.points.size(); ++i)
-      if (DistanceToSegment(p, w.points[i], w.points[i + 1]) <= tolerance_m) return true;
-    const bool closed = w.points.size() >= 3 && (w.points.front() - w.points.back()).norm() < 1e-9;
-    if (closed && InsidePolygon(p, w.points)) return true;
-  }
-  return false;
 }
 
 Scenario ParseScenario(const std::string& text, const std::string& file,

@@ -65,19 +65,19 @@ struct CameraSpec {
   double min_visible_fraction = 0.3;    // of the 9 sample points with a clear line of sight
   // jitter: white + first-order Gauss-Markov (time constant gm_tau_s), on centre (px)
   // and on size (fraction of the size)
-  double center_white_px = 2.0;
-  double center_gm_px = 6.0;
+  double center_white_px = 6.0;
+  double center_gm_px = 15.0;
   double size_white_frac = 0.04;
   double size_gm_frac = 0.08;
   double gm_tau_s = 1.0;
   // misses: p = miss_base + miss_small * exp(-(s - min_size) / miss_size_scale_deg)
-  double miss_base = 0.05;
+  double miss_base = 0.2;
   double miss_small = 0.4;
   double miss_size_scale_deg = 4.0;
   // motion blur: extra miss probability blur_miss_per_rad_s * (|yaw rate| - threshold)
   double blur_threshold_rad_s = 0.8;
   double blur_miss_per_rad_s = 0.5;
-  double false_positives_per_frame = 0.15;  // Poisson mean
+  double false_positives_per_frame = 0.3;  // Poisson mean
   double confusion_rate = 0.02;  // label swapped for a uniformly chosen other class
   // explicit confusion rows (true class -> {reported class: probability}); override rate
   std::map<std::string, std::map<std::string, double>> confusion;
@@ -164,7 +164,5 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file_name,
                        const std::vector<std::string>& overrides = {});
 
-// True when p lies inside a closed wall polyline, or within tolerance_m of any wall.
-bool InsideWorld(const FloorPlan& world, const Eigen::Vector2d& p, double tolerance_m = 0.1);
 
 }  // namespace semloc::sim

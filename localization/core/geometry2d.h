@@ -4,7 +4,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-namespace semloc::sim {
+#include "localization/core/floor_plan.h"
+
+namespace semloc {
 
 double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b);
 // Even-odd rule; the polygon is closed implicitly.
@@ -13,4 +15,8 @@ bool InsidePolygon(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>&
 bool SegmentsIntersect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
                        const Eigen::Vector2d& d);
 
-}  // namespace semloc::sim
+// True when p lies inside a closed wall polyline (first point == last), or within
+// tolerance_m of any wall (doors and windows sit on walls).
+bool InsideWorld(const FloorPlan& world, const Eigen::Vector2d& p, double tolerance_m = 0.1);
+
+}  // namespace semloc

@@ -1,8 +1,8 @@
-#include "sim/world/geometry2d.h"
+#include "localization/core/geometry2d.h"
 
 #include <algorithm>
 
-namespace semloc::sim {
+namespace semloc {
 
 double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
@@ -42,4 +42,14 @@ bool SegmentsIntersect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const
          (d4 == 0 && on(a, b, d));
 }
 
-}  // namespace semloc::sim
+bool InsideWorld(const FloorPlan& world, const Eigen::Vector2d& p, double tolerance_m) {
+  for (const Wall& w : world.walls) {
+    for (size_t i = 0; i + 1 < w.points.size(); ++i)
+      if (DistanceToSegment(p, w.points[i], w.points[i + 1]) <= tolerance_m) return true;
+    const bool closed = w.points.size() >= 3 && (w.points.front() - w.points.back()).norm() < 1e-9;
+    if (closed && InsidePolygon(p, w.points)) return true;
+  }
+  return false;
+}
+
+}  // namespace semloc

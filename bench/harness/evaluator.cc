@@ -1,0 +1,79 @@
+#include "bench/harness/evaluator.h"
+
+#include <cmath>
+#include <numeric>
+
+#include "localization/core/angles.h"
+#include "localization/core/stage_timer.h"
+
+namespace semloc::harness {
+namespace {
+constexpr double kConvergedPositionM = 1.0, kConvergedOrientationRad = 0.3, kHoldS = 10.0;
+
+// First index >= from at which the errors stay converged for kHoldS (or to the end,
+// if at least kHoldS remain... or the run ends converged).
+std::optional<size_t> Converged(const Evaluation& e, size_t from) {
+  const size_t n = e.t.size();
+  size_t start = from;
+  bool run = false;
+  for (size_t i = from; i < n; ++i) {
+    const bool ok = e.position_error[i] < kConvergedPositionM && e.orientation_error[i] < kConvergedOrientationRad;
+    if (!ok) {
+      run = false;
+      continue;
+    }
+    if (!run) start = i, run = true;
+    if (e.t[i] - e.t[start] >= kHoldS) return start;
+  }
+  if (run && e.t.back() - e.t[start] >= 0.5 * kHoldS) return start;
+  return std::nullopt;
+}
+}  // namespace
+
+ErrorStats Stats(const std::vector<double>& v) {
+  ErrorStats s;
+  s.count = v.size();
+  if (v.empty()) return s;
+  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+  double ss = 0, sq = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean), sq += x * x;
+  s.std = v.size() > 1 ? std::sqrt(ss / (v.size() - 1)) : 0.0;
+  s.rmse = std::sqrt(sq / v.size());
+  s.p95 = Percentile(v, 0.95);
+  return s;
+}
+
+Evaluation Evaluate(const std::vector<GroundTruthPose>& truth, const std::vector<Eigen::Vector3d>& est,
+                    const std::vector<KidnapEvent>& kidnaps) {
+  Evaluation e;
+  for (size_t i = 0; i < truth.size() && i < est.size(); ++i) {
+    e.t.push_back(truth[i].t);
+    e.position_error.push_back(std::hypot(est[i].x() - truth[i].position.x(), est[i].y() - truth[i].position.y()));
+    e.orientation_error.push_back(std::abs(AngleDiff(est[i].z(), truth[i].yaw)));
+  }
+  if (e.t.empty()) return e;
+  std::vector<char> counted(e.t.size(), 0);
+  const std::optional<size_t> c = Converged(e, 0);
+  if (c) {
+    e.convergence_time_s = e.t[*c] - e.t.front();
+    for (size_t i = *c; i < e.t.size(); ++i) counted[i] = 1;
+  }
+  for (const KidnapEvent& k : kidnaps) {
+    size_t from = 0;
+    while (from < e.t.size() && e.t[from] < k.t) ++from;
+    const std::optional<size_t> r = Converged(e, from);
+    e.kidnap_recovery_s.push_back(r ? std::optional<double>(e.t[*r] - k.t) : std::nullopt);
+    const size_t until = r ? *r : e.t.size();
+    for (size_t i = from; i < until; ++i) counted[i] = 0;
+  }
+  std::vector<double> p, o;
+  for (size_t i = 0; i < e.t.size(); ++i)
+    if (counted[i]) p.push_back(e.position_error[i]), o.push_back(e.orientation_error[i]);
+  e.position = Stats(p);
+  e.orientation = Stats(o);
+  e.position_all = Stats(e.position_error);
+  e.orientation_all = Stats(e.orientation_error);
+  return e;
+}
+
+}  // namespace semloc::harness

@@ -1,0 +1,72 @@
+#include "bench/harness/options.h"
+
+#include "sim/world/yaml_section.h"
+
+namespace semloc::harness {
+
+PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
+  PipelineOptions o;
+  o.mcl.seed = s.seed;
+  o.feature_points = s.sensors.features.enabled;
+  YAML::Node node = s.localization && s.localization.IsMap() ? s.localization : YAML::Node(YAML::NodeType::Map);
+  sim::YamlSection l(node, "localization", s.file, s.overridden);
+  l.Get("particles", &o.mcl.particles, 1);
+  l.Get("feature_points", &o.feature_points);
+  if (o.feature_points && !s.sensors.features.enabled) {
+    l.Fail("feature_points", "feature points need sensors.features");
+  }
+  std::string fusion = "product";
+  l.Get("fusion", &fusion);
+  if (fusion == "product") o.mcl.fusion = Fusion::kProduct;
+  else if (fusion == "geometric") o.mcl.fusion = Fusion::kGeometricMean;
+  else l.Fail("fusion", "expected 'product' (seed Eq. 2) or 'geometric' (Eq. 3), found '" + fusion + "'");
+  l.Get("smoothing_lambda", &o.mcl.smoothing_lambda, 0.0);
+  l.Get("bearing_sigma", &o.mcl.bearing_sigma_rad, 0.0);
+  l.GetProbability("outlier_prob", &o.mcl.outlier_prob);
+  l.Get("max_range", &o.mcl.max_range_m, 0.0);
+  l.GetProbability("resample_ess", &o.mcl.resample_ess_fraction);
+  l.Get("use_odometry", &o.use_odometry);
+  std::string init = "global";
+  l.Get("init", &init);
+  if (init != "global" && init != "prior") l.Fail("init", "expected 'global' or 'prior', found '" + init + "'");
+  o.global_init = init == "global";
+  if (l.Has("prior")) {
+    const auto p = l.Numbers("prior", 3, 3);
+    o.prior_x = p[0], o.prior_y = p[1], o.prior_theta = p[2];
+  } else {
+    l.Take("prior");
+    if (!o.global_init) l.Fail("init", "init: prior needs prior: [x, y, theta]");
+  }
+  l.Get("prior_sigma_xy", &o.prior_sigma_xy, 0.0);
+  l.Get("prior_sigma_theta", &o.prior_sigma_theta, 0.0);
+  sim::YamlSection t = l.Child("tracker");
+  t.Get("max_center_distance_px", &o.tracker.max_center_distance_px, 0.0);
+  t.Get("max_size_ratio", &o.tracker.max_size_ratio, 1.0);
+  t.Get("max_missed_frames", &o.tracker.max_missed_frames, 0);
+  t.Get("min_track_length", &o.tracker.min_track_length, 1);
+  t.Get("center_sigma_px", &o.tracker.center_sigma_px, 0.0);
+  t.Get("velocity_sigma_px_s", &o.tracker.velocity_sigma_px_s, 0.0);
+  t.Get("accel_sigma_px_s2", &o.tracker.accel_sigma_px_s2, 0.0);
+  t.Finish();
+  sim::YamlSection r = l.Child("ransac");
+  r.Get("iterations", &o.ransac.iterations, 1);
+  r.Get("threshold_rad", &o.ransac.threshold_rad, 0.0);
+  r.Finish();
+  sim::YamlSection m = l.Child("motion");
+  m.GetNonNegative("gyro_noise", &o.mcl.gyro_noise_rad_sqrt_s);
+  m.GetNonNegative("velocity_noise", &o.mcl.velocity_noise_m_s_sqrt_s);
+  m.GetNonNegative("position_noise", &o.mcl.position_noise_m_sqrt_s);
+  m.GetNonNegative("odom_alpha1", &o.mcl.odom_alpha1);
+  m.GetNonNegative("odom_alpha2", &o.mcl.odom_alpha2);
+  m.GetNonNegative("odom_alpha3", &o.mcl.odom_alpha3);
+  m.GetNonNegative("odom_alpha4", &o.mcl.odom_alpha4);
+  m.Finish();
+  sim::YamlSection a = l.Child("augmented");
+  a.GetProbability("alpha_slow", &o.mcl.alpha_slow);
+  a.GetProbability("alpha_fast", &o.mcl.alpha_fast);
+  a.Finish();
+  l.Finish();
+  return o;
+}
+
+}  // namespace semloc::harness

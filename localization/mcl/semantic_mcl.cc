@@ -1,0 +1,212 @@
+#include "localization/mcl/semantic_mcl.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "localization/core/angles.h"
+#include "localization/core/geometry2d.h"
+
+namespace semloc {
+
+SemanticMcl::SemanticMcl(const FloorPlan& map, const MclOptions& options)
+    : map_(map), options_(options), rng_(options.seed, "mcl") {
+  for (const MapObject& o : map_.objects) {
+    auto it = std::find(class_names_.begin(), class_names_.end(), o.class_name);
+    size_t c = it - class_names_.begin();
+    if (it == class_names_.end()) {
+      class_names_.push_back(o.class_name);
+      obj_x_.emplace_back();
+      obj_y_.emplace_back();
+    }
+    obj_x_[c].push_back(o.x);
+    obj_y_[c].push_back(o.y);
+  }
+  lo_ = Eigen::Vector2d::Constant(INFINITY);
+  hi_ = Eigen::Vector2d::Constant(-INFINITY);
+  for (const Wall& w : map_.walls)
+    for (const auto& p : w.points) lo_ = lo_.cwiseMin(p), hi_ = hi_.cwiseMax(p);
+  const int n = options_.particles;
+  x_.resize(n), y_.resize(n), theta_.resize(n), vx_.resize(n), vy_.resize(n), w_.assign(n, 1.0 / n);
+}
+
+void SemanticMcl::SampleFreeSpace(int i) {
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const Eigen::Vector2d p(rng_.Uniform(lo_.x(), hi_.x()), rng_.Uniform(lo_.y(), hi_.y()));
+    if (attempt < 999 && !InsideWorld(map_, p, 0.0)) continue;
+    x_[i] = p.x();
+    y_[i] = p.y();
+    break;
+  }
+  theta_[i] = rng_.Uniform(-kPi, kPi);
+  vx_[i] = rng_.Normal(options_.initial_speed_sigma_m_s);
+  vy_[i] = rng_.Normal(options_.initial_speed_sigma_m_s);
+}
+
+void SemanticMcl::InitializeUniform() {
+  for (int i = 0; i < size(); ++i) SampleFreeSpace(i);
+  std::fill(w_.begin(), w_.end(), 1.0 / size());
+}
+
+void SemanticMcl::InitializeGaussian(double x, double y, double theta, double sxy, double sth) {
+  for (int i = 0; i < size(); ++i) {
+    x_[i] = x + rng_.Normal(sxy);
+    y_[i] = y + rng_.Normal(sxy);
+    theta_[i] = WrapAngle(theta + rng_.Normal(sth));
+    vx_[i] = rng_.Normal(options_.initial_speed_sigma_m_s);
+    vy_[i] = rng_.Normal(options_.initial_speed_sigma_m_s);
+  }
+  std::fill(w_.begin(), w_.end(), 1.0 / size());
+}
+
+void SemanticMcl::PredictImu(const std::vector<ImuSample>& samples, double t_from, double t_to) {
+  // Preintegrate in the body frame at t_from: heading change, velocity and position
+  // increments (2D, level IMU: the horizontal specific force is the acceleration).
+  double dth = 0, t_prev = t_from;
+  Eigen::Vector2d dv = Eigen::Vector2d::Zero(), dp = Eigen::Vector2d::Zero();
+  for (const ImuSample& s : samples) {
+    const double dt = std::clamp(s.t - t_prev, 0.0, 0.05);  // gaps: no extrapolation past 50 ms
+    t_prev = s.t;
+    if (dt <= 0) continue;
+    const double c = std::cos(dth), sn = std::sin(dth);
+    const Eigen::Vector2d a(c * s.accel_m_s2.x() - sn * s.accel_m_s2.y(), sn * s.accel_m_s2.x() + c * s.accel_m_s2.y());
+    dp += dv * dt + 0.5 * a * dt * dt;
+    dv += a * dt;
+    dth += s.gyro_rad_s.z() * dt;
+  }
+  const double T = std::max(t_to - t_from, 0.0);
+  const double sg = options_.gyro_noise_rad_sqrt_s * std::sqrt(T);
+  const double sv = options_.velocity_noise_m_s_sqrt_s * std::sqrt(T);
+  const double sp = options_.position_noise_m_sqrt_s * std::sqrt(T);
+  for (int i = 0; i < size(); ++i) {
+    const double c = std::cos(theta_[i]), s = std::sin(theta_[i]);
+    x_[i] += vx_[i] * T + c * dp.x() - s * dp.y() + rng_.Normal(sp);
+    y_[i] += vy_[i] * T + s * dp.x() + c * dp.y() + rng_.Normal(sp);
+    vx_[i] += c * dv.x() - s * dv.y() + rng_.Normal(sv);
+    vy_[i] += s * dv.x() + c * dv.y() + rng_.Normal(sv);
+    theta_[i] = WrapAngle(theta_[i] + dth + rng_.Normal(sg));
+  }
+}
+
+void SemanticMcl::PredictOdometry(const OdomSample& a, const OdomSample& b) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double trans = std::hypot(dx, dy);
+  const double rot1 = trans > 1e-6 ? AngleDiff(std::atan2(dy, dx), a.theta) : 0.0;
+  const double rot2 = AngleDiff(AngleDiff(b.theta, a.theta), rot1);
+  const MclOptions& o = options_;
+  const double s_r1 = std::sqrt(o.odom_alpha1 * rot1 * rot1 + o.odom_alpha2 * trans * trans);
+  const double s_tr = std::sqrt(o.odom_alpha3 * trans * trans + o.odom_alpha4 * (rot1 * rot1 + rot2 * rot2));
+  const double s_r2 = std::sqrt(o.odom_alpha1 * rot2 * rot2 + o.odom_alpha2 * trans * trans);
+  for (int i = 0; i < size(); ++i) {
+    const double r1 = rot1 - rng_.Normal(s_r1), tr = trans - rng_.Normal(s_tr), r2 = rot2 - rng_.Normal(s_r2);
+    x_[i] += tr * std::cos(theta_[i] + r1);
+    y_[i] += tr * std::sin(theta_[i] + r1);
+    theta_[i] = WrapAngle(theta_[i] + r1 + r2);
+  }
+}
+
+double SemanticMcl::LogLikelihood(int i, const std::vector<int>& cls, const std::vector<double>& ca,
+                                  const std::vector<double>& sa) const {
+  const double kappa = 1.0 / (options_.bearing_sigma_rad * options_.bearing_sigma_rad);
+  const double norm = std::sqrt(kappa / kTwoPi);  // von Mises normaliser for large kappa
+  const double eps = options_.outlier_prob, uniform = eps / kTwoPi;
+  const double r2max = options_.max_range_m * options_.max_range_m;
+  const double px = x_[i], py = y_[i];
+  const double ct = std::cos(theta_[i]), st = std::sin(theta_[i]);
+  double sum = 0;
+  for (size_t k = 0; k < cls.size(); ++k) {
+    double best = -1.0;  // max cos(error) over same-class objects (Eq. 4)
+    if (cls[k] >= 0) {
+      const double dx = ct * ca[k] - st * sa[k], dy = st * ca[k] + ct * sa[k];  // observed direction in the map
+      const std::vector<double>& ox = obj_x_[cls[k]];
+      const std::vector<double>& oy = obj_y_[cls[k]];
+      for (size_t j = 0; j < ox.size(); ++j) {
+        const double mx = ox[j] - px, my = oy[j] - py;
+        const double r2 = mx * mx + my * my;
+        if (r2 > r2max || r2 < 1e-12) continue;
+        const double c = (dx * mx + dy * my) / std::sqrt(r2);
+        best = std::max(best, c);
+      }
+    }
+    sum += std::log((1 - eps) * norm * std::exp(kappa * (best - 1)) + uniform);
+  }
+  return sum;
+}
+
+bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
+  if (z.empty()) return false;
+  std::vector<int> cls(z.size());
+  std::vector<double> ca(z.size()), sa(z.size());
+  for (size_t k = 0; k < z.size(); ++k) {
+    auto it = std::find(class_names_.begin(), class_names_.end(), z[k].class_name);
+    cls[k] = it == class_names_.end() ? -1 : static_cast<int>(it - class_names_.begin());
+    ca[k] = std::cos(z[k].bearing_rad);
+    sa[k] = std::sin(z[k].bearing_rad);
+  }
+  const double scale = options_.fusion == Fusion::kProduct ? 1.0 : options_.smoothing_lambda / z.size();
+  std::vector<double> lw(size());
+  double max_lw = -INFINITY;
+  for (int i = 0; i < size(); ++i) {
+    lw[i] = scale * LogLikelihood(i, cls, ca, sa);
+    max_lw = std::max(max_lw, lw[i]);
+  }
+  // Average per-observation likelihood for augmented MCL, relative to a uniform bearing.
+  double total = 0, mean_like = 0;
+  for (int i = 0; i < size(); ++i) {
+    const double l = std::exp(lw[i] - max_lw);
+    mean_like += w_[i] * std::exp(lw[i] / (scale * z.size()) + std::log(kTwoPi));
+    w_[i] *= l;
+    total += w_[i];
+  }
+  if (!(total > 0) || !std::isfinite(total)) {
+    std::fill(w_.begin(), w_.end(), 1.0 / size());
+  } else {
+    for (double& w : w_) w /= total;
+  }
+  if (options_.alpha_fast > 0) {
+    if (w_slow_ == 0) w_slow_ = w_fast_ = mean_like;
+    w_slow_ += options_.alpha_slow * (mean_like - w_slow_);
+    w_fast_ += options_.alpha_fast * (mean_like - w_fast_);
+  }
+  return true;
+}
+
+double SemanticMcl::EffectiveSampleSize() const {
+  double s = 0;
+  for (double w : w_) s += w * w;
+  return s > 0 ? 1.0 / s : 0.0;
+}
+
+bool SemanticMcl::ResampleIfNeeded() {
+  if (EffectiveSampleSize() >= options_.resample_ess_fraction * size()) return false;
+  const int n = size();
+  const double inject = options_.alpha_fast > 0 && w_slow_ > 0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0;
+  std::vector<double> x(n), y(n), th(n), vx(n), vy(n);
+  const double step = 1.0 / n;
+  double u = rng_.Uniform(0, step), c = w_[0];
+  int j = 0;
+  for (int i = 0; i < n; ++i, u += step) {
+    while (u > c && j < n - 1) c += w_[++j];
+    x[i] = x_[j], y[i] = y_[j], th[i] = theta_[j], vx[i] = vx_[j], vy[i] = vy_[j];
+  }
+  x_.swap(x), y_.swap(y), theta_.swap(th), vx_.swap(vx), vy_.swap(vy);
+  for (int i = 0; i < n; ++i)
+    if (inject > 0 && rng_.Uniform() < inject) SampleFreeSpace(i);
+  std::fill(w_.begin(), w_.end(), 1.0 / n);
+  return true;
+}
+
+PoseEstimate SemanticMcl::Estimate() const {
+  PoseEstimate e;
+  double sx = 0, sy = 0;
+  for (int i = 0; i < size(); ++i) sx += w_[i] * x_[i], sy += w_[i] * y_[i];
+  e.x = sx;
+  e.y = sy;
+  e.theta = CircularMean(theta_, w_);
+  double var = 0;
+  for (int i = 0; i < size(); ++i) var += w_[i] * ((x_[i] - sx) * (x_[i] - sx) + (y_[i] - sy) * (y_[i] - sy));
+  e.position_spread_m = std::sqrt(var);
+  return e;
+}
+
+}  // namespace semloc

@@ -1,0 +1,106 @@
+#include "localization/pipeline.h"
+
+#include <unordered_map>
+
+namespace semloc {
+
+Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
+    : options_(options), mcl_(map, options.mcl), ransac_rng_(options.mcl.seed, "ransac") {
+  if (options_.global_init) {
+    mcl_.InitializeUniform();
+  } else {
+    mcl_.InitializeGaussian(options_.prior_x, options_.prior_y, options_.prior_theta, options_.prior_sigma_xy,
+                            options_.prior_sigma_theta);
+  }
+}
+
+std::vector<std::optional<Eigen::Vector2d>> Pipeline::FeatureVelocities(const CameraFrame& cam, double dt,
+                                                                        FrameEstimate* est) {
+  std::vector<std::optional<Eigen::Vector2d>> vel(cam.detections.size());
+  if (!previous_camera_ || dt <= 0) return vel;
+  // Correspondences by id between consecutive frames.
+  std::unordered_map<int64_t, const FeatureObservation*> prev;
+  for (const FeatureObservation& f : previous_camera_->features) prev[f.id] = &f;
+  std::vector<Eigen::Vector3d> f1, f2;
+  std::vector<const FeatureObservation*> a, b;
+  for (const FeatureObservation& f : cam.features) {
+    auto it = prev.find(f.id);
+    if (it == prev.end()) continue;
+    f1.push_back(it->second->bearing);
+    f2.push_back(f.bearing);
+    a.push_back(it->second);
+    b.push_back(&f);
+  }
+  est->correspondences = static_cast<int>(f1.size());
+  RansacResult r;
+  {
+    ScopedStageTimer timer(&times_, "features_ransac");
+    r = SphericalRansac(f1, f2, options_.ransac, &ransac_rng_);
+  }
+  est->inliers = r.inliers;
+  if (!r.ok) return vel;
+  ScopedStageTimer timer(&times_, "features_tag");
+  const int W = cam.camera.width;
+  for (size_t k = 0; k < cam.detections.size(); ++k) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int n = 0;
+    for (size_t i = 0; i < f1.size(); ++i) {
+      if (!r.inlier[i] || !InsideBox(cam.detections[k], b[i]->u, b[i]->v, W)) continue;
+      sum += Eigen::Vector2d(WrapPixels(b[i]->u - a[i]->u, W), b[i]->v - a[i]->v);
+      ++n;
+    }
+    if (n > 0) vel[k] = sum / (n * dt);
+  }
+  return vel;
+}
+
+FrameEstimate Pipeline::Process(const SensorFrame& frame) {
+  FrameEstimate est;
+  est.t = frame.t;
+  const double t_from = started_ ? last_t_ : (frame.imu.empty() ? frame.t : frame.imu.front().t);
+  const double dt = started_ ? frame.t - last_t_ : 0.0;
+  {
+    ScopedStageTimer timer(&times_, "mcl_predict");
+    if (options_.use_odometry && !frame.odom.empty()) {
+      for (const OdomSample& o : frame.odom) {
+        if (last_odom_) mcl_.PredictOdometry(*last_odom_, o);
+        last_odom_ = o;
+      }
+    } else if (!frame.imu.empty() && started_) {
+      mcl_.PredictImu(frame.imu, t_from, frame.t);
+    }
+  }
+  started_ = true;
+  last_t_ = frame.t;
+  if (frame.camera) {
+    const CameraFrame& cam = *frame.camera;
+    std::vector<BearingObservation> z;
+    if (options_.feature_points) {
+      if (!tracker_) tracker_.emplace(cam.camera, options_.tracker);
+      const auto vel = FeatureVelocities(cam, dt, &est);
+      {
+        ScopedStageTimer timer(&times_, "tracker");
+        tracker_->Step(frame.t, cam.detections, vel);
+      }
+      ScopedStageTimer timer(&times_, "bearing");
+      for (const Track* tr : tracker_->Confirmed()) z.push_back({tr->class_name, cam.camera.BearingFromU(tr->x[0])});
+    } else {
+      ScopedStageTimer timer(&times_, "bearing");
+      for (const Detection& d : cam.detections) z.push_back({d.class_name, BoxBearing(d, cam.camera)});
+    }
+    est.observations = static_cast<int>(z.size());
+    {
+      ScopedStageTimer timer(&times_, "mcl_update");
+      mcl_.Update(z);
+    }
+    {
+      ScopedStageTimer timer(&times_, "mcl_resample");
+      mcl_.ResampleIfNeeded();
+    }
+    previous_camera_ = cam;
+  }
+  est.pose = mcl_.Estimate();
+  return est;
+}
+
+}  // namespace semloc

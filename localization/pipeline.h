@@ -1,0 +1,58 @@
+// The composed semantic localization pipeline of the seed (Pathak et al.): boxes ->
+// bearings; feature correspondences -> spherical RANSAC -> inliers tagged by box ->
+// box velocities; per-box constant-velocity Kalman tracks; MCL on the floor plan with an
+// IMU (or wheel odometry) motion model. With feature_points = false the raw boxes go
+// straight to MCL (the seed's baseline, its ref. [13]). Every stage runs under a timer.
+// It never sees ground truth: its inputs are the FloorPlan and SensorFrames.
+#pragma once
+
+#include <optional>
+
+#include "localization/core/floor_plan.h"
+#include "localization/core/messages.h"
+#include "localization/core/stage_timer.h"
+#include "localization/frontend/box_tracker.h"
+#include "localization/frontend/spherical_ransac.h"
+#include "localization/mcl/semantic_mcl.h"
+
+namespace semloc {
+
+struct PipelineOptions {
+  bool feature_points = true;
+  bool use_odometry = true;  // wheel odometry drives the motion model when present
+  bool global_init = true;   // uniform over the free space; else the prior below
+  double prior_x = 0, prior_y = 0, prior_theta = 0, prior_sigma_xy = 0.5, prior_sigma_theta = 0.2;
+  MclOptions mcl;
+  TrackerOptions tracker;
+  RansacOptions ransac;
+};
+
+struct FrameEstimate {
+  double t = 0;
+  PoseEstimate pose;
+  int observations = 0;     // bearings given to MCL this frame
+  int correspondences = 0;  // feature pairs into RANSAC
+  int inliers = 0;
+};
+
+class Pipeline {
+ public:
+  Pipeline(const FloorPlan& map, const PipelineOptions& options);
+  FrameEstimate Process(const SensorFrame& frame);
+  const StageTimes& times() const { return times_; }
+
+ private:
+  std::vector<std::optional<Eigen::Vector2d>> FeatureVelocities(const CameraFrame& cam, double dt, FrameEstimate* est);
+
+  PipelineOptions options_;
+  SemanticMcl mcl_;
+  std::optional<BoxTracker> tracker_;
+  Rng ransac_rng_;
+  StageTimes times_;
+  std::optional<CameraFrame> previous_camera_;
+  std::optional<OdomSample> last_odom_;
+  double last_t_ = 0;
+  bool started_ = false;
+};
+
+}  // namespace semloc
