@@ -57,6 +57,6 @@ sensors:
   imu: {{rate: 200}}
   laser: {{rate: 10, height: 1.0}}
 localization: {{}}
-expect: {{}}
+expect: {{position_error_mean_m: 0.3, orientation_error_mean_rad: 0.05, convergence_time_s: 80}}
 """
 open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "office.yaml"), "w").write(out)

@@ -7,6 +7,7 @@ add_executable(semloc_tests
   equirect_test.cc
   imu_model_test.cc
   laser_model_test.cc
+  pipeline_test.cc
   scenario_test.cc
   trajectory_test.cc
 )
@@ -16,3 +17,12 @@ target_compile_definitions(semloc_tests PRIVATE
   SEMLOC_BINARY="$<TARGET_FILE:semloc>")
 add_dependencies(semloc_tests semloc)
 gtest_discover_tests(semloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+
+# Scenario regression: every scenario in scenarios/ is a test of its own expect: bounds.
+file(GLOB SEMLOC_SCENARIOS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+foreach(scenario ${SEMLOC_SCENARIOS})
+  get_filename_component(name ${scenario} NAME_WE)
+  add_test(NAME scenario.${name}
+           COMMAND semloc run ${scenario} -o ${CMAKE_BINARY_DIR}/scenario_runs/${name} --check)
+  set_tests_properties(scenario.${name} PROPERTIES LABELS scenario TIMEOUT 600)
+endforeach()

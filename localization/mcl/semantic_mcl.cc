@@ -22,6 +22,12 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const MclOptions& options)
     obj_x_[c].push_back(o.x);
     obj_y_[c].push_back(o.y);
   }
+  class_begin_.push_back(0);
+  for (size_t c = 0; c < class_names_.size(); ++c) {
+    obj_flat_x_.insert(obj_flat_x_.end(), obj_x_[c].begin(), obj_x_[c].end());
+    obj_flat_y_.insert(obj_flat_y_.end(), obj_y_[c].begin(), obj_y_[c].end());
+    class_begin_.push_back(static_cast<int>(obj_flat_x_.size()));
+  }
   lo_ = Eigen::Vector2d::Constant(INFINITY);
   hi_ = Eigen::Vector2d::Constant(-INFINITY);
   for (const Wall& w : map_.walls)
@@ -108,27 +114,35 @@ void SemanticMcl::PredictOdometry(const OdomSample& a, const OdomSample& b) {
 double SemanticMcl::LogLikelihood(int i, const std::vector<int>& cls, const std::vector<double>& ca,
                                   const std::vector<double>& sa) const {
   const double kappa = 1.0 / (options_.bearing_sigma_rad * options_.bearing_sigma_rad);
-  const double norm = std::sqrt(kappa / kTwoPi);  // von Mises normaliser for large kappa
-  const double eps = options_.outlier_prob, uniform = eps / kTwoPi;
+  const double eps = options_.outlier_prob;
+  const double log_inlier = std::log((1 - eps) * std::sqrt(kappa / kTwoPi));  // von Mises, large kappa
+  const double log_uniform = std::log(eps / kTwoPi);
   const double r2max = options_.max_range_m * options_.max_range_m;
   const double px = x_[i], py = y_[i];
   const double ct = std::cos(theta_[i]), st = std::sin(theta_[i]);
+  // Unit directions from the particle to every map object (0 when out of range, which
+  // scores as a 90-degree error), once per particle for all observations.
+  thread_local std::vector<double> ux, uy;
+  ux.resize(obj_flat_x_.size());
+  uy.resize(obj_flat_x_.size());
+  for (size_t j = 0; j < obj_flat_x_.size(); ++j) {
+    const double mx = obj_flat_x_[j] - px, my = obj_flat_y_[j] - py;
+    const double r2 = mx * mx + my * my;
+    const double inv = (r2 > r2max || r2 < 1e-12) ? 0.0 : 1.0 / std::sqrt(r2);
+    ux[j] = mx * inv;
+    uy[j] = my * inv;
+  }
   double sum = 0;
   for (size_t k = 0; k < cls.size(); ++k) {
     double best = -1.0;  // max cos(error) over same-class objects (Eq. 4)
     if (cls[k] >= 0) {
       const double dx = ct * ca[k] - st * sa[k], dy = st * ca[k] + ct * sa[k];  // observed direction in the map
-      const std::vector<double>& ox = obj_x_[cls[k]];
-      const std::vector<double>& oy = obj_y_[cls[k]];
-      for (size_t j = 0; j < ox.size(); ++j) {
-        const double mx = ox[j] - px, my = oy[j] - py;
-        const double r2 = mx * mx + my * my;
-        if (r2 > r2max || r2 < 1e-12) continue;
-        const double c = (dx * mx + dy * my) / std::sqrt(r2);
-        best = std::max(best, c);
-      }
+      for (int j = class_begin_[cls[k]]; j < class_begin_[cls[k] + 1]; ++j) best = std::max(best, dx * ux[j] + dy * uy[j]);
     }
-    sum += std::log((1 - eps) * norm * std::exp(kappa * (best - 1)) + uniform);
+    // log((1 - eps) vM + eps / 2pi) as a log-sum-exp; the far tail needs no exp.
+    const double a = log_inlier + kappa * (best - 1);
+    sum += a < log_uniform - 30 ? log_uniform
+                                : std::max(a, log_uniform) + std::log1p(std::exp(-std::abs(a - log_uniform)));
   }
   return sum;
 }

@@ -93,6 +93,8 @@ class SemanticMcl {
   // map objects grouped by class (SoA)
   std::vector<std::string> class_names_;
   std::vector<std::vector<double>> obj_x_, obj_y_;
+  std::vector<double> obj_flat_x_, obj_flat_y_;  // all objects, class by class
+  std::vector<int> class_begin_;                 // class c is [class_begin_[c], class_begin_[c + 1])
   Eigen::Vector2d lo_, hi_;  // bounding box of the walls
   // particles (SoA)
   std::vector<double> x_, y_, theta_, vx_, vy_, w_;
