@@ -148,3 +148,30 @@ TEST_F(DatasetTest, TimeGoingBackwardsIsAnErrorOrASkippedSample) {
 
 }  // namespace
 }  // namespace semloc
+
+namespace semloc {
+namespace {
+
+// The pipeline: same seed and options give the same estimates byte for byte, and a
+// recorded dataset replays through the same pipeline.
+TEST(RunCommand, DeterministicAndReplaysARecordedDataset) {
+  const fs::path root = fs::temp_directory_path() / ("semloc_run_test_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root);
+  std::ofstream(root / "room.yaml") << testing::RoomScenarioYaml();
+  const std::string scenario = (root / "room.yaml").string();
+  const std::vector<std::string> set = {"localization.particles=500"};
+  ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "a").string(), set, "", false, true}), 0);
+  ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "b").string(), set, "", false, true}), 0);
+  for (const char* f : {"estimate.tum", "groundtruth.tum", "errors.csv", "trajectory.png", "errors.png"}) {
+    EXPECT_EQ(Slurp(root / "a" / f), Slurp(root / "b" / f)) << f;
+  }
+  ASSERT_EQ(harness::RunSimCommand({scenario, (root / "data").string(), {}, true}), 0);
+  ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "replay").string(), set, (root / "data").string(), false, true}), 0);
+  EXPECT_EQ(Slurp(root / "replay" / "groundtruth.tum"), Slurp(root / "a" / "groundtruth.tum"));
+  EXPECT_TRUE(fs::exists(root / "replay" / "metrics.json"));
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace semloc

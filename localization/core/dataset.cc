@@ -275,6 +275,17 @@ class Glitches {
   GlitchCounts* counts_;
 };
 
+// The row's frame number (column 0): a frame of frames.csv, never going backwards.
+long long FrameColumn(const CsvReader& csv, size_t frames, long long* last_frame) {
+  const long long k = csv.Int(0);
+  if (k < 0 || k >= static_cast<long long>(frames)) {
+    csv.Fail("column 'frame': " + std::to_string(k) + " is not a frame of frames.csv");
+  }
+  if (k < *last_frame) csv.Fail("column 'frame': frames go backwards");
+  *last_frame = k;
+  return k;
+}
+
 bool AllFinite(const CsvReader& csv, size_t from, size_t to) {
   for (size_t i = from; i < to; ++i)
     if (!std::isfinite(csv.Double(i))) return false;
@@ -320,12 +331,7 @@ void DatasetReader::ReadDetections(const std::string& dir) {
   long long last_frame = 0;
   while (csv.Next()) {
     csv.ExpectColumns(7);
-    const long long k = csv.Int(0);
-    if (k < 0 || k >= static_cast<long long>(frames_.size())) {
-      csv.Fail("column 'frame': " + std::to_string(k) + " is not a frame of frames.csv");
-    }
-    if (k < last_frame) csv.Fail("column 'frame': frames go backwards");
-    last_frame = k;
+    const long long k = FrameColumn(csv, frames_.size(), &last_frame);
     if (g.Check(AllFinite(csv, 2, 7), "non-finite value")) continue;
     if (g.Check(classes.count(csv.String(1)) > 0, "unknown class")) continue;
     Detection d{csv.String(1), csv.Double(2), csv.Double(3), csv.Double(4), csv.Double(5), csv.Double(6)};
@@ -340,12 +346,7 @@ void DatasetReader::ReadFeatures(const std::string& dir) {
   long long last_frame = 0;
   while (csv.Next()) {
     csv.ExpectColumns(7);
-    const long long k = csv.Int(0);
-    if (k < 0 || k >= static_cast<long long>(frames_.size())) {
-      csv.Fail("column 'frame': " + std::to_string(k) + " is not a frame of frames.csv");
-    }
-    if (k < last_frame) csv.Fail("column 'frame': frames go backwards");
-    last_frame = k;
+    const long long k = FrameColumn(csv, frames_.size(), &last_frame);
     if (g.Check(AllFinite(csv, 2, 7), "non-finite value")) continue;
     FeatureObservation o;
     o.id = csv.Int(1);
@@ -365,10 +366,8 @@ void DatasetReader::ReadLaser(const std::string& dir) {
   double last_t = -INFINITY;
   while (csv.Next()) {
     csv.ExpectColumns(2 + info.beams);
-    const long long k = csv.Int(0);
-    if (k < 0 || k >= static_cast<long long>(frames_.size())) {
-      csv.Fail("column 'frame': " + std::to_string(k) + " is not a frame of frames.csv");
-    }
+    long long last_frame = 0;
+    const long long k = FrameColumn(csv, frames_.size(), &last_frame);
     LaserScan scan;
     scan.t = csv.Double(1);
     if (!std::isfinite(scan.t)) csv.Fail("column 't': expected a finite time");

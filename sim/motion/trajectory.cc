@@ -28,15 +28,7 @@ Trajectory::Trajectory(const TrajectorySpec& spec, double duration_s) : spec_(sp
   for (size_t i = 0; i < kidnaps.size(); ++i) {
     const KidnapSpec& k = kidnaps[i];
     const double end = i + 1 < kidnaps.size() ? kidnaps[i + 1].t : duration_;
-    int resume = k.resume;
-    if (resume < 0) {  // nearest waypoint
-      double best = INFINITY;
-      for (size_t j = 0; j < spec_.waypoints.size(); ++j) {
-        const double d = (spec_.waypoints[j].position - k.to.head<2>()).norm();
-        if (d < best) best = d, resume = static_cast<int>(j);
-      }
-    }
-    BuildPiece(k.t, k.to.head<2>(), k.to.z(), resume, end);
+    BuildPiece(k.t, k.to.head<2>(), k.to.z(), ResumeWaypoint(spec_, k), end);
     kidnaps_.push_back({k.t, k.to.x(), k.to.y(), WrapAngle(k.to.z())});
   }
 }

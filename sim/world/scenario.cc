@@ -117,13 +117,8 @@ void ReadTrajectory(YamlSection t, Scenario* s) {
   }
   if (spec.loop && wp.size() > 2) check_leg(wp.back().position, wp.front().position, "the leg closing the loop");
   for (const KidnapSpec& k : spec.kidnaps) {
-    int resume = k.resume;
-    if (resume < 0) {
-      double best = INFINITY;
-      for (size_t j = 0; j < wp.size(); ++j)
-        if ((wp[j].position - k.to.head<2>()).norm() < best) best = (wp[j].position - k.to.head<2>()).norm(), resume = static_cast<int>(j);
-    }
-    check_leg(k.to.head<2>(), wp[resume].position, "the leg from the kidnap target to its resume waypoint");
+    check_leg(k.to.head<2>(), wp[ResumeWaypoint(spec, k)].position,
+              "the leg from the kidnap target to its resume waypoint");
   }
 }
 
@@ -296,6 +291,17 @@ Scenario ParseDocument(YAML::Node root, const std::string& file,
   return s;
 }
 }  // namespace
+
+int ResumeWaypoint(const TrajectorySpec& t, const KidnapSpec& k) {
+  if (k.resume >= 0) return k.resume;
+  int nearest = 0;
+  double best = INFINITY;
+  for (size_t j = 0; j < t.waypoints.size(); ++j) {
+    const double d = (t.waypoints[j].position - k.to.head<2>()).norm();
+    if (d < best) best = d, nearest = static_cast<int>(j);
+  }
+  return nearest;
+}
 
 const std::vector<std::string>& BuiltinClasses() {
   static const std::vector<std::string> k = {"door", "window", "board", "table", "chair"};

@@ -151,6 +151,9 @@ struct Scenario {
   std::shared_ptr<const std::set<std::string>> overridden;
 };
 
+// The waypoint a kidnap resumes with: its `resume` index, or the nearest waypoint.
+int ResumeWaypoint(const TrajectorySpec& trajectory, const KidnapSpec& kidnap);
+
 // The built-in object classes; a scenario may use any other name too.
 const std::vector<std::string>& BuiltinClasses();
 
