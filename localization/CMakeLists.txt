@@ -17,3 +17,5 @@ target_include_directories(semloc_localization PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(semloc_localization
   PUBLIC Eigen3::Eigen
   PRIVATE semloc_warnings nlohmann_json::nlohmann_json)
+# Nothing reads errno: without it sqrt/exp need no error branch and loops can vectorise.
+target_compile_options(semloc_localization PRIVATE -fno-math-errno)

@@ -20,7 +20,6 @@ class StageTimes {
   // Stages in the order they were first recorded.
   std::vector<std::string> Stages() const;
   StageStats Stats(const std::string& stage) const;
-  const std::vector<double>& Samples(const std::string& stage) const { return samples_.at(stage); }
 
  private:
   std::map<std::string, std::vector<double>> samples_;

@@ -34,6 +34,7 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const MclOptions& options)
     for (const auto& p : w.points) lo_ = lo_.cwiseMin(p), hi_ = hi_.cwiseMax(p);
   const int n = options_.particles;
   x_.resize(n), y_.resize(n), theta_.resize(n), vx_.resize(n), vy_.resize(n), w_.assign(n, 1.0 / n);
+  log_weights_.resize(n);
 }
 
 void SemanticMcl::SampleFreeSpace(int i) {
@@ -158,7 +159,7 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
     sa[k] = std::sin(z[k].bearing_rad);
   }
   const double scale = options_.fusion == Fusion::kProduct ? 1.0 : options_.smoothing_lambda / z.size();
-  std::vector<double> lw(size());
+  std::vector<double>& lw = log_weights_;  // reused: no allocation per update
   double max_lw = -INFINITY;
   for (int i = 0; i < size(); ++i) {
     lw[i] = scale * LogLikelihood(i, cls, ca, sa);
@@ -168,7 +169,7 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
   double total = 0, mean_like = 0;
   for (int i = 0; i < size(); ++i) {
     const double l = std::exp(lw[i] - max_lw);
-    mean_like += w_[i] * std::exp(lw[i] / (scale * z.size()) + std::log(kTwoPi));
+    if (options_.alpha_fast > 0) mean_like += w_[i] * std::exp(lw[i] / (scale * z.size()) + std::log(kTwoPi));
     w_[i] *= l;
     total += w_[i];
   }

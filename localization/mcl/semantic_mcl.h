@@ -98,6 +98,7 @@ class SemanticMcl {
   Eigen::Vector2d lo_, hi_;  // bounding box of the walls
   // particles (SoA)
   std::vector<double> x_, y_, theta_, vx_, vy_, w_;
+  std::vector<double> log_weights_;  // scratch of Update()
   double w_slow_ = 0, w_fast_ = 0;
 };
 

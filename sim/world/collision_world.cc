@@ -88,8 +88,6 @@ CollisionWorld::~CollisionWorld() {
   if (impl_ && impl_->shape) impl_->world.removeCollisionObject(&impl_->object);
 }
 
-int CollisionWorld::triangle_count() const { return static_cast<int>(impl_->owners.size()); }
-
 CollisionWorld::Hit CollisionWorld::CastRay(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                                             int ignore_owner) const {
   Hit hit;

@@ -39,7 +39,6 @@ class CollisionWorld {
   // The 8 corners of an object's box in the map frame (bit 0: +x, 1: +y, 2: top).
   static std::array<Eigen::Vector3d, 8> Corners(const MapObject& object);
 
-  int triangle_count() const;
 
  private:
   struct Impl;

@@ -153,11 +153,6 @@ std::string YamlSection::RequireString(const std::string& key) {
   return v;
 }
 
-YAML::Node YamlSection::RequireNode(const std::string& key) {
-  if (!Has(key)) Fail(key, "missing required key");
-  return Take(key);
-}
-
 YamlSection YamlSection::Child(const std::string& key) {
   const YAML::Node n = Take(key);
   if (!n || n.IsNull()) return YamlSection(YAML::Node(YAML::NodeType::Map), Path(key), file_, overridden_);

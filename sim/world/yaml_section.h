@@ -36,7 +36,6 @@ class YamlSection {
   // Required keys: a missing key is an error at this section's line.
   double RequireDouble(const std::string& key, double min_exclusive = -INFINITY);
   std::string RequireString(const std::string& key);
-  YAML::Node RequireNode(const std::string& key);
 
   YamlSection Child(const std::string& key);           // a map; absent -> empty section
   std::vector<YamlSection> Sequence(const std::string& key);  // a list of maps
