@@ -259,8 +259,7 @@ bool CheckExpect(const sim::Scenario& s, const std::vector<RunResult>& runs) {
 int RunPipelineCommand(const RunArgs& args) {
   const sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
   const PipelineOptions options = ReadPipelineOptions(scenario);
-  if (!args.dataset.empty()) DatasetReader probe(args.dataset);  // validate before writing anything
-  const RunResult r = RunOnce(scenario, options, args.dataset);
+  const RunResult r = RunOnce(scenario, options, args.dataset);  // throws before anything is written
   WriteRunOutputs(args.output_dir, r, options.feature_points);
   if (!args.quiet) PrintSummary(r, options.feature_points);
   if (!args.check) return 0;
