@@ -18,7 +18,7 @@ option(SEMLOC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SEMLOC_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 find_package(Bullet REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("scenario", sim.scenario, "scenario YAML file")->required();
   sim_cmd->add_option("-o,--output", sim.output_dir, "output dataset directory")->required();
   sim_cmd->add_option("--set", sim.overrides, "override a scenario key: section.key=value");
+  sim_cmd->add_flag("--images", sim.images,
+                    "render the camera's equirectangular images (sensors.images, default 1024x512) and write "
+                    "them as images/NNNNNN.png, with detections.png showing one frame's boxes");
   sim_cmd->add_flag("-q,--quiet", sim.quiet, "print nothing on success");
 
   semloc::harness::RunArgs run;

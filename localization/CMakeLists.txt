@@ -8,6 +8,7 @@ add_library(semloc_localization
   core/rng.cc
   core/stage_timer.cc
   frontend/box_tracker.cc
+  frontend/image_features.cc
   frontend/spherical_ransac.cc
   mcl/semantic_mcl.cc
   pipeline.cc
@@ -15,7 +16,8 @@ add_library(semloc_localization
 add_library(semloc::localization ALIAS semloc_localization)
 target_include_directories(semloc_localization PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(semloc_localization
-  PUBLIC Eigen3::Eigen
-  PRIVATE semloc_warnings nlohmann_json::nlohmann_json)
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE semloc_warnings nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs opencv_features2d)
+target_include_directories(semloc_localization PUBLIC ${OpenCV_INCLUDE_DIRS})
 # Nothing reads errno: without it sqrt/exp need no error branch and loops can vectorise.
 target_compile_options(semloc_localization PRIVATE -fno-math-errno)

@@ -6,6 +6,9 @@ namespace semloc {
 
 Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
     : options_(options), mcl_(map, options.mcl), ransac_rng_(options.mcl.seed, "ransac") {
+  if (options_.feature_points && options_.features != FeatureMethod::kSynthetic) {
+    image_tracker_ = std::make_unique<ImageFeatureTracker>(options_.features, options_.image_features);
+  }
   if (options_.global_init) {
     mcl_.InitializeUniform();
   } else {
@@ -73,7 +76,12 @@ FrameEstimate Pipeline::Process(const SensorFrame& frame) {
   started_ = true;
   last_t_ = frame.t;
   if (frame.camera) {
-    const CameraFrame& cam = *frame.camera;
+    CameraFrame cam = *frame.camera;
+    if (image_tracker_) {
+      cam.features.clear();
+      if (!cam.image.empty()) cam.features = image_tracker_->Track(cam.image, cam.camera, &times_);
+      est.keypoints = static_cast<int>(cam.features.size());
+    }
     std::vector<BearingObservation> z;
     if (options_.feature_points) {
       if (!tracker_) tracker_.emplace(cam.camera, options_.tracker);
@@ -97,7 +105,8 @@ FrameEstimate Pipeline::Process(const SensorFrame& frame) {
       ScopedStageTimer timer(&times_, "mcl_resample");
       mcl_.ResampleIfNeeded();
     }
-    previous_camera_ = cam;
+    cam.image.release();  // only the features are needed from the previous frame
+    previous_camera_ = std::move(cam);
   }
   est.pose = mcl_.Estimate();
   return est;

@@ -6,12 +6,14 @@
 // It never sees ground truth: its inputs are the FloorPlan and SensorFrames.
 #pragma once
 
+#include <memory>
 #include <optional>
 
 #include "localization/core/floor_plan.h"
 #include "localization/core/messages.h"
 #include "localization/core/stage_timer.h"
 #include "localization/frontend/box_tracker.h"
+#include "localization/frontend/image_features.h"
 #include "localization/frontend/spherical_ransac.h"
 #include "localization/mcl/semantic_mcl.h"
 
@@ -19,6 +21,10 @@ namespace semloc {
 
 struct PipelineOptions {
   bool feature_points = true;
+  // Where feature points come from: the frame's synthetic points, or AKAZE / ORB on the
+  // frame's image (a frame without an image then has no feature points).
+  FeatureMethod features = FeatureMethod::kSynthetic;
+  ImageFeatureOptions image_features;
   bool use_odometry = true;  // wheel odometry drives the motion model when present
   bool global_init = true;   // uniform over the free space; else the prior below
   double prior_x = 0, prior_y = 0, prior_theta = 0, prior_sigma_xy = 0.5, prior_sigma_theta = 0.2;
@@ -31,6 +37,7 @@ struct FrameEstimate {
   double t = 0;
   PoseEstimate pose;
   int observations = 0;     // bearings given to MCL this frame
+  int keypoints = 0;        // image modes: keypoints kept this frame
   int correspondences = 0;  // feature pairs into RANSAC
   int inliers = 0;
 };
@@ -47,6 +54,7 @@ class Pipeline {
   PipelineOptions options_;
   SemanticMcl mcl_;
   std::optional<BoxTracker> tracker_;
+  std::unique_ptr<ImageFeatureTracker> image_tracker_;
   Rng ransac_rng_;
   StageTimes times_;
   std::optional<CameraFrame> previous_camera_;

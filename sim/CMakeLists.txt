@@ -10,6 +10,7 @@ add_library(semloc_sim
   sensors/imu_model.cc
   sensors/laser_model.cc
   sensors/odometry_model.cc
+  sensors/renderer.cc
   simulator.cc
 )
 add_library(semloc::sim ALIAS semloc_sim)

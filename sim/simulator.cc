@@ -13,6 +13,7 @@ Simulator::Simulator(const Scenario& s)
       feature_camera_.emplace(sp.features, EquirectCamera{sp.camera.width, sp.camera.height},
                               GenerateFeaturePoints(s.world, sp.features, s.seed), s.seed);
     }
+    if (sp.images.enabled) renderer_.emplace(s.world, sp.images, s.seed);
     frame_rate_ = sp.camera.rate_hz;
   } else {
     frame_rate_ = sp.laser.rate_hz;
@@ -29,6 +30,7 @@ DatasetMeta Simulator::Meta() const {
   m.duration_s = scenario_.duration_s;
   const SensorSpecs& sp = scenario_.sensors;
   if (sp.camera.enabled) m.camera = EquirectCamera{sp.camera.width, sp.camera.height};
+  if (renderer_) m.images = renderer_->camera();
   if (laser_) {
     m.laser = LaserInfo{laser_->angle_min(), laser_->angle_increment(), sp.laser.range_min_m, sp.laser.range_max_m,
                         sp.laser.beams};
@@ -73,6 +75,7 @@ bool Simulator::Next(SensorFrame* f) {
     const auto boxes = VisibleBoxes(scenario_.world, world_, sp.camera, m.position, m.yaw);
     cam.detections = detection_noise_->Apply(boxes, t, m.yaw_rate);
     if (feature_camera_) cam.features = feature_camera_->Observe(world_, m.position, m.yaw);
+    if (renderer_) renderer_->Render(m.position, m.yaw, f->index, &cam.image);
     f->camera = std::move(cam);
   }
   truth_ = GroundTruthPose{t, m.position, m.yaw};

@@ -16,6 +16,7 @@
 #include "sim/sensors/imu_model.h"
 #include "sim/sensors/laser_model.h"
 #include "sim/sensors/odometry_model.h"
+#include "sim/sensors/renderer.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"
 
@@ -40,6 +41,7 @@ class Simulator : public FrameSource {
   CollisionWorld world_;
   std::optional<DetectionNoise> detection_noise_;
   std::optional<FeatureCamera> feature_camera_;
+  std::optional<EquirectRenderer> renderer_;
   std::optional<ImuModel> imu_;
   std::optional<OdometryModel> odometry_;
   std::optional<LaserModel> laser_;

@@ -67,7 +67,9 @@ TEST(BoxTracker, AssociatesSmoothsAndHandlesTheSeam) {
     Detection other{"window", 600, 400, 80, 60, 0.8};
     tracker.Step(t, {d, other}, {Eigen::Vector2d(60, 0), std::nullopt});
     const auto confirmed = tracker.Confirmed();
-    if (k < options.min_track_length - 1) EXPECT_TRUE(confirmed.empty());
+    if (k < options.min_track_length - 1) {
+      EXPECT_TRUE(confirmed.empty());
+    }
     if (k >= 20) {
       ASSERT_EQ(confirmed.size(), 2u);
       for (const Track* tr : confirmed) {

@@ -22,8 +22,22 @@ namespace fs = std::filesystem;
 int RunSimCommand(const SimArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
+  if (args.images && !scenario.sensors.camera.enabled) {
+    throw InputError(scenario.file, 0, "--images: the scenario has no camera (sensors.camera)");
+  }
+  scenario.sensors.images.enabled = args.images;
   sim::Simulator simulator(scenario);
   DatasetWriter writer(simulator.Meta(), scenario.world);
+  // Images go to images.partial/ as they are rendered and become images/ at the end.
+  const fs::path image_dir = fs::path(args.output_dir) / "images";
+  const fs::path partial_dir = fs::path(args.output_dir) / "images.partial";
+  if (args.images) {
+    std::error_code ec;
+    fs::remove_all(partial_dir, ec);
+    fs::create_directories(partial_dir, ec);
+    if (ec) throw InputError(partial_dir.string(), 0, "cannot create image directory: " + ec.message());
+  }
+  const long boxes_frame = static_cast<long>(scenario.duration_s * simulator.frame_rate_hz() / 2);
   for (const KidnapEvent& e : simulator.trajectory().kidnaps()) writer.AddEvent(e);
   SensorFrame frame;
   long frames = 0, detections = 0, features = 0, imu = 0, odom = 0, scans = 0;
@@ -37,11 +51,24 @@ int RunSimCommand(const SimArgs& args) {
     if (frame.camera) {
       detections += static_cast<long>(frame.camera->detections.size());
       features += static_cast<long>(frame.camera->features.size());
+      if (args.images) {
+        const std::string name = fs::path(DatasetImagePath(partial_dir.string(), frame.index)).filename().string();
+        WriteImagePng((partial_dir / name).string(), frame.camera->image);
+        if (frame.index == boxes_frame) {
+          WriteDetectionsPng((fs::path(args.output_dir) / "detections.png").string(), *frame.camera);
+        }
+      }
     }
     truth.xy.push_back(simulator.truth().position.head<2>());
   }
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   writer.Write(args.output_dir);
+  if (args.images) {
+    std::error_code ec;
+    fs::remove_all(image_dir, ec);
+    fs::rename(partial_dir, image_dir, ec);
+    if (ec) throw InputError(image_dir.string(), 0, "cannot move images into place: " + ec.message());
+  }
   WriteFloorPlanPng((fs::path(args.output_dir) / "floorplan.png").string(), scenario.world, {truth},
                     scenario.name + " (" + std::to_string(scenario.world.objects.size()) + " objects)");
   if (!args.quiet) {
@@ -54,6 +81,11 @@ int RunSimCommand(const SimArgs& args) {
                 simulator.trajectory().kidnaps().size());
     std::printf("  wrote %s/ (docs/dataset-format.md) and %s/floorplan.png\n", args.output_dir.c_str(),
                 args.output_dir.c_str());
+    if (args.images) {
+      std::printf("  images %ld (%dx%d) in %s/, frame %ld with its boxes in %s/detections.png\n", frames,
+                  scenario.sensors.images.width, scenario.sensors.images.height, image_dir.c_str(), boxes_frame,
+                  args.output_dir.c_str());
+    }
   }
   return 0;
 }
@@ -73,6 +105,8 @@ struct RunResult {
   long glitches = 0;
   std::vector<std::pair<std::string, long>> glitch_list;
   double observations_per_frame = 0;
+  std::string features;  // "none" (raw boxes), "synthetic", "akaze", "orb"
+  double keypoints_per_frame = 0, correspondences_per_frame = 0, inlier_ratio = 0;
 };
 
 RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options, const std::string& dataset) {
@@ -90,6 +124,11 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     r.seed = scenario.seed;
   } else {
     reader.emplace(dataset);
+    if (options.feature_points && options.features != FeatureMethod::kSynthetic && !reader->meta().images) {
+      throw InputError(dataset + "/meta.json", 0,
+                       std::string("localization.features: ") + FeatureMethodName(options.features) +
+                           " needs images, and this dataset has none (record it with semloc sim --images)");
+    }
     source = &*reader;
     r.map = reader->map();
     r.truth = ReadGroundTruth(dataset);
@@ -98,13 +137,18 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     r.seed = reader->meta().seed;
   }
   Pipeline pipeline(r.map, options);
+  r.features = options.feature_points ? FeatureMethodName(options.features) : "none";
   SensorFrame frame;
-  double pipeline_s = 0, obs = 0;
+  double pipeline_s = 0, obs = 0, keypoints = 0, correspondences = 0, inliers = 0;
   while (source->Next(&frame)) {
     const auto t0 = std::chrono::steady_clock::now();
     r.estimates.push_back(pipeline.Process(frame));
     pipeline_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    obs += r.estimates.back().observations;
+    const FrameEstimate& e = r.estimates.back();
+    obs += e.observations;
+    keypoints += e.keypoints;
+    correspondences += e.correspondences;
+    inliers += e.inliers;
     if (simulator) r.truth.push_back(simulator->truth());
   }
   if (reader) {
@@ -123,7 +167,11 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   r.duration_s = r.truth.empty() ? 0 : r.truth.back().t - r.truth.front().t;
   r.pipeline_s = pipeline_s;
   r.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.observations_per_frame = r.estimates.empty() ? 0 : obs / r.estimates.size();
+  const double frames = std::max<double>(1, r.estimates.size());
+  r.observations_per_frame = obs / frames;
+  r.keypoints_per_frame = keypoints / frames;
+  r.correspondences_per_frame = correspondences / frames;
+  r.inlier_ratio = correspondences > 0 ? inliers / correspondences : 0;
   return r;
 }
 
@@ -133,12 +181,13 @@ nlohmann::json StatsJson(const ErrorStats& s, bool p95) {
   return j;
 }
 
-nlohmann::json MetricsJson(const RunResult& r, bool feature_points) {
+nlohmann::json MetricsJson(const RunResult& r) {
   nlohmann::json j;
   j["scenario"] = r.scenario;
   j["seed"] = r.seed;
   j["frames"] = r.estimates.size();
-  j["feature_points"] = feature_points;
+  j["feature_points"] = r.features != "none";
+  j["features"] = r.features;
   j["position_error_m"] = StatsJson(r.eval.position, true);
   j["orientation_error_rad"] = StatsJson(r.eval.orientation, true);
   j["whole_run"] = {{"position_error_m", StatsJson(r.eval.position_all, true)},
@@ -148,6 +197,11 @@ nlohmann::json MetricsJson(const RunResult& r, bool feature_points) {
   for (const auto& k : r.eval.kidnap_recovery_s) rec.push_back(k ? nlohmann::json(*k) : nlohmann::json());
   j["kidnap_recovery_s"] = rec;
   j["observations_per_frame"] = r.observations_per_frame;
+  if (r.features != "none") {
+    j["keypoints_per_frame"] = r.keypoints_per_frame;
+    j["correspondences_per_frame"] = r.correspondences_per_frame;
+    j["inlier_ratio"] = r.inlier_ratio;
+  }
   j["skipped_samples"] = r.glitches;
   // Timing fields: the only outputs that differ between identical runs.
   j["realtime_factor"] = r.pipeline_s > 0 ? r.duration_s / r.pipeline_s : 0.0;
@@ -161,7 +215,7 @@ nlohmann::json MetricsJson(const RunResult& r, bool feature_points) {
   return j;
 }
 
-void WriteRunOutputs(const std::string& dir, const RunResult& r, bool feature_points) {
+void WriteRunOutputs(const std::string& dir, const RunResult& r) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir, 0, "cannot create output directory: " + ec.message());
@@ -186,7 +240,7 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, bool feature_po
   WriteFileAtomically(d / "groundtruth.tum", truth_tum);
   WriteFileAtomically(d / "errors.csv", errors);
   WriteFileAtomically(d / "timings.csv", timings);
-  WriteFileAtomically(d / "metrics.json", MetricsJson(r, feature_points).dump(1) + "\n");
+  WriteFileAtomically(d / "metrics.json", MetricsJson(r).dump(1) + "\n");
   WriteFloorPlanPng((d / "trajectory.png").string(), r.map, {truth, estimate},
                     r.scenario + ": true and estimated trajectories");
   WriteLinePlotPng((d / "errors.png").string(),
@@ -195,11 +249,16 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, bool feature_po
                    r.scenario + ": error over time", "time (s)", "error");
 }
 
-void PrintSummary(const RunResult& r, bool feature_points) {
+void PrintSummary(const RunResult& r) {
   const Evaluation& e = r.eval;
   std::printf("semloc run: %s, seed %llu, %zu frames, %s\n", r.scenario.c_str(),
               static_cast<unsigned long long>(r.seed), r.estimates.size(),
-              feature_points ? "boxes + feature points (Kalman tracks)" : "raw boxes (no feature points)");
+              r.features == "none" ? "raw boxes (no feature points)"
+                                   : ("boxes + " + r.features + " feature points (Kalman tracks)").c_str());
+  if (r.features != "none") {
+    std::printf("  feature points: %.0f keypoints/frame, %.0f correspondences/frame, RANSAC inlier ratio %.3f\n",
+                r.keypoints_per_frame, r.correspondences_per_frame, r.inlier_ratio);
+  }
   if (e.convergence_time_s) {
     std::printf("  converged after %.1f s (error < 1 m and 0.3 rad for 10 s)\n", *e.convergence_time_s);
   } else {
@@ -260,8 +319,8 @@ int RunPipelineCommand(const RunArgs& args) {
   const sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
   const PipelineOptions options = ReadPipelineOptions(scenario);
   const RunResult r = RunOnce(scenario, options, args.dataset);  // throws before anything is written
-  WriteRunOutputs(args.output_dir, r, options.feature_points);
-  if (!args.quiet) PrintSummary(r, options.feature_points);
+  WriteRunOutputs(args.output_dir, r);
+  if (!args.quiet) PrintSummary(r);
   if (!args.check) return 0;
   const int seeds = static_cast<int>(scenario.expect.count("seeds") ? scenario.expect.at("seeds") : 1);
   std::vector<RunResult> runs = {r};

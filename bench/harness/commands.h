@@ -12,6 +12,7 @@ struct SimArgs {
   std::string scenario;
   std::string output_dir;
   std::vector<std::string> overrides;  // --set key=value
+  bool images = false;  // render and write images/NNNNNN.png and detections.png
   bool quiet = false;
 };
 int RunSimCommand(const SimArgs& args);

@@ -7,14 +7,38 @@ namespace semloc::harness {
 PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   PipelineOptions o;
   o.mcl.seed = s.seed;
-  o.feature_points = s.sensors.features.enabled;
+  const bool images = s.sensors.images.enabled;
+  o.feature_points = s.sensors.features.enabled || images;
+  o.features = images ? FeatureMethod::kAkaze : FeatureMethod::kSynthetic;
   YAML::Node node = s.localization && s.localization.IsMap() ? s.localization : YAML::Node(YAML::NodeType::Map);
   sim::YamlSection l(node, "localization", s.file, s.overridden);
   l.Get("particles", &o.mcl.particles, 1);
   l.Get("feature_points", &o.feature_points);
-  if (o.feature_points && !s.sensors.features.enabled) {
-    l.Fail("feature_points", "feature points need sensors.features");
+  if (l.Has("features")) {
+    std::string name;
+    l.Get("features", &name);
+    if (!ParseFeatureMethod(name, &o.features)) {
+      l.Fail("features", "expected 'akaze', 'orb' or 'synthetic', found '" + name + "'");
+    }
+  } else {
+    l.Take("features");
   }
+  if (o.feature_points && o.features == FeatureMethod::kSynthetic && !s.sensors.features.enabled) {
+    l.Fail(l.Has("features") ? "features" : "feature_points", "synthetic feature points need sensors.features");
+  }
+  if (o.feature_points && o.features != FeatureMethod::kSynthetic && !images) {
+    l.Fail("features", std::string(FeatureMethodName(o.features)) + " needs rendered images (sensors.images)");
+  }
+  sim::YamlSection f = l.Child("image_features");
+  f.Get("max_features", &o.image_features.max_features, 8);
+  f.Get("ratio", &o.image_features.ratio, 0.0);
+  if (o.image_features.ratio > 1) f.Fail("ratio", "expected a ratio in (0, 1]");
+  f.Get("cross_check", &o.image_features.cross_check);
+  f.Get("max_hamming", &o.image_features.max_hamming, 1);
+  f.Get("akaze_threshold", &o.image_features.akaze_threshold, 0.0);
+  f.Get("orb_fast_threshold", &o.image_features.orb_fast_threshold, 1);
+  f.Get("fused", &o.image_features.fused);
+  f.Finish();
   std::string fusion = "product";
   l.Get("fusion", &fusion);
   if (fusion == "product") o.mcl.fusion = Fusion::kProduct;

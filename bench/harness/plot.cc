@@ -23,12 +23,34 @@ cv::Scalar ClassColour(const std::string& c) {
   return cv::Scalar(60 + h % 150, 60 + (h >> 8) % 150, 60 + (h >> 16) % 150);
 }
 
-void WritePng(const std::string& path, const cv::Mat& image) {
+}  // namespace
+
+void WriteImagePng(const std::string& path, const cv::Mat& image) {
   std::vector<uchar> buffer;
   if (!cv::imencode(".png", image, buffer)) throw InputError(path, 0, "PNG encoding failed");
   WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(buffer.data()), buffer.size()));
 }
-}  // namespace
+
+void WriteDetectionsPng(const std::string& path, const CameraFrame& frame) {
+  cv::Mat img = frame.image.clone();
+  const double sx = static_cast<double>(img.cols) / frame.camera.width;
+  const double sy = static_cast<double>(img.rows) / frame.camera.height;
+  for (const Detection& d : frame.detections) {
+    const cv::Scalar colour = ClassColour(d.class_name);
+    const int y0 = static_cast<int>(std::lround((d.v - d.h / 2) * sy));
+    const int y1 = static_cast<int>(std::lround((d.v + d.h / 2) * sy));
+    const double x0 = (d.u - d.w / 2) * sx, x1 = (d.u + d.w / 2) * sx;
+    // A box across the seam is drawn in both halves.
+    for (double shift : {0.0, -static_cast<double>(img.cols), static_cast<double>(img.cols)}) {
+      if (x1 + shift < 0 || x0 + shift >= img.cols) continue;
+      cv::rectangle(img, {static_cast<int>(std::lround(x0 + shift)), y0},
+                    {static_cast<int>(std::lround(x1 + shift)), y1}, colour, 2);
+      cv::putText(img, d.class_name, {static_cast<int>(std::lround(x0 + shift)) + 2, std::max(12, y0 - 4)},
+                  cv::FONT_HERSHEY_SIMPLEX, 0.4, colour, 1, cv::LINE_AA);
+    }
+  }
+  WriteImagePng(path, img);
+}
 
 void WriteFloorPlanPng(const std::string& path, const FloorPlan& plan, const std::vector<Track>& tracks,
                        const std::string& title) {
@@ -84,7 +106,7 @@ void WriteFloorPlanPng(const std::string& path, const FloorPlan& plan, const std
     cv::putText(img, tracks[i].label, cv::Point(48, y + 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
   }
-  WritePng(path, img);
+  WriteImagePng(path, img);
 }
 
 void WriteLinePlotPng(const std::string& path, const std::vector<Series>& series, const std::string& title,
@@ -125,7 +147,7 @@ void WriteLinePlotPng(const std::string& path, const std::vector<Series>& series
   cv::putText(img, title, cv::Point(10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, x_label, cv::Point(W / 2 - 40, H - 12), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1);
   cv::putText(img, y_label, cv::Point(5, T + 10), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1);
-  WritePng(path, img);
+  WriteImagePng(path, img);
 }
 
 }  // namespace semloc::harness

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "localization/core/floor_plan.h"
+#include "localization/core/messages.h"
 
 namespace semloc::harness {
 
@@ -16,6 +17,11 @@ struct Track {
   std::vector<Eigen::Vector2d> xy;
   std::array<int, 3> rgb = {0, 0, 255};
 };
+
+// An image as PNG; and a camera frame's image with its detection boxes drawn (scaled
+// from the detections' pixel grid to the image's).
+void WriteImagePng(const std::string& path, const cv::Mat& image);
+void WriteDetectionsPng(const std::string& path, const CameraFrame& frame);
 
 void WriteFloorPlanPng(const std::string& path, const FloorPlan& plan, const std::vector<Track>& tracks,
                        const std::string& title);

@@ -1,7 +1,10 @@
 #include "localization/core/dataset.h"
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -42,6 +45,7 @@ json MetaToJson(const DatasetMeta& m) {
   j["seed"] = m.seed;
   j["duration_s"] = m.duration_s;
   j["camera"] = m.camera ? json{{"width", m.camera->width}, {"height", m.camera->height}} : json();
+  if (m.images) j["images"] = json{{"width", m.images->width}, {"height", m.images->height}};
   j["laser"] = m.laser ? json{{"angle_min", m.laser->angle_min},
                               {"angle_increment", m.laser->angle_increment},
                               {"range_min", m.laser->range_min},
@@ -72,6 +76,12 @@ DatasetMeta MetaFromJson(const std::string& path) {
       m.camera = EquirectCamera{j["camera"].at("width").get<int>(), j["camera"].at("height").get<int>()};
       if (m.camera->width <= 0 || m.camera->height <= 0) {
         throw InputError(path, 0, "key 'camera': expected a positive width and height");
+      }
+    }
+    if (j.contains("images") && !j["images"].is_null()) {
+      m.images = EquirectCamera{j["images"].at("width").get<int>(), j["images"].at("height").get<int>()};
+      if (m.images->width <= 0 || m.images->height <= 0 || !m.camera) {
+        throw InputError(path, 0, "key 'images': expected a positive width and height, and a camera");
       }
     }
     if (!j.at("laser").is_null()) {
@@ -209,7 +219,13 @@ void DatasetWriter::Write(const std::string& dir) const {
 
 // ---------------------------------------------------------------- reader
 
-DatasetReader::DatasetReader(const std::string& dir, ReadOptions options) : options_(options) {
+std::string DatasetImagePath(const std::string& dir, int64_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06lld.png", static_cast<long long>(index));
+  return (fs::path(dir) / "images" / name).string();
+}
+
+DatasetReader::DatasetReader(const std::string& dir, ReadOptions options) : dir_(dir), options_(options) {
   if (!fs::is_directory(dir)) throw InputError(dir, 0, "not a dataset directory");
   meta_ = MetaFromJson((fs::path(dir) / "meta.json").string());
   const std::string map_path = (fs::path(dir) / "map.json").string();
@@ -227,6 +243,21 @@ DatasetReader::DatasetReader(const std::string& dir, ReadOptions options) : opti
 bool DatasetReader::Next(SensorFrame* frame) {
   if (next_ >= frames_.size()) return false;
   *frame = frames_[next_++];
+  if (meta_.images && frame->camera) {
+    // Loaded frame by frame: a recording's images do not all fit in memory.
+    const std::string path = DatasetImagePath(dir_, frame->index);
+    cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+    if (image.empty()) {
+      if (options_.strict) throw InputError(path, 0, "missing or unreadable image");
+      ++glitches_.skipped["images: missing or unreadable frame"];
+    } else if (image.cols != meta_.images->width || image.rows != meta_.images->height) {
+      throw InputError(path, 0, "expected a " + std::to_string(meta_.images->width) + "x" +
+                                    std::to_string(meta_.images->height) + " image, found " +
+                                    std::to_string(image.cols) + "x" + std::to_string(image.rows));
+    } else {
+      frame->camera->image = image;
+    }
+  }
   return true;
 }
 
@@ -248,7 +279,10 @@ void DatasetReader::ReadFrames(const std::string& dir) {
       csv.Fail("column 'frame': expected " + std::to_string(frames_.size()));
     }
     if (!frames_.empty() && f.t <= frames_.back().t) csv.Fail("column 't': time does not increase");
-    if (meta_.camera) f.camera = CameraFrame{*meta_.camera, {}, {}};
+    if (meta_.camera) {
+      f.camera.emplace();
+      f.camera->camera = *meta_.camera;
+    }
     frames_.push_back(std::move(f));
   }
   if (frames_.empty()) csv.Fail("no frames");

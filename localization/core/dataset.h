@@ -25,6 +25,7 @@ struct DatasetMeta {
   uint64_t seed = 0;
   double duration_s = 0;
   std::optional<EquirectCamera> camera;
+  std::optional<EquirectCamera> images;  // rendered frames in images/ (their pixel grid)
   std::optional<LaserInfo> laser;
   bool imu = false;
   bool odometry = false;
@@ -57,6 +58,9 @@ struct ReadOptions {
   bool strict = false;
 };
 
+// images/NNNNNN.png: the camera image of frame `index`.
+std::string DatasetImagePath(const std::string& dir, int64_t index);
+
 class DatasetReader : public FrameSource {
  public:
   DatasetReader(const std::string& dir, ReadOptions options = {});
@@ -77,6 +81,7 @@ class DatasetReader : public FrameSource {
   // Index of the frame that receives a sample at time t (first frame with t_frame >= t).
   size_t FrameFor(double t) const;
 
+  std::string dir_;
   ReadOptions options_;
   DatasetMeta meta_;
   FloorPlan map_;

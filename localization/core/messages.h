@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -43,10 +44,13 @@ struct FeatureObservation {
   Eigen::Vector3d bearing = Eigen::Vector3d::UnitX();  // unit vector, camera frame
 };
 
+// Detections and synthetic feature points are in the pixels of `camera`; the rendered
+// image (BGR, 8 bit; empty when the camera renders none) may have another size.
 struct CameraFrame {
   EquirectCamera camera;
   std::vector<Detection> detections;
   std::vector<FeatureObservation> features;
+  cv::Mat image;
 };
 
 // A planar laser scan; beam i points at angle_min + i * angle_increment in the robot

@@ -193,6 +193,22 @@ void ReadSensors(YamlSection sensors, Scenario* s) {
   } else {
     sensors.Take("features");
   }
+  if (sensors.Has("images")) {
+    YamlSection im = sensors.Child("images");
+    ImageSpec& img = spec.images;
+    img.enabled = true;
+    im.Get("enabled", &img.enabled);
+    im.Get("width", &img.width, 16);
+    im.Get("height", &img.height, 8);
+    if (img.width > 3840) im.Fail("width", "expected at most 3840 pixels");
+    if (img.height > 1920) im.Fail("height", "expected at most 1920 pixels");
+    im.GetNonNegative("ceiling_height", &img.ceiling_height_m);
+    im.GetProbability("brightness_change", &img.brightness_change);
+    im.GetNonNegative("noise_sigma", &img.noise_sigma);
+    im.Finish();
+  } else {
+    sensors.Take("images");
+  }
   if (sensors.Has("imu")) {
     YamlSection i = sensors.Child("imu");
     ImuSpec& imu = spec.imu;
@@ -246,6 +262,9 @@ void ReadSensors(YamlSection sensors, Scenario* s) {
   sensors.Finish();
   if (spec.features.enabled && !spec.camera.enabled) {
     sensors.Fail("features", "feature points need the camera (sensors.camera)");
+  }
+  if (spec.images.enabled && !spec.camera.enabled) {
+    sensors.Fail("images", "rendered images need the camera (sensors.camera)");
   }
   if (!spec.camera.enabled && !spec.laser.enabled) {
     sensors.Fail("camera", "expected a camera or a laser: frames are taken at their times");

@@ -93,6 +93,17 @@ struct FeatureSpec {
   double max_range_m = 12.0;
 };
 
+// Rendered equirectangular images of the camera (sim/sensors/renderer.h), taken with
+// every camera frame. Their pixel grid may differ from the detections' (camera.width x
+// camera.height); the front end scales pixels between the two.
+struct ImageSpec {
+  bool enabled = false;
+  int width = 1024, height = 512;
+  double ceiling_height_m = 0;     // 0: the highest wall
+  double brightness_change = 0;    // per-frame gain drawn uniformly in [1 - b, 1 + b]
+  double noise_sigma = 0;          // Gaussian pixel noise, grey levels (0..255)
+};
+
 // Defaults: a consumer MEMS IMU (white-noise densities of the InvenSense MPU-9250
 // datasheet: 0.01 deg/s/sqrt(Hz), 300 ug/sqrt(Hz); bias random walks typical of
 // Kalibr-calibrated consumer parts).
@@ -132,6 +143,7 @@ struct LaserSpec {
 struct SensorSpecs {
   CameraSpec camera;
   FeatureSpec features;
+  ImageSpec images;
   ImuSpec imu;
   OdometrySpec odometry;
   LaserSpec laser;
