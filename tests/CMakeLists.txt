@@ -8,6 +8,8 @@ add_executable(semloc_tests
   imu_model_test.cc
   laser_model_test.cc
   pipeline_test.cc
+  renderer_test.cc
+  image_features_test.cc
   scenario_test.cc
   trajectory_test.cc
 )

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -32,7 +34,11 @@ class DatasetTest : public ::testing::Test {
     fs::create_directories(root_);
     std::ofstream(root_ / "room.yaml") << testing::RoomScenarioYaml();
     for (const char* name : {"a", "b"}) {
-      harness::SimArgs args{(root_ / "room.yaml").string(), (root_ / name).string(), {}, true};
+      harness::SimArgs args;
+      args.scenario = (root_ / "room.yaml").string();
+      args.output_dir = (root_ / name).string();
+      args.images = true;  // rendered at the default 1024 x 512
+      args.quiet = true;
       ASSERT_EQ(harness::RunSimCommand(args), 0);
     }
   }
@@ -55,14 +61,20 @@ class DatasetTest : public ::testing::Test {
 fs::path DatasetTest::root_;
 
 TEST_F(DatasetTest, SameSeedGivesByteIdenticalDatasets) {
-  int files = 0;
-  for (const auto& entry : fs::directory_iterator(root_ / "a")) {
-    const fs::path other = root_ / "b" / entry.path().filename();
+  int files = 0, images = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(root_ / "a")) {
+    if (entry.is_directory()) continue;
+    const fs::path relative = fs::relative(entry.path(), root_ / "a");
+    const fs::path other = root_ / "b" / relative;
     ASSERT_TRUE(fs::exists(other)) << other;
-    EXPECT_EQ(Slurp(entry.path()), Slurp(other)) << entry.path().filename();
-    ++files;
+    EXPECT_EQ(Slurp(entry.path()), Slurp(other)) << relative;
+    ++(relative.parent_path() == "images" ? images : files);
   }
-  EXPECT_EQ(files, 11);  // the 10 files of docs/dataset-format.md and floorplan.png
+  // The 10 files of docs/dataset-format.md, floorplan.png and detections.png; an image
+  // per frame.
+  EXPECT_EQ(files, 12);
+  EXPECT_EQ(images, 91);
+  EXPECT_FALSE(fs::exists(root_ / "a" / "images.partial"));
 }
 
 TEST_F(DatasetTest, ReaderReplaysTheFrames) {
@@ -81,6 +93,8 @@ TEST_F(DatasetTest, ReaderReplaysTheFrames) {
     scans += f.scan ? 1 : 0;
     ASSERT_TRUE(f.camera);
     detections += static_cast<long>(f.camera->detections.size());
+    ASSERT_EQ(f.camera->image.cols, 1024);  // the rendered frame, loaded with its frame
+    ASSERT_EQ(f.camera->image.rows, 512);
   }
   EXPECT_EQ(imu, 1201);
   EXPECT_EQ(odom, 121);
@@ -88,6 +102,40 @@ TEST_F(DatasetTest, ReaderReplaysTheFrames) {
   EXPECT_GT(detections, 91);
   EXPECT_EQ(reader.glitches().Total(), 0);
   EXPECT_EQ(ReadGroundTruth((root_ / "a").string()).size(), 91u);
+}
+
+TEST_F(DatasetTest, MissingImageIsSkippedAndCountedOrAnErrorAndAWrongSizeIsAnError) {
+  const fs::path dir = root_ / "missing_image";
+  fs::remove_all(dir);
+  fs::copy(root_ / "a", dir, fs::copy_options::recursive);
+  fs::remove(dir / "images" / "000007.png");
+  SensorFrame f;
+  {
+    DatasetReader reader(dir.string());
+    int without = 0;
+    while (reader.Next(&f)) without += f.camera->image.empty();
+    EXPECT_EQ(without, 1);
+    EXPECT_EQ(reader.glitches().Total(), 1);
+  }
+  DatasetReader strict(dir.string(), ReadOptions{true});
+  try {
+    while (strict.Next(&f)) {
+    }
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("000007.png"), std::string::npos) << e.what();
+  }
+  fs::copy_file(root_ / "a" / "images" / "000003.png", dir / "images" / "000007.png");
+  cv::Mat small(10, 20, CV_8UC3, cv::Scalar(1, 2, 3));
+  ASSERT_TRUE(cv::imwrite((dir / "images" / "000008.png").string(), small));
+  DatasetReader reader(dir.string());
+  try {
+    while (reader.Next(&f)) {
+    }
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a 1024x512 image, found 20x10"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(DatasetTest, MissingFileIsAnErrorNamingIt) {
@@ -166,7 +214,11 @@ TEST(RunCommand, DeterministicAndReplaysARecordedDataset) {
   for (const char* f : {"estimate.tum", "groundtruth.tum", "errors.csv", "trajectory.png", "errors.png"}) {
     EXPECT_EQ(Slurp(root / "a" / f), Slurp(root / "b" / f)) << f;
   }
-  ASSERT_EQ(harness::RunSimCommand({scenario, (root / "data").string(), {}, true}), 0);
+  harness::SimArgs sim;
+  sim.scenario = scenario;
+  sim.output_dir = (root / "data").string();
+  sim.quiet = true;
+  ASSERT_EQ(harness::RunSimCommand(sim), 0);
   ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "replay").string(), set, (root / "data").string(), false, true}), 0);
   EXPECT_EQ(Slurp(root / "replay" / "groundtruth.tum"), Slurp(root / "a" / "groundtruth.tum"));
   EXPECT_TRUE(fs::exists(root / "replay" / "metrics.json"));

@@ -35,6 +35,17 @@ double GeodesicEpipolarError(const Eigen::Matrix3d& essential, const Eigen::Vect
 Eigen::Matrix3d EssentialFromBearings(const std::vector<Eigen::Vector3d>& f1, const std::vector<Eigen::Vector3d>& f2,
                                       const std::vector<int>& indices);
 
+// The relative pose (R, unit t) of x2 = R x1 + t inside an essential matrix: of the four
+// decompositions, the one that puts the most inlier correspondences in front of both
+// cameras (positive depth along both bearings; on the sphere "in front" is just that).
+struct RelativePose {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::UnitX();  // unit length
+  int in_front = 0;
+};
+RelativePose DecomposeEssential(const Eigen::Matrix3d& essential, const std::vector<Eigen::Vector3d>& f1,
+                                const std::vector<Eigen::Vector3d>& f2, const std::vector<char>& inlier);
+
 RansacResult SphericalRansac(const std::vector<Eigen::Vector3d>& f1, const std::vector<Eigen::Vector3d>& f2,
                              const RansacOptions& options, Rng* rng);
 
