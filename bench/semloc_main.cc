@@ -1,6 +1,8 @@
 // The semloc command: simulate scenarios, run the localization pipeline on them,
 // ablate and benchmark. Only this file decides exit codes.
 #include <CLI/CLI.hpp>
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 
@@ -8,6 +10,12 @@
 #include "localization/core/error.h"
 
 int main(int argc, char** argv) {
+  // Keep freed frame-sized buffers (images, AKAZE's scale space: megabytes per frame)
+  // in the heap instead of glibc's default of unmapping and re-faulting them every
+  // frame: measured on classroom_images, AKAZE 26.2 -> 11.1 ms per frame, system time
+  // 4.4 -> 0.4 s (docs/performance.md).
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   CLI::App app{"semloc: simulation-and-benchmark harness for indoor localization"};
   app.require_subcommand(1);
 
@@ -32,7 +40,10 @@ int main(int argc, char** argv) {
 
   semloc::harness::AblateArgs ablate;
   CLI::App* ablate_cmd = app.add_subcommand("ablate", "ablation tables (the seeds' tables)");
-  ablate_cmd->add_option("what", ablate.what, "feature-points")->required();
+  ablate_cmd->add_option("what", ablate.what,
+                         "feature-points (seed 1 Table I: with and without feature points) or features (AKAZE vs "
+                         "ORB vs synthetic)")
+      ->required();
   ablate_cmd->add_option("scenario", ablate.scenario, "scenario YAML file")->required();
   ablate_cmd->add_option("--seeds", ablate.seeds, "number of seeds (default 5)");
   ablate_cmd->add_option("--set", ablate.overrides, "override a scenario key");

@@ -1,5 +1,6 @@
 #include "bench/harness/commands.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -334,9 +335,9 @@ int RunPipelineCommand(const RunArgs& args) {
   return CheckExpect(scenario, runs) ? 0 : 3;
 }
 
-int RunAblateCommand(const AblateArgs& args) {
-  if (args.what != "feature-points") throw InputError("<command line>", 0, "ablate: unknown ablation '" + args.what + "' (expected feature-points)");
-  if (args.seeds < 1) throw InputError("<command line>", 0, "--seeds: expected >= 1");
+namespace {
+
+int AblateFeaturePoints(const AblateArgs& args) {
   const sim::Scenario base = sim::LoadScenario(args.scenario, args.overrides);
   struct Row {
     std::vector<double> pm, ps, om, os, conv;
@@ -374,6 +375,79 @@ int RunAblateCommand(const AblateArgs& args) {
   std::fputs(t.c_str(), stdout);
   if (!args.output.empty()) WriteFileAtomically(args.output, t);
   return 0;
+}
+
+// AKAZE vs ORB vs synthetic feature points on one scenario (issue: the seed says AKAZE
+// tracked better and ORB was faster; this measures it). Detect and describe are timed
+// as separate calls (image_features.fused=false) so each has its own row.
+int AblateFeatures(const AblateArgs& args) {
+  const sim::Scenario base = sim::LoadScenario(args.scenario, args.overrides);
+  if (!base.sensors.images.enabled || !base.sensors.features.enabled) {
+    throw InputError(base.file, 0,
+                     "ablate features: the scenario needs sensors.images (AKAZE, ORB) and sensors.features "
+                     "(synthetic), e.g. scenarios/classroom_images.yaml");
+  }
+  const char* methods[] = {"akaze", "orb", "synthetic"};
+  const char* stages[] = {"features_detect", "features_describe", "features_match", "features_ransac"};
+  struct Row {
+    std::vector<double> pm, om, conv, keypoints, corr, inlier_ratio, ms[4], frame_ms;
+  } rows[3];
+  for (int k = 0; k < args.seeds; ++k) {
+    for (int m = 0; m < 3; ++m) {
+      std::vector<std::string> o = args.overrides;
+      o.push_back("seed=" + std::to_string(base.seed + k));
+      o.push_back(std::string("localization.features=") + methods[m]);
+      o.push_back("localization.feature_points=true");
+      o.push_back("localization.image_features.fused=false");
+      const sim::Scenario s = sim::LoadScenario(args.scenario, o);
+      const RunResult r = RunOnce(s, ReadPipelineOptions(s), "");
+      Row& row = rows[m];
+      row.pm.push_back(r.eval.position.mean);
+      row.om.push_back(r.eval.orientation.mean);
+      row.conv.push_back(r.eval.convergence_time_s.value_or(NAN));
+      row.keypoints.push_back(r.keypoints_per_frame);
+      row.corr.push_back(r.correspondences_per_frame);
+      row.inlier_ratio.push_back(r.inlier_ratio);
+      for (int st = 0; st < 4; ++st) {
+        const auto names = r.times.Stages();
+        const bool has = std::find(names.begin(), names.end(), stages[st]) != names.end();
+        row.ms[st].push_back(has ? r.times.Stats(stages[st]).mean_ms : 0.0);
+      }
+      row.frame_ms.push_back(1000 * r.pipeline_s / std::max<size_t>(1, r.estimates.size()));
+      std::fprintf(stderr, "  seed %llu %-9s: position %.3f m, orientation %.4f rad, inlier ratio %.3f, %.1f ms/frame\n",
+                   static_cast<unsigned long long>(base.seed + k), methods[m], r.eval.position.mean,
+                   r.eval.orientation.mean, r.inlier_ratio, row.frame_ms.back());
+    }
+  }
+  auto mean = [](const std::vector<double>& v) { return Stats(v).mean; };
+  auto sd = [](const std::vector<double>& v) { return Stats(v).std; };
+  std::string t;
+  AppendF(&t, "Feature front ends: %s, %d seed(s), images %dx%d (mean over seeds +- std across seeds; times are "
+              "means per camera frame, one run at a time)\n\n",
+          base.name.c_str(), args.seeds, base.sensors.images.width, base.sensors.images.height);
+  AppendF(&t, "| Features | Position (m) | Orientation (rad) | Convergence (s) | Keypoints | Matches | Inlier ratio |"
+              " Detect (ms) | Describe (ms) | Match (ms) | RANSAC (ms) | Pipeline (ms/frame) |\n");
+  AppendF(&t, "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (int m = 0; m < 3; ++m) {
+    const Row& row = rows[m];
+    AppendF(&t, "| %s | %.3f +- %.3f | %.4f +- %.4f | %.1f | %.0f | %.0f | %.3f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
+            methods[m], mean(row.pm), sd(row.pm), mean(row.om), sd(row.om), mean(row.conv), mean(row.keypoints),
+            mean(row.corr), mean(row.inlier_ratio), mean(row.ms[0]), mean(row.ms[1]), mean(row.ms[2]),
+            mean(row.ms[3]), mean(row.frame_ms));
+  }
+  std::fputs(t.c_str(), stdout);
+  if (!args.output.empty()) WriteFileAtomically(args.output, t);
+  return 0;
+}
+
+}  // namespace
+
+int RunAblateCommand(const AblateArgs& args) {
+  if (args.seeds < 1) throw InputError("<command line>", 0, "--seeds: expected >= 1");
+  if (args.what == "feature-points") return AblateFeaturePoints(args);
+  if (args.what == "features") return AblateFeatures(args);
+  throw InputError("<command line>", 0,
+                   "ablate: unknown ablation '" + args.what + "' (expected feature-points or features)");
 }
 
 }  // namespace semloc::harness
