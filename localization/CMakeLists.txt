@@ -10,6 +10,9 @@ add_library(semloc_localization
   frontend/box_tracker.cc
   frontend/image_features.cc
   frontend/spherical_ransac.cc
+  laser/laser_mcl.cc
+  laser/occupancy_grid.cc
+  mcl/particles.cc
   mcl/semantic_mcl.cc
   pipeline.cc
 )

@@ -10,7 +10,7 @@
 namespace semloc {
 
 SemanticMcl::SemanticMcl(const FloorPlan& map, const MclOptions& options)
-    : map_(map), options_(options), rng_(options.seed, "mcl") {
+    : map_(map), options_(options), rng_(options.seed, "mcl"), augmented_(options.alpha_slow, options.alpha_fast) {
   for (const MapObject& o : map_.objects) {
     auto it = std::find(class_names_.begin(), class_names_.end(), o.class_name);
     size_t c = it - class_names_.begin();
@@ -96,20 +96,8 @@ void SemanticMcl::PredictImu(const std::vector<ImuSample>& samples, double t_fro
 }
 
 void SemanticMcl::PredictOdometry(const OdomSample& a, const OdomSample& b) {
-  const double dx = b.x - a.x, dy = b.y - a.y;
-  const double trans = std::hypot(dx, dy);
-  const double rot1 = trans > 1e-6 ? AngleDiff(std::atan2(dy, dx), a.theta) : 0.0;
-  const double rot2 = AngleDiff(AngleDiff(b.theta, a.theta), rot1);
   const MclOptions& o = options_;
-  const double s_r1 = std::sqrt(o.odom_alpha1 * rot1 * rot1 + o.odom_alpha2 * trans * trans);
-  const double s_tr = std::sqrt(o.odom_alpha3 * trans * trans + o.odom_alpha4 * (rot1 * rot1 + rot2 * rot2));
-  const double s_r2 = std::sqrt(o.odom_alpha1 * rot2 * rot2 + o.odom_alpha2 * trans * trans);
-  for (int i = 0; i < size(); ++i) {
-    const double r1 = rot1 - rng_.Normal(s_r1), tr = trans - rng_.Normal(s_tr), r2 = rot2 - rng_.Normal(s_r2);
-    x_[i] += tr * std::cos(theta_[i] + r1);
-    y_[i] += tr * std::sin(theta_[i] + r1);
-    theta_[i] = WrapAngle(theta_[i] + r1 + r2);
-  }
+  SampleOdometryMotion(a, b, {o.odom_alpha1, o.odom_alpha2, o.odom_alpha3, o.odom_alpha4}, &rng_, &x_, &y_, &theta_);
 }
 
 double SemanticMcl::LogLikelihood(int i, const std::vector<int>& cls, const std::vector<double>& ca,
@@ -178,30 +166,20 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
   } else {
     for (double& w : w_) w /= total;
   }
-  if (options_.alpha_fast > 0) {
-    if (w_slow_ == 0) w_slow_ = w_fast_ = mean_like;
-    w_slow_ += options_.alpha_slow * (mean_like - w_slow_);
-    w_fast_ += options_.alpha_fast * (mean_like - w_fast_);
-  }
+  augmented_.Observe(mean_like);
   return true;
 }
 
-double SemanticMcl::EffectiveSampleSize() const {
-  double s = 0;
-  for (double w : w_) s += w * w;
-  return s > 0 ? 1.0 / s : 0.0;
-}
+double SemanticMcl::EffectiveSampleSize() const { return semloc::EffectiveSampleSize(w_); }
 
 bool SemanticMcl::ResampleIfNeeded() {
   if (EffectiveSampleSize() >= options_.resample_ess_fraction * size()) return false;
   const int n = size();
-  const double inject = options_.alpha_fast > 0 && w_slow_ > 0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0;
+  const double inject = augmented_.InjectionProbability();
+  SystematicResample(w_, &rng_, &resample_index_);
   std::vector<double> x(n), y(n), th(n), vx(n), vy(n);
-  const double step = 1.0 / n;
-  double u = rng_.Uniform(0, step), c = w_[0];
-  int j = 0;
-  for (int i = 0; i < n; ++i, u += step) {
-    while (u > c && j < n - 1) c += w_[++j];
+  for (int i = 0; i < n; ++i) {
+    const int j = resample_index_[i];
     x[i] = x_[j], y[i] = y_[j], th[i] = theta_[j], vx[i] = vx_[j], vy[i] = vy_[j];
   }
   x_.swap(x), y_.swap(y), theta_.swap(th), vx_.swap(vx), vy_.swap(vy);
@@ -211,17 +189,6 @@ bool SemanticMcl::ResampleIfNeeded() {
   return true;
 }
 
-PoseEstimate SemanticMcl::Estimate() const {
-  PoseEstimate e;
-  double sx = 0, sy = 0;
-  for (int i = 0; i < size(); ++i) sx += w_[i] * x_[i], sy += w_[i] * y_[i];
-  e.x = sx;
-  e.y = sy;
-  e.theta = CircularMean(theta_, w_);
-  double var = 0;
-  for (int i = 0; i < size(); ++i) var += w_[i] * ((x_[i] - sx) * (x_[i] - sx) + (y_[i] - sy) * (y_[i] - sy));
-  e.position_spread_m = std::sqrt(var);
-  return e;
-}
+PoseEstimate SemanticMcl::Estimate() const { return WeightedPose(x_, y_, theta_, w_); }
 
 }  // namespace semloc

@@ -22,6 +22,7 @@
 #include "localization/core/floor_plan.h"
 #include "localization/core/messages.h"
 #include "localization/core/rng.h"
+#include "localization/mcl/particles.h"
 
 namespace semloc {
 
@@ -50,11 +51,6 @@ struct MclOptions {
 struct BearingObservation {
   std::string class_name;
   double bearing_rad = 0;  // camera frame, counter-clockwise
-};
-
-struct PoseEstimate {
-  double x = 0, y = 0, theta = 0;
-  double position_spread_m = 0;  // weighted std of particle positions
 };
 
 class SemanticMcl {
@@ -99,7 +95,8 @@ class SemanticMcl {
   // particles (SoA)
   std::vector<double> x_, y_, theta_, vx_, vy_, w_;
   std::vector<double> log_weights_;  // scratch of Update()
-  double w_slow_ = 0, w_fast_ = 0;
+  std::vector<int> resample_index_;  // scratch of ResampleIfNeeded()
+  AugmentedMcl augmented_;
 };
 
 }  // namespace semloc

@@ -1,0 +1,185 @@
+#include "localization/laser/laser_mcl.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "localization/core/angles.h"
+
+namespace semloc {
+
+LikelihoodField::LikelihoodField(const OccupancyGrid& grid, const LikelihoodFieldOptions& o)
+    : frame_(grid), width_(grid.width), height_(grid.height), inv_resolution_(static_cast<float>(1 / grid.resolution_m)) {
+  frame_.cells.clear();
+  // distanceTransform measures to the nearest zero pixel: occupied cells are the zeros.
+  cv::Mat src(height_, width_, CV_8U);
+  for (int cy = 0; cy < height_; ++cy)
+    for (int cx = 0; cx < width_; ++cx) src.at<uint8_t>(cy, cx) = grid.at(cx, cy) == OccupancyGrid::kOccupied ? 0 : 255;
+  cv::Mat dist;
+  cv::distanceTransform(src, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  const double uniform = o.z_rand / o.range_max_m;
+  const double norm = 1.0 / (std::sqrt(2 * kPi) * o.sigma_hit_m);
+  distance_.resize(static_cast<size_t>(width_) * height_);
+  log_p_.resize(distance_.size());
+  for (int cy = 0; cy < height_; ++cy) {
+    for (int cx = 0; cx < width_; ++cx) {
+      const size_t i = static_cast<size_t>(cy) * width_ + cx;
+      const double d = dist.at<float>(cy, cx) * grid.resolution_m;
+      distance_[i] = static_cast<float>(d);
+      log_p_[i] = static_cast<float>(
+          std::log(o.z_hit * norm * std::exp(-d * d / (2 * o.sigma_hit_m * o.sigma_hit_m)) + uniform));
+    }
+  }
+  log_p_outside_ = static_cast<float>(std::log(uniform));
+}
+
+double LikelihoodField::LogLikelihood(double x, double y, double theta, const float* ex, const float* ey,
+                                      int n) const {
+  const Eigen::Vector2d g = frame_.ToGrid(x, y);
+  const double th = theta - frame_.origin_yaw;
+  // In cell units: endpoint cell = (p + R e) / resolution.
+  const float px = static_cast<float>(g.x()) * inv_resolution_, py = static_cast<float>(g.y()) * inv_resolution_;
+  const float c = static_cast<float>(std::cos(th)) * inv_resolution_, s = static_cast<float>(std::sin(th)) * inv_resolution_;
+  const float w = static_cast<float>(width_), h = static_cast<float>(height_);
+  float sum = 0;
+  for (int k = 0; k < n; ++k) {
+    const float cx = px + c * ex[k] - s * ey[k];
+    const float cy = py + s * ex[k] + c * ey[k];
+    if (cx >= 0 && cy >= 0 && cx < w && cy < h) {
+      sum += log_p_[static_cast<size_t>(static_cast<int>(cy)) * width_ + static_cast<int>(cx)];
+    } else {
+      sum += log_p_outside_;
+    }
+  }
+  return sum;
+}
+
+LaserMcl::LaserMcl(const OccupancyGrid& grid, const LaserMclOptions& options)
+    : grid_(grid),
+      options_(options),
+      field_(grid, options.field),
+      rng_(options.seed, "laser_mcl"),
+      augmented_(options.alpha_slow, options.alpha_fast) {
+  for (int i = 0; i < grid.width * grid.height; ++i)
+    if (grid.cells[i] == OccupancyGrid::kFree) free_cells_.push_back(i);
+  const int n = options.particles;
+  x_.resize(n), y_.resize(n), theta_.resize(n), w_.assign(n, 1.0 / n), log_w_.resize(n);
+}
+
+void LaserMcl::SampleFree(int i) {
+  if (free_cells_.empty()) {
+    x_[i] = y_[i] = 0;
+  } else {
+    const int cell = free_cells_[rng_.UniformInt(static_cast<int>(free_cells_.size()))];
+    const Eigen::Vector2d c = grid_.CellCentre(cell % grid_.width, cell / grid_.width);
+    x_[i] = c.x() + rng_.Uniform(-0.5, 0.5) * grid_.resolution_m;
+    y_[i] = c.y() + rng_.Uniform(-0.5, 0.5) * grid_.resolution_m;
+  }
+  theta_[i] = rng_.Uniform(-kPi, kPi);
+}
+
+void LaserMcl::InitializeUniform() {
+  for (int i = 0; i < size(); ++i) SampleFree(i);
+  std::fill(w_.begin(), w_.end(), 1.0 / size());
+  augmented_.Reset();
+}
+
+void LaserMcl::InitializeAround(double x, double y, double theta, double radius_m, double half_angle_rad) {
+  for (int i = 0; i < size(); ++i) {
+    // Uniform over the disc, preferring free cells (a few tries, then anywhere in it).
+    for (int attempt = 0; attempt < 20; ++attempt) {
+      const double r = radius_m * std::sqrt(rng_.Uniform()), a = rng_.Uniform(-kPi, kPi);
+      x_[i] = x + r * std::cos(a);
+      y_[i] = y + r * std::sin(a);
+      int cx, cy;
+      if (grid_.CellOf(x_[i], y_[i], &cx, &cy) && grid_.at(cx, cy) == OccupancyGrid::kFree) break;
+    }
+    theta_[i] = WrapAngle(theta + rng_.Uniform(-half_angle_rad, half_angle_rad));
+  }
+  std::fill(w_.begin(), w_.end(), 1.0 / size());
+  augmented_.Reset();
+}
+
+void LaserMcl::PredictOdometry(const OdomSample& previous, const OdomSample& current) {
+  SampleOdometryMotion(previous, current, options_.odometry, &rng_, &x_, &y_, &theta_);
+}
+
+bool LaserMcl::Update(const LaserScan& scan) {
+  std::vector<int> valid;
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    const float r = scan.ranges[k];
+    if (std::isfinite(r) && r >= scan.range_min && r < scan.range_max) valid.push_back(static_cast<int>(k));
+  }
+  if (valid.empty()) return false;
+  const int n = std::min<int>(options_.max_beams, static_cast<int>(valid.size()));
+  ex_.resize(n);
+  ey_.resize(n);
+  for (int j = 0; j < n; ++j) {
+    const int k = valid[static_cast<size_t>(j) * valid.size() / n];
+    const double a = scan.angle_min + k * scan.angle_increment;
+    ex_[j] = static_cast<float>(scan.ranges[k] * std::cos(a));
+    ey_[j] = static_cast<float>(scan.ranges[k] * std::sin(a));
+  }
+  const double scale = std::min(1.0, options_.independent_beams / n);
+  double mean_like = 0;
+  for (int i = 0; i < size(); ++i) {
+    const double ll = field_.LogLikelihood(x_[i], y_[i], theta_[i], ex_.data(), ey_.data(), n);
+    mean_like += w_[i] * std::exp(ll / n);
+    log_w_[i] = std::log(w_[i]) + scale * ll;
+  }
+  mean_beam_likelihood_ = mean_like;
+  augmented_.Observe(mean_like);
+  NormalizeFromLog(log_w_, &w_);
+  return true;
+}
+
+bool LaserMcl::ResampleIfNeeded() {
+  if (EffectiveSampleSize(w_) >= options_.resample_ess * size()) return false;
+  const double inject = augmented_.InjectionProbability();
+  SystematicResample(w_, &rng_, &resample_index_);
+  std::vector<double> x(size()), y(size()), th(size());
+  for (int i = 0; i < size(); ++i) {
+    const int j = resample_index_[i];
+    x[i] = x_[j], y[i] = y_[j], th[i] = theta_[j];
+  }
+  x_.swap(x), y_.swap(y), theta_.swap(th);
+  for (int i = 0; i < size(); ++i)
+    if (inject > 0 && rng_.Uniform() < inject) SampleFree(i);
+  std::fill(w_.begin(), w_.end(), 1.0 / size());
+  return true;
+}
+
+PoseEstimate LaserMcl::Estimate() const {
+  // The strongest mode: the best particle's neighbourhood, where the most weight is
+  // found among a few candidate centres (the heaviest particles).
+  const int n = size();
+  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  const int candidates = std::min(n, 8);
+  std::partial_sort(order.begin(), order.begin() + candidates, order.end(),
+                    [&](int a, int b) { return w_[a] > w_[b]; });
+  std::vector<double> mx, my, mt, mw;
+  double best_mass = -1;
+  PoseEstimate best;
+  for (int k = 0; k < candidates; ++k) {
+    const int c = order[k];
+    mx.clear(), my.clear(), mt.clear(), mw.clear();
+    double mass = 0;
+    for (int i = 0; i < n; ++i) {
+      const double dx = x_[i] - x_[c], dy = y_[i] - y_[c];
+      if (dx * dx + dy * dy > r2) continue;
+      mx.push_back(x_[i]), my.push_back(y_[i]), mt.push_back(theta_[i]), mw.push_back(w_[i]);
+      mass += w_[i];
+    }
+    if (mass <= best_mass || mass <= 0) continue;
+    best_mass = mass;
+    for (double& w : mw) w /= mass;
+    best = WeightedPose(mx, my, mt, mw);
+  }
+  best.position_spread_m = WeightedPose(x_, y_, theta_, w_).position_spread_m;
+  return best;
+}
+
+}  // namespace semloc

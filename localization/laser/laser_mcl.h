@@ -1,0 +1,96 @@
+// Laser Monte-Carlo localization on an occupancy grid, as ROS AMCL does it: the
+// likelihood-field beam model (Probabilistic Robotics 6.4: each beam endpoint scored by
+// its distance to the nearest occupied cell, z_hit N(0, sigma_hit) + z_rand uniform),
+// the odometry motion model, systematic resampling, optional augmented-MCL random
+// particles (alpha_slow / alpha_fast), and initialisation either uniform over the free
+// cells or within a radius and an angle window of a given pose (the seed's Relo-Net
+// seeding). The estimate is the weighted mean of the particles near the best particle,
+// so a multi-modal cloud reports its strongest mode, not the average of all modes.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "localization/core/messages.h"
+#include "localization/core/rng.h"
+#include "localization/laser/occupancy_grid.h"
+#include "localization/mcl/particles.h"
+
+namespace semloc {
+
+struct LikelihoodFieldOptions {
+  double sigma_hit_m = 0.2;  // AMCL's laser_sigma_hit default
+  double z_hit = 0.95, z_rand = 0.05;
+  double range_max_m = 30;
+};
+
+// Per-cell log p(endpoint) from a distance transform of the occupied cells
+// (cv::distanceTransform, exact Euclidean); endpoints off the grid score z_rand only.
+class LikelihoodField {
+ public:
+  LikelihoodField(const OccupancyGrid& grid, const LikelihoodFieldOptions& options);
+  // Sum of log p over the n endpoints (ex, ey in the robot frame) for a robot at
+  // (x, y, theta) in the world.
+  double LogLikelihood(double x, double y, double theta, const float* ex, const float* ey, int n) const;
+  float DistanceM(int cx, int cy) const { return distance_[static_cast<size_t>(cy) * width_ + cx]; }
+  double log_p_outside() const { return log_p_outside_; }
+
+ private:
+  OccupancyGrid frame_;  // geometry only (cells cleared)
+  int width_ = 0, height_ = 0;
+  float inv_resolution_ = 1;
+  std::vector<float> distance_, log_p_;
+  float log_p_outside_ = 0;
+};
+
+struct LaserMclOptions {
+  int particles = 2000;
+  LikelihoodFieldOptions field;
+  int max_beams = 60;  // evenly spaced valid beams per scan (AMCL: laser_max_beams)
+  // Beams are not independent (map and pose errors correlate them): the scan's
+  // log-likelihood is scaled to count as this many independent beams.
+  double independent_beams = 10;
+  double resample_ess = 0.5;
+  OdometryNoise odometry;
+  double alpha_slow = 0, alpha_fast = 0;  // 0: no random particles (plain MCL)
+  double mode_radius_m = 1.0;             // particles within this of the best form the estimate
+  uint64_t seed = 1;
+};
+
+class LaserMcl {
+ public:
+  LaserMcl(const OccupancyGrid& grid, const LaserMclOptions& options);
+
+  void InitializeUniform();
+  void InitializeAround(double x, double y, double theta, double radius_m, double half_angle_rad);
+  void PredictOdometry(const OdomSample& previous, const OdomSample& current);
+  // Weights from one scan; false (nothing changed) when it has no valid beam.
+  bool Update(const LaserScan& scan);
+  bool ResampleIfNeeded();
+  PoseEstimate Estimate() const;
+  // Geometric-mean per-beam likelihood of the last update, weighted over particles:
+  // a falling value says the robot may have been kidnapped.
+  double mean_beam_likelihood() const { return mean_beam_likelihood_; }
+  int size() const { return static_cast<int>(x_.size()); }
+  const std::vector<double>& x() const { return x_; }
+  const std::vector<double>& y() const { return y_; }
+  const std::vector<double>& theta() const { return theta_; }
+  const std::vector<double>& weights() const { return w_; }
+  const LikelihoodField& field() const { return field_; }
+
+ private:
+  void SampleFree(int i);
+
+  OccupancyGrid grid_;
+  LaserMclOptions options_;
+  LikelihoodField field_;
+  Rng rng_;
+  std::vector<int> free_cells_;
+  std::vector<double> x_, y_, theta_, w_, log_w_;
+  std::vector<float> ex_, ey_;
+  std::vector<int> resample_index_;
+  AugmentedMcl augmented_;
+  double mean_beam_likelihood_ = 0;
+};
+
+}  // namespace semloc

@@ -1,0 +1,87 @@
+#include "localization/mcl/particles.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "localization/core/angles.h"
+
+namespace semloc {
+
+void SampleOdometryMotion(const OdomSample& a, const OdomSample& b, const OdometryNoise& o, Rng* rng,
+                          std::vector<double>* x, std::vector<double>* y, std::vector<double>* theta) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double trans = std::hypot(dx, dy);
+  const double rot1 = trans > 1e-6 ? AngleDiff(std::atan2(dy, dx), a.theta) : 0.0;
+  const double rot2 = AngleDiff(AngleDiff(b.theta, a.theta), rot1);
+  const double s_r1 = std::sqrt(o.alpha1 * rot1 * rot1 + o.alpha2 * trans * trans);
+  const double s_tr = std::sqrt(o.alpha3 * trans * trans + o.alpha4 * (rot1 * rot1 + rot2 * rot2));
+  const double s_r2 = std::sqrt(o.alpha1 * rot2 * rot2 + o.alpha2 * trans * trans);
+  for (size_t i = 0; i < x->size(); ++i) {
+    const double r1 = rot1 - rng->Normal(s_r1), tr = trans - rng->Normal(s_tr), r2 = rot2 - rng->Normal(s_r2);
+    (*x)[i] += tr * std::cos((*theta)[i] + r1);
+    (*y)[i] += tr * std::sin((*theta)[i] + r1);
+    (*theta)[i] = WrapAngle((*theta)[i] + r1 + r2);
+  }
+}
+
+double EffectiveSampleSize(const std::vector<double>& w) {
+  double s = 0;
+  for (double v : w) s += v * v;
+  return s > 0 ? 1.0 / s : 0.0;
+}
+
+void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices) {
+  const int n = static_cast<int>(w.size());
+  indices->resize(n);
+  const double step = 1.0 / n;
+  double u = rng->Uniform(0, step), c = w[0];
+  int j = 0;
+  for (int i = 0; i < n; ++i, u += step) {
+    while (u > c && j < n - 1) c += w[++j];
+    (*indices)[i] = j;
+  }
+}
+
+bool NormalizeFromLog(const std::vector<double>& log_w, std::vector<double>* w) {
+  const size_t n = log_w.size();
+  w->resize(n);
+  double max_lw = -INFINITY;
+  for (double l : log_w) max_lw = std::max(max_lw, l);
+  double total = 0;
+  if (std::isfinite(max_lw)) {
+    for (size_t i = 0; i < n; ++i) total += (*w)[i] = std::exp(log_w[i] - max_lw);
+  }
+  if (!(total > 0) || !std::isfinite(total)) {
+    std::fill(w->begin(), w->end(), 1.0 / n);
+    return false;
+  }
+  for (double& v : *w) v /= total;
+  return true;
+}
+
+void AugmentedMcl::Observe(double mean_likelihood) {
+  if (!enabled()) return;
+  if (w_slow_ == 0) w_slow_ = w_fast_ = mean_likelihood;
+  w_slow_ += alpha_slow_ * (mean_likelihood - w_slow_);
+  w_fast_ += alpha_fast_ * (mean_likelihood - w_fast_);
+}
+
+double AugmentedMcl::InjectionProbability() const {
+  return enabled() && w_slow_ > 0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0;
+}
+
+PoseEstimate WeightedPose(const std::vector<double>& x, const std::vector<double>& y,
+                          const std::vector<double>& theta, const std::vector<double>& w) {
+  PoseEstimate e;
+  double sx = 0, sy = 0;
+  for (size_t i = 0; i < x.size(); ++i) sx += w[i] * x[i], sy += w[i] * y[i];
+  e.x = sx;
+  e.y = sy;
+  e.theta = CircularMean(theta, w);
+  double var = 0;
+  for (size_t i = 0; i < x.size(); ++i) var += w[i] * ((x[i] - sx) * (x[i] - sx) + (y[i] - sy) * (y[i] - sy));
+  e.position_spread_m = std::sqrt(var);
+  return e;
+}
+
+}  // namespace semloc

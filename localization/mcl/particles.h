@@ -1,0 +1,54 @@
+// Pieces every 2D particle filter here shares (semantic MCL, laser MCL): the odometry
+// motion model, systematic resampling, the augmented-MCL injection rate, the weighted
+// pose estimate. Particles are structure-of-arrays x, y, theta with weights w.
+#pragma once
+
+#include <vector>
+
+#include "localization/core/messages.h"
+#include "localization/core/rng.h"
+
+namespace semloc {
+
+struct PoseEstimate {
+  double x = 0, y = 0, theta = 0;
+  double position_spread_m = 0;  // weighted std of particle positions
+};
+
+// Probabilistic Robotics Table 5.6 (sample_motion_model_odometry): the motion between
+// two odometry-frame poses applied to each particle with noise alpha1..alpha4.
+struct OdometryNoise {
+  double alpha1 = 0.05, alpha2 = 0.02, alpha3 = 0.05, alpha4 = 0.02;
+};
+void SampleOdometryMotion(const OdomSample& previous, const OdomSample& current, const OdometryNoise& noise,
+                          Rng* rng, std::vector<double>* x, std::vector<double>* y, std::vector<double>* theta);
+
+double EffectiveSampleSize(const std::vector<double>& w);
+
+// Systematic (low-variance) resampling: indices of the particles to keep, n of them.
+void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices);
+
+// Normalises w from log-weights (max-shifted); uniform when they are all -inf or NaN.
+// Returns false in that degenerate case.
+bool NormalizeFromLog(const std::vector<double>& log_w, std::vector<double>* w);
+
+// Augmented MCL (Probabilistic Robotics Table 8.3): short- and long-term averages of the
+// measurement likelihood; 1 - w_fast / w_slow of the resampled particles are replaced by
+// random ones. alpha_fast = 0 disables it.
+class AugmentedMcl {
+ public:
+  AugmentedMcl(double alpha_slow, double alpha_fast) : alpha_slow_(alpha_slow), alpha_fast_(alpha_fast) {}
+  bool enabled() const { return alpha_fast_ > 0; }
+  void Observe(double mean_likelihood);
+  double InjectionProbability() const;
+  void Reset() { w_slow_ = w_fast_ = 0; }
+
+ private:
+  double alpha_slow_, alpha_fast_;
+  double w_slow_ = 0, w_fast_ = 0;
+};
+
+PoseEstimate WeightedPose(const std::vector<double>& x, const std::vector<double>& y,
+                          const std::vector<double>& theta, const std::vector<double>& w);
+
+}  // namespace semloc
