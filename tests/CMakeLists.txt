@@ -6,6 +6,7 @@ add_executable(semloc_tests
   dataset_test.cc
   equirect_test.cc
   imu_model_test.cc
+  laser_mcl_test.cc
   laser_model_test.cc
   pipeline_test.cc
   renderer_test.cc

@@ -1,0 +1,125 @@
+#include "localization/laser/laser_mcl.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "localization/core/angles.h"
+#include "sim/sensors/laser_model.h"
+#include "sim/world/collision_world.h"
+#include "sim/world/scenario.h"
+#include "test_util.h"
+
+namespace semloc {
+namespace {
+
+class LaserMclTest : public ::testing::Test {
+ protected:
+  sim::Scenario room_ = sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml");
+  OccupancyGrid grid_ = RasterizeFloorPlan(room_.world, 0.05, 0.3);
+};
+
+TEST_F(LaserMclTest, RasterisedGridHasWallsFreeSpaceAndCutObjects) {
+  EXPECT_EQ(grid_.width, static_cast<int>(std::ceil(11.0 / 0.05)));
+  EXPECT_EQ(grid_.height, static_cast<int>(std::ceil(9.0 / 0.05)));
+  auto value = [&](double x, double y) {
+    int cx, cy;
+    EXPECT_TRUE(grid_.CellOf(x, y, &cx, &cy));
+    return grid_.at(cx, cy);
+  };
+  EXPECT_EQ(value(5.0, 0.01), OccupancyGrid::kOccupied);   // the wall y = 0
+  EXPECT_EQ(value(10.01, 6.0), OccupancyGrid::kOccupied);  // x = 10 (the cell [10, 10.05))
+  EXPECT_EQ(value(5.0, 0.2), OccupancyGrid::kFree);
+  EXPECT_EQ(value(5.0, -0.3), OccupancyGrid::kUnknown);    // outside
+  EXPECT_EQ(value(3.0, 4.0), OccupancyGrid::kOccupied);    // the table (0.75 m tall) at the scan height
+  EXPECT_EQ(value(3.55, 4.25), OccupancyGrid::kOccupied);  // near its corner (1.2 x 0.6)
+  EXPECT_EQ(value(3.7, 4.4), OccupancyGrid::kFree);
+  const OccupancyGrid high = RasterizeFloorPlan(room_.world, 0.05, 1.0);
+  int cx, cy;
+  ASSERT_TRUE(high.CellOf(3.0, 4.0, &cx, &cy));
+  EXPECT_EQ(high.at(cx, cy), OccupancyGrid::kFree);  // a scan above the table misses it
+  // Cell geometry round trip, including a rotated origin.
+  OccupancyGrid g = grid_;
+  g.origin_yaw = 0.3;
+  ASSERT_TRUE(g.CellOf(g.CellCentre(17, 23).x(), g.CellCentre(17, 23).y(), &cx, &cy));
+  EXPECT_EQ(cx, 17);
+  EXPECT_EQ(cy, 23);
+}
+
+TEST_F(LaserMclTest, LikelihoodFieldDistancesAndScoresFollowTheGeometry) {
+  const LikelihoodField field(grid_, {});
+  int cx, cy;
+  ASSERT_TRUE(grid_.CellOf(5.0, 1.0, &cx, &cy));  // 1 m from the wall y = 0, far from objects
+  EXPECT_NEAR(field.DistanceM(cx, cy), 1.0, 0.06);
+  ASSERT_TRUE(grid_.CellOf(1.52, 6.0, &cx, &cy));  // 1.5 m from x = 0
+  EXPECT_NEAR(field.DistanceM(cx, cy), 1.5, 0.06);
+  // Noise-free ranges from a known pose score best at that pose.
+  const sim::CollisionWorld world(room_.world);
+  sim::LaserSpec spec;
+  spec.height_m = 0.3;
+  const sim::LaserModel laser(spec, 1);
+  const Eigen::Vector3d pose(6.0, 5.0, 0.7);
+  const std::vector<float> r = laser.TrueRanges(world, pose);
+  std::vector<float> ex, ey;
+  for (size_t k = 0; k < r.size(); k += 10) {
+    if (r[k] >= spec.range_max_m) continue;
+    const double a = laser.angle_min() + k * laser.angle_increment();
+    ex.push_back(static_cast<float>(r[k] * std::cos(a)));
+    ey.push_back(static_cast<float>(r[k] * std::sin(a)));
+  }
+  const int n = static_cast<int>(ex.size());
+  const double at_truth = field.LogLikelihood(pose.x(), pose.y(), pose.z(), ex.data(), ey.data(), n);
+  for (const Eigen::Vector3d& d : {Eigen::Vector3d(0.3, 0, 0), Eigen::Vector3d(0, -0.3, 0), Eigen::Vector3d(0, 0, 0.1)}) {
+    EXPECT_GT(at_truth, field.LogLikelihood(pose.x() + d.x(), pose.y() + d.y(), pose.z() + d.z(), ex.data(),
+                                            ey.data(), n) + 5);
+  }
+  // Every endpoint within a cell of the wall: each scores near the peak log p(0).
+  const double peak = std::log(0.95 / (std::sqrt(2 * kPi) * 0.2) + 0.05 / 30);
+  EXPECT_GT(at_truth / n, peak - 0.1);
+  EXPECT_LE(at_truth / n, peak + 1e-6);
+}
+
+TEST_F(LaserMclTest, GlobalInitialisationConvergesInAnAsymmetricRoom) {
+  const sim::CollisionWorld world(room_.world);
+  sim::LaserSpec spec;
+  spec.height_m = 0.3;
+  sim::LaserModel laser(spec, 3);
+  LaserMclOptions options;
+  options.particles = 5000;
+  LaserMcl mcl(grid_, options);
+  mcl.InitializeUniform();
+  // The robot turns in place at (7.5, 5.5): odometry reports the turn.
+  const Eigen::Vector2d p(7.5, 5.5);
+  OdomSample previous{0, 0, 0, 0};
+  for (int k = 0; k < 40; ++k) {
+    const double yaw = 0.4 + 0.1 * k;
+    const OdomSample now{k * 0.1, 0, 0, 0.1 * k};
+    if (k > 0) mcl.PredictOdometry(previous, now);
+    previous = now;
+    ASSERT_TRUE(mcl.Update(laser.Scan(world, {p.x(), p.y(), yaw}, k * 0.1)));
+    mcl.ResampleIfNeeded();
+  }
+  const PoseEstimate e = mcl.Estimate();
+  const double yaw = 0.4 + 0.1 * 39;
+  EXPECT_LT(std::hypot(e.x - p.x(), e.y - p.y()), 0.15) << e.x << " " << e.y;
+  EXPECT_LT(std::abs(AngleDiff(e.theta, yaw)), 0.05);
+}
+
+TEST_F(LaserMclTest, SeedingAroundAPoseKeepsParticlesInTheRadiusAndWindow) {
+  LaserMclOptions options;
+  options.particles = 4000;
+  LaserMcl mcl(grid_, options);
+  mcl.InitializeAround(6.0, 5.0, 3.0, 2.0, 0.3);
+  int outside = 0;
+  double mean_r2 = 0;
+  for (int i = 0; i < mcl.size(); ++i) {
+    const double r2 = std::pow(mcl.x()[i] - 6.0, 2) + std::pow(mcl.y()[i] - 5.0, 2);
+    mean_r2 += r2 / mcl.size();
+    outside += r2 > 4.0 + 1e-9 || std::abs(AngleDiff(mcl.theta()[i], 3.0)) > 0.3 + 1e-9;
+  }
+  EXPECT_EQ(outside, 0);
+  EXPECT_NEAR(mean_r2, 2.0, 0.15);  // uniform over a disc of radius R: E[r^2] = R^2 / 2
+}
+
+}  // namespace
+}  // namespace semloc
