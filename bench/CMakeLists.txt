@@ -4,11 +4,12 @@ add_library(semloc_harness
   harness/commands.cc
   harness/evaluator.cc
   harness/options.cc
+  harness/reloc.cc
 )
 target_include_directories(semloc_harness PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(semloc_harness
   PUBLIC semloc_sim semloc_localization
-  PRIVATE semloc_warnings ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+  PRIVATE semloc_reloc semloc_warnings ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(semloc_harness PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(semloc semloc_main.cc)

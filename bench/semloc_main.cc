@@ -7,6 +7,7 @@
 #include <exception>
 
 #include "bench/harness/commands.h"
+#include "bench/harness/reloc.h"
 #include "localization/core/error.h"
 
 int main(int argc, char** argv) {
@@ -49,6 +50,49 @@ int main(int argc, char** argv) {
   ablate_cmd->add_option("--set", ablate.overrides, "override a scenario key");
   ablate_cmd->add_option("-o,--output", ablate.output, "also write the table (markdown) to this file");
 
+  CLI::App* reloc_cmd = app.add_subcommand("reloc", "Relocation-Net from 2D laser (seed 2): train, eval, channels");
+  reloc_cmd->require_subcommand(1);
+  semloc::harness::RelocTrainArgs train;
+  CLI::App* train_cmd = reloc_cmd->add_subcommand("train", "simulate training data and train the CNN");
+  train_cmd->add_option("scenarios", train.scenarios, "scenario YAML files (one scene each)")->required();
+  train_cmd->add_option("-o,--output", train.output, "model file to write")->required();
+  train_cmd->add_option("--set", train.overrides, "override a scenario key (every scenario)");
+  train_cmd->add_option("--samples", train.samples_per_scene, "training samples per scene (default 6000)");
+  train_cmd->add_option("--epochs", train.epochs, "epochs (default 12)");
+  train_cmd->add_option("--channels", train.channels, "input channels: 3, 6, 12 or 18 (default 18)");
+  train_cmd->add_option("--size", train.size_px, "input image size in pixels (default 64)");
+  train_cmd->add_option("--m-per-px", train.m_per_px, "metres per pixel (default 0.25)");
+  train_cmd->add_option("--batch", train.batch_size, "mini-batch size (default 32)");
+  train_cmd->add_option("--lr", train.learning_rate, "Adam learning rate (default 1e-3)");
+  train_cmd->add_option("--threads", train.threads, "libtorch threads (default 2)");
+  train_cmd->add_option("--seed", train.seed, "seed of the samples and the weights (default 1)");
+  train_cmd->add_flag("-q,--quiet", train.quiet, "no progress bar or summary");
+
+  semloc::harness::RelocEvalArgs eval;
+  CLI::App* eval_cmd = reloc_cmd->add_subcommand("eval", "Table II/III analog: relocation trials at sites");
+  eval_cmd->add_option("scenarios", eval.scenarios, "scenario YAML files (the model's scenes)")->required();
+  eval_cmd->add_option("--model", eval.model, "model file from semloc reloc train")->required();
+  eval_cmd->add_option("--set", eval.overrides, "override a scenario key (every scenario)");
+  eval_cmd->add_option("--sites", eval.sites, "sites per scene (default 14)");
+  eval_cmd->add_option("--trials", eval.trials, "trials per site and method (default 10)");
+  eval_cmd->add_option("--trial-s", eval.trial_s, "seconds of rotating in place per trial (default 15)");
+  eval_cmd->add_option("--particles", eval.particles, "particles of every filter (default 5000)");
+  eval_cmd->add_option("--radius", eval.seed_radius_m, "Relo-Net seeding radius, m (default 2)");
+  eval_cmd->add_option("--half-angle", eval.seed_half_angle_rad, "Relo-Net seeding half angle, rad (default 0.5)");
+  eval_cmd->add_option("--seed", eval.seed, "seed of the trials (default 1)");
+  eval_cmd->add_option("-o,--output", eval.output, "also write the tables (markdown) to this file");
+
+  semloc::harness::RelocChannelsArgs channels;
+  CLI::App* channels_cmd = reloc_cmd->add_subcommand("channels", "Table IV/V analog: CNN error against input channels");
+  channels_cmd->add_option("scenarios", channels.scenarios, "scenario YAML files")->required();
+  channels_cmd->add_option("--set", channels.overrides, "override a scenario key (every scenario)");
+  channels_cmd->add_option("--samples", channels.samples_per_scene, "training samples per scene (default 3000)");
+  channels_cmd->add_option("--test-samples", channels.test_samples_per_scene, "test samples per scene (default 1000)");
+  channels_cmd->add_option("--epochs", channels.epochs, "epochs per model (default 6)");
+  channels_cmd->add_option("--threads", channels.threads, "libtorch threads (default 2)");
+  channels_cmd->add_option("--seed", channels.seed, "seed (default 1)");
+  channels_cmd->add_option("-o,--output", channels.output, "also write the table (markdown) to this file");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -58,6 +102,9 @@ int main(int argc, char** argv) {
     if (sim_cmd->parsed()) return semloc::harness::RunSimCommand(sim);
     if (run_cmd->parsed()) return semloc::harness::RunPipelineCommand(run);
     if (ablate_cmd->parsed()) return semloc::harness::RunAblateCommand(ablate);
+    if (train_cmd->parsed()) return semloc::harness::RunRelocTrain(train);
+    if (eval_cmd->parsed()) return semloc::harness::RunRelocEval(eval);
+    if (channels_cmd->parsed()) return semloc::harness::RunRelocChannels(channels);
   } catch (const semloc::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

@@ -24,3 +24,9 @@ target_link_libraries(semloc_localization
 target_include_directories(semloc_localization PUBLIC ${OpenCV_INCLUDE_DIRS})
 # Nothing reads errno: without it sqrt/exp need no error branch and loops can vectorise.
 target_compile_options(semloc_localization PRIVATE -fno-math-errno)
+
+# libsemloc_reloc: Relocation-Net (libtorch). Torch headers stay in this folder's .cc files.
+find_package(Torch REQUIRED)
+add_library(semloc_reloc reloc/laser_image.cc reloc/relocation_net.cc)
+target_include_directories(semloc_reloc PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(semloc_reloc PUBLIC semloc_localization PRIVATE semloc_warnings ${TORCH_LIBRARIES} opencv_imgproc)

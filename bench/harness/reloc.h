@@ -1,0 +1,59 @@
+// `semloc reloc train | eval | channels`: the seed-2 workflow (Relocation-Net). The
+// harness makes the training data itself (poses sampled over each scene's free space,
+// scans simulated with the scenario's laser noise), trains the CNN, and evaluates the
+// seed's Table II/III (relocation trials at sites, rotating in place) and Table IV/V
+// (CNN error against input channels) analogs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace semloc::harness {
+
+struct RelocTrainArgs {
+  std::vector<std::string> scenarios;
+  std::string output;  // model file
+  std::vector<std::string> overrides;
+  int samples_per_scene = 6000;
+  int epochs = 12;
+  int channels = 18;
+  int size_px = 64;
+  double m_per_px = 0.25;
+  int batch_size = 32;
+  double learning_rate = 1e-3;
+  int threads = 2;
+  uint64_t seed = 1;
+  bool quiet = false;
+};
+int RunRelocTrain(const RelocTrainArgs& args);
+
+struct RelocEvalArgs {
+  std::vector<std::string> scenarios;
+  std::string model;
+  std::vector<std::string> overrides;
+  int sites = 14;         // per scene, A, B, C, ... spread over the free space
+  int trials = 10;        // per site and method
+  double trial_s = 15;    // rotating in place at 0.5 rad/s, laser at its rate
+  int particles = 5000;
+  double seed_radius_m = 2.0;      // Relo-Net: particles within this radius of the prediction
+  double seed_half_angle_rad = 0.5;  // and within +- this of its heading
+  int threads = 1;        // libtorch threads for inference
+  std::string output;     // also write the tables (markdown)
+  uint64_t seed = 1;
+};
+int RunRelocEval(const RelocEvalArgs& args);
+
+struct RelocChannelsArgs {
+  std::vector<std::string> scenarios;
+  std::vector<std::string> overrides;
+  std::vector<int> channels = {3, 6, 12, 18};
+  int samples_per_scene = 3000;
+  int test_samples_per_scene = 1000;
+  int epochs = 6;
+  int threads = 2;
+  std::string output;
+  uint64_t seed = 1;
+};
+int RunRelocChannels(const RelocChannelsArgs& args);
+
+}  // namespace semloc::harness

@@ -1,0 +1,74 @@
+#include "localization/reloc/laser_image.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace semloc {
+
+bool ValidLaserImageChannels(int channels) {
+  return channels == 3 || channels == 6 || channels == 12 || channels == 18;
+}
+
+int ScansForChannels(int channels) { return channels <= 6 ? 1 : channels / 6; }
+
+namespace {
+
+// The six channels of one scan into out[0 .. 6 * S * S) (only the first `keep`).
+void ScanChannels(const LaserScan& scan, const LaserImageOptions& o, int keep, float* out) {
+  const int S = o.size_px;
+  const double half = S / 2.0;
+  const size_t plane = static_cast<size_t>(S) * S;
+  std::fill(out, out + keep * plane, 0.0f);
+  cv::Mat free_mask(S, S, CV_8U, cv::Scalar(0)), hit_mask(S, S, CV_8U, cv::Scalar(0));
+  const double fov = std::max(1e-9, scan.angle_increment * std::max<size_t>(1, scan.ranges.size() - 1));
+  constexpr int kShift = 4;
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    const float r = scan.ranges[k];
+    if (!std::isfinite(r) || r < scan.range_min || r >= scan.range_max) continue;
+    const double a = scan.angle_min + k * scan.angle_increment;
+    const double px = r * std::cos(a), py = r * std::sin(a);
+    const double col = half - py / o.m_per_px, row = half - px / o.m_per_px;
+    cv::line(free_mask, cv::Point(static_cast<int>(half * (1 << kShift)), static_cast<int>(half * (1 << kShift))),
+             cv::Point(static_cast<int>(std::lround(col * (1 << kShift))), static_cast<int>(std::lround(row * (1 << kShift)))),
+             cv::Scalar(255), 1, cv::LINE_8, kShift);
+    const int c = static_cast<int>(std::floor(col)), rw = static_cast<int>(std::floor(row));
+    if (c < 0 || rw < 0 || c >= S || rw >= S) continue;
+    const size_t i = static_cast<size_t>(rw) * S + c;
+    hit_mask.at<uint8_t>(rw, c) = 255;
+    out[i] = std::min(1.0f, out[i] + 0.25f);
+    out[plane + i] = std::max(out[plane + i], static_cast<float>(r / scan.range_max));
+    out[2 * plane + i] = static_cast<float>((a - scan.angle_min) / fov);
+  }
+  if (keep < 6) return;
+  for (int rw = 0; rw < S; ++rw) {
+    for (int c = 0; c < S; ++c) {
+      const size_t i = static_cast<size_t>(rw) * S + c;
+      const bool hit = hit_mask.at<uint8_t>(rw, c) != 0;
+      const bool free = !hit && free_mask.at<uint8_t>(rw, c) != 0;
+      out[3 * plane + i] = free ? 1.0f : 0.0f;
+      out[4 * plane + i] = hit ? 1.0f : 0.0f;
+      out[5 * plane + i] = hit || free ? 0.0f : 1.0f;
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<float> LaserImage(const std::vector<const LaserScan*>& scans, const LaserImageOptions& o) {
+  if (!ValidLaserImageChannels(o.channels)) throw std::invalid_argument("laser image: channels must be 3, 6, 12 or 18");
+  const int need = ScansForChannels(o.channels);
+  if (static_cast<int>(scans.size()) != need) throw std::invalid_argument("laser image: wrong number of scans");
+  const size_t plane = static_cast<size_t>(o.size_px) * o.size_px;
+  std::vector<float> out(o.channels * plane);
+  if (o.channels <= 6) {
+    ScanChannels(*scans[0], o, o.channels, out.data());
+  } else {
+    for (int s = 0; s < need; ++s) ScanChannels(*scans[s], o, 6, out.data() + s * 6 * plane);
+  }
+  return out;
+}
+
+}  // namespace semloc

@@ -1,0 +1,90 @@
+// Relocation-Net (the seed's Table I): five convolutions (kernels 7, 5, 5, 3, 3, stride
+// 2, SAME padding, 64-128-192-128-64 channels), each followed by leaky ReLU and a 3x3
+// stride-1 max pooling (so a 64 px input still has 2 x 2 cells after conv5), then four
+// fully connected layers regressing (x, y, cos theta, sin theta) -- theta as a unit
+// vector avoids the wrap -- and a second head classifying the scene (the seed's
+// multi-scene training). Positions are regressed normalised by each scene's extent.
+// Loss: position error + beta * orientation error (+ gamma * scene cross-entropy).
+//
+// libtorch stays behind this header (pimpl): nothing outside localization/reloc/
+// includes torch. Saved with torch's own serialization (an archive holding the
+// parameters and the metadata needed to rebuild the network).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "localization/reloc/laser_image.h"
+
+namespace semloc {
+
+struct SceneBounds {
+  std::string name;
+  double x_min = 0, x_max = 1, y_min = 0, y_max = 1;
+};
+
+struct RelocSample {
+  std::vector<float> image;  // LaserImage() of the scans ending at the pose
+  float x = 0, y = 0, theta = 0;
+  int scene = 0;
+};
+
+struct RelocPrediction {
+  double x = 0, y = 0, theta = 0;
+  int scene = 0;
+  double scene_probability = 1;
+};
+
+struct RelocTrainOptions {
+  int epochs = 10;
+  int batch_size = 32;
+  double learning_rate = 1e-3;
+  double beta = 1.0;   // weight of the orientation error
+  double gamma = 0.1;  // weight of the scene cross-entropy
+  int threads = 2;
+  uint64_t seed = 1;
+};
+
+struct RelocEpoch {
+  int epoch = 0;
+  double train_loss = 0, validation_loss = 0;
+  double validation_position_error_m = 0;  // mean over the validation samples
+  double seconds = 0;
+};
+
+class RelocationNet {
+ public:
+  RelocationNet(const LaserImageOptions& image, std::vector<SceneBounds> scenes, uint64_t seed = 1);
+  ~RelocationNet();
+  RelocationNet(RelocationNet&&) noexcept;
+  RelocationNet& operator=(RelocationNet&&) noexcept;
+
+  // Throws InputError for a missing, truncated or foreign file.
+  static RelocationNet Load(const std::string& path);
+  // Written via a temporary name.
+  void Save(const std::string& path) const;
+
+  // Adam on shuffled mini-batches; after each epoch reports the losses (progress gets
+  // (epoch, batch, batches, running loss) after every batch).
+  std::vector<RelocEpoch> Train(const std::vector<RelocSample>& train, const std::vector<RelocSample>& validation,
+                                const RelocTrainOptions& options,
+                                const std::function<void(int, int, int, double)>& progress = {});
+
+  RelocPrediction Predict(const std::vector<float>& image) const;
+
+  const LaserImageOptions& image_options() const;
+  const std::vector<SceneBounds>& scenes() const;
+  int64_t parameter_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  explicit RelocationNet(std::unique_ptr<Impl> impl);
+};
+
+// Sets libtorch's intra-op threads (it starts with one).
+void SetTorchThreads(int threads);
+
+}  // namespace semloc
