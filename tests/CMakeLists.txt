@@ -9,12 +9,13 @@ add_executable(semloc_tests
   laser_mcl_test.cc
   laser_model_test.cc
   pipeline_test.cc
+  reloc_test.cc
   renderer_test.cc
   image_features_test.cc
   scenario_test.cc
   trajectory_test.cc
 )
-target_link_libraries(semloc_tests PRIVATE semloc_harness semloc_sim semloc_localization semloc_warnings GTest::gtest_main)
+target_link_libraries(semloc_tests PRIVATE semloc_harness semloc_reloc semloc_sim semloc_localization semloc_warnings GTest::gtest_main)
 target_compile_definitions(semloc_tests PRIVATE
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SEMLOC_BINARY="$<TARGET_FILE:semloc>")

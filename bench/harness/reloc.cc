@@ -159,6 +159,68 @@ Trained TrainOn(const std::vector<std::unique_ptr<Scene>>& scenes, const LaserIm
   return r;
 }
 
+// Sites A, B, C, ...: greedy farthest-point picks over the cells with site clearance,
+// starting from the one nearest the map centre -- spread over the whole free space.
+std::vector<Eigen::Vector2d> Sites(const Scene& s, int count) {
+  std::vector<Eigen::Vector2d> candidates;
+  for (int cell : s.cells) {
+    const int cx = cell % s.grid.width, cy = cell / s.grid.width;
+    if (s.field->DistanceM(cx, cy) >= kSiteClearanceM) candidates.push_back(s.grid.CellCentre(cx, cy));
+  }
+  if (candidates.empty()) throw InputError(s.scenario.file, 0, "no free space with 0.6 m clearance for sites");
+  const Eigen::Vector2d centre((s.bounds.x_min + s.bounds.x_max) / 2, (s.bounds.y_min + s.bounds.y_max) / 2);
+  std::vector<double> nearest(candidates.size(), INFINITY);
+  std::vector<Eigen::Vector2d> sites;
+  size_t pick = 0;
+  for (size_t i = 0; i < candidates.size(); ++i)
+    if ((candidates[i] - centre).norm() < (candidates[pick] - centre).norm()) pick = i;
+  while (static_cast<int>(sites.size()) < count) {
+    sites.push_back(candidates[pick]);
+    for (size_t i = 0; i < candidates.size(); ++i) nearest[i] = std::min(nearest[i], (candidates[i] - sites.back()).norm());
+    pick = static_cast<size_t>(std::max_element(nearest.begin(), nearest.end()) - nearest.begin());
+  }
+  return sites;
+}
+
+std::string SiteName(int site, int scene) {
+  std::string n(1, static_cast<char>('A' + site % 26));
+  if (site >= 26) n += std::to_string(site / 26);
+  return n + "_" + std::to_string(scene + 1);
+}
+
+enum Method { kGlobal = 0, kAugmented = 1, kReloNet = 2 };
+const char* kMethodNames[3] = {"Particle filter, global init", "Augmented MCL (alpha_slow/alpha_fast)",
+                               "Relo-Net + particle filter"};
+
+struct TrialOutcome {
+  bool success = false;
+  double converged_s = NAN;  // from the trial's start; NaN when it never held to the end
+};
+
+bool Within(const PoseEstimate& e, const Eigen::Vector3d& truth) {
+  return std::hypot(e.x - truth.x(), e.y - truth.y()) <= 0.5 && std::abs(AngleDiff(e.theta, truth.z())) <= 10 * kPi / 180;
+}
+
+// Runs one filter over a trial's scans; the filter starts at scan `start` (already
+// initialised by the caller). Success: within 0.5 m and 10 degrees for the last second.
+TrialOutcome RunFilter(LaserMcl* mcl, const std::vector<LaserScan>& scans, const std::vector<OdomSample>& odom,
+                       const std::vector<Eigen::Vector3d>& truth, size_t start, double rate_hz) {
+  TrialOutcome out;
+  const size_t hold = static_cast<size_t>(std::ceil(rate_hz));
+  std::vector<char> ok(scans.size(), 0);
+  for (size_t k = start; k < scans.size(); ++k) {
+    if (k > start) mcl->PredictOdometry(odom[k - 1], odom[k]);
+    mcl->Update(scans[k]);
+    mcl->ResampleIfNeeded();
+    ok[k] = Within(mcl->Estimate(), truth[k]);
+  }
+  size_t first_good = scans.size();
+  for (size_t k = scans.size(); k-- > start && ok[k];) first_good = k;
+  out.success = scans.size() - first_good >= hold;
+  if (first_good < scans.size()) out.converged_s = first_good / rate_hz;
+  return out;
+}
+
 }  // namespace
 
 int RunRelocTrain(const RelocTrainArgs& a) {
@@ -198,9 +260,165 @@ int RunRelocTrain(const RelocTrainArgs& a) {
   return 0;
 }
 
-}  // namespace semloc::harness
+int RunRelocEval(const RelocEvalArgs& a) {
+  if (a.sites < 1 || a.trials < 1 || a.trial_s <= 0 || a.particles < 1) {
+    throw InputError("<command line>", 0, "--sites, --trials, --trial-s and --particles: expected > 0");
+  }
+  const auto scenes = LoadScenes(a.scenarios, a.overrides);
+  const RelocationNet net = RelocationNet::Load(a.model);
+  SetTorchThreads(a.threads);
+  if (net.scenes().size() != scenes.size()) {
+    throw InputError(a.model, 0, "the model knows " + std::to_string(net.scenes().size()) + " scene(s), " +
+                                     std::to_string(scenes.size()) + " scenario(s) given");
+  }
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    if (net.scenes()[i].name != scenes[i]->scenario.name) {
+      throw InputError(a.model, 0, "scene " + std::to_string(i + 1) + " of the model is '" + net.scenes()[i].name +
+                                       "', the scenario given is '" + scenes[i]->scenario.name + "'");
+    }
+  }
+  const LaserImageOptions& image = net.image_options();
+  const int need = ScansForChannels(image.channels);
+  std::string t;
+  AppendF(&t, "Relocation trials (Table II/III analog): %d sites per scene, %d trials each, rotating in place at "
+              "0.5 rad/s for %.0f s; %d particles per filter; success = within 0.5 m and 10 deg over the last second. "
+              "Relo-Net seeds within %.1f m and +-%.2f rad of its prediction. Model %s (%d channels).\n\n",
+          a.sites, a.trials, a.trial_s, a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.model.c_str(),
+          image.channels);
+  std::vector<double> cnn_pos, cnn_rot, inference_ms;
+  int scene_right = 0, scene_total = 0;
+  for (size_t si = 0; si < scenes.size(); ++si) {
+    const Scene& sc = *scenes[si];
+    const double rate = sc.scenario.sensors.laser.rate_hz;
+    const auto sites = Sites(sc, a.sites);
+    std::vector<std::vector<int>> success(3, std::vector<int>(sites.size(), 0));
+    std::vector<std::vector<double>> converged(3);
+    for (size_t k = 0; k < sites.size(); ++k) {
+      for (int j = 0; j < a.trials; ++j) {
+        const std::string stream = "reloc.trial." + sc.scenario.name + "." + std::to_string(k) + "." + std::to_string(j);
+        Rng rng(a.seed, stream);
+        const double theta0 = rng.Uniform(-kPi, kPi);
+        const double omega = (j % 2 ? -0.5 : 0.5);
+        sim::LaserModel laser(sc.scenario.sensors.laser, rng.Bits());
+        sim::OdometrySpec odo_spec = sc.scenario.sensors.odometry;
+        sim::OdometryModel odometry(odo_spec, rng.Bits());
+        const int n = static_cast<int>(std::lround(a.trial_s * rate));
+        std::vector<LaserScan> scans(n);
+        std::vector<OdomSample> odom(n);
+        std::vector<Eigen::Vector3d> truth(n);
+        for (int i = 0; i < n; ++i) {
+          const double ti = i / rate;
+          truth[i] = {sites[k].x(), sites[k].y(), WrapAngle(theta0 + omega * ti)};
+          scans[i] = laser.Scan(*sc.world, truth[i], ti);
+          odom[i] = odometry.Step(ti, {0, 0, i == 0 ? 0.0 : omega / rate});
+        }
+        for (int m = 0; m < 3; ++m) {
+          LaserMclOptions o;
+          o.particles = a.particles;
+          o.field.range_max_m = sc.scenario.sensors.laser.range_max_m;
+          o.seed = DeriveSeed(a.seed, stream + ".mcl" + std::to_string(m));
+          if (m == kAugmented) o.alpha_slow = 0.001, o.alpha_fast = 0.1;
+          TrialOutcome r;
+          if (m == kReloNet) {
+            std::vector<const LaserScan*> ptr;
+            for (int i = 0; i < need; ++i) ptr.push_back(&scans[i]);
+            const auto t0 = std::chrono::steady_clock::now();
+            const RelocPrediction p = net.Predict(LaserImage(ptr, image));
+            inference_ms.push_back(1000 * Seconds(t0));
+            const Eigen::Vector3d& at = truth[need - 1];
+            ++scene_total;
+            if (p.scene != static_cast<int>(si)) continue;  // wrong map: a failed trial
+            ++scene_right;
+            cnn_pos.push_back(std::hypot(p.x - at.x(), p.y - at.y()));
+            cnn_rot.push_back(std::abs(AngleDiff(p.theta, at.z())));
+            LaserMcl mcl(sc.grid, o);
+            mcl.InitializeAround(p.x, p.y, p.theta, a.seed_radius_m, a.seed_half_angle_rad);
+            r = RunFilter(&mcl, scans, odom, truth, need - 1, rate);
+          } else {
+            LaserMcl mcl(sc.grid, o);
+            mcl.InitializeUniform();
+            r = RunFilter(&mcl, scans, odom, truth, 0, rate);
+          }
+          success[m][k] += r.success;
+          if (r.success) converged[m].push_back(r.converged_s);
+        }
+      }
+      std::fprintf(stderr, "  %s %s: global %d/%d, augmented %d/%d, Relo-Net %d/%d\n", sc.scenario.name.c_str(),
+                   SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), success[0][k], a.trials,
+                   success[1][k], a.trials, success[2][k], a.trials);
+    }
+    const char* paper[2][2] = {{"2/140", "139/140"}, {"6/160", "158/160"}};
+    AppendF(&t, "Scene %zu: %s\n\n| Method | Success | paper (env. %s) |", si + 1, sc.scenario.name.c_str(),
+            si == 0 ? "I" : "II");
+    for (size_t k = 0; k < sites.size(); ++k) AppendF(&t, " %s |", SiteName(static_cast<int>(k), static_cast<int>(si)).c_str());
+    AppendF(&t, " mean time to converge (s) |\n|---|---|---|");
+    for (size_t k = 0; k < sites.size(); ++k) t += "---|";
+    t += "---|\n";
+    for (int m = 0; m < 3; ++m) {
+      int total = 0;
+      for (int v : success[m]) total += v;
+      const char* ref = m == kAugmented || si > 1 ? "-" : paper[si][m == kReloNet ? 1 : 0];
+      AppendF(&t, "| %s | %d/%zu | %s |", kMethodNames[m], total, sites.size() * a.trials, ref);
+      for (int v : success[m]) AppendF(&t, " %d/%d |", v, a.trials);
+      double mean = 0;
+      for (double c : converged[m]) mean += c / converged[m].size();
+      AppendF(&t, converged[m].empty() ? " - |\n" : " %.1f |\n", mean);
+    }
+    t += "\n";
+  }
+  std::sort(inference_ms.begin(), inference_ms.end());
+  const double median_ms = inference_ms.empty() ? 0 : inference_ms[inference_ms.size() / 2];
+  double mp = 0, mr = 0;
+  for (double v : cnn_pos) mp += v / cnn_pos.size();
+  for (double v : cnn_rot) mr += v / cnn_rot.size();
+  AppendF(&t, "CNN alone at the trials' first scans: mean position error %.2f m, mean heading error %.3f rad, "
+              "scene classified correctly %d/%d (%.1f %%; seed: 98.6 %%); inference %.2f ms median per scan "
+              "(laser image + forward pass, %d thread(s); seed: 0.5 s).\n",
+          mp, mr, scene_right, scene_total, 100.0 * scene_right / std::max(1, scene_total), median_ms, a.threads);
+  std::fputs(t.c_str(), stdout);
+  if (!a.output.empty()) WriteFileAtomically(a.output, t);
+  return 0;
+}
 
-namespace semloc::harness {
-int RunRelocEval(const RelocEvalArgs&) { throw InputError("<command line>", 0, "reloc eval: not yet"); }
-int RunRelocChannels(const RelocChannelsArgs&) { throw InputError("<command line>", 0, "reloc channels: not yet"); }
+int RunRelocChannels(const RelocChannelsArgs& a) {
+  const auto scenes = LoadScenes(a.scenarios, a.overrides);
+  std::string t;
+  AppendF(&t, "CNN input channels (Table IV/V analog): %d training and %d test samples per scene, %d epochs, "
+              "%d threads; error of the CNN alone on the test set.\n\n",
+          a.samples_per_scene, a.test_samples_per_scene, a.epochs, a.threads);
+  AppendF(&t, "| Input | Scenes | Training time (s) | Training frames | Testing frames | Mean position error (m) |"
+              " Mean heading error (rad) | Scene accuracy |\n|---|---|---|---|---|---|---|---|\n");
+  for (int channels : a.channels) {
+    if (!ValidLaserImageChannels(channels)) throw InputError("<command line>", 0, "--channels: 3, 6, 12 or 18");
+    const LaserImageOptions image{channels, 64, 0.25};
+    RelocTrainOptions options;
+    options.epochs = a.epochs;
+    options.threads = a.threads;
+    options.seed = a.seed;
+    const auto start = std::chrono::steady_clock::now();
+    Trained tr = TrainOn(scenes, image, a.samples_per_scene, options, true);
+    const double train_s = Seconds(start);
+    double pos = 0, rot = 0;
+    int right = 0, n = 0;
+    for (size_t i = 0; i < scenes.size(); ++i) {
+      for (const RelocSample& s : MakeSamples(*scenes[i], static_cast<int>(i), a.test_samples_per_scene, image,
+                                              a.seed, "test")) {
+        const RelocPrediction p = tr.net.Predict(s.image);
+        pos += std::hypot(p.x - s.x, p.y - s.y);
+        rot += std::abs(AngleDiff(p.theta, s.theta));
+        right += p.scene == s.scene;
+        ++n;
+      }
+    }
+    AppendF(&t, "| %d-channel | %zu | %.0f | %zu | %d | %.3f | %.3f | %.1f %% |\n", channels, scenes.size(), train_s,
+            scenes.size() * a.samples_per_scene, n, pos / n, rot / n, 100.0 * right / n);
+    std::fprintf(stderr, "  %d channels: %.0f s, mean position error %.3f m\n", channels, train_s, pos / n);
+  }
+  t += "\nSeed (Tables IV/V, 4803/4750 training frames, hours of training): 3-channel 5.543 / 4.540 m, "
+       "6-channel 1.920 / 1.87 m, 12-channel 1.900 / 1.845 m, 18-channel 1.912 / 1.834 m.\n";
+  std::fputs(t.c_str(), stdout);
+  if (!a.output.empty()) WriteFileAtomically(a.output, t);
+  return 0;
+}
+
 }  // namespace semloc::harness

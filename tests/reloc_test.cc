@@ -1,0 +1,134 @@
+#include "localization/reloc/relocation_net.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "localization/core/angles.h"
+#include "localization/core/error.h"
+#include "localization/core/rng.h"
+
+namespace semloc {
+namespace {
+namespace fs = std::filesystem;
+
+// A scan of a straight wall `d` metres ahead (beams over +-60 degrees hit it).
+LaserScan WallAhead(double d) {
+  LaserScan s;
+  s.angle_min = -kPi / 3;
+  s.angle_increment = (2 * kPi / 3) / 120;
+  s.range_min = 0.1;
+  s.range_max = 30;
+  for (int k = 0; k <= 120; ++k) s.ranges.push_back(static_cast<float>(d / std::cos(s.angle_min + k * s.angle_increment)));
+  return s;
+}
+
+TEST(LaserImage, ChannelsShowTheScanInTheRobotFrame) {
+  const LaserScan scan = WallAhead(2.0);
+  LaserImageOptions o;
+  o.channels = 6;
+  o.size_px = 64;
+  o.m_per_px = 0.25;
+  const std::vector<float> img = LaserImage({&scan}, o);
+  ASSERT_EQ(img.size(), 6u * 64 * 64);
+  auto at = [&](int c, int row, int col) { return img[(static_cast<size_t>(c) * 64 + row) * 64 + col]; };
+  // Forward is up: the wall 2 m ahead is 8 pixels above the centre row 32, i.e. row 24.
+  EXPECT_GT(at(0, 24, 32), 0.0f);  // hits
+  EXPECT_NEAR(at(1, 24, 32), 2.0 / 30, 1e-3);  // range / range_max
+  EXPECT_NEAR(at(2, 24, 32), 0.5, 0.05);       // the middle beam
+  EXPECT_EQ(at(4, 24, 32), 1.0f);              // occupied
+  EXPECT_EQ(at(3, 28, 32), 1.0f);              // free between robot and wall
+  EXPECT_EQ(at(5, 40, 32), 1.0f);              // behind the robot: unknown
+  EXPECT_EQ(at(0, 40, 32), 0.0f);
+  // Each cell is exactly one of free / occupied / unknown.
+  for (int r = 0; r < 64; ++r)
+    for (int c = 0; c < 64; ++c) EXPECT_EQ(at(3, r, c) + at(4, r, c) + at(5, r, c), 1.0f);
+  // Stacks: 18 channels are the three scans' six, oldest first; 3 are the RGB of one.
+  const LaserScan near = WallAhead(1.0);
+  o.channels = 18;
+  const std::vector<float> stack = LaserImage({&scan, &scan, &near}, o);
+  EXPECT_EQ(stack[(static_cast<size_t>(0) * 64 + 24) * 64 + 32], at(0, 24, 32));
+  EXPECT_GT(stack[(static_cast<size_t>(12) * 64 + 28) * 64 + 32], 0.0f);  // newest: wall at 1 m, row 28
+  o.channels = 3;
+  EXPECT_EQ(LaserImage({&scan}, o).size(), 3u * 64 * 64);
+  o.channels = 12;
+  EXPECT_THROW(LaserImage({&scan}, o), std::invalid_argument);  // needs two scans
+}
+
+class RelocNetTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("semloc_reloc_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A learnable toy: the wall distance ahead encodes x.
+  static std::vector<RelocSample> Samples(int n, uint64_t seed, const LaserImageOptions& o) {
+    Rng rng(seed);
+    std::vector<RelocSample> out;
+    for (int i = 0; i < n; ++i) {
+      const double x = rng.Uniform(0.5, 3.5);
+      const LaserScan s = WallAhead(x);
+      out.push_back({LaserImage({&s}, o), static_cast<float>(x), 1.0f, 0.0f, 0});
+    }
+    return out;
+  }
+  fs::path dir_;
+};
+
+TEST_F(RelocNetTest, LossFallsAndASavedModelPredictsIdentically) {
+  const LaserImageOptions o{6, 32, 0.25};
+  RelocationNet net(o, {{"toy", 0, 4, 0, 4}}, 3);
+  RelocTrainOptions t;
+  t.epochs = 6;
+  t.batch_size = 16;
+  t.threads = 1;
+  const auto history = net.Train(Samples(160, 1, o), Samples(40, 2, o), t);
+  ASSERT_EQ(history.size(), 6u);
+  EXPECT_LT(history.back().train_loss, 0.5 * history.front().train_loss)
+      << history.front().train_loss << " -> " << history.back().train_loss;
+  EXPECT_LT(history.back().validation_position_error_m, history.front().validation_position_error_m);
+
+  const std::string path = (dir_ / "toy.pt").string();
+  net.Save(path);
+  const RelocationNet loaded = RelocationNet::Load(path);
+  EXPECT_EQ(loaded.image_options().channels, 6);
+  EXPECT_EQ(loaded.scenes().at(0).name, "toy");
+  EXPECT_EQ(loaded.scenes().at(0).x_max, 4);
+  for (const RelocSample& s : Samples(5, 9, o)) {
+    const RelocPrediction a = net.Predict(s.image), b = loaded.Predict(s.image);
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.y, b.y);
+    EXPECT_EQ(a.theta, b.theta);
+  }
+
+  // Missing, truncated, foreign files and wrong-size input are clear errors.
+  auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "none.pt").string()); }).find("no such model file"),
+            std::string::npos);
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    std::ofstream((dir_ / "half.pt").string(), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    std::ofstream((dir_ / "text.pt").string()) << "not a model\n";
+  }
+  EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "half.pt").string()); }).find("truncated or damaged"),
+            std::string::npos);
+  EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "text.pt").string()); }).find("truncated or damaged"),
+            std::string::npos);
+  EXPECT_NE(message([&] { loaded.Predict(std::vector<float>(10)); }).find("wrong size"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace semloc
