@@ -17,7 +17,7 @@ target_link_libraries(semloc PRIVATE semloc_harness semloc_warnings CLI11::CLI11
 
 if(SEMLOC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  add_executable(semloc_micro_benchmarks micro/sim_benchmark.cc micro/mcl_benchmark.cc micro/image_benchmark.cc)
-  target_link_libraries(semloc_micro_benchmarks PRIVATE semloc_sim semloc_localization semloc_warnings opencv_features2d opencv_imgproc benchmark::benchmark_main)
+  add_executable(semloc_micro_benchmarks micro/sim_benchmark.cc micro/mcl_benchmark.cc micro/image_benchmark.cc micro/laser_benchmark.cc)
+  target_link_libraries(semloc_micro_benchmarks PRIVATE semloc_sim semloc_localization semloc_reloc semloc_warnings opencv_features2d opencv_imgproc benchmark::benchmark_main)
   target_compile_definitions(semloc_micro_benchmarks PRIVATE SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--m-per-px", train.m_per_px, "metres per pixel (default 0.25)");
   train_cmd->add_option("--batch", train.batch_size, "mini-batch size (default 32)");
   train_cmd->add_option("--lr", train.learning_rate, "Adam learning rate (default 1e-3)");
+  train_cmd->add_option("--beta", train.beta, "weight of the orientation error in the loss (default 1)");
   train_cmd->add_option("--threads", train.threads, "libtorch threads (default 2)");
   train_cmd->add_option("--seed", train.seed, "seed of the samples and the weights (default 1)");
   train_cmd->add_flag("-q,--quiet", train.quiet, "no progress bar or summary");

@@ -234,6 +234,7 @@ int RunRelocTrain(const RelocTrainArgs& a) {
   options.epochs = a.epochs;
   options.batch_size = a.batch_size;
   options.learning_rate = a.learning_rate;
+  options.beta = a.beta;
   options.threads = a.threads;
   options.seed = a.seed;
   Trained t = TrainOn(scenes, image, a.samples_per_scene, options, a.quiet);

@@ -21,6 +21,7 @@ struct RelocTrainArgs {
   double m_per_px = 0.25;
   int batch_size = 32;
   double learning_rate = 1e-3;
+  double beta = 1.0;  // weight of the orientation error in the loss
   int threads = 2;
   uint64_t seed = 1;
   bool quiet = false;

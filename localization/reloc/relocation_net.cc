@@ -23,7 +23,9 @@ struct Net : torch::nn::Module {
       conv.push_back(register_module("conv" + std::to_string(i + 1),
                                      torch::nn::Conv2d(torch::nn::Conv2dOptions(in, widths[i], kernels[i])
                                                            .stride(2)
-                                                           .padding(kernels[i] / 2))));
+                                                           .padding(kernels[i] / 2)
+                                                           .bias(false))));
+      norm.push_back(register_module("norm" + std::to_string(i + 1), torch::nn::BatchNorm2d(widths[i])));
       in = widths[i];
       size = (size + 1) / 2;
     }
@@ -35,7 +37,9 @@ struct Net : torch::nn::Module {
     scene = register_module("scene", torch::nn::Linear(64, std::max(1, scenes)));
   }
   std::pair<torch::Tensor, torch::Tensor> forward(torch::Tensor x) {
-    for (auto& c : conv) x = torch::max_pool2d(torch::leaky_relu(c->forward(x), 0.01), 3, 1, 1);
+    for (size_t i = 0; i < conv.size(); ++i) {
+      x = torch::max_pool2d(torch::leaky_relu(norm[i]->forward(conv[i]->forward(x)), 0.01), 3, 1, 1);
+    }
     x = x.flatten(1);
     x = torch::leaky_relu(fc1->forward(x), 0.01);
     x = torch::leaky_relu(fc2->forward(x), 0.01);
@@ -43,6 +47,7 @@ struct Net : torch::nn::Module {
     return {pose->forward(x), scene->forward(x)};
   }
   std::vector<torch::nn::Conv2d> conv;
+  std::vector<torch::nn::BatchNorm2d> norm;
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, fc3{nullptr}, pose{nullptr}, scene{nullptr};
 };
 

@@ -1,0 +1,52 @@
+// Google Benchmark micro-benchmarks of the laser path: the likelihood-field update of
+// the laser MCL and Relocation-Net inference (one thread). Figures: docs/performance.md.
+#include <benchmark/benchmark.h>
+
+#include "localization/laser/laser_mcl.h"
+#include "localization/reloc/relocation_net.h"
+#include "sim/sensors/laser_model.h"
+#include "sim/world/collision_world.h"
+#include "sim/world/scenario.h"
+
+namespace semloc {
+namespace {
+
+const sim::Scenario& Corridor() {
+  static const sim::Scenario s = sim::LoadScenario(std::string(SEMLOC_SOURCE_DIR) + "/scenarios/corridor_symmetric.yaml");
+  return s;
+}
+
+LaserScan CorridorScan() {
+  const sim::CollisionWorld world(Corridor().world);
+  sim::LaserModel laser(Corridor().sensors.laser, 1);
+  return laser.Scan(world, {9.0, 6.0, 0.3}, 0);
+}
+
+// args: particles, beams per scan
+void BM_LaserMclUpdate(benchmark::State& state) {
+  const OccupancyGrid grid = RasterizeFloorPlan(Corridor().world, 0.05, 0.3);
+  LaserMclOptions o;
+  o.particles = static_cast<int>(state.range(0));
+  o.max_beams = static_cast<int>(state.range(1));
+  LaserMcl mcl(grid, o);
+  mcl.InitializeUniform();
+  const LaserScan scan = CorridorScan();
+  for (auto _ : state) mcl.Update(scan);
+  state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));  // beam-particle evaluations
+}
+BENCHMARK(BM_LaserMclUpdate)->Args({2000, 60})->Args({10000, 60})->Args({100000, 60})->Args({2000, 540})->Unit(benchmark::kMillisecond);
+
+// One scan -> laser image -> CNN forward pass; arg: channels.
+void BM_ReloNetInference(benchmark::State& state) {
+  SetTorchThreads(1);
+  const int channels = static_cast<int>(state.range(0));
+  const RelocationNet net({channels, 64, 0.25}, {{"corridor", 0, 30, 0, 12}}, 1);
+  const LaserScan scan = CorridorScan();
+  std::vector<const LaserScan*> scans(ScansForChannels(channels), &scan);
+  for (auto _ : state) benchmark::DoNotOptimize(net.Predict(LaserImage(scans, net.image_options())));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ReloNetInference)->Arg(3)->Arg(6)->Arg(12)->Arg(18)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace semloc
