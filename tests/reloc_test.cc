@@ -10,6 +10,7 @@
 #include "localization/core/angles.h"
 #include "localization/core/error.h"
 #include "localization/core/rng.h"
+#include "bench/harness/reloc.h"
 
 namespace semloc {
 namespace {
@@ -128,6 +129,55 @@ TEST_F(RelocNetTest, LossFallsAndASavedModelPredictsIdentically) {
   EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "text.pt").string()); }).find("truncated or damaged"),
             std::string::npos);
   EXPECT_NE(message([&] { loaded.Predict(std::vector<float>(10)); }).find("wrong size"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace semloc
+
+namespace semloc {
+namespace {
+
+TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes) {
+  const fs::path dir = fs::temp_directory_path() / ("semloc_reloc_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string hall = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/hall_symmetric.yaml";
+  const std::string corridor = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/corridor_symmetric.yaml";
+  harness::RelocTrainArgs train;
+  train.scenarios = {hall};
+  train.output = (dir / "m.pt").string();
+  train.samples_per_scene = 64;
+  train.epochs = 1;
+  train.size_px = 16;
+  train.m_per_px = 1.0;
+  train.threads = 1;
+  train.quiet = true;
+  ASSERT_EQ(harness::RunRelocTrain(train), 0);
+  EXPECT_TRUE(fs::exists(dir / "m.pt.loss.csv"));
+  EXPECT_TRUE(fs::exists(dir / "m.pt.loss.png"));
+
+  harness::RelocEvalArgs eval;
+  eval.scenarios = {hall};
+  eval.model = train.output;
+  eval.sites = 2;
+  eval.trials = 2;
+  eval.trial_s = 6;
+  eval.particles = 500;
+  eval.output = (dir / "table.md").string();
+  ASSERT_EQ(harness::RunRelocEval(eval), 0);
+  std::ifstream in(eval.output);
+  const std::string table((std::istreambuf_iterator<char>(in)), {});
+  // Seeded around the true pose, the filter must lock on at every site.
+  EXPECT_NE(table.find("| True pose as the seed + particle filter (upper bound) | 4/4 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| A_1 | B_1 |"), std::string::npos);
+
+  eval.scenarios = {corridor};
+  try {
+    harness::RunRelocEval(eval);
+    FAIL() << "a model of another scene must be rejected";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'hall_symmetric'"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

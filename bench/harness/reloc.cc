@@ -188,9 +188,10 @@ std::string SiteName(int site, int scene) {
   return n + "_" + std::to_string(scene + 1);
 }
 
-enum Method { kGlobal = 0, kAugmented = 1, kReloNet = 2 };
-const char* kMethodNames[3] = {"Particle filter, global init", "Augmented MCL (alpha_slow/alpha_fast)",
-                               "Relo-Net + particle filter"};
+enum Method { kGlobal = 0, kAugmented = 1, kReloNet = 2, kOracle = 3, kMethods = 4 };
+const char* kMethodNames[kMethods] = {"Particle filter, global init", "Augmented MCL (alpha_slow/alpha_fast)",
+                                      "Relo-Net + particle filter",
+                                      "True pose as the seed + particle filter (upper bound)"};
 
 struct TrialOutcome {
   bool success = false;
@@ -292,8 +293,8 @@ int RunRelocEval(const RelocEvalArgs& a) {
     const Scene& sc = *scenes[si];
     const double rate = sc.scenario.sensors.laser.rate_hz;
     const auto sites = Sites(sc, a.sites);
-    std::vector<std::vector<int>> success(3, std::vector<int>(sites.size(), 0));
-    std::vector<std::vector<double>> converged(3);
+    std::vector<std::vector<int>> success(kMethods, std::vector<int>(sites.size(), 0));
+    std::vector<std::vector<double>> converged(kMethods);
     for (size_t k = 0; k < sites.size(); ++k) {
       for (int j = 0; j < a.trials; ++j) {
         const std::string stream = "reloc.trial." + sc.scenario.name + "." + std::to_string(k) + "." + std::to_string(j);
@@ -313,7 +314,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
           scans[i] = laser.Scan(*sc.world, truth[i], ti);
           odom[i] = odometry.Step(ti, {0, 0, i == 0 ? 0.0 : omega / rate});
         }
-        for (int m = 0; m < 3; ++m) {
+        for (int m = 0; m < kMethods; ++m) {
           LaserMclOptions o;
           o.particles = a.particles;
           o.field.range_max_m = sc.scenario.sensors.laser.range_max_m;
@@ -335,6 +336,13 @@ int RunRelocEval(const RelocEvalArgs& a) {
             LaserMcl mcl(sc.grid, o);
             mcl.InitializeAround(p.x, p.y, p.theta, a.seed_radius_m, a.seed_half_angle_rad);
             r = RunFilter(&mcl, scans, odom, truth, need - 1, rate);
+          } else if (m == kOracle) {
+            // What the particle filter makes of a perfect prediction: seeded the same way
+            // around the true pose.
+            LaserMcl mcl(sc.grid, o);
+            const Eigen::Vector3d& at = truth[need - 1];
+            mcl.InitializeAround(at.x(), at.y(), at.z(), a.seed_radius_m, a.seed_half_angle_rad);
+            r = RunFilter(&mcl, scans, odom, truth, need - 1, rate);
           } else {
             LaserMcl mcl(sc.grid, o);
             mcl.InitializeUniform();
@@ -344,9 +352,9 @@ int RunRelocEval(const RelocEvalArgs& a) {
           if (r.success) converged[m].push_back(r.converged_s);
         }
       }
-      std::fprintf(stderr, "  %s %s: global %d/%d, augmented %d/%d, Relo-Net %d/%d\n", sc.scenario.name.c_str(),
-                   SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), success[0][k], a.trials,
-                   success[1][k], a.trials, success[2][k], a.trials);
+      std::fprintf(stderr, "  %s %s: global %d/%d, augmented %d/%d, Relo-Net %d/%d, true-pose seed %d/%d\n",
+                   sc.scenario.name.c_str(), SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(),
+                   success[0][k], a.trials, success[1][k], a.trials, success[2][k], a.trials, success[3][k], a.trials);
     }
     const char* paper[2][2] = {{"2/140", "139/140"}, {"6/160", "158/160"}};
     AppendF(&t, "Scene %zu: %s\n\n| Method | Success | paper (env. %s) |", si + 1, sc.scenario.name.c_str(),
@@ -355,10 +363,10 @@ int RunRelocEval(const RelocEvalArgs& a) {
     AppendF(&t, " mean time to converge (s) |\n|---|---|---|");
     for (size_t k = 0; k < sites.size(); ++k) t += "---|";
     t += "---|\n";
-    for (int m = 0; m < 3; ++m) {
+    for (int m = 0; m < kMethods; ++m) {
       int total = 0;
       for (int v : success[m]) total += v;
-      const char* ref = m == kAugmented || si > 1 ? "-" : paper[si][m == kReloNet ? 1 : 0];
+      const char* ref = m == kAugmented || m == kOracle || si > 1 ? "-" : paper[si][m == kReloNet ? 1 : 0];
       AppendF(&t, "| %s | %d/%zu | %s |", kMethodNames[m], total, sites.size() * a.trials, ref);
       for (int v : success[m]) AppendF(&t, " %d/%d |", v, a.trials);
       double mean = 0;
@@ -391,8 +399,9 @@ int RunRelocChannels(const RelocChannelsArgs& a) {
               " Mean heading error (rad) | Scene accuracy |\n|---|---|---|---|---|---|---|---|\n");
   for (int channels : a.channels) {
     if (!ValidLaserImageChannels(channels)) throw InputError("<command line>", 0, "--channels: 3, 6, 12 or 18");
-    const LaserImageOptions image{channels, 64, 0.25};
+    const LaserImageOptions image{channels, 32, 0.5};  // the reloc train defaults
     RelocTrainOptions options;
+    options.beta = 0.1;
     options.epochs = a.epochs;
     options.threads = a.threads;
     options.seed = a.seed;

@@ -14,14 +14,15 @@ struct RelocTrainArgs {
   std::vector<std::string> scenarios;
   std::string output;  // model file
   std::vector<std::string> overrides;
-  int samples_per_scene = 6000;
-  int epochs = 12;
-  int channels = 18;
-  int size_px = 64;
-  double m_per_px = 0.25;
+  // Defaults: the settings of docs/relocation.md that train in ~12 minutes on 2 cores.
+  int samples_per_scene = 15000;
+  int epochs = 20;
+  int channels = 6;
+  int size_px = 32;
+  double m_per_px = 0.5;
   int batch_size = 32;
   double learning_rate = 1e-3;
-  double beta = 1.0;  // weight of the orientation error in the loss
+  double beta = 0.1;  // weight of the orientation error in the loss
   int threads = 2;
   uint64_t seed = 1;
   bool quiet = false;
@@ -48,9 +49,9 @@ struct RelocChannelsArgs {
   std::vector<std::string> scenarios;
   std::vector<std::string> overrides;
   std::vector<int> channels = {3, 6, 12, 18};
-  int samples_per_scene = 3000;
+  int samples_per_scene = 6000;
   int test_samples_per_scene = 1000;
-  int epochs = 6;
+  int epochs = 8;
   int threads = 2;
   std::string output;
   uint64_t seed = 1;
