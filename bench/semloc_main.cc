@@ -65,6 +65,8 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--batch", train.batch_size, "mini-batch size (default 32)");
   train_cmd->add_option("--lr", train.learning_rate, "Adam learning rate (default 1e-3)");
   train_cmd->add_option("--beta", train.beta, "weight of the orientation error in the loss (default 0.1)");
+  train_cmd->add_flag("--canonical", train.canonical,
+                      "draw scans turned by their dominant wall direction (mod 90 deg; not in the seed)");
   train_cmd->add_option("--threads", train.threads, "libtorch threads (default 2)");
   train_cmd->add_option("--seed", train.seed, "seed of the samples and the weights (default 1)");
   train_cmd->add_flag("-q,--quiet", train.quiet, "no progress bar or summary");
@@ -90,6 +92,7 @@ int main(int argc, char** argv) {
   channels_cmd->add_option("--samples", channels.samples_per_scene, "training samples per scene (default 6000)");
   channels_cmd->add_option("--test-samples", channels.test_samples_per_scene, "test samples per scene (default 1000)");
   channels_cmd->add_option("--epochs", channels.epochs, "epochs per model (default 8)");
+  channels_cmd->add_flag("--canonical", channels.canonical, "canonical-frame inputs (see reloc train)");
   channels_cmd->add_option("--threads", channels.threads, "libtorch threads (default 2)");
   channels_cmd->add_option("--seed", channels.seed, "seed (default 1)");
   channels_cmd->add_option("-o,--output", channels.output, "also write the table (markdown) to this file");

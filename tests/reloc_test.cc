@@ -59,6 +59,25 @@ TEST(LaserImage, ChannelsShowTheScanInTheRobotFrame) {
   EXPECT_THROW(LaserImage({&scan}, o), std::invalid_argument);  // needs two scans
 }
 
+TEST(LaserImage, CanonicalFrameUndoesTheHeadingModuloNinetyDegrees) {
+  // The same wall 2 m ahead seen with the robot turned by 0.3 rad: the wall runs at
+  // 90 deg - 0.3 rad in the robot frame, so the dominant direction is -0.3 (mod 90 deg).
+  LaserScan turned = WallAhead(2.0);
+  for (size_t k = 0; k < turned.ranges.size(); ++k) {
+    const double a = turned.angle_min + k * turned.angle_increment;
+    turned.ranges[k] = std::cos(a + 0.3) > 0.2 ? static_cast<float>(2.0 / std::cos(a + 0.3)) : 30.0f;
+  }
+  EXPECT_NEAR(CanonicalRotation(turned), -0.3, 0.01);
+  EXPECT_NEAR(CanonicalRotation(WallAhead(2.0)), 0.0, 0.01);
+  LaserImageOptions o{6, 64, 0.25, true};
+  double rotation = 0;
+  const std::vector<float> img = LaserImage({&turned}, o, &rotation);
+  EXPECT_NEAR(rotation, -0.3, 0.01);
+  // Turned back, the wall lies across the image again: occupied at row 24 (2 m ahead).
+  auto at = [&](int c, int row, int col) { return img[(static_cast<size_t>(c) * 64 + row) * 64 + col]; };
+  for (int col : {26, 32, 38}) EXPECT_EQ(at(4, 24, col), 1.0f) << col;
+}
+
 class RelocNetTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -74,7 +93,7 @@ class RelocNetTest : public ::testing::Test {
     for (int i = 0; i < n; ++i) {
       const double x = rng.Uniform(0.5, 3.5);
       const LaserScan s = WallAhead(x);
-      out.push_back({LaserImage({&s}, o), static_cast<float>(x), 1.0f, 0.0f, 0});
+      out.push_back({LaserImage({&s}, o), static_cast<float>(x), 1.0f, 0.0f, 0.0f, 0});
     }
     return out;
   }

@@ -109,10 +109,12 @@ std::vector<RelocSample> MakeSamples(const Scene& s, int scene_index, int count,
     }
     if (!ok) continue;
     RelocSample sample;
-    sample.image = LaserImage(ptr, image);
+    double rotation = 0;
+    sample.image = LaserImage(ptr, image, &rotation);
     sample.x = static_cast<float>(x);
     sample.y = static_cast<float>(y);
-    sample.theta = static_cast<float>(theta);
+    sample.theta = static_cast<float>(WrapAngle(theta + rotation));
+    sample.heading = static_cast<float>(theta);
     sample.scene = scene_index;
     out.push_back(std::move(sample));
   }
@@ -230,7 +232,7 @@ int RunRelocTrain(const RelocTrainArgs& a) {
     throw InputError("<command line>", 0, "--epochs, --samples and --batch: expected >= 1");
   }
   const auto scenes = LoadScenes(a.scenarios, a.overrides);
-  const LaserImageOptions image{a.channels, a.size_px, a.m_per_px};
+  const LaserImageOptions image{a.channels, a.size_px, a.m_per_px, a.canonical};
   RelocTrainOptions options;
   options.epochs = a.epochs;
   options.batch_size = a.batch_size;
@@ -252,8 +254,8 @@ int RunRelocTrain(const RelocTrainArgs& a) {
   WriteLinePlotPng(a.output + ".loss.png", {train_curve, val_curve}, "Relocation-Net training", "epoch", "loss");
   if (!a.quiet) {
     const RelocEpoch& last = t.history.back();
-    std::printf("semloc reloc train: %zu scene(s), %d channels, %lld parameters, %d epochs in %.1f s (%d threads)\n",
-                scenes.size(), a.channels, static_cast<long long>(t.net.parameter_count()), a.epochs, t.seconds,
+    std::printf("semloc reloc train: %zu scene(s), %d channels%s, %lld parameters, %d epochs in %.1f s (%d threads)\n",
+                scenes.size(), a.channels, a.canonical ? " (canonical frame)" : "", static_cast<long long>(t.net.parameter_count()), a.epochs, t.seconds,
                 a.threads);
     std::printf("  final training loss %.4f, validation loss %.4f, validation position error %.3f m\n",
                 last.train_loss, last.validation_loss, last.validation_position_error_m);
@@ -325,7 +327,9 @@ int RunRelocEval(const RelocEvalArgs& a) {
             std::vector<const LaserScan*> ptr;
             for (int i = 0; i < need; ++i) ptr.push_back(&scans[i]);
             const auto t0 = std::chrono::steady_clock::now();
-            const RelocPrediction p = net.Predict(LaserImage(ptr, image));
+            double rotation = 0;
+            const std::vector<float> input = LaserImage(ptr, image, &rotation);
+            const RelocPrediction p = net.Predict(input, rotation);
             inference_ms.push_back(1000 * Seconds(t0));
             const Eigen::Vector3d& at = truth[need - 1];
             ++scene_total;
@@ -399,7 +403,7 @@ int RunRelocChannels(const RelocChannelsArgs& a) {
               " Mean heading error (rad) | Scene accuracy |\n|---|---|---|---|---|---|---|---|\n");
   for (int channels : a.channels) {
     if (!ValidLaserImageChannels(channels)) throw InputError("<command line>", 0, "--channels: 3, 6, 12 or 18");
-    const LaserImageOptions image{channels, 32, 0.5};  // the reloc train defaults
+    const LaserImageOptions image{channels, 32, 0.5, a.canonical};  // the reloc train defaults
     RelocTrainOptions options;
     options.beta = 0.1;
     options.epochs = a.epochs;
@@ -413,9 +417,9 @@ int RunRelocChannels(const RelocChannelsArgs& a) {
     for (size_t i = 0; i < scenes.size(); ++i) {
       for (const RelocSample& s : MakeSamples(*scenes[i], static_cast<int>(i), a.test_samples_per_scene, image,
                                               a.seed, "test")) {
-        const RelocPrediction p = tr.net.Predict(s.image);
+        const RelocPrediction p = tr.net.Predict(s.image, WrapAngle(s.theta - s.heading));
         pos += std::hypot(p.x - s.x, p.y - s.y);
-        rot += std::abs(AngleDiff(p.theta, s.theta));
+        rot += std::abs(AngleDiff(p.theta, s.heading));
         right += p.scene == s.scene;
         ++n;
       }

@@ -23,6 +23,7 @@ struct RelocTrainArgs {
   int batch_size = 32;
   double learning_rate = 1e-3;
   double beta = 0.1;  // weight of the orientation error in the loss
+  bool canonical = false;  // LaserImageOptions::canonical (not in the seed)
   int threads = 2;
   uint64_t seed = 1;
   bool quiet = false;
@@ -52,6 +53,7 @@ struct RelocChannelsArgs {
   int samples_per_scene = 6000;
   int test_samples_per_scene = 1000;
   int epochs = 8;
+  bool canonical = false;
   int threads = 2;
   std::string output;
   uint64_t seed = 1;

@@ -16,8 +16,9 @@ int ScansForChannels(int channels) { return channels <= 6 ? 1 : channels / 6; }
 
 namespace {
 
-// The six channels of one scan into out[0 .. 6 * S * S) (only the first `keep`).
-void ScanChannels(const LaserScan& scan, const LaserImageOptions& o, int keep, float* out) {
+// The six channels of one scan into out[0 .. 6 * S * S) (only the first `keep`), the
+// scan turned by -rotation.
+void ScanChannels(const LaserScan& scan, const LaserImageOptions& o, double rotation, int keep, float* out) {
   const int S = o.size_px;
   const double half = S / 2.0;
   const size_t plane = static_cast<size_t>(S) * S;
@@ -29,7 +30,7 @@ void ScanChannels(const LaserScan& scan, const LaserImageOptions& o, int keep, f
     const float r = scan.ranges[k];
     if (!std::isfinite(r) || r < scan.range_min || r >= scan.range_max) continue;
     const double a = scan.angle_min + k * scan.angle_increment;
-    const double px = r * std::cos(a), py = r * std::sin(a);
+    const double px = r * std::cos(a - rotation), py = r * std::sin(a - rotation);
     const double col = half - py / o.m_per_px, row = half - px / o.m_per_px;
     cv::line(free_mask, cv::Point(static_cast<int>(half * (1 << kShift)), static_cast<int>(half * (1 << kShift))),
              cv::Point(static_cast<int>(std::lround(col * (1 << kShift))), static_cast<int>(std::lround(row * (1 << kShift)))),
@@ -57,16 +58,43 @@ void ScanChannels(const LaserScan& scan, const LaserImageOptions& o, int keep, f
 
 }  // namespace
 
-std::vector<float> LaserImage(const std::vector<const LaserScan*>& scans, const LaserImageOptions& o) {
+double CanonicalRotation(const LaserScan& scan) {
+  constexpr int kStep = 2;             // chord between endpoints k - 2 and k + 2
+  constexpr double kMaxChordM = 0.5;   // longer chords jump between surfaces
+  auto valid = [&](size_t k) {
+    const float r = scan.ranges[k];
+    return std::isfinite(r) && r >= scan.range_min && r < scan.range_max;
+  };
+  double c = 0, s = 0;
+  for (size_t k = kStep; k + kStep < scan.ranges.size(); ++k) {
+    if (!valid(k - kStep) || !valid(k + kStep)) continue;
+    const double a0 = scan.angle_min + (k - kStep) * scan.angle_increment;
+    const double a1 = scan.angle_min + (k + kStep) * scan.angle_increment;
+    const double dx = scan.ranges[k + kStep] * std::cos(a1) - scan.ranges[k - kStep] * std::cos(a0);
+    const double dy = scan.ranges[k + kStep] * std::sin(a1) - scan.ranges[k - kStep] * std::sin(a0);
+    const double len = std::hypot(dx, dy);
+    if (len < 1e-6 || len > kMaxChordM) continue;
+    const double dir = std::atan2(dy, dx);
+    c += len * std::cos(4 * dir);
+    s += len * std::sin(4 * dir);
+  }
+  if (c == 0 && s == 0) return 0;
+  return std::atan2(s, c) / 4;
+}
+
+std::vector<float> LaserImage(const std::vector<const LaserScan*>& scans, const LaserImageOptions& o,
+                              double* rotation_out) {
   if (!ValidLaserImageChannels(o.channels)) throw std::invalid_argument("laser image: channels must be 3, 6, 12 or 18");
   const int need = ScansForChannels(o.channels);
   if (static_cast<int>(scans.size()) != need) throw std::invalid_argument("laser image: wrong number of scans");
   const size_t plane = static_cast<size_t>(o.size_px) * o.size_px;
+  const double rotation = o.canonical ? CanonicalRotation(*scans.back()) : 0.0;
+  if (rotation_out) *rotation_out = rotation;
   std::vector<float> out(o.channels * plane);
   if (o.channels <= 6) {
-    ScanChannels(*scans[0], o, o.channels, out.data());
+    ScanChannels(*scans[0], o, rotation, o.channels, out.data());
   } else {
-    for (int s = 0; s < need; ++s) ScanChannels(*scans[s], o, 6, out.data() + s * 6 * plane);
+    for (int s = 0; s < need; ++s) ScanChannels(*scans[s], o, rotation, 6, out.data() + s * 6 * plane);
   }
   return out;
 }

@@ -22,13 +22,26 @@ struct LaserImageOptions {
   int channels = 18;  // 3, 6, 12 or 18
   int size_px = 64;
   double m_per_px = 0.25;
+  // Not in the seed: draw the scans in a "canonical" frame, the robot frame turned by
+  // the newest scan's dominant wall direction phi (mod 90 deg; CanonicalRotation). In a
+  // building whose walls meet at right angles the image then takes one of 4
+  // orientations instead of every heading, and the network regresses the heading of
+  // that frame, theta + phi.
+  bool canonical = false;
 };
+
+// The dominant direction of a scan's surfaces modulo 90 degrees, in (-pi/4, pi/4]:
+// the circular mean of 4x the directions of short chords between neighbouring
+// endpoints. 0 for a scan with too few chords.
+double CanonicalRotation(const LaserScan& scan);
 
 bool ValidLaserImageChannels(int channels);
 int ScansForChannels(int channels);  // 1, 1, 2, 3
 
 // scans: the newest ScansForChannels(channels) scans, oldest first. Returns
-// channels x size_px x size_px floats (channel-major, row-major).
-std::vector<float> LaserImage(const std::vector<const LaserScan*>& scans, const LaserImageOptions& options);
+// channels x size_px x size_px floats (channel-major, row-major). With
+// options.canonical, *rotation receives the phi the image was turned by (else 0).
+std::vector<float> LaserImage(const std::vector<const LaserScan*>& scans, const LaserImageOptions& options,
+                              double* rotation = nullptr);
 
 }  // namespace semloc

@@ -129,6 +129,7 @@ void RelocationNet::Save(const std::string& path) const {
   archive.write("channels", c10::IValue(static_cast<int64_t>(impl_->image.channels)));
   archive.write("size_px", c10::IValue(static_cast<int64_t>(impl_->image.size_px)));
   archive.write("m_per_px", c10::IValue(impl_->image.m_per_px));
+  archive.write("canonical", c10::IValue(impl_->image.canonical));
   std::string names;
   torch::Tensor bounds = torch::empty({static_cast<int64_t>(impl_->scenes.size()), 4}, torch::kDouble);
   for (size_t s = 0; s < impl_->scenes.size(); ++s) {
@@ -162,6 +163,8 @@ RelocationNet RelocationNet::Load(const std::string& path) {
     archive.read("channels", channels);
     archive.read("size_px", size_px);
     archive.read("m_per_px", m_per_px);
+    c10::IValue canonical;
+    if (archive.try_read("canonical", canonical)) impl->image.canonical = canonical.toBool();
     archive.read("scene_names", names);
     torch::Tensor bounds;
     archive.read("scene_bounds", bounds, /*is_buffer=*/true);
@@ -262,7 +265,7 @@ std::vector<RelocEpoch> RelocationNet::Train(const std::vector<RelocSample>& tra
   return history;
 }
 
-RelocPrediction RelocationNet::Predict(const std::vector<float>& image) const {
+RelocPrediction RelocationNet::Predict(const std::vector<float>& image, double rotation) const {
   const int S = impl_->image.size_px;
   if (image.size() != static_cast<size_t>(impl_->image.channels) * S * S) {
     throw InputError("<relocation net>", 0, "input image has the wrong size for this model");
@@ -281,7 +284,7 @@ RelocPrediction RelocationNet::Predict(const std::vector<float>& image) const {
   const double scale = impl_->Scale(p.scene);
   p.x = cx + scale * o[0][0];
   p.y = cy + scale * o[0][1];
-  p.theta = std::atan2(o[0][3], o[0][2]);
+  p.theta = std::remainder(std::atan2(o[0][3], o[0][2]) - rotation, 2 * M_PI);
   return p;
 }
 

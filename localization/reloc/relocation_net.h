@@ -27,7 +27,9 @@ struct SceneBounds {
 
 struct RelocSample {
   std::vector<float> image;  // LaserImage() of the scans ending at the pose
-  float x = 0, y = 0, theta = 0;
+  float x = 0, y = 0;
+  float theta = 0;    // heading of the image's frame: the robot's, plus phi when canonical
+  float heading = 0;  // the robot's heading
   int scene = 0;
 };
 
@@ -72,7 +74,9 @@ class RelocationNet {
                                 const RelocTrainOptions& options,
                                 const std::function<void(int, int, int, double)>& progress = {});
 
-  RelocPrediction Predict(const std::vector<float>& image) const;
+  // rotation: the phi LaserImage() turned a canonical image by; the returned theta is
+  // the robot's heading.
+  RelocPrediction Predict(const std::vector<float>& image, double rotation = 0) const;
 
   const LaserImageOptions& image_options() const;
   const std::vector<SceneBounds>& scenes() const;
