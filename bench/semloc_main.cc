@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   train_cmd->add_option("-o,--output", train.output, "model file to write")->required();
   train_cmd->add_option("--set", train.overrides, "override a scenario key (every scenario)");
   train_cmd->add_option("--samples", train.samples_per_scene, "training samples per scene (default 15000)");
-  train_cmd->add_option("--epochs", train.epochs, "epochs (default 20)");
+  train_cmd->add_option("--epochs", train.epochs, "epochs (default 18)");
   train_cmd->add_option("--channels", train.channels, "input channels: 3, 6, 12 or 18 (default 6)");
   train_cmd->add_option("--size", train.size_px, "input image size in pixels (default 32)");
   train_cmd->add_option("--m-per-px", train.m_per_px, "metres per pixel (default 0.5)");

@@ -14,9 +14,10 @@ struct RelocTrainArgs {
   std::vector<std::string> scenarios;
   std::string output;  // model file
   std::vector<std::string> overrides;
-  // Defaults: the settings of docs/relocation.md that train in ~12 minutes on 2 cores.
+  // Defaults: the settings of docs/relocation.md; on two scenes they take ~14 minutes
+  // on 2 cores (20 epochs, as in docs/results.md, took 15.1 minutes).
   int samples_per_scene = 15000;
-  int epochs = 20;
+  int epochs = 18;
   int channels = 6;
   int size_px = 32;
   double m_per_px = 0.5;
