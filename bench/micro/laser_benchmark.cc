@@ -36,17 +36,25 @@ void BM_LaserMclUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_LaserMclUpdate)->Args({2000, 60})->Args({10000, 60})->Args({100000, 60})->Args({2000, 540})->Unit(benchmark::kMillisecond);
 
-// One scan -> laser image -> CNN forward pass; arg: channels.
+// One scan -> laser image -> CNN forward pass; args: channels, image size (px; the
+// window stays 16 m).
 void BM_ReloNetInference(benchmark::State& state) {
   SetTorchThreads(1);
-  const int channels = static_cast<int>(state.range(0));
-  const RelocationNet net({channels, 64, 0.25}, {{"corridor", 0, 30, 0, 12}}, 1);
+  const int channels = static_cast<int>(state.range(0)), size = static_cast<int>(state.range(1));
+  const RelocationNet net({channels, size, 16.0 / size}, {{"corridor", 0, 30, 0, 12}}, 1);
   const LaserScan scan = CorridorScan();
   std::vector<const LaserScan*> scans(ScansForChannels(channels), &scan);
   for (auto _ : state) benchmark::DoNotOptimize(net.Predict(LaserImage(scans, net.image_options())));
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_ReloNetInference)->Arg(3)->Arg(6)->Arg(12)->Arg(18)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReloNetInference)
+    ->Args({6, 32})
+    ->Args({18, 32})
+    ->Args({3, 64})
+    ->Args({6, 64})
+    ->Args({12, 64})
+    ->Args({18, 64})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace semloc
