@@ -1,5 +1,6 @@
 // The composed semantic localization pipeline of the seed (Pathak et al.): boxes ->
-// bearings; feature correspondences -> spherical RANSAC -> inliers tagged by box ->
+// bearings; feature correspondences (synthetic points, or AKAZE / ORB matched on the
+// frame's image by ImageFeatureTracker) -> spherical RANSAC -> inliers tagged by box ->
 // box velocities; per-box constant-velocity Kalman tracks; MCL on the floor plan with an
 // IMU (or wheel odometry) motion model. With feature_points = false the raw boxes go
 // straight to MCL (the seed's baseline, its ref. [13]). Every stage runs under a timer.
