@@ -25,7 +25,7 @@ const char* FeatureMethodName(FeatureMethod method) {
 }
 
 ImageFeatureTracker::ImageFeatureTracker(FeatureMethod method, const ImageFeatureOptions& options)
-    : method_(method), options_(options) {
+    : options_(options) {
   if (method == FeatureMethod::kAkaze) {
     detector_ = cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, static_cast<float>(options.akaze_threshold));
   } else {
@@ -77,7 +77,6 @@ std::vector<FeatureObservation> ImageFeatureTracker::Track(const cv::Mat& image,
   }
 
   std::vector<int64_t> ids(keypoints.size(), -1);
-  last_ = {static_cast<int>(keypoints.size()), 0};
   if (!previous_descriptors_.empty() && !descriptors.empty()) {
     ScopedStageTimer timer(times, "features_match");
     std::vector<cv::DMatch> candidates;
@@ -104,7 +103,6 @@ std::vector<FeatureObservation> ImageFeatureTracker::Track(const cv::Mat& image,
     for (size_t p = 0; p < best.size(); ++p) {
       if (best[p] < 0) continue;
       ids[best[p]] = previous_ids_[p];
-      ++last_.matches;
     }
   }
 

@@ -47,11 +47,6 @@ struct ImageFeatureOptions {
   bool fused = false;             // one detectAndCompute call (see above)
 };
 
-struct ImageFeatureStats {
-  int keypoints = 0;
-  int matches = 0;
-};
-
 class ImageFeatureTracker {
  public:
   ImageFeatureTracker(FeatureMethod method, const ImageFeatureOptions& options);
@@ -61,17 +56,14 @@ class ImageFeatureTracker {
 
   // image: 8-bit BGR or grey equirectangular frame. camera: the detections' grid.
   std::vector<FeatureObservation> Track(const cv::Mat& image, const EquirectCamera& camera, StageTimes* times);
-  const ImageFeatureStats& last() const { return last_; }
 
  private:
-  FeatureMethod method_;
   ImageFeatureOptions options_;
   cv::Ptr<cv::Feature2D> detector_;
   cv::Ptr<cv::DescriptorMatcher> matcher_;
   cv::Mat previous_descriptors_;
   std::vector<int64_t> previous_ids_;
   int64_t next_id_ = 0;
-  ImageFeatureStats last_;
 };
 
 }  // namespace semloc

@@ -106,7 +106,8 @@ void LaserMcl::PredictOdometry(const OdomSample& previous, const OdomSample& cur
 }
 
 bool LaserMcl::Update(const LaserScan& scan) {
-  std::vector<int> valid;
+  std::vector<int>& valid = valid_beams_;  // reused: no allocation per scan
+  valid.clear();
   for (size_t k = 0; k < scan.ranges.size(); ++k) {
     const float r = scan.ranges[k];
     if (std::isfinite(r) && r >= scan.range_min && r < scan.range_max) valid.push_back(static_cast<int>(k));
@@ -151,8 +152,8 @@ bool LaserMcl::ResampleIfNeeded() {
 }
 
 PoseEstimate LaserMcl::Estimate() const {
-  // The strongest mode: the best particle's neighbourhood, where the most weight is
-  // found among a few candidate centres (the heaviest particles).
+  // The strongest mode: around each of the heaviest few particles, the weight within
+  // mode_radius_m; the estimate is the weighted mean of the heaviest neighbourhood.
   const int n = size();
   const double r2 = options_.mode_radius_m * options_.mode_radius_m;
   std::vector<int> order(n);
@@ -160,23 +161,23 @@ PoseEstimate LaserMcl::Estimate() const {
   const int candidates = std::min(n, 8);
   std::partial_sort(order.begin(), order.begin() + candidates, order.end(),
                     [&](int a, int b) { return w_[a] > w_[b]; });
-  std::vector<double> mx, my, mt, mw;
-  double best_mass = -1;
+  double best_mass = 0;
   PoseEstimate best;
   for (int k = 0; k < candidates; ++k) {
     const int c = order[k];
-    mx.clear(), my.clear(), mt.clear(), mw.clear();
-    double mass = 0;
+    double mass = 0, sx = 0, sy = 0, sc = 0, ss = 0;
     for (int i = 0; i < n; ++i) {
       const double dx = x_[i] - x_[c], dy = y_[i] - y_[c];
       if (dx * dx + dy * dy > r2) continue;
-      mx.push_back(x_[i]), my.push_back(y_[i]), mt.push_back(theta_[i]), mw.push_back(w_[i]);
       mass += w_[i];
+      sx += w_[i] * x_[i], sy += w_[i] * y_[i];
+      sc += w_[i] * std::cos(theta_[i]), ss += w_[i] * std::sin(theta_[i]);
     }
-    if (mass <= best_mass || mass <= 0) continue;
+    if (mass <= best_mass) continue;
     best_mass = mass;
-    for (double& w : mw) w /= mass;
-    best = WeightedPose(mx, my, mt, mw);
+    best.x = sx / mass;
+    best.y = sy / mass;
+    best.theta = sc == 0 && ss == 0 ? 0.0 : std::atan2(ss, sc);
   }
   best.position_spread_m = WeightedPose(x_, y_, theta_, w_).position_spread_m;
   return best;

@@ -88,6 +88,7 @@ class LaserMcl {
   std::vector<int> free_cells_;
   std::vector<double> x_, y_, theta_, w_, log_w_;
   std::vector<float> ex_, ey_;
+  std::vector<int> valid_beams_;
   std::vector<int> resample_index_;
   AugmentedMcl augmented_;
   double mean_beam_likelihood_ = 0;
