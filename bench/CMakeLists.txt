@@ -3,6 +3,7 @@ add_library(semloc_harness
   harness/plot.cc
   harness/commands.cc
   harness/evaluator.cc
+  harness/maps.cc
   harness/options.cc
   harness/reloc.cc
 )

@@ -7,6 +7,7 @@
 #include <exception>
 
 #include "bench/harness/commands.h"
+#include "bench/harness/maps.h"
 #include "bench/harness/reloc.h"
 #include "localization/core/error.h"
 
@@ -97,6 +98,36 @@ int main(int argc, char** argv) {
   channels_cmd->add_option("--seed", channels.seed, "seed (default 1)");
   channels_cmd->add_option("-o,--output", channels.output, "also write the table (markdown) to this file");
 
+  CLI::App* map_cmd = app.add_subcommand("map", "ROS map_server maps: export a scenario's, build one from a dataset");
+  map_cmd->require_subcommand(1);
+  semloc::harness::MapExportArgs map_export;
+  CLI::App* export_cmd = map_cmd->add_subcommand("export", "write a scenario's world as a map_server map (PGM + YAML)");
+  export_cmd->add_option("scenario", map_export.scenario, "scenario YAML file")->required();
+  export_cmd->add_option("-o,--output", map_export.output, "FILE.yaml to write (FILE.pgm beside it)")->required();
+  export_cmd->add_option("--set", map_export.overrides, "override a scenario key");
+  export_cmd->add_option("--resolution", map_export.resolution_m, "m per cell for floor-plan worlds (default 0.05)");
+  export_cmd->add_flag("-q,--quiet", map_export.quiet, "print nothing on success");
+  semloc::harness::MapBuildArgs map_build;
+  CLI::App* build_cmd = map_cmd->add_subcommand("build", "occupancy-grid mapping with known poses from a dataset's laser");
+  build_cmd->add_option("dataset", map_build.dataset, "dataset directory (semloc sim or semloc import carmen)")->required();
+  build_cmd->add_option("-o,--output", map_build.output, "FILE.yaml to write (FILE.pgm beside it)")->required();
+  build_cmd->add_option("--resolution", map_build.resolution_m, "m per cell (default 0.05)");
+  build_cmd->add_option("--max-range", map_build.max_range_m, "use returns up to this range, m (default 30)");
+  build_cmd->add_flag("-q,--quiet", map_build.quiet, "print nothing on success");
+
+  CLI::App* import_cmd = app.add_subcommand("import", "convert a real recording to semloc's dataset format");
+  import_cmd->require_subcommand(1);
+  semloc::harness::ImportCarmenArgs carmen;
+  CLI::App* carmen_cmd = import_cmd->add_subcommand("carmen", "a CARMEN log (FLASER, ODOM, PARAM; plain or .gz)");
+  carmen_cmd->add_option("log", carmen.log, "LOG or LOG.gz")->required();
+  carmen_cmd->add_option("-o,--output", carmen.output, "dataset directory to write")->required();
+  carmen_cmd->add_option("--angle-min", carmen.angle_min_deg, "first beam's angle, deg (default -90)");
+  carmen_cmd->add_option("--angle-increment", carmen.angle_increment_deg, "between beams, deg (default 0.5)");
+  carmen_cmd->add_option("--range-max", carmen.range_max_m,
+                         "no-return at or beyond this, m (default: PARAM robot_front_laser_max, else 80)");
+  carmen_cmd->add_option("--seed", carmen.seed, "seed of simulated odometry (default 1)");
+  carmen_cmd->add_flag("-q,--quiet", carmen.quiet, "print nothing on success");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -109,6 +140,9 @@ int main(int argc, char** argv) {
     if (train_cmd->parsed()) return semloc::harness::RunRelocTrain(train);
     if (eval_cmd->parsed()) return semloc::harness::RunRelocEval(eval);
     if (channels_cmd->parsed()) return semloc::harness::RunRelocChannels(channels);
+    if (export_cmd->parsed()) return semloc::harness::RunMapExport(map_export);
+    if (build_cmd->parsed()) return semloc::harness::RunMapBuild(map_build);
+    if (carmen_cmd->parsed()) return semloc::harness::RunImportCarmen(carmen);
   } catch (const semloc::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

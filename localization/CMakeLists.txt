@@ -1,6 +1,7 @@
 # libsemloc_localization: the real pipeline. Knows nothing of sim/.
 add_library(semloc_localization
   core/angles.cc
+  core/carmen_log.cc
   core/csv.cc
   core/dataset.cc
   core/equirect.cc
@@ -11,6 +12,8 @@ add_library(semloc_localization
   frontend/image_features.cc
   frontend/spherical_ransac.cc
   laser/laser_mcl.cc
+  laser/grid_mapping.cc
+  laser/map_io.cc
   laser/occupancy_grid.cc
   mcl/particles.cc
   mcl/semantic_mcl.cc
@@ -20,7 +23,7 @@ add_library(semloc::localization ALIAS semloc_localization)
 target_include_directories(semloc_localization PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(semloc_localization
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE semloc_warnings nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs opencv_features2d)
+  PRIVATE semloc_warnings nlohmann_json::nlohmann_json yaml-cpp ZLIB::ZLIB opencv_imgproc opencv_imgcodecs opencv_features2d)
 target_include_directories(semloc_localization PUBLIC ${OpenCV_INCLUDE_DIRS})
 # Nothing reads errno: without it sqrt/exp need no error branch and loops can vectorise.
 target_compile_options(semloc_localization PRIVATE -fno-math-errno)

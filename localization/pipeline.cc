@@ -5,14 +5,31 @@
 namespace semloc {
 
 Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
-    : options_(options), mcl_(map, options.mcl), ransac_rng_(options.mcl.seed, "ransac") {
+    : options_(options), ransac_rng_(options.mcl.seed, "ransac") {
+  if (options_.method == LocalizationMethod::kLaser) {
+    LaserMclOptions l = options_.laser;
+    l.particles = options_.mcl.particles;
+    l.odometry = {options_.mcl.odom_alpha1, options_.mcl.odom_alpha2, options_.mcl.odom_alpha3, options_.mcl.odom_alpha4};
+    l.alpha_slow = options_.mcl.alpha_slow;
+    l.alpha_fast = options_.mcl.alpha_fast;
+    l.seed = options_.mcl.seed;
+    laser_mcl_ = std::make_unique<LaserMcl>(RasterizeFloorPlan(map, 0.05, options_.laser_height_m), l);
+    if (options_.global_init) {
+      laser_mcl_->InitializeUniform();
+    } else {
+      laser_mcl_->InitializeAround(options_.prior_x, options_.prior_y, options_.prior_theta, options_.prior_sigma_xy,
+                                   options_.prior_sigma_theta);
+    }
+    return;
+  }
+  mcl_.emplace(map, options_.mcl);
   if (options_.feature_points && options_.features != FeatureMethod::kSynthetic) {
     image_tracker_ = std::make_unique<ImageFeatureTracker>(options_.features, options_.image_features);
   }
   if (options_.global_init) {
-    mcl_.InitializeUniform();
+    mcl_->InitializeUniform();
   } else {
-    mcl_.InitializeGaussian(options_.prior_x, options_.prior_y, options_.prior_theta, options_.prior_sigma_xy,
+    mcl_->InitializeGaussian(options_.prior_x, options_.prior_y, options_.prior_theta, options_.prior_sigma_xy,
                             options_.prior_sigma_theta);
   }
 }
@@ -57,7 +74,34 @@ std::vector<std::optional<Eigen::Vector2d>> Pipeline::FeatureVelocities(const Ca
   return vel;
 }
 
+FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
+  FrameEstimate est;
+  est.t = frame.t;
+  {
+    ScopedStageTimer timer(&times_, "laser_predict");
+    for (const OdomSample& o : frame.odom) {
+      if (last_odom_) laser_mcl_->PredictOdometry(*last_odom_, o);
+      last_odom_ = o;
+    }
+  }
+  if (frame.scan) {
+    bool updated;
+    {
+      ScopedStageTimer timer(&times_, "laser_update");
+      updated = laser_mcl_->Update(*frame.scan);
+    }
+    if (updated) {
+      est.observations = 1;
+      ScopedStageTimer timer(&times_, "laser_resample");
+      laser_mcl_->ResampleIfNeeded();
+    }
+  }
+  est.pose = laser_mcl_->Estimate();
+  return est;
+}
+
 FrameEstimate Pipeline::Process(const SensorFrame& frame) {
+  if (laser_mcl_) return ProcessLaser(frame);
   FrameEstimate est;
   est.t = frame.t;
   const double t_from = started_ ? last_t_ : (frame.imu.empty() ? frame.t : frame.imu.front().t);
@@ -66,11 +110,11 @@ FrameEstimate Pipeline::Process(const SensorFrame& frame) {
     ScopedStageTimer timer(&times_, "mcl_predict");
     if (options_.use_odometry && !frame.odom.empty()) {
       for (const OdomSample& o : frame.odom) {
-        if (last_odom_) mcl_.PredictOdometry(*last_odom_, o);
+        if (last_odom_) mcl_->PredictOdometry(*last_odom_, o);
         last_odom_ = o;
       }
     } else if (!frame.imu.empty() && started_) {
-      mcl_.PredictImu(frame.imu, t_from, frame.t);
+      mcl_->PredictImu(frame.imu, t_from, frame.t);
     }
   }
   started_ = true;
@@ -99,16 +143,16 @@ FrameEstimate Pipeline::Process(const SensorFrame& frame) {
     est.observations = static_cast<int>(z.size());
     {
       ScopedStageTimer timer(&times_, "mcl_update");
-      mcl_.Update(z);
+      mcl_->Update(z);
     }
     {
       ScopedStageTimer timer(&times_, "mcl_resample");
-      mcl_.ResampleIfNeeded();
+      mcl_->ResampleIfNeeded();
     }
     cam.image.release();  // only the features are needed from the previous frame
     previous_camera_ = std::move(cam);
   }
-  est.pose = mcl_.Estimate();
+  est.pose = mcl_->Estimate();
   return est;
 }
 

@@ -5,6 +5,9 @@
 // IMU (or wheel odometry) motion model. With feature_points = false the raw boxes go
 // straight to MCL (the seed's baseline, its ref. [13]). Every stage runs under a timer.
 // It never sees ground truth: its inputs are the FloorPlan and SensorFrames.
+// method = kLaser instead runs AMCL-style laser MCL (localization/laser/) on the map's
+// occupancy grid (a map_server world's own grid, or the floor plan rasterised at the
+// laser's height) with wheel odometry.
 #pragma once
 
 #include <memory>
@@ -16,11 +19,15 @@
 #include "localization/frontend/box_tracker.h"
 #include "localization/frontend/image_features.h"
 #include "localization/frontend/spherical_ransac.h"
+#include "localization/laser/laser_mcl.h"
 #include "localization/mcl/semantic_mcl.h"
 
 namespace semloc {
 
+enum class LocalizationMethod { kSemantic, kLaser };
+
 struct PipelineOptions {
+  LocalizationMethod method = LocalizationMethod::kSemantic;
   bool feature_points = true;
   // Where feature points come from: the frame's synthetic points, or AKAZE / ORB on the
   // frame's image (a frame without an image then has no feature points).
@@ -30,6 +37,10 @@ struct PipelineOptions {
   bool global_init = true;   // uniform over the free space; else the prior below
   double prior_x = 0, prior_y = 0, prior_theta = 0, prior_sigma_xy = 0.5, prior_sigma_theta = 0.2;
   MclOptions mcl;
+  // kLaser: the filter (its particles, odometry noise, alpha_slow / alpha_fast and seed
+  // are taken from `mcl`) and the height of the scan plane the map is cut at.
+  LaserMclOptions laser;
+  double laser_height_m = 0.3;
   TrackerOptions tracker;
   RansacOptions ransac;
 };
@@ -47,13 +58,16 @@ class Pipeline {
  public:
   Pipeline(const FloorPlan& map, const PipelineOptions& options);
   FrameEstimate Process(const SensorFrame& frame);
+  LocalizationMethod method() const { return options_.method; }
   const StageTimes& times() const { return times_; }
 
  private:
   std::vector<std::optional<Eigen::Vector2d>> FeatureVelocities(const CameraFrame& cam, double dt, FrameEstimate* est);
+  FrameEstimate ProcessLaser(const SensorFrame& frame);
 
   PipelineOptions options_;
-  SemanticMcl mcl_;
+  std::optional<SemanticMcl> mcl_;  // kSemantic
+  std::unique_ptr<LaserMcl> laser_mcl_;  // kLaser
   std::optional<BoxTracker> tracker_;
   std::unique_ptr<ImageFeatureTracker> image_tracker_;
   Rng ransac_rng_;

@@ -8,6 +8,7 @@ add_executable(semloc_tests
   imu_model_test.cc
   laser_mcl_test.cc
   laser_model_test.cc
+  map_io_test.cc
   pipeline_test.cc
   reloc_test.cc
   renderer_test.cc

@@ -106,7 +106,7 @@ struct RunResult {
   long glitches = 0;
   std::vector<std::pair<std::string, long>> glitch_list;
   double observations_per_frame = 0;
-  std::string features;  // "none" (raw boxes), "synthetic", "akaze", "orb"
+  std::string features;  // "none" (raw boxes), "synthetic", "akaze", "orb"; "laser" (laser MCL)
   double keypoints_per_frame = 0, correspondences_per_frame = 0, inlier_ratio = 0;
 };
 
@@ -138,7 +138,9 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     r.seed = reader->meta().seed;
   }
   Pipeline pipeline(r.map, options);
-  r.features = options.feature_points ? FeatureMethodName(options.features) : "none";
+  r.features = options.method == LocalizationMethod::kLaser ? "laser"
+               : options.feature_points                       ? FeatureMethodName(options.features)
+                                                              : "none";
   SensorFrame frame;
   double pipeline_s = 0, obs = 0, keypoints = 0, correspondences = 0, inliers = 0;
   while (source->Next(&frame)) {
@@ -188,6 +190,7 @@ nlohmann::json MetricsJson(const RunResult& r) {
   j["seed"] = r.seed;
   j["frames"] = r.estimates.size();
   j["feature_points"] = r.features != "none";
+  j["method"] = r.features == "laser" ? "laser" : "semantic";
   j["features"] = r.features;
   j["position_error_m"] = StatsJson(r.eval.position, true);
   j["orientation_error_rad"] = StatsJson(r.eval.orientation, true);
@@ -254,9 +257,10 @@ void PrintSummary(const RunResult& r) {
   const Evaluation& e = r.eval;
   std::printf("semloc run: %s, seed %llu, %zu frames, %s\n", r.scenario.c_str(),
               static_cast<unsigned long long>(r.seed), r.estimates.size(),
-              r.features == "none" ? "raw boxes (no feature points)"
-                                   : ("boxes + " + r.features + " feature points (Kalman tracks)").c_str());
-  if (r.features != "none") {
+              r.features == "laser" ? "laser MCL (likelihood field) with wheel odometry"
+              : r.features == "none" ? "raw boxes (no feature points)"
+                                     : ("boxes + " + r.features + " feature points (Kalman tracks)").c_str());
+  if (r.features != "none" && r.features != "laser") {
     std::printf("  feature points: %.0f keypoints/frame, %.0f correspondences/frame, RANSAC inlier ratio %.3f\n",
                 r.keypoints_per_frame, r.correspondences_per_frame, r.inlier_ratio);
   }
@@ -279,9 +283,9 @@ void PrintSummary(const RunResult& r) {
     std::printf("  skipped sensor samples: %ld\n", r.glitches);
     for (const auto& [k, v] : r.glitch_list) std::printf("    %s: %ld\n", k.c_str(), v);
   }
-  std::printf("  %.2f bearings per frame; pipeline %.2f s for %.1f s of data: %.0f frames/s, real-time factor %.1f"
+  std::printf("  %.2f %s per frame; pipeline %.2f s for %.1f s of data: %.0f frames/s, real-time factor %.1f"
               " (run incl. simulation %.2f s)\n",
-              r.observations_per_frame, r.pipeline_s, r.duration_s, r.estimates.size() / std::max(r.pipeline_s, 1e-9),
+              r.observations_per_frame, r.features == "laser" ? "scans" : "bearings", r.pipeline_s, r.duration_s, r.estimates.size() / std::max(r.pipeline_s, 1e-9),
               r.duration_s / std::max(r.pipeline_s, 1e-9), r.total_s);
   std::printf("  %-16s %10s %10s %10s\n", "stage", "mean ms", "p95 ms", "max ms");
   for (const std::string& s : r.times.Stages()) {

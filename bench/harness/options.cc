@@ -12,8 +12,31 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   o.features = images ? FeatureMethod::kAkaze : FeatureMethod::kSynthetic;
   YAML::Node node = s.localization && s.localization.IsMap() ? s.localization : YAML::Node(YAML::NodeType::Map);
   sim::YamlSection l(node, "localization", s.file, s.overridden);
+  // Laser MCL when the scenario has a laser and no camera; semantic MCL otherwise.
+  std::string method = !s.sensors.camera.enabled && s.sensors.laser.enabled ? "laser" : "semantic";
+  l.Get("method", &method);
+  if (method == "laser") {
+    if (!s.sensors.laser.enabled) l.Fail("method", "method: laser needs sensors.laser");
+    o.method = LocalizationMethod::kLaser;
+    o.feature_points = false;
+    o.laser_height_m = s.sensors.laser.height_m;
+    o.laser.field.range_max_m = s.sensors.laser.range_max_m;
+  } else if (method == "semantic") {
+    if (!s.sensors.camera.enabled) l.Fail("method", "method: semantic needs sensors.camera");
+  } else {
+    l.Fail("method", "expected 'semantic' or 'laser', found '" + method + "'");
+  }
+  sim::YamlSection lm = l.Child("laser");
+  lm.Get("max_beams", &o.laser.max_beams, 1);
+  lm.Get("independent_beams", &o.laser.independent_beams, 0.0);
+  lm.Get("sigma_hit", &o.laser.field.sigma_hit_m, 0.0);
+  lm.GetProbability("z_hit", &o.laser.field.z_hit);
+  o.laser.field.z_rand = 1 - o.laser.field.z_hit;
+  lm.Get("mode_radius", &o.laser.mode_radius_m, 0.0);
+  lm.Finish();
   l.Get("particles", &o.mcl.particles, 1);
   l.Get("feature_points", &o.feature_points);
+  if (o.method == LocalizationMethod::kLaser && o.feature_points) l.Fail("feature_points", "not with method: laser");
   if (l.Has("features")) {
     std::string name;
     l.Get("features", &name);

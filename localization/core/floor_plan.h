@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,9 +21,15 @@ struct MapObject {
   Eigen::Vector3d size = Eigen::Vector3d::Ones();  // along the object's x, y, z
 };
 
+struct OccupancyGrid;  // localization/laser/occupancy_grid.h
+
 struct FloorPlan {
   std::vector<Wall> walls;
   std::vector<MapObject> objects;
+  // Set when the world is a map_server map (scenario `world.map`): the grid itself, and
+  // `walls` are the boundaries of its occupied cells (OccupiedBoundaries). Free space is
+  // then the grid's free cells, and the laser pipeline localizes in this grid.
+  std::shared_ptr<const OccupancyGrid> grid;
 };
 
 // The pose the evaluator compares against; never given to the pipeline.

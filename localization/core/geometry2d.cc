@@ -1,6 +1,9 @@
 #include "localization/core/geometry2d.h"
 
 #include <algorithm>
+#include <cmath>
+
+#include "localization/laser/occupancy_grid.h"
 
 namespace semloc {
 
@@ -43,6 +46,18 @@ bool SegmentsIntersect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const
 }
 
 bool InsideWorld(const FloorPlan& world, const Eigen::Vector2d& p, double tolerance_m) {
+  if (world.grid) {
+    const OccupancyGrid& g = *world.grid;
+    int cx, cy;
+    g.CellOf(p.x(), p.y(), &cx, &cy);
+    const int r = static_cast<int>(std::ceil(tolerance_m / g.resolution_m));
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx)
+        if (g.Contains(cx + dx, cy + dy) && g.at(cx + dx, cy + dy) == OccupancyGrid::kFree &&
+            std::hypot(dx, dy) * g.resolution_m <= tolerance_m + 1e-12)
+          return true;
+    return false;
+  }
   for (const Wall& w : world.walls) {
     for (size_t i = 0; i + 1 < w.points.size(); ++i)
       if (DistanceToSegment(p, w.points[i], w.points[i + 1]) <= tolerance_m) return true;

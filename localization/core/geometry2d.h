@@ -16,7 +16,8 @@ bool SegmentsIntersect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const
                        const Eigen::Vector2d& d);
 
 // True when p lies inside a closed wall polyline (first point == last), or within
-// tolerance_m of any wall (doors and windows sit on walls).
+// tolerance_m of any wall (doors and windows sit on walls). For a map_server world
+// (world.grid set): p's cell, or a cell within tolerance_m of it, is free.
 bool InsideWorld(const FloorPlan& world, const Eigen::Vector2d& p, double tolerance_m = 0.1);
 
 }  // namespace semloc

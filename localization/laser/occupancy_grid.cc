@@ -27,7 +27,45 @@ Eigen::Vector2d OccupancyGrid::CellCentre(int cx, int cy) const {
   return {origin_x + c * gx - s * gy, origin_y + s * gx + c * gy};
 }
 
+namespace {
+
+// Drawings of a grid: pixel (col, row) is cell (cx, cy); points carry kShift fractional bits.
+constexpr int kShift = 8;
+cv::Point GridPixel(const OccupancyGrid& g, const Eigen::Vector2d& p) {
+  const double scale = (1 << kShift) / g.resolution_m;
+  const Eigen::Vector2d q = g.ToGrid(p.x(), p.y());
+  return cv::Point(static_cast<int>(std::lround(q.x() * scale - (1 << kShift) / 2.0)),
+                   static_cast<int>(std::lround(q.y() * scale - (1 << kShift) / 2.0)));
+}
+
+// Draws the objects that the scan plane cuts into `occupied`.
+void DrawObjects(const std::vector<MapObject>& objects, double scan_height_m, const OccupancyGrid& g,
+                 cv::Mat* occupied) {
+  auto pixel = [&](const Eigen::Vector2d& p) { return GridPixel(g, p); };
+  for (const MapObject& o : objects) {
+    if (scan_height_m < o.z || scan_height_m > o.z + o.size.z()) continue;
+    const double c = std::cos(o.yaw), s = std::sin(o.yaw), hx = o.size.x() / 2, hy = o.size.y() / 2;
+    std::vector<cv::Point> corners;
+    for (const auto& [a, b] : {std::pair{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}}) {
+      corners.push_back(pixel({o.x + c * a - s * b, o.y + s * a + c * b}));
+    }
+    cv::fillConvexPoly(*occupied, corners, cv::Scalar(255), cv::LINE_8, kShift);
+    cv::polylines(*occupied, corners, true, cv::Scalar(255), 1, cv::LINE_8, kShift);
+  }
+}
+
+}  // namespace
+
 OccupancyGrid RasterizeFloorPlan(const FloorPlan& plan, double resolution_m, double scan_height_m, double margin_m) {
+  if (plan.grid) {
+    OccupancyGrid g = *plan.grid;
+    cv::Mat occupied(g.height, g.width, CV_8U, cv::Scalar(0));
+    DrawObjects(plan.objects, scan_height_m, g, &occupied);
+    for (int cy = 0; cy < g.height; ++cy)
+      for (int cx = 0; cx < g.width; ++cx)
+        if (occupied.at<uint8_t>(cy, cx)) g.cells[static_cast<size_t>(cy) * g.width + cx] = OccupancyGrid::kOccupied;
+    return g;
+  }
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
   for (const Wall& w : plan.walls)
     for (const auto& p : w.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -38,13 +76,7 @@ OccupancyGrid RasterizeFloorPlan(const FloorPlan& plan, double resolution_m, dou
   g.origin_y = lo.y() - margin_m;
   g.width = static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * margin_m) / resolution_m));
   g.height = static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin_m) / resolution_m));
-  // Drawn in an image whose pixel (col, row) is cell (cx, cy); 8 fractional bits.
-  constexpr int kShift = 8;
-  const double scale = (1 << kShift) / resolution_m;
-  auto pixel = [&](const Eigen::Vector2d& p) {
-    return cv::Point(static_cast<int>(std::lround((p.x() - g.origin_x) * scale - (1 << kShift) / 2.0)),
-                     static_cast<int>(std::lround((p.y() - g.origin_y) * scale - (1 << kShift) / 2.0)));
-  };
+  auto pixel = [&](const Eigen::Vector2d& p) { return GridPixel(g, p); };
   cv::Mat occupied(g.height, g.width, CV_8U, cv::Scalar(0));
   for (const Wall& w : plan.walls) {
     if (w.height_m < scan_height_m) continue;
@@ -52,16 +84,7 @@ OccupancyGrid RasterizeFloorPlan(const FloorPlan& plan, double resolution_m, dou
       cv::line(occupied, pixel(w.points[i]), pixel(w.points[i + 1]), cv::Scalar(255), 1, cv::LINE_8, kShift);
     }
   }
-  for (const MapObject& o : plan.objects) {
-    if (scan_height_m < o.z || scan_height_m > o.z + o.size.z()) continue;
-    const double c = std::cos(o.yaw), s = std::sin(o.yaw), hx = o.size.x() / 2, hy = o.size.y() / 2;
-    std::vector<cv::Point> corners;
-    for (const auto& [a, b] : {std::pair{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}}) {
-      corners.push_back(pixel({o.x + c * a - s * b, o.y + s * a + c * b}));
-    }
-    cv::fillConvexPoly(occupied, corners, cv::Scalar(255), cv::LINE_8, kShift);
-    cv::polylines(occupied, corners, true, cv::Scalar(255), 1, cv::LINE_8, kShift);
-  }
+  DrawObjects(plan.objects, scan_height_m, g, &occupied);
   g.cells.assign(static_cast<size_t>(g.width) * g.height, OccupancyGrid::kUnknown);
   for (int cy = 0; cy < g.height; ++cy) {
     for (int cx = 0; cx < g.width; ++cx) {
@@ -74,6 +97,40 @@ OccupancyGrid RasterizeFloorPlan(const FloorPlan& plan, double resolution_m, dou
     }
   }
   return g;
+}
+
+std::vector<Wall> OccupiedBoundaries(const OccupancyGrid& g, double height_m) {
+  auto occ = [&](int cx, int cy) { return g.Contains(cx, cy) && g.at(cx, cy) == OccupancyGrid::kOccupied; };
+  const double c = std::cos(g.origin_yaw), s = std::sin(g.origin_yaw), r = g.resolution_m;
+  auto world = [&](int gx, int gy) {  // cell corner (gx, gy) in the world
+    return Eigen::Vector2d(g.origin_x + c * gx * r - s * gy * r, g.origin_y + s * gx * r + c * gy * r);
+  };
+  std::vector<Wall> walls;
+  auto emit = [&](int x0, int y0, int x1, int y1) {
+    Wall w;
+    w.points = {world(x0, y0), world(x1, y1)};
+    w.height_m = height_m;
+    walls.push_back(std::move(w));
+  };
+  // Horizontal edges: the line y = cy between rows cy - 1 and cy.
+  for (int cy = 0; cy <= g.height; ++cy) {
+    int run = -1;
+    for (int cx = 0; cx <= g.width; ++cx) {
+      const bool edge = cx < g.width && occ(cx, cy - 1) != occ(cx, cy);
+      if (edge && run < 0) run = cx;
+      if (!edge && run >= 0) emit(run, cy, cx, cy), run = -1;
+    }
+  }
+  // Vertical edges: the line x = cx between columns cx - 1 and cx.
+  for (int cx = 0; cx <= g.width; ++cx) {
+    int run = -1;
+    for (int cy = 0; cy <= g.height; ++cy) {
+      const bool edge = cy < g.height && occ(cx - 1, cy) != occ(cx, cy);
+      if (edge && run < 0) run = cy;
+      if (!edge && run >= 0) emit(cx, run, cx, cy), run = -1;
+    }
+  }
+  return walls;
 }
 
 }  // namespace semloc

@@ -34,8 +34,16 @@ struct OccupancyGrid {
 // Walls, and the footprints of objects that the scan plane at scan_height_m cuts, as
 // occupied cells (lines and polygons drawn with OpenCV, sub-pixel exact); cells inside
 // the world (geometry2d InsideWorld) otherwise free; the rest unknown. The grid covers
-// the walls' bounding box plus margin_m.
+// the walls' bounding box plus margin_m. A map_server world (plan.grid) is its own grid
+// (resolution_m and margin_m unused) with the objects the scan plane cuts drawn on top.
 OccupancyGrid RasterizeFloorPlan(const FloorPlan& plan, double resolution_m, double scan_height_m,
                                  double margin_m = 0.5);
+
+// The boundary of the occupied cells as wall segments of height_m, in world
+// coordinates: every cell edge between an occupied and a not-occupied cell (or the
+// grid's border), collinear neighbouring edges merged into one segment. Exact: a ray
+// meets these walls where it enters the first occupied cell. (Unknown cells are not
+// obstacles.) This is how a map_server map becomes Bullet geometry.
+std::vector<Wall> OccupiedBoundaries(const OccupancyGrid& grid, double height_m);
 
 }  // namespace semloc

@@ -7,14 +7,38 @@
 #include "localization/core/csv.h"
 #include "localization/core/error.h"
 #include "localization/core/geometry2d.h"
+#include "localization/laser/map_io.h"
 #include "sim/world/yaml_section.h"
 
 namespace semloc::sim {
 namespace {
 
+// world.map: a ROS map_server map; its occupied cells' boundaries become the walls.
+void ReadMapWorld(YamlSection& world, Scenario* s) {
+  std::string map;
+  world.Get("map", &map);
+  double wall_height = 2.5;
+  world.Get("wall_height", &wall_height, 0.0);
+  if (world.Has("walls")) world.Fail("walls", "a world with a map takes its walls from the map; draw them into it");
+  const std::filesystem::path path = std::filesystem::path(s->file).parent_path() / map;
+  try {
+    auto grid = std::make_shared<OccupancyGrid>(LoadMapServerMap(path.string()));
+    s->world.walls = OccupiedBoundaries(*grid, wall_height);
+    s->world.grid = std::move(grid);
+  } catch (const InputError& e) {
+    world.Fail("map", e.what());
+  }
+  if (s->world.walls.empty()) world.Fail("map", "the map has no occupied cells");
+}
+
 void ReadWorld(YamlSection world, Scenario* s) {
-  auto walls = world.Sequence("walls");
-  if (walls.empty()) world.Fail("walls", "expected at least one wall");
+  std::vector<YamlSection> walls;
+  if (world.Has("map")) {
+    ReadMapWorld(world, s);
+  } else {
+    walls = world.Sequence("walls");
+    if (walls.empty()) world.Fail("walls", "expected at least one wall (or a map)");
+  }
   for (YamlSection& w : walls) {
     Wall wall;
     for (const auto& p : w.Tuples("points", 2, 2)) wall.points.emplace_back(p[0], p[1]);

@@ -1,0 +1,162 @@
+#include "bench/harness/maps.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "localization/core/angles.h"
+#include "localization/core/carmen_log.h"
+#include "localization/core/dataset.h"
+#include "localization/core/error.h"
+#include "localization/laser/grid_mapping.h"
+#include "localization/laser/map_io.h"
+#include "sim/sensors/odometry_model.h"
+#include "sim/world/scenario.h"
+
+namespace semloc::harness {
+namespace {
+
+void CheckYamlName(const std::string& output) {
+  if (std::filesystem::path(output).extension() != ".yaml") {
+    throw InputError("<command line>", 0, "-o: expected a FILE.yaml (the image is written beside it as FILE.pgm)");
+  }
+}
+
+long Count(const OccupancyGrid& g, int8_t v) { return std::count(g.cells.begin(), g.cells.end(), v); }
+
+void PrintGrid(const char* what, const OccupancyGrid& g, const std::string& output) {
+  std::printf("%s: %d x %d cells of %.3f m, origin (%.3f, %.3f, %.3f); %ld occupied, %ld free, %ld unknown\n"
+              "  wrote %s and %s\n",
+              what, g.width, g.height, g.resolution_m, g.origin_x, g.origin_y, g.origin_yaw,
+              Count(g, OccupancyGrid::kOccupied), Count(g, OccupancyGrid::kFree), Count(g, OccupancyGrid::kUnknown),
+              output.c_str(), std::filesystem::path(output).replace_extension(".pgm").c_str());
+}
+
+}  // namespace
+
+int RunMapExport(const MapExportArgs& a) {
+  CheckYamlName(a.output);
+  if (!(a.resolution_m > 0)) throw InputError("<command line>", 0, "--resolution: expected > 0");
+  const sim::Scenario s = sim::LoadScenario(a.scenario, a.overrides);
+  const double height = s.sensors.laser.enabled ? s.sensors.laser.height_m : 0.3;
+  const OccupancyGrid g = RasterizeFloorPlan(s.world, a.resolution_m, height);
+  SaveMapServerMap(g, a.output);
+  if (!a.quiet) PrintGrid(("semloc map export: " + s.name).c_str(), g, a.output);
+  return 0;
+}
+
+int RunMapBuild(const MapBuildArgs& a) {
+  CheckYamlName(a.output);
+  if (!(a.resolution_m > 0) || !(a.max_range_m > 0)) {
+    throw InputError("<command line>", 0, "--resolution and --max-range: expected > 0");
+  }
+  DatasetReader reader(a.dataset);
+  if (!reader.meta().laser) throw InputError(a.dataset + "/meta.json", 0, "the dataset has no laser");
+  const std::vector<GroundTruthPose> truth = ReadGroundTruth(a.dataset);
+  std::vector<LaserScan> scans;
+  std::vector<Eigen::Vector3d> poses;
+  SensorFrame f;
+  size_t k = 0;
+  while (reader.Next(&f)) {
+    if (k >= truth.size()) throw InputError(a.dataset + "/groundtruth.tum", 0, "fewer poses than frames");
+    if (f.scan) {
+      scans.push_back(*f.scan);
+      poses.emplace_back(truth[k].position.x(), truth[k].position.y(), truth[k].yaw);
+    }
+    ++k;
+  }
+  if (scans.empty()) throw InputError(a.dataset, 0, "no laser scans to build a map from");
+  GridMappingOptions o;
+  o.resolution_m = a.resolution_m;
+  o.max_range_m = a.max_range_m;
+  const auto t0 = std::chrono::steady_clock::now();
+  const OccupancyGrid g = BuildOccupancyGrid(scans, poses, o);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  SaveMapServerMap(g, a.output);
+  if (!a.quiet) {
+    std::printf("semloc map build: %zu scans with known poses (groundtruth.tum), log-odds, in %.2f s\n", scans.size(),
+                seconds);
+    PrintGrid("  map", g, a.output);
+  }
+  return 0;
+}
+
+int RunImportCarmen(const ImportCarmenArgs& a) {
+  CarmenOptions co;
+  co.angle_min_deg = a.angle_min_deg;
+  co.angle_increment_deg = a.angle_increment_deg;
+  co.range_max_m = a.range_max_m;
+  const CarmenLog log = ReadCarmenLog(a.log, co);
+  DatasetMeta meta;
+  meta.scenario = "carmen:" + std::filesystem::path(a.log).filename().string();
+  meta.seed = a.seed;
+  meta.duration_s = log.scans.back().t - log.scans.front().t;
+  meta.laser = LaserInfo{log.angle_min, log.angle_increment, 0.0, log.range_max, log.beams};
+  meta.odometry = true;
+  DatasetWriter writer(meta, FloorPlan{});
+  sim::OdometrySpec spec;
+  spec.alpha1 = a.alpha1, spec.alpha2 = a.alpha2, spec.alpha3 = a.alpha3, spec.alpha4 = a.alpha4;
+  sim::OdometryModel odometry(spec, a.seed);
+  long returns = 0, no_return = 0;
+  double min_r = INFINITY, max_r = 0, sum_r = 0;
+  for (size_t k = 0; k < log.scans.size(); ++k) {
+    const CarmenScan& c = log.scans[k];
+    SensorFrame frame;
+    frame.index = static_cast<int64_t>(k);
+    frame.t = c.t;
+    LaserScan scan;
+    scan.t = c.t;
+    scan.angle_min = log.angle_min, scan.angle_increment = log.angle_increment;
+    scan.range_min = 0, scan.range_max = log.range_max;
+    scan.ranges = c.ranges;
+    for (float r : c.ranges) {
+      if (std::isfinite(r) && r < log.range_max) {
+        ++returns, sum_r += r, min_r = std::min<double>(min_r, r), max_r = std::max<double>(max_r, r);
+      } else {
+        ++no_return;
+      }
+    }
+    frame.scan = std::move(scan);
+    if (log.has_raw_odometry) {
+      frame.odom.push_back({c.t, c.odom_x, c.odom_y, c.odom_theta});
+    } else {
+      // Odometry from the pose difference in the previous pose's frame, with noise.
+      Eigen::Vector3d body = Eigen::Vector3d::Zero();
+      if (k > 0) {
+        const CarmenScan& p = log.scans[k - 1];
+        const double dx = c.x - p.x, dy = c.y - p.y, cs = std::cos(p.theta), sn = std::sin(p.theta);
+        body = {cs * dx + sn * dy, -sn * dx + cs * dy, AngleDiff(c.theta, p.theta)};
+      }
+      frame.odom.push_back(odometry.Step(c.t, body));
+    }
+    GroundTruthPose truth;
+    truth.t = c.t;
+    truth.position = {c.x, c.y, 0};
+    truth.yaw = c.theta;
+    writer.Add(frame, truth);
+  }
+  writer.Write(a.output);
+  if (!a.quiet) {
+    std::printf("semloc import carmen: %s -> %s\n", a.log.c_str(), a.output.c_str());
+    std::printf("  %zu FLASER scans of %d beams (angle_min %.2f deg, increment %.3f deg, max range %.2f m), "
+                "%.1f s, %zu ODOM lines kept, %zu PARAM, %ld comments\n",
+                log.scans.size(), log.beams, log.angle_min * 180 / kPi, log.angle_increment * 180 / kPi,
+                log.range_max, meta.duration_s, log.odom.size(), log.params.size(), log.comments);
+    std::printf("  ranges: %ld returns (min %.2f, mean %.2f, max %.2f m), %ld no-returns (>= max range)\n", returns,
+                min_r, returns ? sum_r / returns : 0.0, max_r, no_return);
+    for (const auto& [what, n] : log.skipped) std::printf("  skipped: %s: %ld\n", what.c_str(), n);
+    if (log.has_raw_odometry) {
+      std::printf("  odometry: the FLASER lines' raw odometry fields\n");
+    } else {
+      std::printf("  odometry: SIMULATED from the pose differences with the odometry noise model (alpha %.3g %.3g "
+                  "%.3g %.3g, seed %llu): this log stores the corrected pose in its odometry fields too\n",
+                  a.alpha1, a.alpha2, a.alpha3, a.alpha4, static_cast<unsigned long long>(a.seed));
+    }
+    std::printf("  ground truth: the logged (corrected) poses\n");
+  }
+  return 0;
+}
+
+}  // namespace semloc::harness

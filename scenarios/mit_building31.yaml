@@ -1,0 +1,22 @@
+# A real building: MIT Building 31 as a ROS map_server map (data/maps/, from
+# mit-racecar/racecar_simulator). The map's occupied cells are the walls (their cell
+# edges, 2.5 m tall); a wheeled robot with a Hokuyo-like laser and wheel odometry drives
+# up the west corridor and back down the middle one and turns in place once.
+name: mit_building31
+seed: 31
+duration: 120
+world:
+  map: ../data/maps/building_31.yaml
+trajectory:
+  waypoints: [[-17.25, -4.3], [-17.25, 17.9], [-11.25, 17.9], [-11.25, -4.3]]
+  speed: 0.6
+  max_accel: 0.5
+  max_yaw_rate: 0.8
+  loop: false
+  camera_height: 0.4
+  rotations: [{at: 1, angle: 6.2832}]
+sensors:
+  odometry: {rate: 20}
+  laser: {rate: 10, height: 0.3}
+localization: {particles: 30000}
+expect: {}
