@@ -86,6 +86,21 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--seed", eval.seed, "seed of the trials (default 1)");
   eval_cmd->add_option("-o,--output", eval.output, "also write the tables (markdown) to this file");
 
+  semloc::harness::RelocReplayArgs replay;
+  CLI::App* replay_cmd = reloc_cmd->add_subcommand("replay", "relocation on a recorded dataset's (real) scans, kidnapped at evenly spaced scans");
+  replay_cmd->add_option("dataset", replay.dataset, "dataset directory (e.g. from semloc import carmen)")->required();
+  replay_cmd->add_option("scenarios", replay.scenarios, "scenario YAML files (the model's scenes)")->required();
+  replay_cmd->add_option("--scene", replay.scene, "name of the scenario the dataset was recorded in")->required();
+  replay_cmd->add_option("--model", replay.model, "model file from semloc reloc train")->required();
+  replay_cmd->add_option("--set", replay.overrides, "override a scenario key (every scenario)");
+  replay_cmd->add_option("--kidnaps", replay.kidnaps, "evenly spaced kidnaps (default 20)");
+  replay_cmd->add_option("--scans", replay.scans, "scans per trial (default 45)");
+  replay_cmd->add_option("--particles", replay.particles, "particles of every filter (default 5000)");
+  replay_cmd->add_option("--radius", replay.seed_radius_m, "Relo-Net seeding radius, m (default 2)");
+  replay_cmd->add_option("--half-angle", replay.seed_half_angle_rad, "Relo-Net seeding half angle, rad (default 0.5)");
+  replay_cmd->add_option("--seed", replay.seed, "seed of the filters (default 1)");
+  replay_cmd->add_option("-o,--output", replay.output, "also write the table (markdown) to this file");
+
   semloc::harness::RelocChannelsArgs channels;
   CLI::App* channels_cmd = reloc_cmd->add_subcommand("channels", "Table IV/V analog: CNN error against input channels");
   channels_cmd->add_option("scenarios", channels.scenarios, "scenario YAML files")->required();
@@ -140,6 +155,7 @@ int main(int argc, char** argv) {
     if (train_cmd->parsed()) return semloc::harness::RunRelocTrain(train);
     if (eval_cmd->parsed()) return semloc::harness::RunRelocEval(eval);
     if (channels_cmd->parsed()) return semloc::harness::RunRelocChannels(channels);
+    if (replay_cmd->parsed()) return semloc::harness::RunRelocReplay(replay);
     if (export_cmd->parsed()) return semloc::harness::RunMapExport(map_export);
     if (build_cmd->parsed()) return semloc::harness::RunMapBuild(map_build);
     if (carmen_cmd->parsed()) return semloc::harness::RunImportCarmen(carmen);

@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(semloc_tests
   camera_model_test.cc
+  carmen_test.cc
   dataset_test.cc
   equirect_test.cc
   imu_model_test.cc
@@ -16,7 +17,7 @@ add_executable(semloc_tests
   scenario_test.cc
   trajectory_test.cc
 )
-target_link_libraries(semloc_tests PRIVATE semloc_harness semloc_reloc semloc_sim semloc_localization semloc_warnings GTest::gtest_main)
+target_link_libraries(semloc_tests PRIVATE semloc_harness semloc_reloc semloc_sim semloc_localization semloc_warnings ZLIB::ZLIB GTest::gtest_main)
 target_compile_definitions(semloc_tests PRIVATE
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SEMLOC_BINARY="$<TARGET_FILE:semloc>")

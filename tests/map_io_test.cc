@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench/harness/maps.h"
 #include "localization/core/error.h"
 #include "localization/core/geometry2d.h"
 #include "sim/sensors/laser_model.h"
@@ -171,6 +172,34 @@ TEST(MapIo, ExportImportRoundTrip) {
   std::string magic(2, ' ');
   f.read(magic.data(), 2);
   EXPECT_EQ(magic, "P5");
+}
+
+TEST(MapIo, ScenarioExportImportsAsTheSameGrid) {
+  // semloc map export of a floor-plan scenario, loaded back as a world.map scenario.
+  const fs::path d = TempDir("export");
+  const fs::path scenario = d / "room.yaml";
+  WriteText(scenario, semloc::testing::RoomScenarioYaml());
+  harness::MapExportArgs a;
+  a.scenario = scenario.string();
+  a.output = (d / "maps" / "room_map.yaml").string();
+  a.quiet = true;
+  ASSERT_EQ(harness::RunMapExport(a), 0);
+  const sim::Scenario s = sim::LoadScenario(scenario.string());
+  const OccupancyGrid want = RasterizeFloorPlan(s.world, 0.05, s.sensors.laser.height_m);
+  const OccupancyGrid got = LoadMapServerMap(a.output);
+  EXPECT_EQ(got.width, want.width);
+  EXPECT_EQ(got.height, want.height);
+  EXPECT_EQ(got.cells, want.cells);
+  EXPECT_DOUBLE_EQ(got.origin_x, want.origin_x);
+  EXPECT_DOUBLE_EQ(got.origin_y, want.origin_y);
+  // As a scenario world: the same grid again, the waypoints inside its free cells.
+  std::string text = semloc::testing::RoomScenarioYaml();
+  const size_t from = text.find("world:"), to = text.find("trajectory:");
+  text.replace(from, to - from, "world:\n  map: maps/room_map.yaml\n");
+  WriteText(d / "room_map.yaml", text);
+  const sim::Scenario m = sim::LoadScenario((d / "room_map.yaml").string());
+  ASSERT_TRUE(m.world.grid);
+  EXPECT_EQ(RasterizeFloorPlan(m.world, 0.05, 0.3).cells, want.cells);
 }
 
 TEST(MapIo, BadFilesAreClearErrors) {

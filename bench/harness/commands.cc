@@ -132,6 +132,9 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     }
     source = &*reader;
     r.map = reader->map();
+    // An imported recording (semloc import carmen) carries no prior map: localize in the
+    // scenario's world.
+    if (r.map.walls.empty() && r.map.objects.empty()) r.map = scenario.world;
     r.truth = ReadGroundTruth(dataset);
     r.kidnaps = ReadEvents(dataset);
     r.scenario = reader->meta().scenario;

@@ -5,10 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "bench/harness/plot.h"
 #include "localization/core/angles.h"
 #include "localization/core/csv.h"
+#include "localization/core/dataset.h"
 #include "localization/core/error.h"
 #include "localization/core/rng.h"
 #include "localization/laser/laser_mcl.h"
@@ -224,6 +226,93 @@ TrialOutcome RunFilter(LaserMcl* mcl, const std::vector<LaserScan>& scans, const
   return out;
 }
 
+
+struct TrialInput {
+  const std::vector<LaserScan>& scans;
+  const std::vector<OdomSample>& odom;
+  const std::vector<Eigen::Vector3d>& truth;
+  double rate_hz;
+};
+
+struct MethodSettings {
+  int particles;
+  double radius_m, half_angle_rad;
+  uint64_t seed;
+};
+
+// What the CNN alone did at the trials' first scans.
+struct CnnStats {
+  std::vector<double> position_m, heading_rad, inference_ms;
+  int scene_right = 0, scene_total = 0;
+};
+
+// One trial of one method; the filter sees the scans, odometry and nothing else (truth
+// only scores it).
+TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialInput& in, const RelocationNet& net,
+                       const MethodSettings& ms, const std::string& stream, CnnStats* cnn) {
+  LaserMclOptions o;
+  o.particles = ms.particles;
+  o.field.range_max_m = sc.scenario.sensors.laser.range_max_m;
+  o.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
+  if (m == kAugmented) o.alpha_slow = 0.001, o.alpha_fast = 0.1;
+  LaserMcl mcl(sc.grid, o);
+  const LaserImageOptions& image = net.image_options();
+  const size_t need = static_cast<size_t>(ScansForChannels(image.channels));
+  if (m == kReloNet) {
+    std::vector<const LaserScan*> ptr;
+    for (size_t i = 0; i < need; ++i) ptr.push_back(&in.scans[i]);
+    const auto t0 = std::chrono::steady_clock::now();
+    double rotation = 0;
+    const std::vector<float> input = LaserImage(ptr, image, &rotation);
+    const RelocPrediction p = net.Predict(input, rotation);
+    cnn->inference_ms.push_back(1000 * Seconds(t0));
+    const Eigen::Vector3d& at = in.truth[need - 1];
+    ++cnn->scene_total;
+    if (p.scene != scene_index) return {};  // the wrong map: a failed trial
+    ++cnn->scene_right;
+    cnn->position_m.push_back(std::hypot(p.x - at.x(), p.y - at.y()));
+    cnn->heading_rad.push_back(std::abs(AngleDiff(p.theta, at.z())));
+    mcl.InitializeAround(p.x, p.y, p.theta, ms.radius_m, ms.half_angle_rad);
+    return RunFilter(&mcl, in.scans, in.odom, in.truth, need - 1, in.rate_hz);
+  }
+  if (m == kOracle) {
+    // What the particle filter makes of a perfect prediction: seeded the same way around
+    // the true pose.
+    const Eigen::Vector3d& at = in.truth[need - 1];
+    mcl.InitializeAround(at.x(), at.y(), at.z(), ms.radius_m, ms.half_angle_rad);
+    return RunFilter(&mcl, in.scans, in.odom, in.truth, need - 1, in.rate_hz);
+  }
+  mcl.InitializeUniform();
+  return RunFilter(&mcl, in.scans, in.odom, in.truth, 0, in.rate_hz);
+}
+
+void AppendCnnSummary(std::string* t, CnnStats* c, int threads) {
+  std::sort(c->inference_ms.begin(), c->inference_ms.end());
+  const double median_ms = c->inference_ms.empty() ? 0 : c->inference_ms[c->inference_ms.size() / 2];
+  double mp = 0, mr = 0;
+  for (double v : c->position_m) mp += v / c->position_m.size();
+  for (double v : c->heading_rad) mr += v / c->heading_rad.size();
+  AppendF(t, "CNN alone at the trials' first scans: mean position error %.2f m, mean heading error %.3f rad, "
+             "scene classified correctly %d/%d (%.1f %%; seed: 98.6 %%); inference %.2f ms median per scan "
+             "(laser image + forward pass, %d thread(s); seed: 0.5 s).\n",
+          mp, mr, c->scene_right, c->scene_total, 100.0 * c->scene_right / std::max(1, c->scene_total), median_ms,
+          threads);
+}
+
+// The model's scenes must be the scenarios given, in order.
+void CheckModelScenes(const RelocationNet& net, const std::string& model, const std::vector<std::string>& names) {
+  if (net.scenes().size() != names.size()) {
+    throw InputError(model, 0, "the model knows " + std::to_string(net.scenes().size()) + " scene(s), " +
+                                   std::to_string(names.size()) + " scenario(s) given");
+  }
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (net.scenes()[i].name != names[i]) {
+      throw InputError(model, 0, "scene " + std::to_string(i + 1) + " of the model is '" + net.scenes()[i].name +
+                                     "', the scenario given is '" + names[i] + "'");
+    }
+  }
+}
+
 }  // namespace
 
 int RunRelocTrain(const RelocTrainArgs& a) {
@@ -271,26 +360,18 @@ int RunRelocEval(const RelocEvalArgs& a) {
   const auto scenes = LoadScenes(a.scenarios, a.overrides);
   const RelocationNet net = RelocationNet::Load(a.model);
   SetTorchThreads(a.threads);
-  if (net.scenes().size() != scenes.size()) {
-    throw InputError(a.model, 0, "the model knows " + std::to_string(net.scenes().size()) + " scene(s), " +
-                                     std::to_string(scenes.size()) + " scenario(s) given");
-  }
-  for (size_t i = 0; i < scenes.size(); ++i) {
-    if (net.scenes()[i].name != scenes[i]->scenario.name) {
-      throw InputError(a.model, 0, "scene " + std::to_string(i + 1) + " of the model is '" + net.scenes()[i].name +
-                                       "', the scenario given is '" + scenes[i]->scenario.name + "'");
-    }
-  }
+  std::vector<std::string> names;
+  for (const auto& sc : scenes) names.push_back(sc->scenario.name);
+  CheckModelScenes(net, a.model, names);
   const LaserImageOptions& image = net.image_options();
-  const int need = ScansForChannels(image.channels);
   std::string t;
   AppendF(&t, "Relocation trials (Table II/III analog): %d sites per scene, %d trials each, rotating in place at "
               "0.5 rad/s for %.0f s; %d particles per filter; success = within 0.5 m and 10 deg over the last second. "
               "Relo-Net seeds within %.1f m and +-%.2f rad of its prediction. Model %s (%d channels).\n\n",
           a.sites, a.trials, a.trial_s, a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.model.c_str(),
           image.channels);
-  std::vector<double> cnn_pos, cnn_rot, inference_ms;
-  int scene_right = 0, scene_total = 0;
+  CnnStats cnn;
+  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.seed};
   for (size_t si = 0; si < scenes.size(); ++si) {
     const Scene& sc = *scenes[si];
     const double rate = sc.scenario.sensors.laser.rate_hz;
@@ -317,41 +398,8 @@ int RunRelocEval(const RelocEvalArgs& a) {
           odom[i] = odometry.Step(ti, {0, 0, i == 0 ? 0.0 : omega / rate});
         }
         for (int m = 0; m < kMethods; ++m) {
-          LaserMclOptions o;
-          o.particles = a.particles;
-          o.field.range_max_m = sc.scenario.sensors.laser.range_max_m;
-          o.seed = DeriveSeed(a.seed, stream + ".mcl" + std::to_string(m));
-          if (m == kAugmented) o.alpha_slow = 0.001, o.alpha_fast = 0.1;
-          TrialOutcome r;
-          if (m == kReloNet) {
-            std::vector<const LaserScan*> ptr;
-            for (int i = 0; i < need; ++i) ptr.push_back(&scans[i]);
-            const auto t0 = std::chrono::steady_clock::now();
-            double rotation = 0;
-            const std::vector<float> input = LaserImage(ptr, image, &rotation);
-            const RelocPrediction p = net.Predict(input, rotation);
-            inference_ms.push_back(1000 * Seconds(t0));
-            const Eigen::Vector3d& at = truth[need - 1];
-            ++scene_total;
-            if (p.scene != static_cast<int>(si)) continue;  // wrong map: a failed trial
-            ++scene_right;
-            cnn_pos.push_back(std::hypot(p.x - at.x(), p.y - at.y()));
-            cnn_rot.push_back(std::abs(AngleDiff(p.theta, at.z())));
-            LaserMcl mcl(sc.grid, o);
-            mcl.InitializeAround(p.x, p.y, p.theta, a.seed_radius_m, a.seed_half_angle_rad);
-            r = RunFilter(&mcl, scans, odom, truth, need - 1, rate);
-          } else if (m == kOracle) {
-            // What the particle filter makes of a perfect prediction: seeded the same way
-            // around the true pose.
-            LaserMcl mcl(sc.grid, o);
-            const Eigen::Vector3d& at = truth[need - 1];
-            mcl.InitializeAround(at.x(), at.y(), at.z(), a.seed_radius_m, a.seed_half_angle_rad);
-            r = RunFilter(&mcl, scans, odom, truth, need - 1, rate);
-          } else {
-            LaserMcl mcl(sc.grid, o);
-            mcl.InitializeUniform();
-            r = RunFilter(&mcl, scans, odom, truth, 0, rate);
-          }
+          const TrialOutcome r = RunMethod(static_cast<Method>(m), sc, static_cast<int>(si), {scans, odom, truth, rate},
+                                           net, settings, stream, &cnn);
           success[m][k] += r.success;
           if (r.success) converged[m].push_back(r.converged_s);
         }
@@ -379,15 +427,78 @@ int RunRelocEval(const RelocEvalArgs& a) {
     }
     t += "\n";
   }
-  std::sort(inference_ms.begin(), inference_ms.end());
-  const double median_ms = inference_ms.empty() ? 0 : inference_ms[inference_ms.size() / 2];
-  double mp = 0, mr = 0;
-  for (double v : cnn_pos) mp += v / cnn_pos.size();
-  for (double v : cnn_rot) mr += v / cnn_rot.size();
-  AppendF(&t, "CNN alone at the trials' first scans: mean position error %.2f m, mean heading error %.3f rad, "
-              "scene classified correctly %d/%d (%.1f %%; seed: 98.6 %%); inference %.2f ms median per scan "
-              "(laser image + forward pass, %d thread(s); seed: 0.5 s).\n",
-          mp, mr, scene_right, scene_total, 100.0 * scene_right / std::max(1, scene_total), median_ms, a.threads);
+  AppendCnnSummary(&t, &cnn, a.threads);
+  std::fputs(t.c_str(), stdout);
+  if (!a.output.empty()) WriteFileAtomically(a.output, t);
+  return 0;
+}
+
+int RunRelocReplay(const RelocReplayArgs& a) {
+  if (a.kidnaps < 1 || a.scans < 2 || a.particles < 1) {
+    throw InputError("<command line>", 0, "--kidnaps, --particles: expected >= 1; --scans: expected >= 2");
+  }
+  const auto scenes = LoadScenes(a.scenarios, a.overrides);
+  const RelocationNet net = RelocationNet::Load(a.model);
+  SetTorchThreads(a.threads);
+  std::vector<std::string> names;
+  for (const auto& sc : scenes) names.push_back(sc->scenario.name);
+  CheckModelScenes(net, a.model, names);
+  const auto it = std::find(names.begin(), names.end(), a.scene);
+  if (it == names.end()) throw InputError("<command line>", 0, "--scene: '" + a.scene + "' is not one of the scenarios");
+  const int si = static_cast<int>(it - names.begin());
+  const Scene& sc = *scenes[si];
+  // The dataset's scans, the odometry at each scan, and the poses that score them.
+  DatasetReader reader(a.dataset);
+  const std::vector<GroundTruthPose> gt = ReadGroundTruth(a.dataset);
+  std::vector<LaserScan> scans;
+  std::vector<OdomSample> odom;
+  std::vector<Eigen::Vector3d> truth;
+  std::optional<OdomSample> last_odom;
+  SensorFrame f;
+  for (size_t k = 0; reader.Next(&f); ++k) {
+    if (!f.odom.empty()) last_odom = f.odom.back();
+    if (!f.scan || !last_odom) continue;
+    if (k >= gt.size()) throw InputError(a.dataset + "/groundtruth.tum", 0, "fewer poses than frames");
+    scans.push_back(*f.scan);
+    odom.push_back(*last_odom);
+    truth.emplace_back(gt[k].position.x(), gt[k].position.y(), gt[k].yaw);
+  }
+  const int n = static_cast<int>(scans.size());
+  if (n < a.scans) throw InputError(a.dataset, 0, "fewer scans (" + std::to_string(n) + ") than --scans");
+  const double rate = (n - 1) / std::max(1e-9, scans.back().t - scans.front().t);
+  std::string t;
+  AppendF(&t, "Relocation on recorded scans (Table II/III form): %s in scene '%s', %d scans at %.2f scans/s; kidnapped "
+              "at %d evenly spaced scans, each trial %d scans (%.1f s) from nothing; %d particles per filter; success = "
+              "within 0.5 m and 10 deg over the last second. Model %s.\n\n",
+          a.dataset.c_str(), a.scene.c_str(), n, rate, a.kidnaps, a.scans, a.scans / rate, a.particles,
+          a.model.c_str());
+  CnnStats cnn;
+  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.seed};
+  std::vector<int> success(kMethods, 0);
+  std::vector<std::vector<double>> converged(kMethods);
+  for (int j = 0; j < a.kidnaps; ++j) {
+    const size_t start = a.kidnaps == 1 ? 0 : static_cast<size_t>(j) * (n - a.scans) / (a.kidnaps - 1);
+    const std::vector<LaserScan> s(scans.begin() + start, scans.begin() + start + a.scans);
+    const std::vector<OdomSample> o(odom.begin() + start, odom.begin() + start + a.scans);
+    const std::vector<Eigen::Vector3d> g(truth.begin() + start, truth.begin() + start + a.scans);
+    const std::string stream = "reloc.replay." + a.scene + "." + std::to_string(j);
+    for (int m = 0; m < kMethods; ++m) {
+      const TrialOutcome r = RunMethod(static_cast<Method>(m), sc, si, {s, o, g, rate}, net, settings, stream, &cnn);
+      success[m] += r.success;
+      if (r.success) converged[m].push_back(r.converged_s);
+    }
+    std::fprintf(stderr, "\r  kidnap %d/%d at scan %zu", j + 1, a.kidnaps, start);
+  }
+  std::fprintf(stderr, "\n");
+  AppendF(&t, "| Method | Success | mean time to converge (s) |\n|---|---|---|\n");
+  for (int m = 0; m < kMethods; ++m) {
+    double mean = 0;
+    for (double c : converged[m]) mean += c / converged[m].size();
+    AppendF(&t, "| %s | %d/%d |", kMethodNames[m], success[m], a.kidnaps);
+    AppendF(&t, converged[m].empty() ? " - |\n" : " %.1f |\n", mean);
+  }
+  t += "\n";
+  AppendCnnSummary(&t, &cnn, a.threads);
   std::fputs(t.c_str(), stdout);
   if (!a.output.empty()) WriteFileAtomically(a.output, t);
   return 0;

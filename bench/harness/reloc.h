@@ -47,6 +47,26 @@ struct RelocEvalArgs {
 };
 int RunRelocEval(const RelocEvalArgs& args);
 
+// Relocation on a recorded dataset (real scans: `semloc import carmen`): kidnapped at
+// `kidnaps` evenly spaced scans, each method starts from nothing there and gets the next
+// `scans` scans and odometry; success = within 0.5 m and 10 deg over the last second.
+struct RelocReplayArgs {
+  std::string dataset;
+  std::vector<std::string> scenarios;  // the model's scenes, in order
+  std::string scene;                   // the scene the dataset was recorded in (a scenario name)
+  std::string model;
+  std::vector<std::string> overrides;
+  int kidnaps = 20;
+  int scans = 45;  // per trial (10 s at the Freiburg log's 4.5 scans/s)
+  int particles = 5000;
+  double seed_radius_m = 2.0;
+  double seed_half_angle_rad = 0.5;
+  int threads = 1;
+  std::string output;
+  uint64_t seed = 1;
+};
+int RunRelocReplay(const RelocReplayArgs& args);
+
 struct RelocChannelsArgs {
   std::vector<std::string> scenarios;
   std::vector<std::string> overrides;

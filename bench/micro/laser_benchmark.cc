@@ -1,5 +1,5 @@
 // Google Benchmark micro-benchmarks of the laser path: the likelihood-field update of
-// the laser MCL and Relocation-Net inference (one thread). Figures: docs/performance.md.
+// the laser MCL, loading a map_server world, and Relocation-Net inference (one thread). Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
 
 #include "localization/laser/laser_mcl.h"
@@ -35,6 +35,22 @@ void BM_LaserMclUpdate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));  // beam-particle evaluations
 }
 BENCHMARK(BM_LaserMclUpdate)->Args({2000, 60})->Args({10000, 60})->Args({100000, 60})->Args({2000, 540})->Unit(benchmark::kMillisecond);
+
+// A map_server world from disk to Bullet: YAML + image decode, the occupied cells'
+// boundaries as walls, the collision mesh. arg: 0 Building 31 (693 x 648), 1 the Stata
+// basement (1730 x 1300, RGB).
+void BM_LoadMapWorld(benchmark::State& state) {
+  const std::string file = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/" +
+                           (state.range(0) == 0 ? "mit_building31.yaml" : "mit_stata_basement.yaml");
+  size_t walls = 0;
+  for (auto _ : state) {
+    const sim::Scenario s = sim::LoadScenario(file);
+    const sim::CollisionWorld world(s.world);
+    walls = s.world.walls.size();
+  }
+  state.counters["wall_segments"] = static_cast<double>(walls);
+}
+BENCHMARK(BM_LoadMapWorld)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One scan -> laser image -> CNN forward pass; args: channels, image size (px; the
 // window stays 16 m).

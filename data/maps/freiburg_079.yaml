@@ -1,0 +1,7 @@
+image: freiburg_079.pgm
+resolution: 0.05
+origin: [-25.6, -9.25, 0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
+mode: trinary
