@@ -6,6 +6,7 @@ add_library(semloc_harness
   harness/maps.cc
   harness/options.cc
   harness/reloc.cc
+  harness/sweep.cc
 )
 target_include_directories(semloc_harness PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(semloc_harness

@@ -9,6 +9,7 @@
 #include "bench/harness/commands.h"
 #include "bench/harness/maps.h"
 #include "bench/harness/reloc.h"
+#include "bench/harness/sweep.h"
 #include "localization/core/error.h"
 
 int main(int argc, char** argv) {
@@ -143,6 +144,20 @@ int main(int argc, char** argv) {
   carmen_cmd->add_option("--seed", carmen.seed, "seed of simulated odometry (default 1)");
   carmen_cmd->add_flag("-q,--quiet", carmen.quiet, "print nothing on success");
 
+  semloc::harness::SweepArgs sweep;
+  std::string shard;
+  CLI::App* sweep_cmd = app.add_subcommand("sweep", "ablation sweep: options x scenarios x seeds (docs/scale-out.md)");
+  sweep_cmd->add_option("sweep", sweep.sweep, "sweep YAML file");
+  sweep_cmd->add_option("-o,--output", sweep.output, "output directory (finished cells are kept and skipped)");
+  sweep_cmd->add_option("-j,--jobs", sweep.jobs, "cells at once (default: the machine's cores)");
+  sweep_cmd->add_option("--shard", shard, "run the cells with index % N == I (I/N, 0 <= I < N)");
+  sweep_cmd->add_flag("-q,--quiet", sweep.quiet, "no progress bar or summary");
+  semloc::harness::SweepMergeArgs merge;
+  CLI::App* merge_cmd = sweep_cmd->add_subcommand("merge", "join shard directories into one sweep directory");
+  merge_cmd->add_option("shards", merge.shards, "shard output directories")->required();
+  merge_cmd->add_option("-o,--output", merge.output, "merged output directory")->required();
+  merge_cmd->add_flag("-q,--quiet", merge.quiet, "print nothing on success");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -156,6 +171,14 @@ int main(int argc, char** argv) {
     if (eval_cmd->parsed()) return semloc::harness::RunRelocEval(eval);
     if (channels_cmd->parsed()) return semloc::harness::RunRelocChannels(channels);
     if (replay_cmd->parsed()) return semloc::harness::RunRelocReplay(replay);
+    if (merge_cmd->parsed()) return semloc::harness::RunSweepMerge(merge);
+    if (sweep_cmd->parsed()) {
+      if (sweep.sweep.empty() || sweep.output.empty()) {
+        throw semloc::InputError("<command line>", 0, "semloc sweep SWEEP.yaml -o DIR (or semloc sweep merge)");
+      }
+      if (!shard.empty()) semloc::harness::ParseShard(shard, &sweep);
+      return semloc::harness::RunSweep(sweep);
+    }
     if (export_cmd->parsed()) return semloc::harness::RunMapExport(map_export);
     if (build_cmd->parsed()) return semloc::harness::RunMapBuild(map_build);
     if (carmen_cmd->parsed()) return semloc::harness::RunImportCarmen(carmen);

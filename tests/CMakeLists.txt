@@ -15,6 +15,7 @@ add_executable(semloc_tests
   renderer_test.cc
   image_features_test.cc
   scenario_test.cc
+  sweep_test.cc
   trajectory_test.cc
 )
 target_link_libraries(semloc_tests PRIVATE semloc_harness semloc_reloc semloc_sim semloc_localization semloc_warnings ZLIB::ZLIB GTest::gtest_main)

@@ -323,6 +323,12 @@ bool CheckExpect(const sim::Scenario& s, const std::vector<RunResult>& runs) {
 
 }  // namespace
 
+void RunScenarioInto(const std::string& scenario_file, const std::vector<std::string>& overrides,
+                     const std::string& dir) {
+  const sim::Scenario scenario = sim::LoadScenario(scenario_file, overrides);
+  WriteRunOutputs(dir, RunOnce(scenario, ReadPipelineOptions(scenario), ""));
+}
+
 int RunPipelineCommand(const RunArgs& args) {
   const sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
   const PipelineOptions options = ReadPipelineOptions(scenario);

@@ -27,6 +27,11 @@ struct RunArgs {
 };
 int RunPipelineCommand(const RunArgs& args);
 
+// One live run of a scenario file with --set overrides; every output of `semloc run`
+// (metrics.json, trajectories, plots) written into dir. Sweeps run their cells with it.
+// Thread-safe: each call owns its simulator and pipeline.
+void RunScenarioInto(const std::string& scenario, const std::vector<std::string>& overrides, const std::string& dir);
+
 struct AblateArgs {
   std::string what;  // "feature-points"
   std::string scenario;

@@ -1,0 +1,524 @@
+#include "bench/harness/sweep.h"
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "bench/harness/commands.h"
+#include "bench/harness/plot.h"
+#include "localization/core/csv.h"
+#include "localization/core/error.h"
+#include "sim/world/scenario.h"
+#include "sim/world/yaml_section.h"
+
+namespace semloc::harness {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The figures a cell contributes: deterministic for a seed (timings stay in the cell's
+// metrics.json), so a merged sweep equals a single run byte for byte.
+const std::vector<std::string>& MetricNames() {
+  static const std::vector<std::string> k = {"converged",
+                                             "convergence_time_s",
+                                             "position_error_mean_m",
+                                             "position_error_rmse_m",
+                                             "position_error_p95_m",
+                                             "orientation_error_mean_rad",
+                                             "whole_run_position_error_mean_m",
+                                             "whole_run_orientation_error_mean_rad"};
+  return k;
+}
+
+struct Plot {
+  std::string x, metric, series;  // series: an option key, or "" for one line per scenario
+};
+
+struct Cell {
+  int index = 0;
+  int config = 0;
+  std::string scenario_file, scenario_name;
+  uint64_t seed = 0;
+  std::vector<std::pair<std::string, std::string>> options;  // key -> YAML value text
+};
+
+struct Sweep {
+  std::string name;
+  std::vector<std::string> option_keys;  // columns, in order
+  std::vector<Cell> cells;
+  std::vector<Plot> plots;
+};
+
+std::string Flow(const YAML::Node& n) {
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+std::string CellName(int index) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%04d", index);
+  return buf;
+}
+
+Sweep LoadSweep(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path, 0, "cannot read the sweep file");
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, e.mark.line + 1, e.msg);
+  }
+  if (!root.IsMap()) throw InputError(path, 1, "expected a YAML map (name, scenarios, seeds, grid or configurations)");
+  sim::YamlSection top(root, "", path);
+  Sweep sw;
+  sw.name = top.RequireString("name");
+  std::vector<std::string> scenarios;
+  const YAML::Node sn = top.Take("scenarios");
+  if (!sn.IsSequence() || sn.size() == 0) top.Fail("scenarios", "expected a list of scenario files");
+  for (const YAML::Node& s : sn) {
+    if (!s.IsScalar()) top.FailAt(s, "scenarios", "expected a file name");
+    scenarios.push_back((fs::path(path).parent_path() / s.Scalar()).lexically_normal().string());
+  }
+  std::vector<uint64_t> seeds;
+  const YAML::Node seeds_node = top.Take("seeds");
+  if (!seeds_node || seeds_node.IsNull()) {
+    seeds = {0};  // 0: the scenario's own seed
+  } else if (seeds_node.IsScalar()) {
+    int n = 0;
+    try {
+      n = seeds_node.as<int>();
+    } catch (const YAML::Exception&) {
+    }
+    if (n < 1) top.FailAt(seeds_node, "seeds", "expected a count >= 1 or a list of seeds");
+    for (int k = 1; k <= n; ++k) seeds.push_back(k);
+  } else if (seeds_node.IsSequence()) {
+    for (const YAML::Node& s : seeds_node) {
+      try {
+        seeds.push_back(s.as<uint64_t>());
+      } catch (const YAML::Exception&) {
+        top.FailAt(s, "seeds", "expected a non-negative integer");
+      }
+    }
+  } else {
+    top.FailAt(seeds_node, "seeds", "expected a count or a list");
+  }
+  // Fixed overrides of every cell.
+  std::vector<std::pair<std::string, std::string>> fixed;
+  const YAML::Node set = top.Take("set");
+  if (set && !set.IsNull()) {
+    if (!set.IsMap()) top.FailAt(set, "set", "expected a map of key.path: value");
+    for (const auto& kv : set) fixed.emplace_back(kv.first.Scalar(), Flow(kv.second));
+  }
+  // Configurations: the cartesian product of grid:, or the list configurations:.
+  std::vector<std::vector<std::pair<std::string, std::string>>> configs;
+  const YAML::Node grid = top.Take("grid"), list = top.Take("configurations");
+  if (grid && list) top.Fail("grid", "give grid or configurations, not both");
+  if (grid) {
+    if (!grid.IsMap() || grid.size() == 0) top.FailAt(grid, "grid", "expected a map of key.path: [values]");
+    configs = {{}};
+    for (const auto& kv : grid) {
+      const std::string key = kv.first.Scalar();
+      if (!kv.second.IsSequence() || kv.second.size() == 0) top.FailAt(kv.second, "grid." + key, "expected a list of values");
+      sw.option_keys.push_back(key);
+      std::vector<std::vector<std::pair<std::string, std::string>>> next;
+      for (const auto& c : configs)
+        for (const YAML::Node& v : kv.second) {
+          auto d = c;
+          d.emplace_back(key, Flow(v));
+          next.push_back(std::move(d));
+        }
+      configs = std::move(next);
+    }
+  } else if (list) {
+    if (!list.IsSequence() || list.size() == 0) top.FailAt(list, "configurations", "expected a list of maps");
+    for (const YAML::Node& c : list) {
+      if (!c.IsMap()) top.FailAt(c, "configurations", "expected a map of key.path: value");
+      std::vector<std::pair<std::string, std::string>> conf;
+      for (const auto& kv : c) {
+        const std::string key = kv.first.Scalar();
+        conf.emplace_back(key, Flow(kv.second));
+        if (std::find(sw.option_keys.begin(), sw.option_keys.end(), key) == sw.option_keys.end())
+          sw.option_keys.push_back(key);
+      }
+      configs.push_back(std::move(conf));
+    }
+  } else {
+    configs = {{}};
+  }
+  for (sim::YamlSection& p : top.Sequence("plots")) {
+    Plot pl;
+    pl.x = p.RequireString("x");
+    pl.metric = p.RequireString("metric");
+    p.Get("series", &pl.series);
+    if (std::find(sw.option_keys.begin(), sw.option_keys.end(), pl.x) == sw.option_keys.end())
+      p.Fail("x", "expected one of the swept keys");
+    if (!pl.series.empty() && std::find(sw.option_keys.begin(), sw.option_keys.end(), pl.series) == sw.option_keys.end())
+      p.Fail("series", "expected one of the swept keys");
+    if (std::find(MetricNames().begin(), MetricNames().end(), pl.metric) == MetricNames().end())
+      p.Fail("metric", "expected one of the results.csv metrics (docs/scale-out.md)");
+    p.Finish();
+    sw.plots.push_back(pl);
+  }
+  top.Finish();
+  // Cells, config-major; every scenario is loaded once here so a bad key fails before
+  // anything runs.
+  std::map<std::string, std::string> names;
+  for (size_t c = 0; c < configs.size(); ++c) {
+    for (const std::string& file : scenarios) {
+      for (uint64_t seed : seeds) {
+        Cell cell;
+        cell.index = static_cast<int>(sw.cells.size());
+        cell.config = static_cast<int>(c);
+        cell.scenario_file = file;
+        cell.seed = seed;
+        cell.options = fixed;
+        cell.options.insert(cell.options.end(), configs[c].begin(), configs[c].end());
+        if (seed != 0) cell.options.emplace_back("seed", std::to_string(seed));
+        std::vector<std::string> o;
+        for (const auto& [k, v] : cell.options) o.push_back(k + "=" + v);
+        cell.scenario_name = sim::LoadScenario(file, o).name;
+        cell.options.resize(cell.options.size() - (seed != 0 ? 1 : 0));
+        sw.cells.push_back(std::move(cell));
+      }
+    }
+  }
+  return sw;
+}
+
+std::vector<std::string> Overrides(const Cell& c) {
+  std::vector<std::string> o;
+  for (const auto& [k, v] : c.options) o.push_back(k + "=" + v);
+  if (c.seed != 0) o.push_back("seed=" + std::to_string(c.seed));
+  return o;
+}
+
+nlohmann::json SweepJson(const Sweep& sw) {
+  nlohmann::json j;
+  j["format"] = "semloc-sweep";
+  j["version"] = 1;
+  j["name"] = sw.name;
+  j["option_keys"] = sw.option_keys;
+  nlohmann::json cells = nlohmann::json::array();
+  for (const Cell& c : sw.cells) {
+    nlohmann::json o = nlohmann::json::array();
+    for (const auto& [k, v] : c.options) o.push_back({k, v});
+    cells.push_back({{"index", c.index}, {"config", c.config}, {"scenario", c.scenario_file},
+                     {"scenario_name", c.scenario_name}, {"seed", c.seed}, {"options", o}});
+  }
+  j["cells"] = cells;
+  nlohmann::json plots = nlohmann::json::array();
+  for (const Plot& p : sw.plots) plots.push_back({{"x", p.x}, {"metric", p.metric}, {"series", p.series}});
+  j["plots"] = plots;
+  return j;
+}
+
+Sweep SweepFromJson(const nlohmann::json& j) {
+  Sweep sw;
+  sw.name = j.at("name");
+  sw.option_keys = j.at("option_keys").get<std::vector<std::string>>();
+  for (const auto& c : j.at("cells")) {
+    Cell cell;
+    cell.index = c.at("index");
+    cell.config = c.at("config");
+    cell.scenario_file = c.at("scenario");
+    cell.scenario_name = c.at("scenario_name");
+    cell.seed = c.at("seed");
+    for (const auto& o : c.at("options")) cell.options.emplace_back(o.at(0), o.at(1));
+    sw.cells.push_back(std::move(cell));
+  }
+  for (const auto& p : j.at("plots")) sw.plots.push_back({p.at("x"), p.at("metric"), p.at("series")});
+  return sw;
+}
+
+nlohmann::json ReadJson(const fs::path& p) {
+  std::ifstream f(p);
+  if (!f) throw InputError(p.string(), 0, "cannot read");
+  try {
+    return nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(p.string(), 0, std::string("not valid JSON: ") + e.what());
+  }
+}
+
+// The cell's figures from its metrics.json; NaN where it has none (never converged).
+std::vector<double> CellMetrics(const nlohmann::json& m) {
+  auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
+  const bool converged = m.at("convergence_time_s").is_number();
+  return {converged ? 1.0 : 0.0,
+          num(m.at("convergence_time_s")),
+          converged ? num(m.at("position_error_m").at("mean")) : NAN,
+          converged ? num(m.at("position_error_m").at("rmse")) : NAN,
+          converged ? num(m.at("position_error_m").at("p95")) : NAN,
+          converged ? num(m.at("orientation_error_rad").at("mean")) : NAN,
+          num(m.at("whole_run").at("position_error_m").at("mean")),
+          num(m.at("whole_run").at("orientation_error_rad").at("mean"))};
+}
+
+// Two-sided 95 % Student t quantiles for 1..30 degrees of freedom; 1.96 beyond.
+double T95(int dof) {
+  static const double t[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+                             2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
+                             2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+  return dof >= 1 && dof <= 30 ? t[dof - 1] : 1.96;
+}
+
+std::string OptionValue(const Cell& c, const std::string& key) {
+  for (const auto& [k, v] : c.options)
+    if (k == key) return v;
+  return "";
+}
+
+// results.csv, summary.csv / .md and the plots, from the cells present in dir.
+int Summarize(const fs::path& dir, const Sweep& sw) {
+  std::string csv = "cell,config,scenario,seed";
+  for (const std::string& k : sw.option_keys) csv += "," + k;
+  for (const std::string& m : MetricNames()) csv += "," + m;
+  csv += "\n";
+  std::map<std::pair<int, std::string>, std::vector<std::vector<double>>> groups;  // (config, scenario)
+  std::map<std::pair<int, std::string>, const Cell*> first;
+  int present = 0;
+  for (const Cell& c : sw.cells) {
+    const fs::path m = dir / "cells" / CellName(c.index) / "metrics.json";
+    if (!fs::exists(m)) continue;
+    ++present;
+    const std::vector<double> v = CellMetrics(ReadJson(m));
+    AppendF(&csv, "%d,%d,%s,%llu", c.index, c.config, c.scenario_name.c_str(), static_cast<unsigned long long>(c.seed));
+    for (const std::string& k : sw.option_keys) csv += ",\"" + OptionValue(c, k) + "\"";
+    for (double x : v) AppendF(&csv, std::isnan(x) ? ",nan" : ",%.6g", x);
+    csv += "\n";
+    groups[{c.config, c.scenario_name}].push_back(v);
+    first.emplace(std::make_pair(c.config, c.scenario_name), &c);
+  }
+  WriteFileAtomically((dir / "results.csv").string(), csv);
+  std::string md, scsv = "config,scenario";
+  for (const std::string& k : sw.option_keys) scsv += "," + k;
+  scsv += ",seeds";
+  for (const std::string& m : MetricNames()) scsv += "," + m + "_mean," + m + "_ci95";
+  scsv += "\n";
+  AppendF(&md, "Sweep %s: %d of %zu cells. Mean over seeds +- half-width of the 95 %% confidence interval "
+               "(Student t); error metrics over the runs that converged.\n\n| config | scenario |",
+          sw.name.c_str(), present, sw.cells.size());
+  for (const std::string& k : sw.option_keys) md += " " + k + " |";
+  md += " seeds | converged | convergence time (s) | position error mean (m) | orientation error mean (rad) |"
+        " whole-run position error (m) |\n|";
+  for (size_t i = 0; i < sw.option_keys.size() + 8; ++i) md += "---|";
+  md += "\n";
+  std::map<std::pair<int, std::string>, std::vector<std::pair<double, double>>> stats;
+  for (const auto& [key, rows] : groups) {
+    std::vector<std::pair<double, double>> s;
+    for (size_t m = 0; m < MetricNames().size(); ++m) {
+      std::vector<double> x;
+      for (const auto& r : rows)
+        if (!std::isnan(r[m])) x.push_back(r[m]);
+      double mean = NAN, half = NAN;
+      if (!x.empty()) {
+        mean = 0;
+        for (double v : x) mean += v / x.size();
+        if (x.size() > 1) {
+          double ss = 0;
+          for (double v : x) ss += (v - mean) * (v - mean);
+          half = T95(static_cast<int>(x.size()) - 1) * std::sqrt(ss / (x.size() - 1) / x.size());
+        }
+      }
+      s.emplace_back(mean, half);
+    }
+    stats[key] = s;
+    const Cell& c = *first.at(key);
+    AppendF(&scsv, "%d,%s", key.first, key.second.c_str());
+    AppendF(&md, "| %d | %s |", key.first, key.second.c_str());
+    for (const std::string& k : sw.option_keys) {
+      scsv += ",\"" + OptionValue(c, k) + "\"";
+      md += " " + OptionValue(c, k) + " |";
+    }
+    AppendF(&scsv, ",%zu", rows.size());
+    AppendF(&md, " %zu |", rows.size());
+    for (const auto& [mean, half] : s) {
+      AppendF(&scsv, std::isnan(mean) ? ",nan" : ",%.6g", mean);
+      AppendF(&scsv, std::isnan(half) ? ",nan" : ",%.6g", half);
+    }
+    scsv += "\n";
+    auto cellf = [&](size_t m, const char* fmt) {
+      const auto& [mean, half] = s[m];
+      if (std::isnan(mean)) return std::string(" - |");
+      std::string out;
+      AppendF(&out, fmt, mean);
+      if (!std::isnan(half)) AppendF(&out, " +- %.3g", half);
+      return " " + out + " |";
+    };
+    md += cellf(0, "%.2f") + cellf(1, "%.1f") + cellf(2, "%.3f") + cellf(5, "%.4f") + cellf(6, "%.3f") + "\n";
+  }
+  WriteFileAtomically((dir / "summary.csv").string(), scsv);
+  WriteFileAtomically((dir / "summary.md").string(), md);
+  // Plots: the metric's mean against a numeric option, one line per series value.
+  static const std::array<int, 3> kColours[] = {{220, 40, 40}, {0, 90, 200}, {30, 150, 60}, {200, 120, 0},
+                                                {120, 40, 160}, {0, 150, 150}};
+  for (const Plot& p : sw.plots) {
+    const size_t m = static_cast<size_t>(std::find(MetricNames().begin(), MetricNames().end(), p.metric) -
+                                         MetricNames().begin());
+    std::map<std::string, Series> lines;
+    for (const auto& [key, s] : stats) {
+      const Cell& c = *first.at(key);
+      const std::string label = p.series.empty() ? key.second : p.series + " = " + OptionValue(c, p.series) + " (" + key.second + ")";
+      Series& line = lines[label];
+      line.label = label;
+      char* end = nullptr;
+      const std::string xv = OptionValue(c, p.x);
+      const double x = std::strtod(xv.c_str(), &end);
+      if (end == xv.c_str() || std::isnan(s[m].first)) continue;
+      line.x.push_back(x);
+      line.y.push_back(s[m].first);
+    }
+    std::vector<Series> series;
+    for (auto& [label, line] : lines) {
+      std::vector<size_t> order(line.x.size());
+      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return line.x[a] < line.x[b]; });
+      Series sorted{label, {}, {}, kColours[series.size() % 6]};
+      for (size_t i : order) sorted.x.push_back(line.x[i]), sorted.y.push_back(line.y[i]);
+      series.push_back(std::move(sorted));
+    }
+    WriteLinePlotPng((dir / (p.metric + "_vs_" + p.x + ".png")).string(), series, sw.name + ": " + p.metric, p.x,
+                     p.metric);
+  }
+  return present;
+}
+
+}  // namespace
+
+void ParseShard(const std::string& text, SweepArgs* a) {
+  int i = -1, n = 0;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &i, &n, &extra) != 2 || n < 1 || i < 0 || i >= n) {
+    throw InputError("<command line>", 0, "--shard: expected I/N with 0 <= I < N, found '" + text + "'");
+  }
+  a->shard_index = i, a->shard_count = n;
+}
+
+int RunSweep(const SweepArgs& a) {
+  const Sweep sw = LoadSweep(a.sweep);
+  const fs::path dir(a.output);
+  fs::create_directories(dir / "cells");
+  const std::string definition = SweepJson(sw).dump(1) + "\n";
+  if (fs::exists(dir / "sweep.json")) {
+    std::ifstream f(dir / "sweep.json");
+    const std::string old((std::istreambuf_iterator<char>(f)), {});
+    if (old != definition) {
+      throw InputError((dir / "sweep.json").string(), 0,
+                       "this directory holds a different sweep; use another -o (or delete it)");
+    }
+  } else {
+    WriteFileAtomically((dir / "sweep.json").string(), definition);
+  }
+  std::vector<const Cell*> todo;
+  int mine = 0;
+  for (const Cell& c : sw.cells) {
+    if (c.index % a.shard_count != a.shard_index) continue;
+    ++mine;
+    if (!fs::exists(dir / "cells" / CellName(c.index) / "metrics.json")) todo.push_back(&c);
+  }
+  const int jobs = std::max(1, a.jobs > 0 ? a.jobs : static_cast<int>(std::thread::hardware_concurrency()));
+  if (!a.quiet) {
+    std::fprintf(stderr, "semloc sweep %s: %zu cells in all, %d in shard %d/%d, %zu to run (%d skipped as done), %d at once\n",
+                 sw.name.c_str(), sw.cells.size(), mine, a.shard_index, a.shard_count, todo.size(),
+                 mine - static_cast<int>(todo.size()), jobs);
+  }
+  std::atomic<size_t> next{0};
+  std::atomic<int> done{0};
+  std::mutex mutex;
+  std::string error;
+  auto worker = [&] {
+    for (size_t k; (k = next++) < todo.size();) {
+      const Cell& c = *todo[k];
+      const fs::path tmp = dir / "cells" / ("." + CellName(c.index) + ".partial");
+      try {
+        fs::remove_all(tmp);
+        RunScenarioInto(c.scenario_file, Overrides(c), tmp.string());
+        fs::remove_all(dir / "cells" / CellName(c.index));
+        fs::rename(tmp, dir / "cells" / CellName(c.index));  // a cell appears whole or not at all
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (error.empty()) error = "cell " + CellName(c.index) + ": " + e.what();
+        next = todo.size();
+      }
+      const int d = ++done;
+      if (!a.quiet) {
+        std::lock_guard<std::mutex> lock(mutex);
+        constexpr int kWidth = 30;
+        const int filled = static_cast<int>(kWidth * d / std::max<size_t>(1, todo.size()));
+        std::fprintf(stderr, "\r  [%s%s] %d/%zu cells", std::string(filled, '#').c_str(),
+                     std::string(kWidth - filled, '.').c_str(), d, todo.size());
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::min<int>(jobs, static_cast<int>(todo.size())); ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  if (!a.quiet && !todo.empty()) std::fprintf(stderr, "\n");
+  if (!error.empty()) throw InputError(a.sweep, 0, error);
+  const int present = Summarize(dir, sw);
+  if (!a.quiet) {
+    std::printf("semloc sweep %s: %d of %zu cells in %s; wrote results.csv, summary.md, summary.csv%s\n",
+                sw.name.c_str(), present, sw.cells.size(), a.output.c_str(), sw.plots.empty() ? "" : " and plots");
+  }
+  return 0;
+}
+
+int RunSweepMerge(const SweepMergeArgs& a) {
+  if (a.shards.empty()) throw InputError("<command line>", 0, "expected shard directories");
+  std::string definition;
+  for (const std::string& s : a.shards) {
+    std::ifstream f(fs::path(s) / "sweep.json");
+    if (!f) throw InputError(s + "/sweep.json", 0, "not a sweep directory");
+    const std::string d((std::istreambuf_iterator<char>(f)), {});
+    if (!definition.empty() && d != definition) throw InputError(s + "/sweep.json", 0, "a different sweep than " + a.shards[0]);
+    definition = d;
+  }
+  const Sweep sw = SweepFromJson(nlohmann::json::parse(definition));
+  const fs::path out(a.output);
+  std::vector<std::string> missing;
+  std::map<int, fs::path> from;
+  for (const Cell& c : sw.cells) {
+    for (const std::string& s : a.shards) {
+      const fs::path p = fs::path(s) / "cells" / CellName(c.index);
+      if (fs::exists(p / "metrics.json")) {
+        from[c.index] = p;
+        break;
+      }
+    }
+    if (!from.count(c.index)) missing.push_back(CellName(c.index));
+  }
+  if (!missing.empty()) {
+    std::string list;
+    for (size_t i = 0; i < missing.size() && i < 10; ++i) list += (i ? ", " : "") + missing[i];
+    throw InputError(a.shards[0], 0, std::to_string(missing.size()) + " cell(s) in no shard: " + list +
+                                         (missing.size() > 10 ? ", ..." : ""));
+  }
+  fs::create_directories(out / "cells");
+  for (const auto& [index, p] : from) {
+    const fs::path dst = out / "cells" / CellName(index);
+    if (fs::equivalent(p.parent_path(), out / "cells")) continue;
+    fs::remove_all(dst);
+    fs::copy(p, dst, fs::copy_options::recursive);
+  }
+  WriteFileAtomically((out / "sweep.json").string(), definition);
+  Summarize(out, sw);
+  if (!a.quiet) {
+    std::printf("semloc sweep merge: %zu shard(s), %zu cells -> %s\n", a.shards.size(), sw.cells.size(),
+                a.output.c_str());
+  }
+  return 0;
+}
+
+}  // namespace semloc::harness
