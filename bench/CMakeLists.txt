@@ -1,6 +1,7 @@
 # The harness: the `semloc` command (runner, reports, plots) and micro-benchmarks.
 add_library(semloc_harness
   harness/plot.cc
+  harness/bench_plot.cc
   harness/commands.cc
   harness/evaluator.cc
   harness/maps.cc

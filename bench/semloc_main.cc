@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "bench/harness/bench_plot.h"
 #include "bench/harness/commands.h"
 #include "bench/harness/maps.h"
 #include "bench/harness/reloc.h"
@@ -158,6 +159,11 @@ int main(int argc, char** argv) {
   merge_cmd->add_option("-o,--output", merge.output, "merged output directory")->required();
   merge_cmd->add_flag("-q,--quiet", merge.quiet, "print nothing on success");
 
+  std::string bench_json, bench_out;
+  CLI::App* bench_cmd = app.add_subcommand("bench-plot", "plot micro-benchmark JSON: cost against particles, observations, map size");
+  bench_cmd->add_option("json", bench_json, "semloc_micro_benchmarks --benchmark_out=FILE --benchmark_out_format=json")->required();
+  bench_cmd->add_option("-o,--output", bench_out, "directory for the PNGs")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -171,6 +177,7 @@ int main(int argc, char** argv) {
     if (eval_cmd->parsed()) return semloc::harness::RunRelocEval(eval);
     if (channels_cmd->parsed()) return semloc::harness::RunRelocChannels(channels);
     if (replay_cmd->parsed()) return semloc::harness::RunRelocReplay(replay);
+    if (bench_cmd->parsed()) return semloc::harness::RunBenchPlot(bench_json, bench_out);
     if (merge_cmd->parsed()) return semloc::harness::RunSweepMerge(merge);
     if (sweep_cmd->parsed()) {
       if (sweep.sweep.empty() || sweep.output.empty()) {

@@ -13,6 +13,7 @@ Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
     l.alpha_slow = options_.mcl.alpha_slow;
     l.alpha_fast = options_.mcl.alpha_fast;
     l.seed = options_.mcl.seed;
+    l.threads = options_.mcl.threads;
     laser_mcl_ = std::make_unique<LaserMcl>(RasterizeFloorPlan(map, 0.05, options_.laser_height_m), l);
     if (options_.global_init) {
       laser_mcl_->InitializeUniform();

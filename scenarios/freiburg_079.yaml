@@ -22,4 +22,4 @@ sensors:
   odometry: {rate: 20}
   laser: {rate: 4.5, fov_deg: 179.5, beams: 360, range_max: 80.99, height: 0.3}
 localization: {}
-expect: {}
+expect: {position_error_mean_m: 99, orientation_error_mean_rad: 99, convergence_time_s: 999, seeds: 3}

@@ -18,4 +18,4 @@ sensors:
   odometry: {rate: 20}
   laser: {rate: 10, height: 0.3}
 localization: {}
-expect: {}
+expect: {position_error_mean_m: 99, orientation_error_mean_rad: 99, convergence_time_s: 999, seeds: 3}

@@ -35,6 +35,7 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   lm.Get("mode_radius", &o.laser.mode_radius_m, 0.0);
   lm.Finish();
   l.Get("particles", &o.mcl.particles, 1);
+  l.Get("threads", &o.mcl.threads, 1);
   l.Get("feature_points", &o.feature_points);
   if (o.method == LocalizationMethod::kLaser && o.feature_points) l.Fail("feature_points", "not with method: laser");
   if (l.Has("features")) {

@@ -36,7 +36,9 @@ const std::vector<std::string>& MetricNames() {
                                              "position_error_p95_m",
                                              "orientation_error_mean_rad",
                                              "whole_run_position_error_mean_m",
-                                             "whole_run_orientation_error_mean_rad"};
+                                             "whole_run_orientation_error_mean_rad",
+                                             "kidnaps_recovered",
+                                             "kidnap_recovery_s"};
   return k;
 }
 
@@ -256,6 +258,16 @@ nlohmann::json ReadJson(const fs::path& p) {
 std::vector<double> CellMetrics(const nlohmann::json& m) {
   auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
   const bool converged = m.at("convergence_time_s").is_number();
+  // Kidnaps: the fraction recovered and their mean recovery time (NaN without kidnaps).
+  double recovered_fraction = NAN, recovery_s = NAN;
+  if (const auto& k = m.at("kidnap_recovery_s"); !k.empty()) {
+    int recovered = 0;
+    double sum = 0;
+    for (const auto& v : k)
+      if (v.is_number()) ++recovered, sum += v.get<double>();
+    recovered_fraction = static_cast<double>(recovered) / k.size();
+    if (recovered > 0) recovery_s = sum / recovered;
+  }
   return {converged ? 1.0 : 0.0,
           num(m.at("convergence_time_s")),
           converged ? num(m.at("position_error_m").at("mean")) : NAN,
@@ -263,7 +275,9 @@ std::vector<double> CellMetrics(const nlohmann::json& m) {
           converged ? num(m.at("position_error_m").at("p95")) : NAN,
           converged ? num(m.at("orientation_error_rad").at("mean")) : NAN,
           num(m.at("whole_run").at("position_error_m").at("mean")),
-          num(m.at("whole_run").at("orientation_error_rad").at("mean"))};
+          num(m.at("whole_run").at("orientation_error_rad").at("mean")),
+          recovered_fraction,
+          recovery_s};
 }
 
 // Two-sided 95 % Student t quantiles for 1..30 degrees of freedom; 1.96 beyond.
@@ -312,8 +326,8 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
           sw.name.c_str(), present, sw.cells.size());
   for (const std::string& k : sw.option_keys) md += " " + k + " |";
   md += " seeds | converged | convergence time (s) | position error mean (m) | orientation error mean (rad) |"
-        " whole-run position error (m) |\n|";
-  for (size_t i = 0; i < sw.option_keys.size() + 8; ++i) md += "---|";
+        " whole-run position error (m) | kidnaps recovered | recovery time (s) |\n|";
+  for (size_t i = 0; i < sw.option_keys.size() + 10; ++i) md += "---|";
   md += "\n";
   std::map<std::pair<int, std::string>, std::vector<std::pair<double, double>>> stats;
   for (const auto& [key, rows] : groups) {
@@ -357,7 +371,8 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
       if (!std::isnan(half)) AppendF(&out, " +- %.3g", half);
       return " " + out + " |";
     };
-    md += cellf(0, "%.2f") + cellf(1, "%.1f") + cellf(2, "%.3f") + cellf(5, "%.4f") + cellf(6, "%.3f") + "\n";
+    md += cellf(0, "%.2f") + cellf(1, "%.1f") + cellf(2, "%.3f") + cellf(5, "%.4f") + cellf(6, "%.3f") +
+          cellf(8, "%.2f") + cellf(9, "%.1f") + "\n";
   }
   WriteFileAtomically((dir / "summary.csv").string(), scsv);
   WriteFileAtomically((dir / "summary.md").string(), md);

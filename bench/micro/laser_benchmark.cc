@@ -22,19 +22,24 @@ LaserScan CorridorScan() {
   return laser.Scan(world, {9.0, 6.0, 0.3}, 0);
 }
 
-// args: particles, beams per scan
+// args: particles, beams per scan, threads
 void BM_LaserMclUpdate(benchmark::State& state) {
   const OccupancyGrid grid = RasterizeFloorPlan(Corridor().world, 0.05, 0.3);
   LaserMclOptions o;
   o.particles = static_cast<int>(state.range(0));
   o.max_beams = static_cast<int>(state.range(1));
+  o.threads = static_cast<int>(state.range(2));
   LaserMcl mcl(grid, o);
   mcl.InitializeUniform();
   const LaserScan scan = CorridorScan();
   for (auto _ : state) mcl.Update(scan);
   state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));  // beam-particle evaluations
 }
-BENCHMARK(BM_LaserMclUpdate)->Args({2000, 60})->Args({10000, 60})->Args({100000, 60})->Args({2000, 540})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LaserMclUpdate)
+    ->ArgNames({"particles", "beams", "threads"})
+    ->Args({2000, 60, 1})->Args({10000, 60, 1})->Args({100000, 60, 1})->Args({2000, 540, 1})
+    ->Args({10000, 60, 2})->Args({100000, 60, 2})
+    ->Unit(benchmark::kMillisecond);
 
 // A map_server world from disk to Bullet: YAML + image decode, the occupied cells'
 // boundaries as walls, the collision mesh. arg: 0 Building 31 (693 x 648), 1 the Stata

@@ -1,9 +1,13 @@
-// Google Benchmark micro-benchmarks of the pipeline: the MCL measurement update, IMU
-// prediction, resampling, spherical RANSAC, and the whole classroom (simulation and
-// pipeline). Figures: docs/performance.md.
+// Google Benchmark micro-benchmarks of the pipeline: the semantic MCL's measurement
+// update (against particles, observations, map size and threads), IMU and odometry
+// prediction, resampling, the Kalman box tracker, spherical RANSAC, and the whole
+// classroom (simulation and pipeline). Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "localization/core/angles.h"
+#include "localization/frontend/box_tracker.h"
 #include "localization/mcl/semantic_mcl.h"
 #include "localization/pipeline.h"
 #include "sim/simulator.h"
@@ -11,26 +15,30 @@
 namespace semloc {
 namespace {
 
+// A square building with `objects` objects at the classroom's density (30 in 20 x 16 m):
+// a bigger map is a bigger building, as in a real one.
 FloorPlan Map(int objects) {
   FloorPlan p;
-  p.walls.push_back({{{0, 0}, {20, 0}, {20, 16}, {0, 16}, {0, 0}}, 3.0});
+  const double side = std::sqrt(objects * (20.0 * 16.0 / 30.0));
+  p.walls.push_back({{{0, 0}, {side, 0}, {side, side}, {0, side}, {0, 0}}, 3.0});
   Rng rng(2);
   const char* classes[] = {"door", "window", "board", "table", "chair"};
   for (int i = 0; i < objects; ++i) {
     MapObject o;
     o.class_name = classes[i % 5];
-    o.x = rng.Uniform(0, 20);
-    o.y = rng.Uniform(0, 16);
+    o.x = rng.Uniform(0, side);
+    o.y = rng.Uniform(0, side);
     p.objects.push_back(o);
   }
   return p;
 }
 
-// args: particles, observations, map objects
+// args: particles, observations, map objects, threads
 void BM_MclUpdate(benchmark::State& state) {
   const FloorPlan map = Map(static_cast<int>(state.range(2)));
   MclOptions options;
   options.particles = static_cast<int>(state.range(0));
+  options.threads = static_cast<int>(state.range(3));
   SemanticMcl mcl(map, options);
   mcl.InitializeUniform();
   std::vector<BearingObservation> z;
@@ -40,7 +48,65 @@ void BM_MclUpdate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));
   state.SetLabel("items = particle-observation evaluations");
 }
-BENCHMARK(BM_MclUpdate)->Args({2000, 10, 30})->Args({10000, 10, 30})->Args({2000, 50, 30})->Args({2000, 10, 300});
+BENCHMARK(BM_MclUpdate)
+    ->ArgNames({"particles", "obs", "objects", "threads"})
+    // particles
+    ->Args({100, 10, 100, 1})->Args({1000, 10, 100, 1})->Args({10000, 10, 100, 1})->Args({100000, 10, 100, 1})
+    // observations
+    ->Args({10000, 1, 100, 1})->Args({10000, 5, 100, 1})->Args({10000, 20, 100, 1})->Args({10000, 50, 100, 1})
+    // map size (objects at constant density)
+    ->Args({10000, 10, 10, 1})->Args({10000, 10, 1000, 1})->Args({10000, 10, 10000, 1})
+    // threads
+    ->Args({10000, 10, 100, 2})->Args({100000, 10, 100, 2})
+    ->Unit(benchmark::kMillisecond);
+
+void BM_MclPredictOdometry(benchmark::State& state) {
+  const FloorPlan map = Map(30);
+  MclOptions options;
+  options.particles = static_cast<int>(state.range(0));
+  SemanticMcl mcl(map, options);
+  mcl.InitializeUniform();
+  OdomSample a{0, 0, 0, 0}, b{0.05, 0.04, 0.01, 0.02};
+  for (auto _ : state) mcl.PredictOdometry(a, b);
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_MclPredictOdometry)->Arg(1000)->Arg(10000)->Arg(100000);
+
+void BM_MclResample(benchmark::State& state) {
+  const FloorPlan map = Map(30);
+  MclOptions options;
+  options.particles = static_cast<int>(state.range(0));
+  options.resample_ess_fraction = 1.01;  // always resample
+  SemanticMcl mcl(map, options);
+  mcl.InitializeUniform();
+  const std::vector<BearingObservation> z = {{"door", 0.3}, {"window", -1.2}};
+  for (auto _ : state) {
+    state.PauseTiming();
+    mcl.Update(z);  // non-uniform weights
+    state.ResumeTiming();
+    mcl.ResampleIfNeeded();
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_MclResample)->Arg(1000)->Arg(10000)->Arg(100000);
+
+// args: boxes per frame (each a track after the first frames)
+void BM_BoxTracker(benchmark::State& state) {
+  EquirectCamera camera;
+  BoxTracker tracker(camera, TrackerOptions{});
+  const int n = static_cast<int>(state.range(0));
+  std::vector<Detection> boxes;
+  for (int i = 0; i < n; ++i) boxes.push_back({"chair", 40.0 + i * (1800.0 / n), 480, 40, 60, 0.9});
+  const std::vector<std::optional<Eigen::Vector2d>> velocities(n, Eigen::Vector2d(5, 0));
+  double t = 0;
+  for (auto _ : state) {
+    t += 1.0 / 15;
+    for (auto& b : boxes) b.u += 0.3;
+    tracker.Step(t, boxes, velocities);
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_BoxTracker)->Arg(5)->Arg(20)->Arg(50);
 
 void BM_MclPredictImu(benchmark::State& state) {
   const FloorPlan map = Map(30);

@@ -123,9 +123,13 @@ bool LaserMcl::Update(const LaserScan& scan) {
     ey_[j] = static_cast<float>(scan.ranges[k] * std::sin(a));
   }
   const double scale = std::min(1.0, options_.independent_beams / n);
-  double mean_like = 0;
+  ll_.resize(size());
+  ParallelBlocks(size(), options_.threads, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) ll_[i] = field_.LogLikelihood(x_[i], y_[i], theta_[i], ex_.data(), ey_.data(), n);
+  });
+  double mean_like = 0;  // summed in particle order: the same for any thread count
   for (int i = 0; i < size(); ++i) {
-    const double ll = field_.LogLikelihood(x_[i], y_[i], theta_[i], ex_.data(), ey_.data(), n);
+    const double ll = ll_[i];
     mean_like += w_[i] * std::exp(ll / n);
     log_w_[i] = std::log(w_[i]) + scale * ll;
   }

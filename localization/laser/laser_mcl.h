@@ -55,6 +55,7 @@ struct LaserMclOptions {
   double alpha_slow = 0, alpha_fast = 0;  // 0: no random particles (plain MCL)
   double mode_radius_m = 1.0;             // particles within this of the best form the estimate
   uint64_t seed = 1;
+  int threads = 1;  // of the measurement update; results do not depend on it
 };
 
 class LaserMcl {
@@ -88,6 +89,7 @@ class LaserMcl {
   std::vector<int> free_cells_;
   std::vector<double> x_, y_, theta_, w_, log_w_;
   std::vector<float> ex_, ey_;
+  std::vector<double> ll_;  // per-particle scan log-likelihood, scratch of Update()
   std::vector<int> valid_beams_;
   std::vector<int> resample_index_;
   AugmentedMcl augmented_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "localization/core/angles.h"
 
@@ -22,6 +23,18 @@ void SampleOdometryMotion(const OdomSample& a, const OdomSample& b, const Odomet
     (*y)[i] += tr * std::sin((*theta)[i] + r1);
     (*theta)[i] = WrapAngle((*theta)[i] + r1 + r2);
   }
+}
+
+void ParallelBlocks(int n, int threads, const std::function<void(int, int)>& body) {
+  threads = std::max(1, std::min(threads, n / 256));  // a block of fewer particles is not worth a thread
+  if (threads <= 1) {
+    body(0, n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(body, static_cast<int>(int64_t{n} * t / threads), static_cast<int>(int64_t{n} * (t + 1) / threads));
+  body(0, static_cast<int>(int64_t{n} / threads));
+  for (auto& th : pool) th.join();
 }
 
 double EffectiveSampleSize(const std::vector<double>& w) {

@@ -3,6 +3,7 @@
 // pose estimate. Particles are structure-of-arrays x, y, theta with weights w.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "localization/core/messages.h"
@@ -24,6 +25,11 @@ void SampleOdometryMotion(const OdomSample& previous, const OdomSample& current,
                           Rng* rng, std::vector<double>* x, std::vector<double>* y, std::vector<double>* theta);
 
 double EffectiveSampleSize(const std::vector<double>& w);
+
+// Runs body(begin, end) over [0, n) split into `threads` contiguous blocks, the calling
+// thread taking the first; threads <= 1 (or n small) runs it inline. For loops whose
+// iterations are independent: the result is the same for any thread count.
+void ParallelBlocks(int n, int threads, const std::function<void(int, int)>& body);
 
 // Systematic (low-variance) resampling: indices of the particles to keep, n of them.
 void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices);

@@ -22,12 +22,7 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const MclOptions& options)
     obj_x_[c].push_back(o.x);
     obj_y_[c].push_back(o.y);
   }
-  class_begin_.push_back(0);
-  for (size_t c = 0; c < class_names_.size(); ++c) {
-    obj_flat_x_.insert(obj_flat_x_.end(), obj_x_[c].begin(), obj_x_[c].end());
-    obj_flat_y_.insert(obj_flat_y_.end(), obj_y_[c].begin(), obj_y_[c].end());
-    class_begin_.push_back(static_cast<int>(obj_flat_x_.size()));
-  }
+  BuildIndex();
   lo_ = Eigen::Vector2d::Constant(INFINITY);
   hi_ = Eigen::Vector2d::Constant(-INFINITY);
   for (const Wall& w : map_.walls)
@@ -35,6 +30,43 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const MclOptions& options)
   const int n = options_.particles;
   x_.resize(n), y_.resize(n), theta_.resize(n), vx_.resize(n), vy_.resize(n), w_.assign(n, 1.0 / n);
   log_weights_.resize(n);
+}
+
+void SemanticMcl::BuildIndex() {
+  const int C = static_cast<int>(class_names_.size());
+  class_count_.assign(C, 0);
+  double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+  for (int c = 0; c < C; ++c) {
+    class_count_[c] = static_cast<int>(obj_x_[c].size());
+    for (size_t j = 0; j < obj_x_[c].size(); ++j) {
+      x0 = std::min(x0, obj_x_[c][j]), x1 = std::max(x1, obj_x_[c][j]);
+      y0 = std::min(y0, obj_y_[c][j]), y1 = std::max(y1, obj_y_[c][j]);
+    }
+  }
+  if (!std::isfinite(x0)) x0 = y0 = x1 = y1 = 0;
+  cell_m_ = std::max(options_.max_range_m, 1e-3);
+  grid_x0_ = x0, grid_y0_ = y0;
+  grid_w_ = static_cast<int>(std::floor((x1 - x0) / cell_m_)) + 1;
+  grid_h_ = static_cast<int>(std::floor((y1 - y0) / cell_m_)) + 1;
+  auto cell_of = [&](double x, double y) {
+    const int cx = std::min(grid_w_ - 1, static_cast<int>(std::floor((x - grid_x0_) / cell_m_)));
+    const int cy = std::min(grid_h_ - 1, static_cast<int>(std::floor((y - grid_y0_) / cell_m_)));
+    return cy * grid_w_ + cx;
+  };
+  // Counting sort by (cell, class); within a bucket objects keep the map's order.
+  std::vector<int> count(static_cast<size_t>(grid_w_) * grid_h_ * C + 1, 0);
+  for (int c = 0; c < C; ++c)
+    for (size_t j = 0; j < obj_x_[c].size(); ++j) ++count[static_cast<size_t>(cell_of(obj_x_[c][j], obj_y_[c][j])) * C + c + 1];
+  for (size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
+  cell_class_begin_ = count;
+  sorted_x_.resize(count.back());
+  sorted_y_.resize(count.back());
+  for (int c = 0; c < C; ++c)
+    for (size_t j = 0; j < obj_x_[c].size(); ++j) {
+      const int at = count[static_cast<size_t>(cell_of(obj_x_[c][j], obj_y_[c][j])) * C + c]++;
+      sorted_x_[at] = obj_x_[c][j];
+      sorted_y_[at] = obj_y_[c][j];
+    }
 }
 
 void SemanticMcl::SampleFreeSpace(int i) {
@@ -109,24 +141,41 @@ double SemanticMcl::LogLikelihood(int i, const std::vector<int>& cls, const std:
   const double r2max = options_.max_range_m * options_.max_range_m;
   const double px = x_[i], py = y_[i];
   const double ct = std::cos(theta_[i]), st = std::sin(theta_[i]);
-  // Unit directions from the particle to every map object (0 when out of range, which
-  // scores as a 90-degree error), once per particle for all observations.
+  // Unit directions from the particle to the candidate objects of each class -- those in
+  // the 3 x 3 index cells around it -- once per particle for all observations (0 when
+  // out of range, which scores as a 90-degree error). Objects outside those cells are out
+  // of range: they would score 0 too, so a class with any is floored at 0.
+  const int C = static_cast<int>(class_names_.size());
   thread_local std::vector<double> ux, uy;
-  ux.resize(obj_flat_x_.size());
-  uy.resize(obj_flat_x_.size());
-  for (size_t j = 0; j < obj_flat_x_.size(); ++j) {
-    const double mx = obj_flat_x_[j] - px, my = obj_flat_y_[j] - py;
-    const double r2 = mx * mx + my * my;
-    const double inv = (r2 > r2max || r2 < 1e-12) ? 0.0 : 1.0 / std::sqrt(r2);
-    ux[j] = mx * inv;
-    uy[j] = my * inv;
+  thread_local std::vector<int> begin;
+  ux.clear(), uy.clear();
+  begin.assign(C + 1, 0);
+  const int gx = static_cast<int>(std::floor((px - grid_x0_) / cell_m_));
+  const int gy = static_cast<int>(std::floor((py - grid_y0_) / cell_m_));
+  for (int c = 0; c < C; ++c) {
+    begin[c] = static_cast<int>(ux.size());
+    for (int cy = std::max(0, gy - 1); cy <= std::min(grid_h_ - 1, gy + 1); ++cy) {
+      for (int cx = std::max(0, gx - 1); cx <= std::min(grid_w_ - 1, gx + 1); ++cx) {
+        const size_t k = static_cast<size_t>(cy * grid_w_ + cx) * C + c;
+        for (int j = cell_class_begin_[k]; j < cell_class_begin_[k + 1]; ++j) {
+          const double mx = sorted_x_[j] - px, my = sorted_y_[j] - py;
+          const double r2 = mx * mx + my * my;
+          const double inv = (r2 > r2max || r2 < 1e-12) ? 0.0 : 1.0 / std::sqrt(r2);
+          ux.push_back(mx * inv);
+          uy.push_back(my * inv);
+        }
+      }
+    }
   }
+  begin[C] = static_cast<int>(ux.size());
   double sum = 0;
   for (size_t k = 0; k < cls.size(); ++k) {
     double best = -1.0;  // max cos(error) over same-class objects (Eq. 4)
     if (cls[k] >= 0) {
+      const int c = cls[k];
+      if (begin[c + 1] - begin[c] < class_count_[c]) best = 0.0;
       const double dx = ct * ca[k] - st * sa[k], dy = st * ca[k] + ct * sa[k];  // observed direction in the map
-      for (int j = class_begin_[cls[k]]; j < class_begin_[cls[k] + 1]; ++j) best = std::max(best, dx * ux[j] + dy * uy[j]);
+      for (int j = begin[c]; j < begin[c + 1]; ++j) best = std::max(best, dx * ux[j] + dy * uy[j]);
     }
     // log((1 - eps) vM + eps / 2pi) as a log-sum-exp; the far tail needs no exp.
     const double a = log_inlier + kappa * (best - 1);
@@ -148,11 +197,11 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
   }
   const double scale = options_.fusion == Fusion::kProduct ? 1.0 : options_.smoothing_lambda / z.size();
   std::vector<double>& lw = log_weights_;  // reused: no allocation per update
+  ParallelBlocks(size(), options_.threads, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) lw[i] = scale * LogLikelihood(i, cls, ca, sa);
+  });
   double max_lw = -INFINITY;
-  for (int i = 0; i < size(); ++i) {
-    lw[i] = scale * LogLikelihood(i, cls, ca, sa);
-    max_lw = std::max(max_lw, lw[i]);
-  }
+  for (int i = 0; i < size(); ++i) max_lw = std::max(max_lw, lw[i]);
   // Average per-observation likelihood for augmented MCL, relative to a uniform bearing.
   double total = 0, mean_like = 0;
   for (int i = 0; i < size(); ++i) {

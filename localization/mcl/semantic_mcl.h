@@ -46,6 +46,9 @@ struct MclOptions {
   // augmented MCL (Probabilistic Robotics Table 8.3); alpha_fast = 0 disables injection
   double alpha_slow = 0.001, alpha_fast = 0.1;
   uint64_t seed = 1;
+  // Threads of the measurement update (particles split in contiguous blocks; every
+  // particle's weight is computed the same way, so results do not depend on it).
+  int threads = 1;
 };
 
 struct BearingObservation {
@@ -82,6 +85,7 @@ class SemanticMcl {
   void SampleFreeSpace(int i);
   double LogLikelihood(int i, const std::vector<int>& class_ids, const std::vector<double>& cos_a,
                        const std::vector<double>& sin_a) const;
+  void BuildIndex();
 
   FloorPlan map_;
   MclOptions options_;
@@ -89,8 +93,15 @@ class SemanticMcl {
   // map objects grouped by class (SoA)
   std::vector<std::string> class_names_;
   std::vector<std::vector<double>> obj_x_, obj_y_;
-  std::vector<double> obj_flat_x_, obj_flat_y_;  // all objects, class by class
-  std::vector<int> class_begin_;                 // class c is [class_begin_[c], class_begin_[c + 1])
+  std::vector<int> class_count_;  // objects per class
+  // Spatial index: square cells of side max_range over the objects' bounding box; the
+  // objects sorted by (cell, class). Objects of class c in cell k are
+  // [cell_class_begin_[k * C + c], cell_class_begin_[k * C + c + 1]). A particle's
+  // candidates are the 3 x 3 cells around it: every object within max_range.
+  double cell_m_ = 12, grid_x0_ = 0, grid_y0_ = 0;
+  int grid_w_ = 1, grid_h_ = 1;
+  std::vector<double> sorted_x_, sorted_y_;
+  std::vector<int> cell_class_begin_;
   Eigen::Vector2d lo_, hi_;  // bounding box of the walls
   // particles (SoA)
   std::vector<double> x_, y_, theta_, vx_, vy_, w_;

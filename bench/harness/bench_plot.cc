@@ -1,0 +1,105 @@
+#include "bench/harness/bench_plot.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "bench/harness/plot.h"
+#include "localization/core/error.h"
+
+namespace semloc::harness {
+namespace {
+
+// "BM_MclUpdate/particles:100/obs:10" -> family and {particles: 100, obs: 10}.
+struct Row {
+  std::string family;
+  std::map<std::string, double> args;
+  double ms = 0;
+};
+
+double ToMs(double t, const std::string& unit) {
+  if (unit == "ns") return t * 1e-6;
+  if (unit == "us") return t * 1e-3;
+  if (unit == "s") return t * 1e3;
+  return t;
+}
+
+}  // namespace
+
+int RunBenchPlot(const std::string& path, const std::string& out) {
+  std::ifstream f(path);
+  if (!f) throw InputError(path, 0, "cannot read the benchmark JSON");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, 0, std::string("not Google Benchmark JSON: ") + e.what());
+  }
+  if (!j.contains("benchmarks")) throw InputError(path, 0, "no 'benchmarks' array (use --benchmark_out_format=json)");
+  // Median of the repetitions when there are aggregates, else the single run.
+  std::map<std::string, Row> rows;
+  for (const auto& b : j.at("benchmarks")) {
+    const std::string run_type = b.value("run_type", "iteration");
+    if (run_type == "aggregate" && b.value("aggregate_name", "") != "median") continue;
+    std::string name = b.value("run_name", b.value("name", ""));
+    Row r;
+    size_t slash = name.find('/');
+    r.family = name.substr(0, slash);
+    while (slash != std::string::npos) {
+      const size_t next = name.find('/', slash + 1);
+      const std::string part = name.substr(slash + 1, next == std::string::npos ? std::string::npos : next - slash - 1);
+      const size_t colon = part.find(':');
+      if (colon != std::string::npos) r.args[part.substr(0, colon)] = std::atof(part.c_str() + colon + 1);
+      slash = next;
+    }
+    r.ms = ToMs(b.value("real_time", 0.0), b.value("time_unit", "ns"));
+    if (run_type == "aggregate" || !rows.count(name)) rows[name] = r;
+  }
+  std::filesystem::create_directories(out);
+  // One plot per (family, swept argument): the rows where every other argument is at its
+  // base value.
+  struct Spec {
+    const char* family;
+    const char* x;
+    std::map<std::string, double> base;
+    const char* file;
+    const char* title;
+  };
+  const Spec specs[] = {
+      {"BM_MclUpdate", "particles", {{"obs", 10}, {"objects", 100}, {"threads", 1}}, "mcl_update_vs_particles.png",
+       "semantic MCL update, 10 observations, 100 objects"},
+      {"BM_MclUpdate", "obs", {{"particles", 10000}, {"objects", 100}, {"threads", 1}}, "mcl_update_vs_observations.png",
+       "semantic MCL update, 10 000 particles, 100 objects"},
+      {"BM_MclUpdate", "objects", {{"particles", 10000}, {"obs", 10}, {"threads", 1}}, "mcl_update_vs_map_size.png",
+       "semantic MCL update, 10 000 particles, 10 observations"},
+      {"BM_LaserMclUpdate", "particles", {{"beams", 60}, {"threads", 1}}, "laser_update_vs_particles.png",
+       "laser MCL update, 60 beams"},
+  };
+  int written = 0;
+  for (const Spec& s : specs) {
+    std::vector<std::pair<double, double>> pts;
+    for (const auto& [name, r] : rows) {
+      if (r.family != s.family || !r.args.count(s.x)) continue;
+      bool base = true;
+      for (const auto& [k, v] : s.base)
+        if (!r.args.count(k) || r.args.at(k) != v) base = false;
+      if (base) pts.emplace_back(r.args.at(s.x), r.ms);
+    }
+    if (pts.size() < 2) continue;
+    std::sort(pts.begin(), pts.end());
+    Series line{"time per update (ms)", {}, {}, {220, 40, 40}};
+    for (const auto& [x, y] : pts) line.x.push_back(std::log10(x)), line.y.push_back(y);
+    WriteLinePlotPng((std::filesystem::path(out) / s.file).string(), {line}, s.title,
+                     std::string("log10 ") + s.x, "ms");
+    ++written;
+  }
+  std::printf("semloc bench-plot: %d plot(s) from %zu benchmark rows into %s\n", written, rows.size(), out.c_str());
+  return 0;
+}
+
+}  // namespace semloc::harness
