@@ -41,6 +41,6 @@ sensors:
   odometry: {{rate: 20}}
   laser: {{rate: 10, height: 0.3}}
 localization: {{}}
-expect: {{}}
+expect: {{position_error_mean_m: 0.4, orientation_error_mean_rad: 0.05, convergence_time_s: 40, seeds: 3}}
 """
 open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "hall_symmetric.yaml"), "w").write(out)

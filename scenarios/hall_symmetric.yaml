@@ -48,4 +48,4 @@ sensors:
   odometry: {rate: 20}
   laser: {rate: 10, height: 0.3}
 localization: {}
-expect: {position_error_mean_m: 99, orientation_error_mean_rad: 99, convergence_time_s: 999, seeds: 3}
+expect: {position_error_mean_m: 0.4, orientation_error_mean_rad: 0.05, convergence_time_s: 40, seeds: 3}

@@ -18,7 +18,15 @@ trajectory:
 sensors:
   odometry: {rate: 20}
   laser: {rate: 10, height: 0.3}
-# Tracking from a prior: from global initialisation this map (whose outside is free space
-# too) converged in 2 of 3 seeds with 30 000 particles (docs/results.md).
-localization: {particles: 5000, init: prior, prior: [-17.25, -4.3, 1.5708], prior_sigma_xy: 0.5, prior_sigma_theta: 0.2}
-expect: {position_error_mean_m: 99, orientation_error_mean_rad: 99, convergence_time_s: 999, seeds: 3}
+# Tracking from a prior, without random particles: from global initialisation this map
+# (whose outside is free space too) converged in 2 of 3 seeds with 30 000 particles, and
+# augmented MCL's injected particles made one seed jump to a look-alike room
+# (docs/results.md).
+localization:
+  particles: 5000
+  init: prior
+  prior: [-17.25, -4.3, 1.5708]
+  prior_sigma_xy: 0.5
+  prior_sigma_theta: 0.2
+  augmented: {alpha_slow: 0, alpha_fast: 0}
+expect: {position_error_mean_m: 0.08, orientation_error_mean_rad: 0.03, convergence_time_s: 5, seeds: 3}

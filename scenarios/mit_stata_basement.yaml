@@ -18,4 +18,4 @@ sensors:
   odometry: {rate: 20}
   laser: {rate: 10, height: 0.3}
 localization: {}
-expect: {position_error_mean_m: 99, orientation_error_mean_rad: 99, convergence_time_s: 999, seeds: 3}
+expect: {position_error_mean_m: 0.08, orientation_error_mean_rad: 0.015, convergence_time_s: 100, seeds: 3}

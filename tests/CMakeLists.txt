@@ -10,6 +10,7 @@ add_executable(semloc_tests
   laser_mcl_test.cc
   laser_model_test.cc
   map_io_test.cc
+  mcl_index_test.cc
   pipeline_test.cc
   reloc_test.cc
   renderer_test.cc

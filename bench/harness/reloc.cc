@@ -299,18 +299,22 @@ void AppendCnnSummary(std::string* t, CnnStats* c, int threads) {
           threads);
 }
 
-// The model's scenes must be the scenarios given, in order.
-void CheckModelScenes(const RelocationNet& net, const std::string& model, const std::vector<std::string>& names) {
-  if (net.scenes().size() != names.size()) {
+// The scenarios' scenes, which must be the model's scenes in order.
+std::vector<std::unique_ptr<Scene>> ScenesOfModel(const std::vector<std::string>& files,
+                                                  const std::vector<std::string>& overrides, const RelocationNet& net,
+                                                  const std::string& model) {
+  auto scenes = LoadScenes(files, overrides);
+  if (net.scenes().size() != scenes.size()) {
     throw InputError(model, 0, "the model knows " + std::to_string(net.scenes().size()) + " scene(s), " +
-                                   std::to_string(names.size()) + " scenario(s) given");
+                                   std::to_string(scenes.size()) + " scenario(s) given");
   }
-  for (size_t i = 0; i < names.size(); ++i) {
-    if (net.scenes()[i].name != names[i]) {
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    if (net.scenes()[i].name != scenes[i]->scenario.name) {
       throw InputError(model, 0, "scene " + std::to_string(i + 1) + " of the model is '" + net.scenes()[i].name +
-                                     "', the scenario given is '" + names[i] + "'");
+                                     "', the scenario given is '" + scenes[i]->scenario.name + "'");
     }
   }
+  return scenes;
 }
 
 }  // namespace
@@ -357,12 +361,9 @@ int RunRelocEval(const RelocEvalArgs& a) {
   if (a.sites < 1 || a.trials < 1 || a.trial_s <= 0 || a.particles < 1) {
     throw InputError("<command line>", 0, "--sites, --trials, --trial-s and --particles: expected > 0");
   }
-  const auto scenes = LoadScenes(a.scenarios, a.overrides);
   const RelocationNet net = RelocationNet::Load(a.model);
   SetTorchThreads(a.threads);
-  std::vector<std::string> names;
-  for (const auto& sc : scenes) names.push_back(sc->scenario.name);
-  CheckModelScenes(net, a.model, names);
+  const auto scenes = ScenesOfModel(a.scenarios, a.overrides, net, a.model);
   const LaserImageOptions& image = net.image_options();
   std::string t;
   AppendF(&t, "Relocation trials (Table II/III analog): %d sites per scene, %d trials each, rotating in place at "
@@ -437,15 +438,13 @@ int RunRelocReplay(const RelocReplayArgs& a) {
   if (a.kidnaps < 1 || a.scans < 2 || a.particles < 1) {
     throw InputError("<command line>", 0, "--kidnaps, --particles: expected >= 1; --scans: expected >= 2");
   }
-  const auto scenes = LoadScenes(a.scenarios, a.overrides);
   const RelocationNet net = RelocationNet::Load(a.model);
   SetTorchThreads(a.threads);
-  std::vector<std::string> names;
-  for (const auto& sc : scenes) names.push_back(sc->scenario.name);
-  CheckModelScenes(net, a.model, names);
-  const auto it = std::find(names.begin(), names.end(), a.scene);
-  if (it == names.end()) throw InputError("<command line>", 0, "--scene: '" + a.scene + "' is not one of the scenarios");
-  const int si = static_cast<int>(it - names.begin());
+  const auto scenes = ScenesOfModel(a.scenarios, a.overrides, net, a.model);
+  int si = -1;
+  for (size_t i = 0; i < scenes.size(); ++i)
+    if (scenes[i]->scenario.name == a.scene) si = static_cast<int>(i);
+  if (si < 0) throw InputError("<command line>", 0, "--scene: '" + a.scene + "' is not one of the scenarios");
   const Scene& sc = *scenes[si];
   // The dataset's scans, the odometry at each scan, and the poses that score them.
   DatasetReader reader(a.dataset);

@@ -1,0 +1,108 @@
+// The semantic MCL's spatial index and threads change nothing: weights equal a
+// brute-force evaluation of the seed's likelihood over every map object, for any thread
+// count.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "localization/core/angles.h"
+#include "localization/core/rng.h"
+#include "localization/laser/laser_mcl.h"
+#include "localization/mcl/semantic_mcl.h"
+#include "sim/sensors/laser_model.h"
+#include "sim/world/collision_world.h"
+#include "sim/world/scenario.h"
+#include "test_util.h"
+
+namespace semloc {
+namespace {
+
+FloorPlan BigMap() {
+  FloorPlan p;
+  p.walls.push_back({{{0, 0}, {80, 0}, {80, 60}, {0, 60}, {0, 0}}, 3.0});
+  Rng rng(5);
+  const char* classes[] = {"door", "window", "chair"};
+  for (int i = 0; i < 400; ++i) {
+    MapObject o;
+    o.class_name = classes[i % 3];
+    o.x = rng.Uniform(0, 80), o.y = rng.Uniform(0, 60);
+    p.objects.push_back(o);
+  }
+  MapObject lone;  // a class with a single object: most particles see it out of range
+  lone.class_name = "board", lone.x = 5, lone.y = 5;
+  p.objects.push_back(lone);
+  return p;
+}
+
+// Eq. 4 with a von Mises bearing density and an outlier mixture, over every object.
+double BruteLogLikelihood(const FloorPlan& map, const MclOptions& o, double px, double py, double th,
+                          const std::vector<BearingObservation>& z) {
+  const double kappa = 1 / (o.bearing_sigma_rad * o.bearing_sigma_rad), eps = o.outlier_prob;
+  double sum = 0;
+  for (const auto& b : z) {
+    double best = -1;
+    bool any = false;
+    const double a = th + b.bearing_rad;
+    for (const MapObject& m : map.objects) {
+      if (m.class_name != b.class_name) continue;
+      any = true;
+      const double dx = m.x - px, dy = m.y - py, r = std::hypot(dx, dy);
+      best = std::max(best, r > o.max_range_m || r < 1e-6 ? 0.0 : (std::cos(a) * dx + std::sin(a) * dy) / r);
+    }
+    if (!any) best = -1;
+    const double inlier = (1 - eps) * std::sqrt(kappa / kTwoPi) * std::exp(kappa * (best - 1));
+    sum += std::log(inlier + eps / kTwoPi);
+  }
+  return sum;
+}
+
+TEST(MclIndex, WeightsEqualBruteForceForAnyThreadCount) {
+  const FloorPlan map = BigMap();
+  const std::vector<BearingObservation> z = {{"door", 0.3}, {"window", -1.0}, {"chair", 2.5}, {"board", 0.0},
+                                             {"plant", 1.0}};
+  std::vector<std::vector<double>> weights;
+  for (int threads : {1, 2, 3}) {
+    MclOptions o;
+    o.particles = 3000;
+    o.threads = threads;
+    o.alpha_fast = 0;
+    SemanticMcl mcl(map, o);
+    mcl.InitializeUniform();
+    ASSERT_TRUE(mcl.Update(z));
+    weights.push_back(mcl.weights());
+    if (threads == 1) {
+      std::vector<double> lw(mcl.size());
+      double mx = -INFINITY, total = 0;
+      for (int i = 0; i < mcl.size(); ++i) {
+        lw[i] = BruteLogLikelihood(map, o, mcl.x()[i], mcl.y()[i], mcl.theta()[i], z);
+        mx = std::max(mx, lw[i]);
+      }
+      for (double& v : lw) total += (v = std::exp(v - mx));
+      for (int i = 0; i < mcl.size(); ++i) EXPECT_NEAR(mcl.weights()[i], lw[i] / total, 1e-9 * (lw[i] / total) + 1e-15) << i;
+    }
+  }
+  EXPECT_EQ(weights[0], weights[1]);  // bit for bit
+  EXPECT_EQ(weights[0], weights[2]);
+}
+
+TEST(MclIndex, LaserUpdateIsTheSameForAnyThreadCount) {
+  const sim::Scenario room = sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml");
+  const OccupancyGrid grid = RasterizeFloorPlan(room.world, 0.05, 0.3);
+  const sim::CollisionWorld world(room.world);
+  sim::LaserModel laser(room.sensors.laser, 3);
+  const LaserScan scan = laser.Scan(world, {4.0, 2.5, 0.4}, 0);
+  std::vector<std::vector<double>> w;
+  for (int threads : {1, 2}) {
+    LaserMclOptions o;
+    o.particles = 4000;
+    o.threads = threads;
+    LaserMcl mcl(grid, o);
+    mcl.InitializeUniform();
+    ASSERT_TRUE(mcl.Update(scan));
+    w.push_back(mcl.weights());
+  }
+  EXPECT_EQ(w[0], w[1]);
+}
+
+}  // namespace
+}  // namespace semloc
