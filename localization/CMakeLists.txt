@@ -25,8 +25,10 @@ target_link_libraries(semloc_localization
   PUBLIC Eigen3::Eigen opencv_core
   PRIVATE semloc_warnings nlohmann_json::nlohmann_json yaml-cpp ZLIB::ZLIB opencv_imgproc opencv_imgcodecs opencv_features2d)
 target_include_directories(semloc_localization PUBLIC ${OpenCV_INCLUDE_DIRS})
-# Nothing reads errno: without it sqrt/exp need no error branch and loops can vectorise.
-target_compile_options(semloc_localization PRIVATE -fno-math-errno)
+# Nothing reads errno or enables floating-point traps: without them sqrt/exp need no
+# error branch and masked loops (the semantic MCL's directions) can vectorise. Values are
+# unchanged (no -ffast-math: IEEE results, same bytes).
+target_compile_options(semloc_localization PRIVATE -fno-math-errno -fno-trapping-math)
 
 # libsemloc_reloc: Relocation-Net (libtorch). Torch headers stay in this folder's .cc files.
 find_package(Torch REQUIRED)

@@ -1,6 +1,7 @@
 // The semantic MCL's spatial index and threads change nothing: weights equal a
-// brute-force evaluation of the seed's likelihood over every map object, for any thread
-// count.
+// brute-force evaluation of the seed's likelihood over every map object (to the
+// likelihood table's interpolation, < 1e-5 in log-likelihood per observation), bit for
+// bit the same for any thread count.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -78,7 +79,8 @@ TEST(MclIndex, WeightsEqualBruteForceForAnyThreadCount) {
         mx = std::max(mx, lw[i]);
       }
       for (double& v : lw) total += (v = std::exp(v - mx));
-      for (int i = 0; i < mcl.size(); ++i) EXPECT_NEAR(mcl.weights()[i], lw[i] / total, 1e-9 * (lw[i] / total) + 1e-15) << i;
+      // 5 observations x 1e-5, on both sides of the normalisation: 1e-4 relative.
+      for (int i = 0; i < mcl.size(); ++i) EXPECT_NEAR(mcl.weights()[i], lw[i] / total, 1e-4 * (lw[i] / total) + 1e-15) << i;
     }
   }
   EXPECT_EQ(weights[0], weights[1]);  // bit for bit

@@ -23,6 +23,7 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const MclOptions& options)
     obj_y_[c].push_back(o.y);
   }
   BuildIndex();
+  BuildLikelihoodTable();
   lo_ = Eigen::Vector2d::Constant(INFINITY);
   hi_ = Eigen::Vector2d::Constant(-INFINITY);
   for (const Wall& w : map_.walls)
@@ -132,57 +133,109 @@ void SemanticMcl::PredictOdometry(const OdomSample& a, const OdomSample& b) {
   SampleOdometryMotion(a, b, {o.odom_alpha1, o.odom_alpha2, o.odom_alpha3, o.odom_alpha4}, &rng_, &x_, &y_, &theta_);
 }
 
-double SemanticMcl::LogLikelihood(int i, const std::vector<int>& cls, const std::vector<double>& ca,
-                                  const std::vector<double>& sa) const {
+// log((1 - eps) vM(best) + eps / 2pi) for best = cos(bearing error) in [-1, 1], the von
+// Mises density for large kappa being sqrt(kappa / 2pi) exp(kappa (best - 1)). Below
+// floor_ it is log(eps / 2pi) to within e^-30 (table_[0] is used there); above, a table
+// of kLikelihoodNodes + 1 exact values, interpolated linearly (error < 1e-5 per
+// observation at kappa = 400).
+void SemanticMcl::BuildLikelihoodTable() {
   const double kappa = 1.0 / (options_.bearing_sigma_rad * options_.bearing_sigma_rad);
   const double eps = options_.outlier_prob;
-  const double log_inlier = std::log((1 - eps) * std::sqrt(kappa / kTwoPi));  // von Mises, large kappa
-  const double log_uniform = std::log(eps / kTwoPi);
+  const double log_inlier = std::log((1 - eps) * std::sqrt(kappa / kTwoPi));
+  log_uniform_ = std::log(eps / kTwoPi);
+  auto exact = [&](double best) {
+    const double a = log_inlier + kappa * (best - 1);
+    return std::max(a, log_uniform_) + std::log1p(std::exp(-std::abs(a - log_uniform_)));
+  };
+  floor_ = std::max(-1.0, 1 - (log_inlier - log_uniform_ + 30) / kappa);
+  table_step_inv_ = kLikelihoodNodes / (1 - floor_);
+  table_.resize(kLikelihoodNodes + 2);
+  for (int k = 0; k <= kLikelihoodNodes + 1; ++k) table_[k] = exact(floor_ + k / table_step_inv_);
+}
+
+int SemanticMcl::CellKey(double x, double y) const {
+  // Cells more than one beyond the grid see no object within range: clamp them there.
+  const double fx = std::floor((x - grid_x0_) / cell_m_), fy = std::floor((y - grid_y0_) / cell_m_);
+  const int gx = static_cast<int>(std::clamp(fx, -2.0, grid_w_ + 1.0));
+  const int gy = static_cast<int>(std::clamp(fy, -2.0, grid_h_ + 1.0));
+  return (gy + 2) * (grid_w_ + 4) + (gx + 2);
+}
+
+void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, const std::vector<double>& ca,
+                           const std::vector<double>& sa, const std::vector<char>& needed, double scale,
+                           double* lw) const {
   const double r2max = options_.max_range_m * options_.max_range_m;
-  const double px = x_[i], py = y_[i];
-  const double ct = std::cos(theta_[i]), st = std::sin(theta_[i]);
-  // Unit directions from the particle to the candidate objects of each class -- those in
-  // the 3 x 3 index cells around it -- once per particle for all observations (0 when
-  // out of range, which scores as a 90-degree error). Objects outside those cells are out
-  // of range: they would score 0 too, so a class with any is floored at 0.
+  // The run's particles share an index cell: its 3 x 3 neighbourhood holds every object
+  // within max_range of any of them. Candidates of the observed classes, class by class.
   const int C = static_cast<int>(class_names_.size());
-  thread_local std::vector<double> ux, uy;
+  const int key = CellKey(x_[idx[0]], y_[idx[0]]);
+  const int gx = key % (grid_w_ + 4) - 2, gy = key / (grid_w_ + 4) - 2;
+  thread_local std::vector<double> ox, oy, ux, uy;
   thread_local std::vector<int> begin;
-  ux.clear(), uy.clear();
+  ox.clear(), oy.clear();
   begin.assign(C + 1, 0);
-  const int gx = static_cast<int>(std::floor((px - grid_x0_) / cell_m_));
-  const int gy = static_cast<int>(std::floor((py - grid_y0_) / cell_m_));
   for (int c = 0; c < C; ++c) {
-    begin[c] = static_cast<int>(ux.size());
-    for (int cy = std::max(0, gy - 1); cy <= std::min(grid_h_ - 1, gy + 1); ++cy) {
+    begin[c] = static_cast<int>(ox.size());
+    if (!needed[c]) continue;
+    for (int cy = std::max(0, gy - 1); cy <= std::min(grid_h_ - 1, gy + 1); ++cy)
       for (int cx = std::max(0, gx - 1); cx <= std::min(grid_w_ - 1, gx + 1); ++cx) {
         const size_t k = static_cast<size_t>(cy * grid_w_ + cx) * C + c;
-        for (int j = cell_class_begin_[k]; j < cell_class_begin_[k + 1]; ++j) {
-          const double mx = sorted_x_[j] - px, my = sorted_y_[j] - py;
-          const double r2 = mx * mx + my * my;
-          const double inv = (r2 > r2max || r2 < 1e-12) ? 0.0 : 1.0 / std::sqrt(r2);
-          ux.push_back(mx * inv);
-          uy.push_back(my * inv);
-        }
+        ox.insert(ox.end(), sorted_x_.begin() + cell_class_begin_[k], sorted_x_.begin() + cell_class_begin_[k + 1]);
+        oy.insert(oy.end(), sorted_y_.begin() + cell_class_begin_[k], sorted_y_.begin() + cell_class_begin_[k + 1]);
+      }
+  }
+  begin[C] = static_cast<int>(ox.size());
+  const int n = begin[C];
+  ux.resize(static_cast<size_t>(n) * kBlock);
+  uy.resize(static_cast<size_t>(n) * kBlock);
+  // kBlock particles at a time, each inner loop over the block (vectorised; a short last
+  // block repeats its last particle).
+  for (int b = 0; b < m; b += kBlock) {
+    double px[kBlock], py[kBlock], ct[kBlock], st[kBlock], sum[kBlock];
+    for (int i = 0; i < kBlock; ++i) {
+      const int p = idx[std::min(b + i, m - 1)];
+      px[i] = x_[p], py[i] = y_[p], ct[i] = std::cos(theta_[p]), st[i] = std::sin(theta_[p]), sum[i] = 0;
+    }
+    // Unit directions to every candidate (0 when out of range, which scores as a
+    // 90-degree error), once for all observations.
+    for (int j = 0; j < n; ++j) {
+      double* __restrict vx = &ux[static_cast<size_t>(j) * kBlock];
+      double* __restrict vy = &uy[static_cast<size_t>(j) * kBlock];
+      const double oxj = ox[j], oyj = oy[j];
+      for (int i = 0; i < kBlock; ++i) {
+        const double mx = oxj - px[i], my = oyj - py[i];
+        const double r2 = mx * mx + my * my;
+        // Computed for every lane, then masked: no branch, so it vectorises.
+        const double inv = 1.0 / std::sqrt(std::max(r2, 1e-12));
+        const double keep = ((r2 <= r2max) & (r2 >= 1e-12)) ? 1.0 : 0.0;
+        vx[i] = mx * inv * keep;
+        vy[i] = my * inv * keep;
       }
     }
-  }
-  begin[C] = static_cast<int>(ux.size());
-  double sum = 0;
-  for (size_t k = 0; k < cls.size(); ++k) {
-    double best = -1.0;  // max cos(error) over same-class objects (Eq. 4)
-    if (cls[k] >= 0) {
+    for (size_t k = 0; k < cls.size(); ++k) {
+      // max cos(error) over same-class objects (Eq. 4). Objects outside the
+      // neighbourhood are out of range and would score 0: a class with any is floored at 0.
       const int c = cls[k];
-      if (begin[c + 1] - begin[c] < class_count_[c]) best = 0.0;
-      const double dx = ct * ca[k] - st * sa[k], dy = st * ca[k] + ct * sa[k];  // observed direction in the map
-      for (int j = begin[c]; j < begin[c + 1]; ++j) best = std::max(best, dx * ux[j] + dy * uy[j]);
+      double best[kBlock];
+      const double init = c < 0 ? -1.0 : (begin[c + 1] - begin[c] < class_count_[c] ? 0.0 : -1.0);
+      for (int i = 0; i < kBlock; ++i) best[i] = init;
+      if (c >= 0) {
+        double dx[kBlock], dy[kBlock];
+        for (int i = 0; i < kBlock; ++i) dx[i] = ct[i] * ca[k] - st[i] * sa[k], dy[i] = st[i] * ca[k] + ct[i] * sa[k];
+        for (int j = begin[c]; j < begin[c + 1]; ++j) {
+          const double* __restrict vx = &ux[static_cast<size_t>(j) * kBlock];
+          const double* __restrict vy = &uy[static_cast<size_t>(j) * kBlock];
+          for (int i = 0; i < kBlock; ++i) best[i] = std::max(best[i], dx[i] * vx[i] + dy[i] * vy[i]);
+        }
+      }
+      for (int i = 0; i < kBlock; ++i) {  // branch-free: below the floor t = 0, table_[0]
+        const double t = std::max(0.0, (best[i] - floor_) * table_step_inv_);
+        const int at = std::min(static_cast<int>(t), kLikelihoodNodes);
+        sum[i] += table_[at] + (t - at) * (table_[at + 1] - table_[at]);
+      }
     }
-    // log((1 - eps) vM + eps / 2pi) as a log-sum-exp; the far tail needs no exp.
-    const double a = log_inlier + kappa * (best - 1);
-    sum += a < log_uniform - 30 ? log_uniform
-                                : std::max(a, log_uniform) + std::log1p(std::exp(-std::abs(a - log_uniform)));
+    for (int i = 0; i < kBlock && b + i < m; ++i) lw[idx[b + i]] = scale * sum[i];
   }
-  return sum;
 }
 
 bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
@@ -195,10 +248,26 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
     ca[k] = std::cos(z[k].bearing_rad);
     sa[k] = std::sin(z[k].bearing_rad);
   }
+  std::vector<char> needed(class_names_.size(), 0);
+  for (int c : cls)
+    if (c >= 0) needed[c] = 1;
   const double scale = options_.fusion == Fusion::kProduct ? 1.0 : options_.smoothing_lambda / z.size();
   std::vector<double>& lw = log_weights_;  // reused: no allocation per update
+  // Particles ordered by index cell (counting sort), scored run by run of one cell.
+  const int keys = (grid_w_ + 4) * (grid_h_ + 4);
+  key_begin_.assign(keys + 1, 0);
+  particle_key_.resize(size());
+  order_.resize(size());
+  for (int i = 0; i < size(); ++i) ++key_begin_[(particle_key_[i] = CellKey(x_[i], y_[i])) + 1];
+  for (int k = 0; k < keys; ++k) key_begin_[k + 1] += key_begin_[k];
+  for (int i = 0; i < size(); ++i) order_[key_begin_[particle_key_[i]]++] = i;
   ParallelBlocks(size(), options_.threads, [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) lw[i] = scale * LogLikelihood(i, cls, ca, sa);
+    for (int r = begin; r < end;) {
+      int e = r + 1;
+      while (e < end && particle_key_[order_[e]] == particle_key_[order_[r]]) ++e;
+      ScoreRun(&order_[r], e - r, cls, ca, sa, needed, scale, lw.data());
+      r = e;
+    }
   });
   double max_lw = -INFINITY;
   for (int i = 0; i < size(); ++i) max_lw = std::max(max_lw, lw[i]);

@@ -83,9 +83,15 @@ class SemanticMcl {
 
  private:
   void SampleFreeSpace(int i);
-  double LogLikelihood(int i, const std::vector<int>& class_ids, const std::vector<double>& cos_a,
-                       const std::vector<double>& sin_a) const;
+  // Log-likelihoods (times scale) of the m particles idx[0..m), which share an index
+  // cell, into lw[idx[i]].
+  void ScoreRun(const int* idx, int m, const std::vector<int>& class_ids, const std::vector<double>& cos_a,
+                const std::vector<double>& sin_a, const std::vector<char>& needed_classes, double scale,
+                double* lw) const;
+  int CellKey(double x, double y) const;  // the particle's index cell, clamped one beyond the grid
+  static constexpr int kBlock = 16;       // particles scored together
   void BuildIndex();
+  void BuildLikelihoodTable();
 
   FloorPlan map_;
   MclOptions options_;
@@ -102,11 +108,16 @@ class SemanticMcl {
   int grid_w_ = 1, grid_h_ = 1;
   std::vector<double> sorted_x_, sorted_y_;
   std::vector<int> cell_class_begin_;
+  // The per-observation log-likelihood as a function of the best cosine (BuildLikelihoodTable).
+  static constexpr int kLikelihoodNodes = 4096;
+  double floor_ = -1, table_step_inv_ = 1, log_uniform_ = 0;
+  std::vector<double> table_;
   Eigen::Vector2d lo_, hi_;  // bounding box of the walls
   // particles (SoA)
   std::vector<double> x_, y_, theta_, vx_, vy_, w_;
   std::vector<double> log_weights_;  // scratch of Update()
   std::vector<int> resample_index_;  // scratch of ResampleIfNeeded()
+  std::vector<int> particle_key_, order_, key_begin_;  // scratch of Update(): particles by cell
   AugmentedMcl augmented_;
 };
 
