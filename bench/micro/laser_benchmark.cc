@@ -39,6 +39,7 @@ BENCHMARK(BM_LaserMclUpdate)
     ->ArgNames({"particles", "beams", "threads"})
     ->Args({2000, 60, 1})->Args({10000, 60, 1})->Args({100000, 60, 1})->Args({2000, 540, 1})
     ->Args({10000, 60, 2})->Args({100000, 60, 2})
+    ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
 // A map_server world from disk to Bullet: YAML + image decode, the occupied cells'

@@ -58,6 +58,7 @@ BENCHMARK(BM_MclUpdate)
     ->Args({10000, 10, 10, 1})->Args({10000, 10, 1000, 1})->Args({10000, 10, 10000, 1})
     // threads
     ->Args({10000, 10, 100, 2})->Args({100000, 10, 100, 2})
+    ->UseRealTime()  // items per wall-clock second, also with 2 threads
     ->Unit(benchmark::kMillisecond);
 
 void BM_MclPredictOdometry(benchmark::State& state) {

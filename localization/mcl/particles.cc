@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "localization/core/angles.h"
@@ -25,16 +27,78 @@ void SampleOdometryMotion(const OdomSample& a, const OdomSample& b, const Odomet
   }
 }
 
+namespace {
+
+// A process-wide pool of worker threads kept between calls: starting threads per update
+// costs ~30 us each, a tenth of a 10 000-particle update. One caller at a time uses it;
+// a concurrent caller (sweep cells run pipelines in parallel) runs its blocks inline,
+// which gives the same results.
+class WorkerPool {
+ public:
+  static WorkerPool& Get() {
+    static WorkerPool pool;
+    return pool;
+  }
+  ~WorkerPool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (auto& t : workers_) t.join();
+  }
+  // Runs body over `parts` blocks of [0, n); false when another caller holds the pool.
+  bool Run(int n, int parts, const std::function<void(int, int)>& body) {
+    std::unique_lock<std::mutex> busy(busy_, std::try_to_lock);
+    if (!busy) return false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      while (static_cast<int>(workers_.size()) < parts - 1) workers_.emplace_back([this] { Work(); });
+      body_ = &body, n_ = n, parts_ = parts, next_ = 1, remaining_ = parts - 1;
+      ++generation_;
+    }
+    wake_.notify_all();
+    body(0, static_cast<int>(int64_t{n} / parts));  // block 0 on the calling thread
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return remaining_ == 0; });
+    body_ = nullptr;
+    return true;
+  }
+
+ private:
+  void Work() {
+    uint64_t seen = 0;
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [&] { return stop_ || (generation_ != seen && body_ && next_ < parts_); });
+      if (stop_) return;
+      seen = generation_;
+      while (body_ && next_ < parts_) {
+        const int part = next_++;
+        const auto* body = body_;
+        const int n = n_, parts = parts_;
+        lock.unlock();
+        (*body)(static_cast<int>(int64_t{n} * part / parts), static_cast<int>(int64_t{n} * (part + 1) / parts));
+        lock.lock();
+        if (--remaining_ == 0) done_.notify_one();
+      }
+    }
+  }
+
+  std::mutex busy_, mutex_;
+  std::condition_variable wake_, done_;
+  std::vector<std::thread> workers_;
+  const std::function<void(int, int)>* body_ = nullptr;
+  int n_ = 0, parts_ = 0, next_ = 0, remaining_ = 0;
+  uint64_t generation_ = 0;
+  bool stop_ = false;
+};
+
+}  // namespace
+
 void ParallelBlocks(int n, int threads, const std::function<void(int, int)>& body) {
   threads = std::max(1, std::min(threads, n / 256));  // a block of fewer particles is not worth a thread
-  if (threads <= 1) {
-    body(0, n);
-    return;
-  }
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(body, static_cast<int>(int64_t{n} * t / threads), static_cast<int>(int64_t{n} * (t + 1) / threads));
-  body(0, static_cast<int>(int64_t{n} / threads));
-  for (auto& th : pool) th.join();
+  if (threads <= 1 || !WorkerPool::Get().Run(n, threads, body)) body(0, n);
 }
 
 double EffectiveSampleSize(const std::vector<double>& w) {

@@ -26,9 +26,10 @@ void SampleOdometryMotion(const OdomSample& previous, const OdomSample& current,
 
 double EffectiveSampleSize(const std::vector<double>& w);
 
-// Runs body(begin, end) over [0, n) split into `threads` contiguous blocks, the calling
-// thread taking the first; threads <= 1 (or n small) runs it inline. For loops whose
-// iterations are independent: the result is the same for any thread count.
+// Runs body(begin, end) over [0, n) split into `threads` contiguous blocks on a
+// persistent worker pool, the calling thread taking the first; threads <= 1 (or n small,
+// or the pool busy with another caller) runs it inline. For loops whose iterations are
+// independent: the result is the same for any thread count.
 void ParallelBlocks(int n, int threads, const std::function<void(int, int)>& body);
 
 // Systematic (low-variance) resampling: indices of the particles to keep, n of them.

@@ -161,6 +161,11 @@ int SemanticMcl::CellKey(double x, double y) const {
   return (gy + 2) * (grid_w_ + 4) + (gx + 2);
 }
 
+// Built twice, for AVX2 machines and for any x86-64, chosen at load time. Both use the
+// same IEEE operations (no FMA contraction), so they give the same bits.
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, const std::vector<double>& ca,
                            const std::vector<double>& sa, const std::vector<char>& needed, double scale,
                            double* lw) const {
@@ -254,14 +259,18 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
   const double scale = options_.fusion == Fusion::kProduct ? 1.0 : options_.smoothing_lambda / z.size();
   std::vector<double>& lw = log_weights_;  // reused: no allocation per update
   // Particles ordered by index cell (counting sort), scored run by run of one cell.
+  const int n = size();
   const int keys = (grid_w_ + 4) * (grid_h_ + 4);
   key_begin_.assign(keys + 1, 0);
-  particle_key_.resize(size());
-  order_.resize(size());
-  for (int i = 0; i < size(); ++i) ++key_begin_[(particle_key_[i] = CellKey(x_[i], y_[i])) + 1];
+  particle_key_.resize(n);
+  order_.resize(n);
+  ParallelBlocks(n, options_.threads, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) particle_key_[i] = CellKey(x_[i], y_[i]);
+  });
+  for (int i = 0; i < n; ++i) ++key_begin_[particle_key_[i] + 1];
   for (int k = 0; k < keys; ++k) key_begin_[k + 1] += key_begin_[k];
-  for (int i = 0; i < size(); ++i) order_[key_begin_[particle_key_[i]]++] = i;
-  ParallelBlocks(size(), options_.threads, [&](int begin, int end) {
+  for (int i = 0; i < n; ++i) order_[key_begin_[particle_key_[i]]++] = i;
+  ParallelBlocks(n, options_.threads, [&](int begin, int end) {
     for (int r = begin; r < end;) {
       int e = r + 1;
       while (e < end && particle_key_[order_[e]] == particle_key_[order_[r]]) ++e;
@@ -270,13 +279,22 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
     }
   });
   double max_lw = -INFINITY;
-  for (int i = 0; i < size(); ++i) max_lw = std::max(max_lw, lw[i]);
-  // Average per-observation likelihood for augmented MCL, relative to a uniform bearing.
+  for (int i = 0; i < n; ++i) max_lw = std::max(max_lw, lw[i]);
+  // Per particle (in parallel): the likelihood relative to the best, and its average
+  // per-observation likelihood relative to a uniform bearing (for augmented MCL); summed
+  // in particle order below, so the result is the same for any thread count.
+  like_.resize(n), mean_terms_.resize(n);
+  const bool augmented = options_.alpha_fast > 0;
+  ParallelBlocks(n, options_.threads, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      like_[i] = std::exp(lw[i] - max_lw);
+      mean_terms_[i] = augmented ? w_[i] * std::exp(lw[i] / (scale * z.size()) + std::log(kTwoPi)) : 0.0;
+    }
+  });
   double total = 0, mean_like = 0;
-  for (int i = 0; i < size(); ++i) {
-    const double l = std::exp(lw[i] - max_lw);
-    if (options_.alpha_fast > 0) mean_like += w_[i] * std::exp(lw[i] / (scale * z.size()) + std::log(kTwoPi));
-    w_[i] *= l;
+  for (int i = 0; i < n; ++i) {
+    mean_like += mean_terms_[i];
+    w_[i] *= like_[i];
     total += w_[i];
   }
   if (!(total > 0) || !std::isfinite(total)) {

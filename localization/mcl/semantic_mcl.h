@@ -89,7 +89,7 @@ class SemanticMcl {
                 const std::vector<double>& sin_a, const std::vector<char>& needed_classes, double scale,
                 double* lw) const;
   int CellKey(double x, double y) const;  // the particle's index cell, clamped one beyond the grid
-  static constexpr int kBlock = 16;       // particles scored together
+  static constexpr int kBlock = 32;       // particles scored together
   void BuildIndex();
   void BuildLikelihoodTable();
 
@@ -118,6 +118,7 @@ class SemanticMcl {
   std::vector<double> log_weights_;  // scratch of Update()
   std::vector<int> resample_index_;  // scratch of ResampleIfNeeded()
   std::vector<int> particle_key_, order_, key_begin_;  // scratch of Update(): particles by cell
+  std::vector<double> like_, mean_terms_;              // scratch of Update()
   AugmentedMcl augmented_;
 };
 
