@@ -152,6 +152,7 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("-o,--output", sweep.output, "output directory (finished cells are kept and skipped)");
   sweep_cmd->add_option("-j,--jobs", sweep.jobs, "cells at once (default: the machine's cores)");
   sweep_cmd->add_option("--shard", shard, "run the cells with index % N == I (I/N, 0 <= I < N)");
+  sweep_cmd->add_flag("--list", sweep.list, "validate the sweep and print its cells; run nothing");
   sweep_cmd->add_flag("-q,--quiet", sweep.quiet, "no progress bar or summary");
   semloc::harness::SweepMergeArgs merge;
   CLI::App* merge_cmd = sweep_cmd->add_subcommand("merge", "join shard directories into one sweep directory");
@@ -180,7 +181,7 @@ int main(int argc, char** argv) {
     if (bench_cmd->parsed()) return semloc::harness::RunBenchPlot(bench_json, bench_out);
     if (merge_cmd->parsed()) return semloc::harness::RunSweepMerge(merge);
     if (sweep_cmd->parsed()) {
-      if (sweep.sweep.empty() || sweep.output.empty()) {
+      if (sweep.sweep.empty() || (sweep.output.empty() && !sweep.list)) {
         throw semloc::InputError("<command line>", 0, "semloc sweep SWEEP.yaml -o DIR (or semloc sweep merge)");
       }
       if (!shard.empty()) semloc::harness::ParseShard(shard, &sweep);

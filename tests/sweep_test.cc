@@ -84,6 +84,22 @@ TEST_F(SweepTest, ResumesSkippingFinishedCells) {
   EXPECT_EQ(Read(dir_ / "r" / "summary.md").find("8 of 8 cells") != std::string::npos, true);
 }
 
+TEST(ShippedSweeps, EveryShippedSweepIsValid) {
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(std::string(SEMLOC_SOURCE_DIR) + "/scenarios/sweeps")) {
+    if (e.path().extension() != ".yaml") continue;
+    harness::SweepArgs a;
+    a.sweep = e.path().string();
+    a.list = true;
+    ::testing::internal::CaptureStdout();
+    EXPECT_EQ(harness::RunSweep(a), 0) << e.path();
+    const std::string out = ::testing::internal::GetCapturedStdout();
+    EXPECT_NE(out.find(" cells"), std::string::npos) << e.path();
+    ++files;
+  }
+  EXPECT_GE(files, 5);
+}
+
 TEST_F(SweepTest, BadSweepsAreClearErrors) {
   auto error = [&](const std::string& text) -> std::string {
     std::ofstream(dir_ / "sweep.yaml") << text;

@@ -423,6 +423,16 @@ void ParseShard(const std::string& text, SweepArgs* a) {
 
 int RunSweep(const SweepArgs& a) {
   const Sweep sw = LoadSweep(a.sweep);
+  if (a.list) {
+    for (const Cell& c : sw.cells) {
+      std::printf("%s  %s  seed %llu ", CellName(c.index).c_str(), c.scenario_name.c_str(),
+                  static_cast<unsigned long long>(c.seed));
+      for (const auto& [k, v] : c.options) std::printf(" %s=%s", k.c_str(), v.c_str());
+      std::printf("\n");
+    }
+    std::printf("semloc sweep %s: %zu cells\n", sw.name.c_str(), sw.cells.size());
+    return 0;
+  }
   const fs::path dir(a.output);
   fs::create_directories(dir / "cells");
   const std::string definition = SweepJson(sw).dump(1) + "\n";

@@ -17,6 +17,7 @@ struct SweepArgs {
   std::string output;  // DIR
   int jobs = 0;        // cells run at once; 0: the machine's cores
   int shard_index = 0, shard_count = 1;
+  bool list = false;  // validate and print the cells, run nothing
   bool quiet = false;
 };
 int RunSweep(const SweepArgs& args);

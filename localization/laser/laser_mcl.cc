@@ -123,19 +123,19 @@ bool LaserMcl::Update(const LaserScan& scan) {
     ey_[j] = static_cast<float>(scan.ranges[k] * std::sin(a));
   }
   const double scale = std::min(1.0, options_.independent_beams / n);
-  ll_.resize(size());
+  mean_terms_.resize(size());
   ParallelBlocks(size(), options_.threads, [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) ll_[i] = field_.LogLikelihood(x_[i], y_[i], theta_[i], ex_.data(), ey_.data(), n);
+    for (int i = begin; i < end; ++i) {
+      const double ll = field_.LogLikelihood(x_[i], y_[i], theta_[i], ex_.data(), ey_.data(), n);
+      mean_terms_[i] = w_[i] * std::exp(ll / n);
+      log_w_[i] = std::log(w_[i]) + scale * ll;
+    }
   });
   double mean_like = 0;  // summed in particle order: the same for any thread count
-  for (int i = 0; i < size(); ++i) {
-    const double ll = ll_[i];
-    mean_like += w_[i] * std::exp(ll / n);
-    log_w_[i] = std::log(w_[i]) + scale * ll;
-  }
+  for (int i = 0; i < size(); ++i) mean_like += mean_terms_[i];
   mean_beam_likelihood_ = mean_like;
   augmented_.Observe(mean_like);
-  NormalizeFromLog(log_w_, &w_);
+  NormalizeFromLog(log_w_, &w_, options_.threads);
   return true;
 }
 
@@ -143,7 +143,8 @@ bool LaserMcl::ResampleIfNeeded() {
   if (EffectiveSampleSize(w_) >= options_.resample_ess * size()) return false;
   const double inject = augmented_.InjectionProbability();
   SystematicResample(w_, &rng_, &resample_index_);
-  std::vector<double> x(size()), y(size()), th(size());
+  std::vector<double>&x = scratch_[0], &y = scratch_[1], &th = scratch_[2];  // no allocation once grown
+  x.resize(size()), y.resize(size()), th.resize(size());
   for (int i = 0; i < size(); ++i) {
     const int j = resample_index_[i];
     x[i] = x_[j], y[i] = y_[j], th[i] = theta_[j];

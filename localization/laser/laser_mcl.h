@@ -8,6 +8,7 @@
 // so a multi-modal cloud reports its strongest mode, not the average of all modes.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -89,9 +90,10 @@ class LaserMcl {
   std::vector<int> free_cells_;
   std::vector<double> x_, y_, theta_, w_, log_w_;
   std::vector<float> ex_, ey_;
-  std::vector<double> ll_;  // per-particle scan log-likelihood, scratch of Update()
+  std::vector<double> mean_terms_;  // scratch of Update()
   std::vector<int> valid_beams_;
   std::vector<int> resample_index_;
+  std::array<std::vector<double>, 3> scratch_;  // of ResampleIfNeeded()
   AugmentedMcl augmented_;
   double mean_beam_likelihood_ = 0;
 };

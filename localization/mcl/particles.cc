@@ -119,14 +119,17 @@ void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>
   }
 }
 
-bool NormalizeFromLog(const std::vector<double>& log_w, std::vector<double>* w) {
+bool NormalizeFromLog(const std::vector<double>& log_w, std::vector<double>* w, int threads) {
   const size_t n = log_w.size();
   w->resize(n);
   double max_lw = -INFINITY;
   for (double l : log_w) max_lw = std::max(max_lw, l);
   double total = 0;
   if (std::isfinite(max_lw)) {
-    for (size_t i = 0; i < n; ++i) total += (*w)[i] = std::exp(log_w[i] - max_lw);
+    ParallelBlocks(static_cast<int>(n), threads, [&](int begin, int end) {
+      for (int i = begin; i < end; ++i) (*w)[i] = std::exp(log_w[i] - max_lw);
+    });
+    for (size_t i = 0; i < n; ++i) total += (*w)[i];  // in order: the same for any thread count
   }
   if (!(total > 0) || !std::isfinite(total)) {
     std::fill(w->begin(), w->end(), 1.0 / n);

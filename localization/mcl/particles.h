@@ -37,7 +37,7 @@ void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>
 
 // Normalises w from log-weights (max-shifted); uniform when they are all -inf or NaN.
 // Returns false in that degenerate case.
-bool NormalizeFromLog(const std::vector<double>& log_w, std::vector<double>* w);
+bool NormalizeFromLog(const std::vector<double>& log_w, std::vector<double>* w, int threads = 1);
 
 // Augmented MCL (Probabilistic Robotics Table 8.3): short- and long-term averages of the
 // measurement likelihood; 1 - w_fast / w_slow of the resampled particles are replaced by

@@ -313,7 +313,9 @@ bool SemanticMcl::ResampleIfNeeded() {
   const int n = size();
   const double inject = augmented_.InjectionProbability();
   SystematicResample(w_, &rng_, &resample_index_);
-  std::vector<double> x(n), y(n), th(n), vx(n), vy(n);
+  // Into the scratch arrays, then swapped: no allocation once they have grown.
+  std::vector<double>&x = scratch_[0], &y = scratch_[1], &th = scratch_[2], &vx = scratch_[3], &vy = scratch_[4];
+  x.resize(n), y.resize(n), th.resize(n), vx.resize(n), vy.resize(n);
   for (int i = 0; i < n; ++i) {
     const int j = resample_index_[i];
     x[i] = x_[j], y[i] = y_[j], th[i] = theta_[j], vx[i] = vx_[j], vy[i] = vy_[j];

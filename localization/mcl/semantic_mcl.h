@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -119,6 +120,7 @@ class SemanticMcl {
   std::vector<int> resample_index_;  // scratch of ResampleIfNeeded()
   std::vector<int> particle_key_, order_, key_begin_;  // scratch of Update(): particles by cell
   std::vector<double> like_, mean_terms_;              // scratch of Update()
+  std::array<std::vector<double>, 5> scratch_;         // scratch of ResampleIfNeeded()
   AugmentedMcl augmented_;
 };
 
