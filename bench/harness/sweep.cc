@@ -73,6 +73,13 @@ std::string CellName(int index) {
   return buf;
 }
 
+std::vector<std::string> Overrides(const Cell& c) {
+  std::vector<std::string> o;
+  for (const auto& [k, v] : c.options) o.push_back(k + "=" + v);
+  if (c.seed != 0) o.push_back("seed=" + std::to_string(c.seed));
+  return o;
+}
+
 Sweep LoadSweep(const std::string& path) {
   YAML::Node root;
   try {
@@ -187,23 +194,12 @@ Sweep LoadSweep(const std::string& path) {
         cell.seed = seed;
         cell.options = fixed;
         cell.options.insert(cell.options.end(), configs[c].begin(), configs[c].end());
-        if (seed != 0) cell.options.emplace_back("seed", std::to_string(seed));
-        std::vector<std::string> o;
-        for (const auto& [k, v] : cell.options) o.push_back(k + "=" + v);
-        cell.scenario_name = sim::LoadScenario(file, o).name;
-        cell.options.resize(cell.options.size() - (seed != 0 ? 1 : 0));
+        cell.scenario_name = sim::LoadScenario(file, Overrides(cell)).name;
         sw.cells.push_back(std::move(cell));
       }
     }
   }
   return sw;
-}
-
-std::vector<std::string> Overrides(const Cell& c) {
-  std::vector<std::string> o;
-  for (const auto& [k, v] : c.options) o.push_back(k + "=" + v);
-  if (c.seed != 0) o.push_back("seed=" + std::to_string(c.seed));
-  return o;
 }
 
 nlohmann::json SweepJson(const Sweep& sw) {
@@ -379,13 +375,19 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
   // Plots: the metric's mean against a numeric option, one line per series value.
   static const std::array<int, 3> kColours[] = {{220, 40, 40}, {0, 90, 200}, {30, 150, 60}, {200, 120, 0},
                                                 {120, 40, 160}, {0, 150, 150}};
+  std::set<std::string> scenario_names;
+  for (const auto& [key, st] : stats) scenario_names.insert(key.second);
+  const bool several_scenarios = scenario_names.size() > 1;
   for (const Plot& p : sw.plots) {
     const size_t m = static_cast<size_t>(std::find(MetricNames().begin(), MetricNames().end(), p.metric) -
                                          MetricNames().begin());
     std::map<std::string, Series> lines;
     for (const auto& [key, s] : stats) {
       const Cell& c = *first.at(key);
-      const std::string label = p.series.empty() ? key.second : p.series + " = " + OptionValue(c, p.series) + " (" + key.second + ")";
+      // Short labels: the key's last component, and the scenario only when there are several.
+      const std::string short_key = p.series.substr(p.series.rfind('.') + 1);
+      std::string label = p.series.empty() ? key.second : short_key + " = " + OptionValue(c, p.series);
+      if (!p.series.empty() && several_scenarios) label += " (" + key.second + ")";
       Series& line = lines[label];
       line.label = label;
       char* end = nullptr;

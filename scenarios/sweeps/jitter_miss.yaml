@@ -1,6 +1,6 @@
 # Accuracy against detection jitter and miss rate (seed 1's pipeline, beyond its tables):
 # the classroom walk with the box centre's white jitter and the base miss probability
-# swept; 3 seeds per cell. ~4 minutes on 2 cores:
+# swept; 3 seeds per cell. 37 s on 2 cores:
 #   semloc sweep scenarios/sweeps/jitter_miss.yaml -o out/sweeps/jitter_miss
 name: jitter_miss
 scenarios: [../classroom.yaml]
