@@ -1,6 +1,8 @@
 #include "localization/mcl/particles.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <mutex>
@@ -54,25 +56,36 @@ class WorkerPool {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       while (static_cast<int>(workers_.size()) < parts - 1) workers_.emplace_back([this] { Work(); });
-      body_ = &body, n_ = n, parts_ = parts, next_ = 1, remaining_ = parts - 1;
-      ++generation_;
+      body_ = &body, n_ = n, parts_ = parts, next_ = 1;
+      remaining_.store(parts - 1);
+      generation_.fetch_add(1);
     }
     wake_.notify_all();
     body(0, static_cast<int>(int64_t{n} / parts));  // block 0 on the calling thread
+    SpinWhile([&] { return remaining_.load() != 0; });
     std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return remaining_ == 0; });
+    done_.wait(lock, [this] { return remaining_.load() == 0; });
     body_ = nullptr;
     return true;
   }
 
  private:
+  // Waits up to 100 us while cond() holds: an update's parallel sections follow each
+  // other within microseconds, and a sleeping thread takes tens of them to wake.
+  template <class Cond>
+  static void SpinWhile(Cond cond) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(100);
+    while (cond() && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+  }
+
   void Work() {
     uint64_t seen = 0;
-    std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
-      wake_.wait(lock, [&] { return stop_ || (generation_ != seen && body_ && next_ < parts_); });
+      SpinWhile([&] { return generation_.load() == seen; });
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [&] { return stop_ || generation_.load() != seen; });
       if (stop_) return;
-      seen = generation_;
+      seen = generation_.load();
       while (body_ && next_ < parts_) {
         const int part = next_++;
         const auto* body = body_;
@@ -80,7 +93,7 @@ class WorkerPool {
         lock.unlock();
         (*body)(static_cast<int>(int64_t{n} * part / parts), static_cast<int>(int64_t{n} * (part + 1) / parts));
         lock.lock();
-        if (--remaining_ == 0) done_.notify_one();
+        if (remaining_.fetch_sub(1) == 1) done_.notify_one();
       }
     }
   }
@@ -89,8 +102,9 @@ class WorkerPool {
   std::condition_variable wake_, done_;
   std::vector<std::thread> workers_;
   const std::function<void(int, int)>* body_ = nullptr;
-  int n_ = 0, parts_ = 0, next_ = 0, remaining_ = 0;
-  uint64_t generation_ = 0;
+  int n_ = 0, parts_ = 0, next_ = 0;
+  std::atomic<int> remaining_{0};
+  std::atomic<uint64_t> generation_{0};
   bool stop_ = false;
 };
 
