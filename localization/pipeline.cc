@@ -15,6 +15,8 @@ Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
     l.seed = options_.mcl.seed;
     l.threads = options_.mcl.threads;
     laser_mcl_ = std::make_unique<LaserMcl>(RasterizeFloorPlan(map, 0.05, options_.laser_height_m), l);
+    scan_fit_ = AugmentedMcl(options_.relocalizer.alpha_slow, options_.relocalizer.alpha_fast);
+    relocalized_once_ = !options_.global_init;  // a prior needs no start-up relocalization
     if (options_.global_init) {
       laser_mcl_->InitializeUniform();
     } else {
@@ -93,12 +95,40 @@ FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
     }
     if (updated) {
       est.observations = 1;
-      ScopedStageTimer timer(&times_, "laser_resample");
-      laser_mcl_->ResampleIfNeeded();
+      {
+        ScopedStageTimer timer(&times_, "laser_resample");
+        laser_mcl_->ResampleIfNeeded();
+      }
+      if (options_.relocalizer.guess) {
+        recent_scans_.push_back(*frame.scan);
+        while (static_cast<int>(recent_scans_.size()) > options_.relocalizer.scans) recent_scans_.pop_front();
+        scan_fit_.Observe(laser_mcl_->mean_beam_likelihood());
+        MaybeRelocalize(&est);
+      }
     }
   }
   est.pose = laser_mcl_->Estimate();
   return est;
+}
+
+void Pipeline::MaybeRelocalize(FrameEstimate* est) {
+  const RelocalizerOptions& r = options_.relocalizer;
+  ++scans_since_relocalization_;
+  if (static_cast<int>(recent_scans_.size()) < r.scans) return;
+  const bool start = !relocalized_once_;
+  const bool lost = relocalized_once_ && scans_since_relocalization_ > r.cooldown_scans &&
+                    scan_fit_.InjectionProbability() > r.trigger;
+  if (!start && !lost) return;
+  ScopedStageTimer timer(&times_, "laser_relocalize");
+  std::vector<const LaserScan*> scans;
+  for (const LaserScan& s : recent_scans_) scans.push_back(&s);
+  relocalized_once_ = true;
+  scans_since_relocalization_ = 0;
+  if (const std::optional<RelocGuess> g = r.guess(scans)) {
+    laser_mcl_->InitializeAround(g->x, g->y, g->theta, r.radius_m, r.half_angle_rad, start ? 1.0 : r.lost_fraction);
+    scan_fit_.Reset();
+    est->relocalized = true;
+  }
 }
 
 FrameEstimate Pipeline::Process(const SensorFrame& frame) {

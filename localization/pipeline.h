@@ -10,8 +10,11 @@
 // laser's height) with wheel odometry.
 #pragma once
 
+#include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "localization/core/floor_plan.h"
 #include "localization/core/messages.h"
@@ -25,6 +28,26 @@
 namespace semloc {
 
 enum class LocalizationMethod { kSemantic, kLaser };
+
+// Global relocalization for the laser method (seed 2): a pose guess from the newest
+// scans, oldest first -- the harness plugs Relocation-Net in, so this library never links
+// torch. Called once at the start (global initialisation) and whenever the scans stop
+// fitting the map: AMCL's short- against long-term average of the per-beam likelihood,
+// w_fast < (1 - trigger) w_slow. At the start every particle is then seeded within
+// radius_m and +-half_angle_rad of the guess; later only lost_fraction of them, so that a
+// wrong guess (or a false alarm) costs the filter part of its particles, not the pose.
+struct RelocGuess {
+  double x = 0, y = 0, theta = 0;
+};
+struct RelocalizerOptions {
+  std::function<std::optional<RelocGuess>(const std::vector<const LaserScan*>&)> guess;  // empty: none
+  int scans = 3;
+  double radius_m = 2.0, half_angle_rad = 0.5;
+  double trigger = 0.5;
+  double alpha_slow = 0.05, alpha_fast = 0.5;
+  int cooldown_scans = 30;  // no second relocalization sooner
+  double lost_fraction = 0.5;
+};
 
 struct PipelineOptions {
   LocalizationMethod method = LocalizationMethod::kSemantic;
@@ -41,6 +64,7 @@ struct PipelineOptions {
   // are taken from `mcl`) and the height of the scan plane the map is cut at.
   LaserMclOptions laser;
   double laser_height_m = 0.3;
+  RelocalizerOptions relocalizer;
   TrackerOptions tracker;
   RansacOptions ransac;
 };
@@ -52,6 +76,7 @@ struct FrameEstimate {
   int keypoints = 0;        // image modes: keypoints kept this frame
   int correspondences = 0;  // feature pairs into RANSAC
   int inliers = 0;
+  bool relocalized = false;  // laser method: particles re-seeded around a relocalizer guess
 };
 
 class Pipeline {
@@ -68,6 +93,11 @@ class Pipeline {
   PipelineOptions options_;
   std::optional<SemanticMcl> mcl_;  // kSemantic
   std::unique_ptr<LaserMcl> laser_mcl_;  // kLaser
+  void MaybeRelocalize(FrameEstimate* est);
+  std::deque<LaserScan> recent_scans_;  // for the relocalizer
+  AugmentedMcl scan_fit_{0.05, 0.5};    // kidnap detector: slow / fast beam-likelihood averages
+  bool relocalized_once_ = false;
+  int scans_since_relocalization_ = 0;
   std::optional<BoxTracker> tracker_;
   std::unique_ptr<ImageFeatureTracker> image_tracker_;
   Rng ransac_rng_;

@@ -7,10 +7,15 @@
 #include <fstream>
 #include <unistd.h>
 
+#include "bench/harness/commands.h"
+#include "bench/harness/options.h"
+#include "bench/harness/reloc.h"
 #include "localization/core/angles.h"
 #include "localization/core/error.h"
 #include "localization/core/rng.h"
-#include "bench/harness/reloc.h"
+#include "localization/pipeline.h"
+#include "sim/simulator.h"
+#include "test_util.h"
 
 namespace semloc {
 namespace {
@@ -196,7 +201,70 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("'hall_symmetric'"), std::string::npos) << e.what();
   }
+
+  // The model as `semloc run`'s relocalizer: it re-seeds the filter at the start, and a
+  // model of another scene is an error naming the key.
+  harness::RunArgs run;
+  run.scenario = hall;
+  run.output_dir = (dir / "run").string();
+  run.overrides = {"duration=20", "localization.reloc.model=" + train.output};
+  run.quiet = true;
+  ASSERT_EQ(harness::RunPipelineCommand(run), 0);
+  std::ifstream metrics(dir / "run" / "metrics.json");
+  const std::string m((std::istreambuf_iterator<char>(metrics)), {});
+  const size_t at = m.find("\"relocalizations_s\": [");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_EQ(m.find_first_not_of(" \n", at + 22), m.find("0.", at + 22)) << m.substr(at, 80);  // first at t = 0
+  run.scenario = corridor;
+  try {
+    harness::RunPipelineCommand(run);
+    FAIL() << "a model of another scene must be rejected";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("localization.reloc.model"), std::string::npos) << e.what();
+  }
   fs::remove_all(dir);
+}
+
+TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
+  // The laser pipeline with an injected relocalizer that knows the pose (a test oracle;
+  // the harness plugs Relocation-Net in here). Without it and without random particles
+  // the filter does not find the kidnapped robot; with it, it does within seconds.
+  const sim::Scenario s = sim::ParseScenario(
+      semloc::testing::RoomScenarioYaml(), "room.yaml",
+      {"duration=16", "localization.method=laser", "localization.particles=1000",
+       "localization.augmented.alpha_fast=0", "trajectory.kidnaps=[{t: 8.0, to: [8.0, 6.0, 0.0], resume: 2}]"});
+  auto run = [&](bool relocalize, std::vector<double>* error_after, int* relocalizations) {
+    PipelineOptions o = harness::ReadPipelineOptions(s);
+    sim::Simulator simulator(s);
+    Eigen::Vector3d truth = Eigen::Vector3d::Zero();
+    if (relocalize) {
+      o.relocalizer.guess = [&truth](const std::vector<const LaserScan*>&) {
+        return std::optional<RelocGuess>(RelocGuess{truth.x() + 0.3, truth.y() - 0.2, truth.z() + 0.05});
+      };
+    }
+    Pipeline pipeline(s.world, o);
+    SensorFrame f;
+    *relocalizations = 0;
+    while (simulator.Next(&f)) {
+      const GroundTruthPose& g = simulator.truth();
+      truth = {g.position.x(), g.position.y(), g.yaw};
+      const FrameEstimate e = pipeline.Process(f);
+      *relocalizations += e.relocalized;
+      if (f.t > 11.0) error_after->push_back(std::hypot(e.pose.x - truth.x(), e.pose.y - truth.y()));
+    }
+  };
+  std::vector<double> with, without;
+  int n_with = 0, n_without = 0;
+  run(true, &with, &n_with);
+  run(false, &without, &n_without);
+  EXPECT_GE(n_with, 2);  // at the start, and after the kidnap
+  EXPECT_EQ(n_without, 0);
+  ASSERT_FALSE(with.empty());
+  double mean_with = 0, mean_without = 0;
+  for (double e : with) mean_with += e / with.size();
+  for (double e : without) mean_without += e / without.size();
+  EXPECT_LT(mean_with, 0.3);
+  EXPECT_GT(mean_without, 1.0);
 }
 
 }  // namespace

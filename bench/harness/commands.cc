@@ -108,6 +108,7 @@ struct RunResult {
   double observations_per_frame = 0;
   std::string features;  // "none" (raw boxes), "synthetic", "akaze", "orb"; "laser" (laser MCL)
   double keypoints_per_frame = 0, correspondences_per_frame = 0, inlier_ratio = 0;
+  std::vector<double> relocalizations;  // times the laser relocalizer re-seeded the filter
 };
 
 RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options, const std::string& dataset) {
@@ -155,6 +156,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     keypoints += e.keypoints;
     correspondences += e.correspondences;
     inliers += e.inliers;
+    if (e.relocalized) r.relocalizations.push_back(e.t);
     if (simulator) r.truth.push_back(simulator->truth());
   }
   if (reader) {
@@ -209,6 +211,7 @@ nlohmann::json MetricsJson(const RunResult& r) {
     j["correspondences_per_frame"] = r.correspondences_per_frame;
     j["inlier_ratio"] = r.inlier_ratio;
   }
+  j["relocalizations_s"] = r.relocalizations;
   j["skipped_samples"] = r.glitches;
   // Timing fields: the only outputs that differ between identical runs.
   j["realtime_factor"] = r.pipeline_s > 0 ? r.duration_s / r.pipeline_s : 0.0;
@@ -281,6 +284,11 @@ void PrintSummary(const RunResult& r) {
   for (size_t k = 0; k < e.kidnap_recovery_s.size(); ++k) {
     if (e.kidnap_recovery_s[k]) std::printf("  kidnap %zu at %.1f s: recovered after %.1f s\n", k, r.kidnaps[k].t, *e.kidnap_recovery_s[k]);
     else std::printf("  kidnap %zu at %.1f s: NOT recovered\n", k, r.kidnaps[k].t);
+  }
+  if (!r.relocalizations.empty()) {
+    std::printf("  relocalizer re-seeded the filter %zu time(s), at", r.relocalizations.size());
+    for (double t : r.relocalizations) std::printf(" %.1f s", t);
+    std::printf("\n");
   }
   if (r.glitches > 0) {
     std::printf("  skipped sensor samples: %ld\n", r.glitches);

@@ -1,5 +1,10 @@
 #include "bench/harness/options.h"
 
+#include <memory>
+
+#include "localization/core/error.h"
+#include "localization/reloc/laser_image.h"
+#include "localization/reloc/relocation_net.h"
 #include "sim/world/yaml_section.h"
 
 namespace semloc::harness {
@@ -34,6 +39,40 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   o.laser.field.z_rand = 1 - o.laser.field.z_hit;
   lm.Get("mode_radius", &o.laser.mode_radius_m, 0.0);
   lm.Finish();
+  // Relocation-Net as the laser method's relocalizer (seed 2).
+  sim::YamlSection rl = l.Child("reloc");
+  if (rl.Has("model")) {
+    if (o.method != LocalizationMethod::kLaser) rl.Fail("model", "relocalization needs method: laser");
+    std::string model;
+    rl.Get("model", &model);
+    std::shared_ptr<const RelocationNet> net;
+    try {
+      net = std::make_shared<const RelocationNet>(RelocationNet::Load(model));
+    } catch (const InputError& e) {
+      rl.Fail("model", e.what());
+    }
+    int scene = -1;
+    for (size_t i = 0; i < net->scenes().size(); ++i)
+      if (net->scenes()[i].name == s.name) scene = static_cast<int>(i);
+    if (scene < 0) rl.Fail("model", "the model was not trained on scene '" + s.name + "'");
+    o.relocalizer.scans = ScansForChannels(net->image_options().channels);
+    // A guess in another scene is no guess.
+    o.relocalizer.guess = [net, scene](const std::vector<const LaserScan*>& scans) -> std::optional<RelocGuess> {
+      double rotation = 0;
+      const std::vector<float> image = LaserImage(scans, net->image_options(), &rotation);
+      const RelocPrediction p = net->Predict(image, rotation);
+      if (p.scene != scene) return std::nullopt;
+      return RelocGuess{p.x, p.y, p.theta};
+    };
+  } else {
+    rl.Take("model");
+  }
+  rl.Get("radius", &o.relocalizer.radius_m, 0.0);
+  rl.Get("half_angle", &o.relocalizer.half_angle_rad, 0.0);
+  rl.GetProbability("trigger", &o.relocalizer.trigger);
+  rl.Get("cooldown_scans", &o.relocalizer.cooldown_scans, 0);
+  rl.GetProbability("lost_fraction", &o.relocalizer.lost_fraction);
+  rl.Finish();
   l.Get("particles", &o.mcl.particles, 1);
   l.Get("threads", &o.mcl.threads, 1);
   l.Get("feature_points", &o.feature_points);

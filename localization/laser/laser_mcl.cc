@@ -85,8 +85,10 @@ void LaserMcl::InitializeUniform() {
   augmented_.Reset();
 }
 
-void LaserMcl::InitializeAround(double x, double y, double theta, double radius_m, double half_angle_rad) {
+void LaserMcl::InitializeAround(double x, double y, double theta, double radius_m, double half_angle_rad,
+                                double fraction) {
   for (int i = 0; i < size(); ++i) {
+    if (fraction < 1 && !(rng_.Uniform() < fraction)) continue;  // this particle stays
     // Uniform over the disc, preferring free cells (a few tries, then anywhere in it).
     for (int attempt = 0; attempt < 20; ++attempt) {
       const double r = radius_m * std::sqrt(rng_.Uniform()), a = rng_.Uniform(-kPi, kPi);

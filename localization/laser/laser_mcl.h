@@ -64,7 +64,10 @@ class LaserMcl {
   LaserMcl(const OccupancyGrid& grid, const LaserMclOptions& options);
 
   void InitializeUniform();
-  void InitializeAround(double x, double y, double theta, double radius_m, double half_angle_rad);
+  // Uniform within radius_m and +-half_angle_rad of (x, y, theta); with fraction < 1,
+  // only that share of the particles (drawn at random) moves there. Weights uniform.
+  void InitializeAround(double x, double y, double theta, double radius_m, double half_angle_rad,
+                        double fraction = 1.0);
   void PredictOdometry(const OdomSample& previous, const OdomSample& current);
   // Weights from one scan; false (nothing changed) when it has no valid beam.
   bool Update(const LaserScan& scan);
