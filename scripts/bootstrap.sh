@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake ccache pkg-config
           libeigen3-dev libopencv-dev libbullet-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
-          libtorch-dev
+          libtorch-dev zlib1g-dev
           libgtest-dev libbenchmark-dev)
 missing=()
 for p in "${packages[@]}"; do
