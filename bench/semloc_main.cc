@@ -70,6 +70,8 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--beta", train.beta, "weight of the orientation error in the loss (default 0.1)");
   train_cmd->add_flag("--canonical", train.canonical,
                       "draw scans turned by their dominant wall direction (mod 90 deg; not in the seed)");
+  train_cmd->add_option("--refresh", train.refresh,
+                        "share of the training samples replaced by new simulations after each epoch (default 0)");
   train_cmd->add_option("--threads", train.threads, "libtorch threads (default 2)");
   train_cmd->add_option("--seed", train.seed, "seed of the samples and the weights (default 1)");
   train_cmd->add_flag("-q,--quiet", train.quiet, "no progress bar or summary");

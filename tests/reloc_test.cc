@@ -105,6 +105,23 @@ class RelocNetTest : public ::testing::Test {
   fs::path dir_;
 };
 
+TEST_F(RelocNetTest, RefreshReplacesSamplesBetweenEpochs) {
+  const LaserImageOptions o{6, 16, 0.5};
+  RelocationNet net(o, {{"toy", 0, 4, 0, 4}}, 3);
+  RelocTrainOptions t;
+  t.epochs = 3;
+  t.batch_size = 16;
+  t.threads = 1;
+  std::vector<int> epochs;
+  net.Train(Samples(32, 1, o), {}, t, {}, [&](int epoch, std::vector<RelocSample>* set) {
+    epochs.push_back(epoch);
+    *set = Samples(32, 10 + epoch, o);  // a new set of the same size
+  });
+  EXPECT_EQ(epochs, (std::vector<int>{1, 2}));  // after every epoch but the last
+  EXPECT_THROW(net.Train(Samples(32, 1, o), {}, t, {}, [&](int, std::vector<RelocSample>* set) { set->pop_back(); }),
+               std::invalid_argument);
+}
+
 TEST_F(RelocNetTest, LossFallsAndASavedModelPredictsIdentically) {
   const LaserImageOptions o{6, 32, 0.25};
   RelocationNet net(o, {{"toy", 0, 4, 0, 4}}, 3);

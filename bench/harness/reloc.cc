@@ -139,7 +139,7 @@ struct Trained {
 };
 
 Trained TrainOn(const std::vector<std::unique_ptr<Scene>>& scenes, const LaserImageOptions& image, int samples,
-                const RelocTrainOptions& options, bool quiet) {
+                const RelocTrainOptions& options, bool quiet, double refresh = 0) {
   std::vector<RelocSample> train, validation;
   std::vector<SceneBounds> bounds;
   const auto start = std::chrono::steady_clock::now();
@@ -156,9 +156,25 @@ Trained TrainOn(const std::vector<std::unique_ptr<Scene>>& scenes, const LaserIm
   }
   Trained r{RelocationNet(image, bounds, options.seed), {}, 0};
   const auto t0 = std::chrono::steady_clock::now();
-  r.history = r.net.Train(train, validation, options, [&](int epoch, int batch, int batches, double loss) {
-    if (!quiet) ProgressBar(epoch, options.epochs, batch, batches, loss);
-  });
+  // Refresh: after epoch e, the samples of slot (e - 1) mod (1 / refresh) of every scene
+  // are replaced by new ones from their own stream, so the set keeps its size and order.
+  const int fresh = static_cast<int>(std::lround(refresh * samples));
+  auto renew = [&](int epoch, std::vector<RelocSample>* set) {
+    const int slots = std::max(1, samples / std::max(1, fresh));
+    const int slot = (epoch - 1) % slots;
+    for (size_t i = 0; i < scenes.size(); ++i) {
+      auto f = MakeSamples(*scenes[i], static_cast<int>(i), fresh, image, options.seed,
+                           "train.epoch" + std::to_string(epoch));
+      for (int k = 0; k < fresh; ++k) (*set)[i * samples + static_cast<size_t>(slot) * fresh + k] = std::move(f[k]);
+    }
+  };
+  r.history = r.net.Train(
+      std::move(train), validation, options,
+      [&](int epoch, int batch, int batches, double loss) {
+        if (!quiet) ProgressBar(epoch, options.epochs, batch, batches, loss);
+      },
+      fresh > 0 ? std::function<void(int, std::vector<RelocSample>*)>(renew)
+                : std::function<void(int, std::vector<RelocSample>*)>());
   r.seconds = Seconds(t0);
   return r;
 }
@@ -333,7 +349,8 @@ int RunRelocTrain(const RelocTrainArgs& a) {
   options.beta = a.beta;
   options.threads = a.threads;
   options.seed = a.seed;
-  Trained t = TrainOn(scenes, image, a.samples_per_scene, options, a.quiet);
+  if (a.refresh < 0 || a.refresh > 1) throw InputError("<command line>", 0, "--refresh: expected a share in [0, 1]");
+  Trained t = TrainOn(scenes, image, a.samples_per_scene, options, a.quiet, a.refresh);
   t.net.Save(a.output);
   std::string csv = "epoch,train_loss,validation_loss,validation_position_error_m,seconds\n";
   Series train_curve{"training loss", {}, {}, {220, 40, 40}}, val_curve{"validation loss", {}, {}, {0, 90, 200}};

@@ -25,6 +25,9 @@ struct RelocTrainArgs {
   double learning_rate = 1e-3;
   double beta = 0.1;  // weight of the orientation error in the loss
   bool canonical = false;  // LaserImageOptions::canonical (not in the seed)
+  // Share of the training samples replaced by freshly simulated ones after each epoch
+  // (0: the same samples every epoch, as in the seed).
+  double refresh = 0;
   int threads = 2;
   uint64_t seed = 1;
   bool quiet = false;

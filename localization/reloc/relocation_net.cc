@@ -193,10 +193,11 @@ RelocationNet RelocationNet::Load(const std::string& path) {
   return RelocationNet(std::move(impl));
 }
 
-std::vector<RelocEpoch> RelocationNet::Train(const std::vector<RelocSample>& train,
+std::vector<RelocEpoch> RelocationNet::Train(std::vector<RelocSample> train,
                                              const std::vector<RelocSample>& validation,
                                              const RelocTrainOptions& o,
-                                             const std::function<void(int, int, int, double)>& progress) {
+                                             const std::function<void(int, int, int, double)>& progress,
+                                             const std::function<void(int, std::vector<RelocSample>*)>& refresh) {
   SetTorchThreads(o.threads);
   torch::manual_seed(o.seed);
   Net& net = *impl_->net;
@@ -260,6 +261,10 @@ std::vector<RelocEpoch> RelocationNet::Train(const std::vector<RelocSample>& tra
     }
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     history.push_back(e);
+    if (refresh && epoch < o.epochs) {
+      refresh(epoch, &train);
+      if (static_cast<int64_t>(train.size()) != n) throw std::invalid_argument("RelocationNet::Train: refresh changed the sample count");
+    }
   }
   net.eval();
   return history;

@@ -69,10 +69,12 @@ class RelocationNet {
   void Save(const std::string& path) const;
 
   // Adam on shuffled mini-batches; after each epoch reports the losses (progress gets
-  // (epoch, batch, batches, running loss) after every batch).
-  std::vector<RelocEpoch> Train(const std::vector<RelocSample>& train, const std::vector<RelocSample>& validation,
+  // (epoch, batch, batches, running loss) after every batch). refresh, when given, may
+  // replace training samples between epochs (it gets the epoch just finished).
+  std::vector<RelocEpoch> Train(std::vector<RelocSample> train, const std::vector<RelocSample>& validation,
                                 const RelocTrainOptions& options,
-                                const std::function<void(int, int, int, double)>& progress = {});
+                                const std::function<void(int, int, int, double)>& progress = {},
+                                const std::function<void(int, std::vector<RelocSample>*)>& refresh = {});
 
   // rotation: the phi LaserImage() turned a canonical image by; the returned theta is
   // the robot's heading.
