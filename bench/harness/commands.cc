@@ -194,7 +194,7 @@ nlohmann::json MetricsJson(const RunResult& r) {
   j["scenario"] = r.scenario;
   j["seed"] = r.seed;
   j["frames"] = r.estimates.size();
-  j["feature_points"] = r.features != "none";
+  j["feature_points"] = r.features != "none" && r.features != "laser";
   j["method"] = r.features == "laser" ? "laser" : "semantic";
   j["features"] = r.features;
   j["position_error_m"] = StatsJson(r.eval.position, true);
@@ -206,7 +206,7 @@ nlohmann::json MetricsJson(const RunResult& r) {
   for (const auto& k : r.eval.kidnap_recovery_s) rec.push_back(k ? nlohmann::json(*k) : nlohmann::json());
   j["kidnap_recovery_s"] = rec;
   j["observations_per_frame"] = r.observations_per_frame;
-  if (r.features != "none") {
+  if (r.features != "none" && r.features != "laser") {
     j["keypoints_per_frame"] = r.keypoints_per_frame;
     j["correspondences_per_frame"] = r.correspondences_per_frame;
     j["inlier_ratio"] = r.inlier_ratio;
