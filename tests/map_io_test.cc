@@ -95,7 +95,7 @@ TEST(MapIo, NegateSwapsBlackAndWhite) {
   EXPECT_EQ(g.at(2, 1), OccupancyGrid::kUnknown);   // v = 90 -> p = 90 / 255 = 0.353
 }
 
-TEST(MapIo, RgbIsTheIntegerMeanAndAlphaCountsInTrinary) {
+TEST(MapIo, RgbIsTheChannelMeanAndAlphaCountsInTrinary) {
   cv::Mat bgr(1, 2, CV_8UC3);
   bgr.at<cv::Vec3b>(0, 0) = {0, 0, 255};      // mean 85 -> p = 0.667 -> occupied
   bgr.at<cv::Vec3b>(0, 1) = {255, 255, 100};  // mean 203.3 -> p = 0.203 -> unknown
@@ -108,6 +108,11 @@ TEST(MapIo, RgbIsTheIntegerMeanAndAlphaCountsInTrinary) {
   p.mode = "scale";  // alpha left out of the mean, but a transparent pixel is unknown
   cv::Mat grey_scale(1, 1, CV_8U, cv::Scalar(128));  // p = 0.498: 1 + 98 * 0.6653 = 66.2
   EXPECT_EQ(DecodeMapImage(grey_scale, p).at(0, 0), 66);
+  cv::Mat clear(1, 2, CV_8UC4, cv::Scalar(128, 128, 128, 0));  // fully transparent: unknown
+  clear.at<cv::Vec4b>(0, 1)[3] = 200;                           // partly: a value (mean of BGR)
+  const OccupancyGrid c = DecodeMapImage(clear, p);
+  EXPECT_EQ(c.at(0, 0), OccupancyGrid::kUnknown);
+  EXPECT_EQ(c.at(1, 0), 66);
 }
 
 TEST(MapIo, ReadsP2P5PngAndRgbFiles) {

@@ -50,7 +50,9 @@ OccupancyGrid DecodeMapImage(const cv::Mat& image, const MapServerParams& p) {
       int sum = 0;
       for (int k = 0; k < avg; ++k) sum += px[k];
       double colour = sum / static_cast<double>(avg);
-      const double alpha = has_alpha ? px[n - 1] : 255;
+      // map_server's "alpha" is the last channel in RGB order of any multi-channel image
+      // (blue for RGB: its quirk, kept), and counts only when 0 (alpha < 1.0).
+      const int alpha = n == 1 ? 1 : n == 3 ? px[0] : px[n - 1];
       if (p.negate) colour = 255 - colour;
       const double occ = (255 - colour) / 255.0;
       int8_t value;
@@ -58,7 +60,7 @@ OccupancyGrid DecodeMapImage(const cv::Mat& image, const MapServerParams& p) {
         value = OccupancyGrid::kOccupied;
       } else if (occ < p.free_thresh) {
         value = OccupancyGrid::kFree;
-      } else if (p.mode == "trinary" || alpha < 255) {
+      } else if (p.mode == "trinary" || alpha < 1) {
         value = OccupancyGrid::kUnknown;
       } else {
         value = static_cast<int8_t>(1 + 98 * (occ - p.free_thresh) / (p.occupied_thresh - p.free_thresh));

@@ -1,10 +1,12 @@
 // ROS map_server maps (an image plus a YAML) in and out, interpreted exactly as ROS 1
 // map_server's image_loader.cpp does (docs/scenario-format.md, "Maps"):
-//   grey = integer mean of the colour channels (alpha ignored); with negate, 255 - grey;
+//   grey = mean of the channels, in double (alpha averaged in with the colour in mode
+//   trinary, left out in mode scale, as map_server does); with negate, 255 - grey;
 //   p = (255 - grey) / 255.0; p > occupied_thresh -> occupied; p < free_thresh -> free;
 //   otherwise unknown (mode trinary). Image row 0 is the top of the map: grid row
 //   height - 1. Mode `scale` keeps the in-between cells' value 1 + 98 (p - free) /
-//   (occ - free) as map_server does (semloc treats them as unknown); `raw` is refused.
+//   (occ - free) as map_server does, unknown where the pixel's last channel is 0
+//   (semloc treats in-between cells as unknown); `raw` is refused.
 #pragma once
 
 #include <opencv2/core.hpp>
