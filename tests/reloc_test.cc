@@ -242,6 +242,26 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   fs::remove_all(dir);
 }
 
+TEST(LaserMethod, OptionErrorsNameTheKey) {
+  auto error_of = [](const std::vector<std::string>& overrides) {
+    try {
+      harness::ReadPipelineOptions(sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of({"localization.method=laser"}), "");
+  EXPECT_NE(error_of({"localization.method=sonar"}).find("localization.method"), std::string::npos);
+  EXPECT_NE(error_of({"localization.method=laser", "sensors.odometry.enabled=false"}).find("wheel odometry"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.method=laser", "localization.feature_points=true"}).find("feature_points"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.reloc.model=none.pt"}).find("localization.reloc.model"), std::string::npos);
+  EXPECT_NE(error_of({"localization.method=laser", "localization.reloc.model=/nonexistent.pt"}).find("no such model"),
+            std::string::npos);
+}
+
 TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
   // The laser pipeline with an injected relocalizer that knows the pose (a test oracle;
   // the harness plugs Relocation-Net in here). Without it and without random particles

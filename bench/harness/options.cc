@@ -22,6 +22,7 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   l.Get("method", &method);
   if (method == "laser") {
     if (!s.sensors.laser.enabled) l.Fail("method", "method: laser needs sensors.laser");
+    if (!s.sensors.odometry.enabled) l.Fail("method", "method: laser needs wheel odometry (sensors.odometry)");
     o.method = LocalizationMethod::kLaser;
     o.feature_points = false;
     o.laser_height_m = s.sensors.laser.height_m;
