@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include "bench/harness/commands.h"
 #include "bench/harness/maps.h"
@@ -22,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path Temp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("semloc_carmen_" + name);
+  const fs::path d = fs::temp_directory_path() / ("semloc_carmen_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

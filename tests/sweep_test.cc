@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include "localization/core/error.h"
 #include "test_util.h"
@@ -21,7 +22,7 @@ std::string Read(const fs::path& p) {
 class SweepTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "semloc_sweep_test";
+    dir_ = fs::temp_directory_path() / ("semloc_sweep_test_" + std::to_string(::getpid()));  // ctest runs tests in parallel
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     std::ofstream(dir_ / "room.yaml") << semloc::testing::RoomScenarioYaml();
@@ -31,6 +32,7 @@ class SweepTest : public ::testing::Test {
                                           "plots:\n  - {x: sensors.camera.miss_base, metric: position_error_mean_m, "
                                           "series: localization.feature_points}\n";
   }
+  void TearDown() override { fs::remove_all(dir_); }
   int Sweep(const std::string& out, int index = 0, int count = 1) {
     harness::SweepArgs a;
     a.sweep = (dir_ / "sweep.yaml").string();

@@ -305,7 +305,7 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
     ++present;
     const std::vector<double> v = CellMetrics(ReadJson(m));
     AppendF(&csv, "%d,%d,%s,%llu", c.index, c.config, c.scenario_name.c_str(), static_cast<unsigned long long>(c.seed));
-    for (const std::string& k : sw.option_keys) csv += ",\"" + OptionValue(c, k) + "\"";
+    for (const std::string& k : sw.option_keys) AppendF(&csv, ",\"%s\"", OptionValue(c, k).c_str());
     for (double x : v) AppendF(&csv, std::isnan(x) ? ",nan" : ",%.6g", x);
     csv += "\n";
     groups[{c.config, c.scenario_name}].push_back(v);
@@ -349,8 +349,8 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
     AppendF(&scsv, "%d,%s", key.first, key.second.c_str());
     AppendF(&md, "| %d | %s |", key.first, key.second.c_str());
     for (const std::string& k : sw.option_keys) {
-      scsv += ",\"" + OptionValue(c, k) + "\"";
-      md += " " + OptionValue(c, k) + " |";
+      AppendF(&scsv, ",\"%s\"", OptionValue(c, k).c_str());
+      AppendF(&md, " %s |", OptionValue(c, k).c_str());
     }
     AppendF(&scsv, ",%zu", rows.size());
     AppendF(&md, " %zu |", rows.size());
@@ -468,7 +468,7 @@ int RunSweep(const SweepArgs& a) {
   auto worker = [&] {
     for (size_t k; (k = next++) < todo.size();) {
       const Cell& c = *todo[k];
-      const fs::path tmp = dir / "cells" / ("." + CellName(c.index) + ".partial");
+      const fs::path tmp = dir / "cells" / std::string(".").append(CellName(c.index)).append(".partial");
       try {
         fs::remove_all(tmp);
         RunScenarioInto(c.scenario_file, Overrides(c), tmp.string());

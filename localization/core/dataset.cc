@@ -394,7 +394,7 @@ void DatasetReader::ReadFeatures(const std::string& dir) {
 void DatasetReader::ReadLaser(const std::string& dir) {
   const LaserInfo& info = *meta_.laser;
   std::vector<std::string> header = {"frame", "t"};
-  for (int i = 0; i < info.beams; ++i) header.push_back("r" + std::to_string(i));
+  for (int i = 0; i < info.beams; ++i) header.push_back(std::string("r").append(std::to_string(i)));
   CsvReader csv((fs::path(dir) / "laser.csv").string(), header);
   Glitches g(csv, options_.strict, &glitches_);
   double last_t = -INFINITY;

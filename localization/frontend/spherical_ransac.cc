@@ -73,11 +73,11 @@ RansacResult SphericalRansac(const std::vector<Eigen::Vector3d>& f1, const std::
   if (n < std::max(8, options.min_correspondences)) return best;
   std::vector<int> sample(8), inliers;
   std::vector<char> mask(n), refit_mask(n);
-  auto score = [&](const Eigen::Matrix3d& E, std::vector<char>* mask) {
+  auto score = [&](const Eigen::Matrix3d& E, std::vector<char>* out) {
     int count = 0;
     for (int i = 0; i < n; ++i) {
       const bool in = GeodesicEpipolarError(E, f1[i], f2[i]) < options.threshold_rad;
-      if (mask) (*mask)[i] = in;
+      if (out) (*out)[i] = in;
       count += in;
     }
     return count;
