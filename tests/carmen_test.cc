@@ -6,7 +6,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "bench/harness/commands.h"
 #include "bench/harness/maps.h"
@@ -22,12 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path Temp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("semloc_carmen_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path Temp(const std::string& name) { return semloc::testing::FreshTempDir("semloc_carmen_" + name); }
 
 std::string Write(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;

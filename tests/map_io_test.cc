@@ -2,11 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -23,12 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("semloc_map_io_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path TempDir(const std::string& name) { return semloc::testing::FreshTempDir("semloc_map_io_" + name); }
 
 void WriteText(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
 
@@ -254,16 +247,13 @@ TEST(MapIo, BoundariesAreTheOccupiedCellsEdges) {
   EXPECT_NEAR(hit.point.x(), 0.1, 1e-6);
 }
 
-TEST(MapIo, ScenarioOnTheMitMapsLoadsFast) {
+TEST(MapIo, ScenariosOnTheMitMapsLoadAsWorlds) {
+  // Load time is a benchmark figure (BM_LoadMapWorld, docs/performance.md), not asserted here.
   for (const char* name : {"mit_building31.yaml", "mit_stata_basement.yaml"}) {
-    const auto t0 = std::chrono::steady_clock::now();
     const sim::Scenario s = sim::LoadScenario(std::string(SEMLOC_SOURCE_DIR) + "/scenarios/" + name);
     sim::CollisionWorld world(s.world);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_TRUE(s.world.grid) << name;
     EXPECT_FALSE(s.world.walls.empty());
-    // Generous for a loaded CI machine; docs/performance.md has the measured figure.
-    EXPECT_LT(seconds, 5.0) << name;
     // The simulated laser agrees with the grid: every return ends in an occupied cell.
     sim::LaserModel laser(s.sensors.laser, 1);
     const auto& w0 = s.trajectory.waypoints.front().position;

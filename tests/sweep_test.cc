@@ -4,7 +4,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "localization/core/error.h"
 #include "test_util.h"
@@ -22,9 +21,7 @@ std::string Read(const fs::path& p) {
 class SweepTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("semloc_sweep_test_" + std::to_string(::getpid()));  // ctest runs tests in parallel
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = semloc::testing::FreshTempDir("semloc_sweep_test");
     std::ofstream(dir_ / "room.yaml") << semloc::testing::RoomScenarioYaml();
     std::ofstream(dir_ / "sweep.yaml") << "name: t\nscenarios: [room.yaml]\nseeds: [3, 4]\nset: {duration: 4}\n"
                                           "grid:\n  localization.feature_points: [true, false]\n"

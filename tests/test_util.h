@@ -1,9 +1,21 @@
 // Shared fixtures: a small, fully specified scenario text to edit per test.
 #pragma once
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <string>
 
 namespace semloc::testing {
+
+// An empty directory of its own under the system temp dir: named with the process id,
+// since ctest runs tests in parallel processes.
+inline std::filesystem::path FreshTempDir(const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
 
 // A 10 x 8 m room with one of each class; camera, features, IMU, odometry and laser.
 inline std::string RoomScenarioYaml() {

@@ -71,7 +71,7 @@ OccupancyGrid DecodeMapImage(const cv::Mat& image, const MapServerParams& p) {
   return g;
 }
 
-OccupancyGrid LoadMapServerMap(const std::string& yaml_path, MapServerParams* params_out) {
+OccupancyGrid LoadMapServerMap(const std::string& yaml_path) {
   YAML::Node doc;
   try {
     doc = YAML::LoadFile(yaml_path);
@@ -123,9 +123,7 @@ OccupancyGrid LoadMapServerMap(const std::string& yaml_path, MapServerParams* pa
   if (pixels.empty()) Fail(yaml_path, image, "image", "cannot read image " + image_path.string());
   MapServerParams decode = p;
   decode.image = image_path.string();
-  OccupancyGrid g = DecodeMapImage(pixels, decode);
-  if (params_out) *params_out = p;
-  return g;
+  return DecodeMapImage(pixels, decode);
 }
 
 namespace {

@@ -33,7 +33,7 @@ OccupancyGrid DecodeMapImage(const cv::Mat& image, const MapServerParams& params
 // Reads FILE.yaml and its image (PGM P2/P5, PNG, anything OpenCV reads). Throws
 // InputError naming the file, line and key for a bad YAML, a missing or unreadable
 // image, or values out of range.
-OccupancyGrid LoadMapServerMap(const std::string& yaml_path, MapServerParams* params_out = nullptr);
+OccupancyGrid LoadMapServerMap(const std::string& yaml_path);
 
 // Writes FILE.yaml and FILE.pgm (P5) as ROS map_saver does: free 254, occupied 0,
 // unknown 205, occupied_thresh 0.65, free_thresh 0.196, negate 0, so that map_server
