@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
                       "draw scans turned by their dominant wall direction (mod 90 deg; not in the seed)");
   train_cmd->add_option("--refresh", train.refresh,
                         "share of the training samples replaced by new simulations after each epoch (default 0)");
+  train_cmd->add_option("--modes", train.modes,
+                        "pose modes: 1 = the seed's regressor, K > 1 = a mixture density head (default 1)");
   train_cmd->add_option("--threads", train.threads, "libtorch threads (default 2)");
   train_cmd->add_option("--seed", train.seed, "seed of the samples and the weights (default 1)");
   train_cmd->add_flag("-q,--quiet", train.quiet, "no progress bar or summary");
@@ -87,6 +89,8 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--particles", eval.particles, "particles of every filter (default 5000)");
   eval_cmd->add_option("--radius", eval.seed_radius_m, "Relo-Net seeding radius, m (default 2)");
   eval_cmd->add_option("--half-angle", eval.seed_half_angle_rad, "Relo-Net seeding half angle, rad (default 0.5)");
+  eval_cmd->add_option("--min-mode-weight", eval.min_mode_weight,
+                       "mixture models: seed around every mode at least this heavy (default 0.05)");
   eval_cmd->add_option("--seed", eval.seed, "seed of the trials (default 1)");
   eval_cmd->add_option("-o,--output", eval.output, "also write the tables (markdown) to this file");
 
@@ -102,6 +106,8 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("--particles", replay.particles, "particles of every filter (default 5000)");
   replay_cmd->add_option("--radius", replay.seed_radius_m, "Relo-Net seeding radius, m (default 2)");
   replay_cmd->add_option("--half-angle", replay.seed_half_angle_rad, "Relo-Net seeding half angle, rad (default 0.5)");
+  replay_cmd->add_option("--min-mode-weight", replay.min_mode_weight,
+                         "mixture models: seed around every mode at least this heavy (default 0.05)");
   replay_cmd->add_option("--seed", replay.seed, "seed of the filters (default 1)");
   replay_cmd->add_option("-o,--output", replay.output, "also write the table (markdown) to this file");
 

@@ -124,8 +124,9 @@ void Pipeline::MaybeRelocalize(FrameEstimate* est) {
   for (const LaserScan& s : recent_scans_) scans.push_back(&s);
   relocalized_once_ = true;
   scans_since_relocalization_ = 0;
-  if (const std::optional<RelocGuess> g = r.guess(scans)) {
-    laser_mcl_->InitializeAround(g->x, g->y, g->theta, r.radius_m, r.half_angle_rad, start ? 1.0 : r.lost_fraction);
+  const std::vector<PoseHypothesis> hypotheses = r.guess(scans);
+  if (!hypotheses.empty()) {
+    laser_mcl_->InitializeAround(hypotheses, r.radius_m, r.half_angle_rad, start ? 1.0 : r.lost_fraction);
     scan_fit_.Reset();
     est->relocalized = true;
   }

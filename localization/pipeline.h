@@ -29,18 +29,17 @@ namespace semloc {
 
 enum class LocalizationMethod { kSemantic, kLaser };
 
-// Global relocalization for the laser method (seed 2): a pose guess from the newest
-// scans, oldest first -- the harness plugs Relocation-Net in, so this library never links
+// Global relocalization for the laser method (seed 2): pose hypotheses (one, or the
+// modes of a multi-modal guess with their weights) from the newest scans, oldest first -- the harness plugs Relocation-Net in, so this library never links
 // torch. Called once at the start (global initialisation) and whenever the scans stop
 // fitting the map: AMCL's short- against long-term average of the per-beam likelihood,
 // w_fast < (1 - trigger) w_slow. At the start every particle is then seeded within
-// radius_m and +-half_angle_rad of the guess; later only lost_fraction of them, so that a
-// wrong guess (or a false alarm) costs the filter part of its particles, not the pose.
-struct RelocGuess {
-  double x = 0, y = 0, theta = 0;
-};
+// radius_m and +-half_angle_rad of the hypotheses (LaserMcl::InitializeAround); later
+// only lost_fraction of them, so that a wrong guess (or a false alarm) costs the filter
+// part of its particles, not the pose.
 struct RelocalizerOptions {
-  std::function<std::optional<RelocGuess>(const std::vector<const LaserScan*>&)> guess;  // empty: none
+  // Returns no hypothesis when it has no guess; the function itself empty: no relocalizer.
+  std::function<std::vector<PoseHypothesis>(const std::vector<const LaserScan*>&)> guess;
   int scans = 3;
   double radius_m = 2.0, half_angle_rad = 0.5;
   double trigger = 0.5;

@@ -121,5 +121,33 @@ TEST_F(LaserMclTest, SeedingAroundAPoseKeepsParticlesInTheRadiusAndWindow) {
   EXPECT_NEAR(mean_r2, 2.0, 0.15);  // uniform over a disc of radius R: E[r^2] = R^2 / 2
 }
 
+TEST_F(LaserMclTest, SeedingAroundSeveralHypothesesSharesParticlesByWeight) {
+  LaserMclOptions options;
+  options.particles = 4000;
+  LaserMcl mcl(grid_, options);
+  const std::vector<PoseHypothesis> h = {{3.0, 3.0, 0.5, 3.0}, {8.0, 6.0, -2.0, 1.0}};  // 75 % / 25 %
+  mcl.InitializeAround(h, 1.0, 0.2);
+  int first = 0, second = 0;
+  for (int i = 0; i < mcl.size(); ++i) {
+    for (size_t k = 0; k < h.size(); ++k) {
+      if (std::hypot(mcl.x()[i] - h[k].x, mcl.y()[i] - h[k].y) <= 1.0 + 1e-9 &&
+          std::abs(AngleDiff(mcl.theta()[i], h[k].theta)) <= 0.2 + 1e-9) {
+        ++(k == 0 ? first : second);
+      }
+    }
+  }
+  EXPECT_EQ(first + second, mcl.size());  // every particle in the window of one of them
+  // Binomial(4000, 0.75): sd 27; 5 sd.
+  EXPECT_NEAR(first, 3000, 140);
+  // Only a share moves; one hypothesis is exactly the single-pose call.
+  LaserMcl a(grid_, options), b(grid_, options);
+  a.InitializeAround(6.0, 5.0, 3.0, 2.0, 0.3, 0.5);
+  b.InitializeAround({PoseHypothesis{6.0, 5.0, 3.0, 0.2}}, 2.0, 0.3, 0.5);
+  EXPECT_EQ(a.x(), b.x());
+  EXPECT_EQ(a.theta(), b.theta());
+  EXPECT_THROW(mcl.InitializeAround(std::vector<PoseHypothesis>{}, 1.0, 0.2), std::invalid_argument);
+  EXPECT_THROW(mcl.InitializeAround({PoseHypothesis{3.0, 3.0, 0.0, 0.0}}, 1.0, 0.2), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace semloc

@@ -105,6 +105,92 @@ class RelocNetTest : public ::testing::Test {
   fs::path dir_;
 };
 
+TEST_F(RelocNetTest, KModeHeadNamesBothPlacesOfAnAmbiguousScan) {
+  // Every scan shows a wall 1-3 m ahead whatever the place, and the robot is at x = 1 or
+  // x = 3 with equal chance (two look-alike places). The least-squares regressor answers
+  // the mean, x = 2, where the robot never is; the K-mode head puts a mode at each place.
+  const LaserImageOptions o{6, 16, 0.5};
+  auto samples = [&](int n, uint64_t seed) {
+    Rng rng(seed);
+    std::vector<RelocSample> out;
+    for (int i = 0; i < n; ++i) {
+      const LaserScan s = WallAhead(rng.Uniform(1.0, 3.0));
+      out.push_back({LaserImage({&s}, o), rng.Uniform() < 0.5 ? 1.0f : 3.0f, 1.0f, 0.0f, 0.0f, 0});
+    }
+    return out;
+  };
+  RelocTrainOptions t;
+  t.epochs = 12;
+  t.batch_size = 16;
+  t.learning_rate = 3e-3;
+  t.threads = 1;
+  const LaserScan probe = WallAhead(2.0);
+  const std::vector<float> image = LaserImage({&probe}, o);
+
+  RelocationNet regressor(o, {{"toy", 0, 4, 0, 4}}, 3, 1);
+  regressor.Train(samples(128, 1), {}, t);
+  const RelocPrediction r = regressor.Predict(image);
+  ASSERT_EQ(r.modes.size(), 1u);
+  EXPECT_NEAR(r.x, 2.0, 0.35);
+
+  RelocationNet multi(o, {{"toy", 0, 4, 0, 4}}, 3, 4);
+  t.epochs = 30;
+  const auto history = multi.Train(samples(128, 1), samples(32, 2), t);
+  EXPECT_LT(history.back().train_loss, history.front().train_loss);
+  const RelocPrediction m = multi.Predict(image);
+  ASSERT_EQ(m.modes.size(), 4u);
+  double total = 0;
+  for (size_t k = 0; k < m.modes.size(); ++k) {
+    total += m.modes[k].weight;
+    if (k > 0) {
+      EXPECT_GE(m.modes[k - 1].weight, m.modes[k].weight);  // strongest first
+    }
+  }
+  EXPECT_NEAR(total, 1.0, 1e-5);
+  EXPECT_EQ(m.x, m.modes[0].x);
+  // The weight of the modes near each place (within 0.5 m; the regressor's answer is
+  // 1 m from both).
+  double near1 = 0, near3 = 0;
+  for (const PoseHypothesis& h : m.modes) {
+    if (std::hypot(h.x - 1.0, h.y - 1.0) < 0.5) near1 += h.weight;
+    if (std::hypot(h.x - 3.0, h.y - 1.0) < 0.5) near3 += h.weight;
+  }
+  EXPECT_GT(near1, 0.3) << near1 << " " << near3;
+  EXPECT_GT(near3, 0.3) << near1 << " " << near3;
+  // Seeding keeps both places: the modes of weight >= 0.2, renormalised.
+  const std::vector<PoseHypothesis> seeds = SeedingModes(m, 0.2);
+  ASSERT_GE(seeds.size(), 2u);
+  total = 0;
+  for (const PoseHypothesis& h : seeds) total += h.weight;
+  EXPECT_NEAR(total, 1.0, 1e-9);
+
+  // Saved and loaded, a K-mode model predicts the same modes.
+  const std::string path = (dir_ / "modes.pt").string();
+  multi.Save(path);
+  const RelocationNet loaded = RelocationNet::Load(path);
+  EXPECT_EQ(loaded.modes(), 4);
+  const RelocPrediction l = loaded.Predict(image);
+  ASSERT_EQ(l.modes.size(), m.modes.size());
+  for (size_t k = 0; k < m.modes.size(); ++k) {
+    EXPECT_EQ(l.modes[k].x, m.modes[k].x);
+    EXPECT_EQ(l.modes[k].weight, m.modes[k].weight);
+  }
+  EXPECT_THROW(RelocationNet(o, {{"toy", 0, 4, 0, 4}}, 3, 0), InputError);
+}
+
+TEST(SeedingModes, KeepsTheStrongestAndTheModesAboveTheWeight) {
+  RelocPrediction p;
+  p.modes = {{1, 1, 0, 0.6}, {2, 2, 0, 0.3}, {3, 3, 0, 0.1}};
+  const std::vector<PoseHypothesis> two = SeedingModes(p, 0.2);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_DOUBLE_EQ(two[0].weight, 0.6 / 0.9);
+  EXPECT_DOUBLE_EQ(two[1].x, 2);
+  const std::vector<PoseHypothesis> one = SeedingModes(p, 0.9);  // the strongest always
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_DOUBLE_EQ(one[0].weight, 1.0);
+  EXPECT_EQ(SeedingModes(p, 0.0).size(), 3u);
+}
+
 TEST_F(RelocNetTest, RefreshReplacesSamplesBetweenEpochs) {
   const LaserImageOptions o{6, 16, 0.5};
   RelocationNet net(o, {{"toy", 0, 4, 0, 4}}, 3);
@@ -276,7 +362,7 @@ TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
     Eigen::Vector3d truth = Eigen::Vector3d::Zero();
     if (relocalize) {
       o.relocalizer.guess = [&truth](const std::vector<const LaserScan*>&) {
-        return std::optional<RelocGuess>(RelocGuess{truth.x() + 0.3, truth.y() - 0.2, truth.z() + 0.05});
+        return std::vector<PoseHypothesis>{{truth.x() + 0.3, truth.y() - 0.2, truth.z() + 0.05, 1.0}};
       };
     }
     Pipeline pipeline(s.world, o);

@@ -42,6 +42,8 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   lm.Finish();
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");
+  double min_mode_weight = 0.05;  // mixture models: the modes given particles
+  rl.GetProbability("min_mode_weight", &min_mode_weight);
   if (rl.Has("model")) {
     if (o.method != LocalizationMethod::kLaser) rl.Fail("model", "relocalization needs method: laser");
     std::string model;
@@ -58,12 +60,12 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
     if (scene < 0) rl.Fail("model", "the model was not trained on scene '" + s.name + "'");
     o.relocalizer.scans = ScansForChannels(net->image_options().channels);
     // A guess in another scene is no guess.
-    o.relocalizer.guess = [net, scene](const std::vector<const LaserScan*>& scans) -> std::optional<RelocGuess> {
+    o.relocalizer.guess = [net, scene, min_mode_weight](const std::vector<const LaserScan*>& scans) {
       double rotation = 0;
       const std::vector<float> image = LaserImage(scans, net->image_options(), &rotation);
       const RelocPrediction p = net->Predict(image, rotation);
-      if (p.scene != scene) return std::nullopt;
-      return RelocGuess{p.x, p.y, p.theta};
+      if (p.scene != scene) return std::vector<PoseHypothesis>();
+      return SeedingModes(p, min_mode_weight);
     };
   } else {
     rl.Take("model");

@@ -139,7 +139,7 @@ struct Trained {
 };
 
 Trained TrainOn(const std::vector<std::unique_ptr<Scene>>& scenes, const LaserImageOptions& image, int samples,
-                const RelocTrainOptions& options, bool quiet, double refresh = 0) {
+                const RelocTrainOptions& options, bool quiet, double refresh = 0, int modes = 1) {
   std::vector<RelocSample> train, validation;
   std::vector<SceneBounds> bounds;
   const auto start = std::chrono::steady_clock::now();
@@ -154,7 +154,7 @@ Trained TrainOn(const std::vector<std::unique_ptr<Scene>>& scenes, const LaserIm
     std::fprintf(stderr, "  %zu training and %zu validation samples simulated in %.1f s\n", train.size(),
                  validation.size(), Seconds(start));
   }
-  Trained r{RelocationNet(image, bounds, options.seed), {}, 0};
+  Trained r{RelocationNet(image, bounds, options.seed, modes), {}, 0};
   const auto t0 = std::chrono::steady_clock::now();
   // Refresh: after epoch e, the samples of slot (e - 1) mod (1 / refresh) of every scene
   // are replaced by new ones from their own stream, so the set keeps its size and order.
@@ -253,6 +253,7 @@ struct TrialInput {
 struct MethodSettings {
   int particles;
   double radius_m, half_angle_rad;
+  double min_mode_weight;
   uint64_t seed;
 };
 
@@ -260,6 +261,9 @@ struct MethodSettings {
 struct CnnStats {
   std::vector<double> position_m, heading_rad, inference_ms;
   int scene_right = 0, scene_total = 0;
+  // The truth inside the seeding window of the strongest mode / of some seeded mode.
+  int strongest_covers = 0, some_covers = 0;
+  int modes_seeded = 0;
 };
 
 // One trial of one method; the filter sees the scans, odometry and nothing else (truth
@@ -288,7 +292,15 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
     ++cnn->scene_right;
     cnn->position_m.push_back(std::hypot(p.x - at.x(), p.y - at.y()));
     cnn->heading_rad.push_back(std::abs(AngleDiff(p.theta, at.z())));
-    mcl.InitializeAround(p.x, p.y, p.theta, ms.radius_m, ms.half_angle_rad);
+    const std::vector<PoseHypothesis> modes = SeedingModes(p, ms.min_mode_weight);
+    auto covers = [&](const PoseHypothesis& h) {
+      return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m &&
+             std::abs(AngleDiff(h.theta, at.z())) <= ms.half_angle_rad;
+    };
+    cnn->strongest_covers += covers(modes[0]);
+    cnn->some_covers += std::any_of(modes.begin(), modes.end(), covers);
+    cnn->modes_seeded += static_cast<int>(modes.size());
+    mcl.InitializeAround(modes, ms.radius_m, ms.half_angle_rad);
     return RunFilter(&mcl, in.scans, in.odom, in.truth, need - 1, in.rate_hz);
   }
   if (m == kOracle) {
@@ -302,7 +314,7 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
   return RunFilter(&mcl, in.scans, in.odom, in.truth, 0, in.rate_hz);
 }
 
-void AppendCnnSummary(std::string* t, CnnStats* c, int threads) {
+void AppendCnnSummary(std::string* t, CnnStats* c, int threads, const MethodSettings& ms) {
   std::sort(c->inference_ms.begin(), c->inference_ms.end());
   const double median_ms = c->inference_ms.empty() ? 0 : c->inference_ms[c->inference_ms.size() / 2];
   double mp = 0, mr = 0;
@@ -313,6 +325,10 @@ void AppendCnnSummary(std::string* t, CnnStats* c, int threads) {
              "(laser image + forward pass, %d thread(s); seed: 0.5 s).\n",
           mp, mr, c->scene_right, c->scene_total, 100.0 * c->scene_right / std::max(1, c->scene_total), median_ms,
           threads);
+  AppendF(t, "The truth inside the seeding window (%.1f m, +-%.2f rad) of the strongest mode: %d/%d; of some seeded "
+             "mode: %d/%d (%.2f modes seeded per trial, weight >= %.2f).\n",
+          ms.radius_m, ms.half_angle_rad, c->strongest_covers, c->scene_right, c->some_covers, c->scene_right,
+          static_cast<double>(c->modes_seeded) / std::max(1, c->scene_right), ms.min_mode_weight);
 }
 
 // The scenarios' scenes, which must be the model's scenes in order.
@@ -350,7 +366,7 @@ int RunRelocTrain(const RelocTrainArgs& a) {
   options.threads = a.threads;
   options.seed = a.seed;
   if (a.refresh < 0 || a.refresh > 1) throw InputError("<command line>", 0, "--refresh: expected a share in [0, 1]");
-  Trained t = TrainOn(scenes, image, a.samples_per_scene, options, a.quiet, a.refresh);
+  Trained t = TrainOn(scenes, image, a.samples_per_scene, options, a.quiet, a.refresh, a.modes);
   t.net.Save(a.output);
   std::string csv = "epoch,train_loss,validation_loss,validation_position_error_m,seconds\n";
   Series train_curve{"training loss", {}, {}, {220, 40, 40}}, val_curve{"validation loss", {}, {}, {0, 90, 200}};
@@ -364,9 +380,10 @@ int RunRelocTrain(const RelocTrainArgs& a) {
   WriteLinePlotPng(a.output + ".loss.png", {train_curve, val_curve}, "Relocation-Net training", "epoch", "loss");
   if (!a.quiet) {
     const RelocEpoch& last = t.history.back();
-    std::printf("semloc reloc train: %zu scene(s), %d channels%s, %lld parameters, %d epochs in %.1f s (%d threads)\n",
-                scenes.size(), a.channels, a.canonical ? " (canonical frame)" : "", static_cast<long long>(t.net.parameter_count()), a.epochs, t.seconds,
-                a.threads);
+    std::printf("semloc reloc train: %zu scene(s), %d channels%s, %d mode(s), %lld parameters, %d epochs in %.1f s "
+                "(%d threads)\n",
+                scenes.size(), a.channels, a.canonical ? " (canonical frame)" : "", t.net.modes(),
+                static_cast<long long>(t.net.parameter_count()), a.epochs, t.seconds, a.threads);
     std::printf("  final training loss %.4f, validation loss %.4f, validation position error %.3f m\n",
                 last.train_loss, last.validation_loss, last.validation_position_error_m);
     std::printf("  wrote %s, %s.loss.csv, %s.loss.png\n", a.output.c_str(), a.output.c_str(), a.output.c_str());
@@ -385,11 +402,12 @@ int RunRelocEval(const RelocEvalArgs& a) {
   std::string t;
   AppendF(&t, "Relocation trials (Table II/III analog): %d sites per scene, %d trials each, rotating in place at "
               "0.5 rad/s for %.0f s; %d particles per filter; success = within 0.5 m and 10 deg over the last second. "
-              "Relo-Net seeds within %.1f m and +-%.2f rad of its prediction. Model %s (%d channels).\n\n",
-          a.sites, a.trials, a.trial_s, a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.model.c_str(),
-          image.channels);
+              "Relo-Net seeds within %.1f m and +-%.2f rad of its prediction%s. Model %s (%d channels, %d mode(s)).\n\n",
+          a.sites, a.trials, a.trial_s, a.particles, a.seed_radius_m, a.seed_half_angle_rad,
+          net.modes() > 1 ? " (of each mode of weight >= min-mode-weight, particles in proportion to the weights)" : "",
+          a.model.c_str(), image.channels, net.modes());
   CnnStats cnn;
-  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.seed};
+  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.min_mode_weight, a.seed};
   for (size_t si = 0; si < scenes.size(); ++si) {
     const Scene& sc = *scenes[si];
     const double rate = sc.scenario.sensors.laser.rate_hz;
@@ -445,7 +463,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
     }
     t += "\n";
   }
-  AppendCnnSummary(&t, &cnn, a.threads);
+  AppendCnnSummary(&t, &cnn, a.threads, settings);
   std::fputs(t.c_str(), stdout);
   if (!a.output.empty()) WriteFileAtomically(a.output, t);
   return 0;
@@ -489,7 +507,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
           a.dataset.c_str(), a.scene.c_str(), n, rate, a.kidnaps, a.scans, a.scans / rate, a.particles,
           a.model.c_str());
   CnnStats cnn;
-  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.seed};
+  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.min_mode_weight, a.seed};
   std::vector<int> success(kMethods, 0);
   std::vector<std::vector<double>> converged(kMethods);
   for (int j = 0; j < a.kidnaps; ++j) {
@@ -514,7 +532,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
     AppendF(&t, converged[m].empty() ? " - |\n" : " %.1f |\n", mean);
   }
   t += "\n";
-  AppendCnnSummary(&t, &cnn, a.threads);
+  AppendCnnSummary(&t, &cnn, a.threads, settings);
   std::fputs(t.c_str(), stdout);
   if (!a.output.empty()) WriteFileAtomically(a.output, t);
   return 0;

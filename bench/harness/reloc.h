@@ -28,6 +28,8 @@ struct RelocTrainArgs {
   // Share of the training samples replaced by freshly simulated ones after each epoch
   // (0: the same samples every epoch, as in the seed).
   double refresh = 0;
+  // 1: the seed's regressor; K > 1: a mixture density head of K modes (not in the seed).
+  int modes = 1;
   int threads = 2;
   uint64_t seed = 1;
   bool quiet = false;
@@ -44,6 +46,7 @@ struct RelocEvalArgs {
   int particles = 5000;
   double seed_radius_m = 2.0;      // Relo-Net: particles within this radius of the prediction
   double seed_half_angle_rad = 0.5;  // and within +- this of its heading
+  double min_mode_weight = 0.05;     // mixture models: every mode this heavy gets particles
   int threads = 1;        // libtorch threads for inference
   std::string output;     // also write the tables (markdown)
   uint64_t seed = 1;
@@ -64,6 +67,7 @@ struct RelocReplayArgs {
   int particles = 5000;
   double seed_radius_m = 2.0;
   double seed_half_angle_rad = 0.5;
+  double min_mode_weight = 0.05;
   int threads = 1;
   std::string output;
   uint64_t seed = 1;

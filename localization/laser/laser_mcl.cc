@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "localization/core/angles.h"
 
@@ -87,17 +88,33 @@ void LaserMcl::InitializeUniform() {
 
 void LaserMcl::InitializeAround(double x, double y, double theta, double radius_m, double half_angle_rad,
                                 double fraction) {
+  InitializeAround({PoseHypothesis{x, y, theta, 1.0}}, radius_m, half_angle_rad, fraction);
+}
+
+void LaserMcl::InitializeAround(const std::vector<PoseHypothesis>& hypotheses, double radius_m,
+                                double half_angle_rad, double fraction) {
+  if (hypotheses.empty()) throw std::invalid_argument("LaserMcl::InitializeAround: no hypothesis");
+  std::vector<double> cdf;
+  double total = 0;
+  for (const PoseHypothesis& h : hypotheses) cdf.push_back(total += std::max(0.0, h.weight));
+  if (!(total > 0)) throw std::invalid_argument("LaserMcl::InitializeAround: weights sum to zero");
   for (int i = 0; i < size(); ++i) {
     if (fraction < 1 && !(rng_.Uniform() < fraction)) continue;  // this particle stays
+    size_t k = 0;
+    if (hypotheses.size() > 1) {
+      const double u = rng_.Uniform() * total;
+      k = std::min(hypotheses.size() - 1, static_cast<size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()));
+    }
+    const PoseHypothesis& h = hypotheses[k];
     // Uniform over the disc, preferring free cells (a few tries, then anywhere in it).
     for (int attempt = 0; attempt < 20; ++attempt) {
       const double r = radius_m * std::sqrt(rng_.Uniform()), a = rng_.Uniform(-kPi, kPi);
-      x_[i] = x + r * std::cos(a);
-      y_[i] = y + r * std::sin(a);
+      x_[i] = h.x + r * std::cos(a);
+      y_[i] = h.y + r * std::sin(a);
       int cx, cy;
       if (grid_.CellOf(x_[i], y_[i], &cx, &cy) && grid_.at(cx, cy) == OccupancyGrid::kFree) break;
     }
-    theta_[i] = WrapAngle(theta + rng_.Uniform(-half_angle_rad, half_angle_rad));
+    theta_[i] = WrapAngle(h.theta + rng_.Uniform(-half_angle_rad, half_angle_rad));
   }
   std::fill(w_.begin(), w_.end(), 1.0 / size());
   augmented_.Reset();

@@ -68,6 +68,10 @@ class LaserMcl {
   // only that share of the particles (drawn at random) moves there. Weights uniform.
   void InitializeAround(double x, double y, double theta, double radius_m, double half_angle_rad,
                         double fraction = 1.0);
+  // The same around several hypotheses: each moved particle goes to hypothesis k with
+  // probability weight_k / sum of weights (one hypothesis: exactly the call above).
+  void InitializeAround(const std::vector<PoseHypothesis>& hypotheses, double radius_m, double half_angle_rad,
+                        double fraction = 1.0);
   void PredictOdometry(const OdomSample& previous, const OdomSample& current);
   // Weights from one scan; false (nothing changed) when it has no valid beam.
   bool Update(const LaserScan& scan);

@@ -16,6 +16,13 @@ struct PoseEstimate {
   double position_spread_m = 0;  // weighted std of particle positions
 };
 
+// One guess of where the robot is (a relocalizer's mode), with its share of the
+// particles when a filter is seeded around several.
+struct PoseHypothesis {
+  double x = 0, y = 0, theta = 0;
+  double weight = 1;
+};
+
 // Probabilistic Robotics Table 5.6 (sample_motion_model_odometry): the motion between
 // two odometry-frame poses applied to each particle with noise alpha1..alpha4.
 struct OdometryNoise {

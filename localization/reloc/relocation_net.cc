@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -14,8 +15,13 @@ namespace {
 
 constexpr const char* kFormat = "semloc-relocation-net-1";
 
+constexpr int kMaxModes = 64;
+constexpr int kModeOutputs = 5;  // logit, x, y, cos, sin
+// Relaxed winner-takes-all: the share of the loss spread over the modes that did not win.
+constexpr double kLoserShare = 0.05;
+
 struct Net : torch::nn::Module {
-  Net(int channels, int size_px, int scenes) {
+  Net(int channels, int size_px, int scenes, int modes) {
     const int widths[5] = {64, 128, 192, 128, 64};
     const int kernels[5] = {7, 5, 5, 3, 3};
     int in = channels, size = size_px;
@@ -33,8 +39,15 @@ struct Net : torch::nn::Module {
     fc1 = register_module("fc1", torch::nn::Linear(flat, 256));
     fc2 = register_module("fc2", torch::nn::Linear(256, 128));
     fc3 = register_module("fc3", torch::nn::Linear(128, 64));
-    pose = register_module("pose", torch::nn::Linear(64, 4));
+    pose = register_module("pose", torch::nn::Linear(64, modes == 1 ? 4 : modes * kModeOutputs));
     scene = register_module("scene", torch::nn::Linear(64, std::max(1, scenes)));
+    if (modes > 1) {
+      // Modes that start alike win alike: the biases spread their positions over the scene.
+      torch::NoGradGuard no_grad;
+      const torch::Tensor b = pose->bias.view({modes, kModeOutputs});
+      b.select(1, 1).uniform_(-0.8, 0.8);
+      b.select(1, 2).uniform_(-0.8, 0.8);
+    }
   }
   std::pair<torch::Tensor, torch::Tensor> forward(torch::Tensor x) {
     for (size_t i = 0; i < conv.size(); ++i) {
@@ -51,12 +64,65 @@ struct Net : torch::nn::Module {
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, fc3{nullptr}, pose{nullptr}, scene{nullptr};
 };
 
+// The K-mode head's output [B, K * 5] as per-mode tensors.
+struct Modes {
+  torch::Tensor logits;     // [B, K]: which mode is nearest the truth
+  torch::Tensor position;   // [B, K, 2]
+  torch::Tensor direction;  // [B, K, 2] (cos, sin), not normalised, as the regressor's
+};
+
+Modes SplitModes(const torch::Tensor& out, int modes) {
+  using torch::indexing::Slice;
+  const torch::Tensor o = out.view({-1, modes, kModeOutputs});
+  return {o.select(2, 0), o.index({Slice(), Slice(), Slice(1, 3)}), o.index({Slice(), Slice(), Slice(3, 5)})};
+}
+
+// Multiple-hypothesis prediction (Rupprecht et al., ICCV 2017): each mode's error is the
+// seed's loss, position + beta * orientation; the mode nearest the truth (the winner)
+// takes 1 - kLoserShare of the loss and the others share the rest (so none is left
+// behind), and the logits learn by cross-entropy which mode wins -- the weights the
+// filter is seeded with.
+torch::Tensor ModesLoss(const Modes& m, const torch::Tensor& pose, double beta, double gamma) {
+  using torch::indexing::Slice;
+  const torch::Tensor p = pose.index({Slice(), Slice(0, 2)}).unsqueeze(1);
+  const torch::Tensor u = pose.index({Slice(), Slice(2, 4)}).unsqueeze(1);
+  const torch::Tensor error = (p - m.position).pow(2).sum(2) + beta * (u - m.direction).pow(2).sum(2);  // [B, K]
+  const torch::Tensor winner = error.argmin(1);
+  const int64_t k = error.size(1);
+  const torch::Tensor share =
+      torch::full_like(error, kLoserShare / (k - 1)).scatter_(1, winner.unsqueeze(1), 1 - kLoserShare);
+  return (share * error).sum(1).mean() + gamma * torch::nn::functional::cross_entropy(m.logits, winner);
+}
+
 }  // namespace
+
+std::vector<PoseHypothesis> SeedingModes(const RelocPrediction& p, double min_weight) {
+  std::vector<PoseHypothesis> out;
+  double total = 0;
+  for (size_t k = 0; k < p.modes.size(); ++k) {
+    if (k > 0 && p.modes[k].weight < min_weight) continue;
+    out.push_back(p.modes[k]);
+    total += p.modes[k].weight;
+  }
+  if (out.empty()) return {PoseHypothesis{p.x, p.y, p.theta, 1.0}};
+  for (PoseHypothesis& h : out) h.weight = total > 0 ? h.weight / total : 1.0 / out.size();
+  return out;
+}
 
 struct RelocationNet::Impl {
   LaserImageOptions image;
   std::vector<SceneBounds> scenes;
+  int modes = 1;
   std::shared_ptr<Net> net;
+
+  // Normalised (x, y) of each sample's strongest mode, [B, 2].
+  torch::Tensor StrongestPosition(const torch::Tensor& out) const {
+    using torch::indexing::Slice;
+    if (modes == 1) return out.index({Slice(), Slice(0, 2)});
+    const Modes m = SplitModes(out, modes);
+    const torch::Tensor best = m.logits.argmax(1).view({-1, 1, 1}).expand({-1, 1, 2});
+    return m.position.gather(1, best).squeeze(1);
+  }
 
   // Targets normalised to [-1, 1] by the scene's extent.
   double Scale(int s) const {
@@ -95,8 +161,12 @@ struct RelocationNet::Impl {
 
 RelocationNet::RelocationNet(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-RelocationNet::RelocationNet(const LaserImageOptions& image, std::vector<SceneBounds> scenes, uint64_t seed)
+RelocationNet::RelocationNet(const LaserImageOptions& image, std::vector<SceneBounds> scenes, uint64_t seed,
+                             int modes)
     : impl_(std::make_unique<Impl>()) {
+  if (modes < 1 || modes > kMaxModes) {
+    throw InputError("<relocation net>", 0, "modes: expected 1 to " + std::to_string(kMaxModes));
+  }
   if (!ValidLaserImageChannels(image.channels)) {
     throw InputError("<relocation net>", 0, "channels: expected 3, 6, 12 or 18");
   }
@@ -104,7 +174,8 @@ RelocationNet::RelocationNet(const LaserImageOptions& image, std::vector<SceneBo
   torch::manual_seed(seed);
   impl_->image = image;
   impl_->scenes = std::move(scenes);
-  impl_->net = std::make_shared<Net>(image.channels, image.size_px, static_cast<int>(impl_->scenes.size()));
+  impl_->modes = modes;
+  impl_->net = std::make_shared<Net>(image.channels, image.size_px, static_cast<int>(impl_->scenes.size()), modes);
 }
 
 RelocationNet::~RelocationNet() = default;
@@ -113,6 +184,7 @@ RelocationNet& RelocationNet::operator=(RelocationNet&&) noexcept = default;
 
 const LaserImageOptions& RelocationNet::image_options() const { return impl_->image; }
 const std::vector<SceneBounds>& RelocationNet::scenes() const { return impl_->scenes; }
+int RelocationNet::modes() const { return impl_->modes; }
 
 int64_t RelocationNet::parameter_count() const {
   int64_t n = 0;
@@ -130,6 +202,7 @@ void RelocationNet::Save(const std::string& path) const {
   archive.write("size_px", c10::IValue(static_cast<int64_t>(impl_->image.size_px)));
   archive.write("m_per_px", c10::IValue(impl_->image.m_per_px));
   archive.write("canonical", c10::IValue(impl_->image.canonical));
+  archive.write("modes", c10::IValue(static_cast<int64_t>(impl_->modes)));
   std::string names;
   torch::Tensor bounds = torch::empty({static_cast<int64_t>(impl_->scenes.size()), 4}, torch::kDouble);
   for (size_t s = 0; s < impl_->scenes.size(); ++s) {
@@ -165,14 +238,17 @@ RelocationNet RelocationNet::Load(const std::string& path) {
     archive.read("m_per_px", m_per_px);
     c10::IValue canonical;
     if (archive.try_read("canonical", canonical)) impl->image.canonical = canonical.toBool();
+    c10::IValue modes;  // absent in the models written before the K-mode head: 1
+    if (archive.try_read("modes", modes)) impl->modes = static_cast<int>(modes.toInt());
     archive.read("scene_names", names);
     torch::Tensor bounds;
     archive.read("scene_bounds", bounds, /*is_buffer=*/true);
     impl->image.channels = static_cast<int>(channels.toInt());
     impl->image.size_px = static_cast<int>(size_px.toInt());
     impl->image.m_per_px = m_per_px.toDouble();
-    if (!ValidLaserImageChannels(impl->image.channels) || impl->image.size_px < 8) {
-      throw InputError(path, 0, "model metadata: bad channels or image size");
+    if (!ValidLaserImageChannels(impl->image.channels) || impl->image.size_px < 8 || impl->modes < 1 ||
+        impl->modes > kMaxModes) {
+      throw InputError(path, 0, "model metadata: bad channels, image size or modes");
     }
     std::stringstream ss(names.toStringRef());
     for (std::string name; std::getline(ss, name);) impl->scenes.push_back({name});
@@ -184,7 +260,8 @@ RelocationNet RelocationNet::Load(const std::string& path) {
       impl->scenes[s].x_min = b[s][0], impl->scenes[s].x_max = b[s][1];
       impl->scenes[s].y_min = b[s][2], impl->scenes[s].y_max = b[s][3];
     }
-    impl->net = std::make_shared<Net>(impl->image.channels, impl->image.size_px, static_cast<int>(impl->scenes.size()));
+    impl->net = std::make_shared<Net>(impl->image.channels, impl->image.size_px, static_cast<int>(impl->scenes.size()),
+                                      impl->modes);
     impl->net->load(archive);
   } catch (const c10::Error& e) {
     throw InputError(path, 0, std::string("truncated or damaged model file: ") + e.what_without_backtrace());
@@ -205,6 +282,11 @@ std::vector<RelocEpoch> RelocationNet::Train(std::vector<RelocSample> train,
   auto loss_of = [&](const torch::Tensor& out, const torch::Tensor& scene_logits, const torch::Tensor& pose,
                      const torch::Tensor& scene) {
     using torch::indexing::Slice;
+    if (impl_->modes > 1) {
+      torch::Tensor loss = ModesLoss(SplitModes(out, impl_->modes), pose, o.beta, o.gamma);
+      if (impl_->scenes.size() > 1) loss = loss + o.gamma * torch::nn::functional::cross_entropy(scene_logits, scene);
+      return loss;
+    }
     const torch::Tensor position = (out.index({Slice(), Slice(0, 2)}) - pose.index({Slice(), Slice(0, 2)}))
                                        .pow(2).sum(1).mean();
     const torch::Tensor orientation = (out.index({Slice(), Slice(2, 4)}) - pose.index({Slice(), Slice(2, 4)}))
@@ -249,7 +331,8 @@ std::vector<RelocEpoch> RelocationNet::Train(std::vector<RelocSample> train,
         const torch::Tensor x = impl_->Batch(validation, index, &pose, &scene);
         const auto [out, logits] = net.forward(x);
         vloss += loss_of(out, logits, pose, scene).item<double>() * index.size();
-        auto po = out.accessor<float, 2>();
+        const torch::Tensor strongest = impl_->StrongestPosition(out).contiguous();
+        auto po = strongest.accessor<float, 2>();
         auto pt = pose.accessor<float, 2>();
         for (size_t k = 0; k < index.size(); ++k) {
           const double scale = impl_->Scale(validation[index[k]].scene);
@@ -284,12 +367,30 @@ RelocPrediction RelocationNet::Predict(const std::vector<float>& image, double r
   RelocPrediction p;
   p.scene = static_cast<int>(prob.argmax(1).item<int64_t>());
   p.scene_probability = prob[0][p.scene].item<double>();
-  auto o = out.accessor<float, 2>();
   const auto [cx, cy] = impl_->Centre(p.scene);
   const double scale = impl_->Scale(p.scene);
-  p.x = cx + scale * o[0][0];
-  p.y = cy + scale * o[0][1];
-  p.theta = std::remainder(std::atan2(o[0][3], o[0][2]) - rotation, 2 * M_PI);
+  if (impl_->modes == 1) {
+    auto o = out.accessor<float, 2>();
+    p.modes.push_back({cx + scale * o[0][0], cy + scale * o[0][1],
+                       std::remainder(std::atan2(o[0][3], o[0][2]) - rotation, 2 * M_PI), 1.0});
+  } else {
+    const Modes m = SplitModes(out, impl_->modes);
+    const torch::Tensor w = torch::softmax(m.logits[0], 0).contiguous(), pos = m.position[0].contiguous(),
+                        dir = m.direction[0].contiguous();
+    auto wa = w.accessor<float, 1>();
+    auto pa = pos.accessor<float, 2>();
+    auto da = dir.accessor<float, 2>();
+    for (int k = 0; k < impl_->modes; ++k) {
+      p.modes.push_back({cx + scale * pa[k][0], cy + scale * pa[k][1],
+                         std::remainder(std::atan2(da[k][1], da[k][0]) - rotation, 2 * M_PI), wa[k]});
+    }
+    // Strongest first; ties keep the head's order (stable).
+    std::stable_sort(p.modes.begin(), p.modes.end(),
+                     [](const PoseHypothesis& a, const PoseHypothesis& b) { return a.weight > b.weight; });
+  }
+  p.x = p.modes[0].x;
+  p.y = p.modes[0].y;
+  p.theta = p.modes[0].theta;
   return p;
 }
 

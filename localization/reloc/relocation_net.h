@@ -6,6 +6,16 @@
 // multi-scene training). Positions are regressed normalised by each scene's extent.
 // Loss: position error + beta * orientation error (+ gamma * scene cross-entropy).
 //
+// Not in the seed: with modes = K > 1 the pose head answers K weighted modes
+// (multiple-hypothesis prediction, Rupprecht et al., ICCV 2017). A least-squares
+// regressor answers an ambiguous scan (look-alike rooms) with the mean of the places it
+// could be, which is none of them. Here each mode's error is the seed's loss; the mode
+// nearest the truth takes 95 % of the loss and the others share 5 % (relaxed
+// winner-takes-all, so no mode is left behind), and K logits learn by cross-entropy
+// (weight gamma) which mode wins. The particle filter is then seeded around every mode
+// of some weight, particles in proportion to the weights (SeedingModes,
+// LaserMcl::InitializeAround). K = 1 is exactly the seed's regressor.
+//
 // libtorch stays behind this header (pimpl): nothing outside localization/reloc/
 // includes torch. Saved with torch's own serialization (an archive holding the
 // parameters and the metadata needed to rebuild the network).
@@ -16,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "localization/mcl/particles.h"
 #include "localization/reloc/laser_image.h"
 
 namespace semloc {
@@ -34,10 +45,15 @@ struct RelocSample {
 };
 
 struct RelocPrediction {
-  double x = 0, y = 0, theta = 0;
+  double x = 0, y = 0, theta = 0;  // the strongest mode
   int scene = 0;
   double scene_probability = 1;
+  std::vector<PoseHypothesis> modes;  // strongest first, weights summing to 1 (one for K = 1)
 };
+
+// The modes worth seeding a filter around: those of weight >= min_weight (the strongest
+// always), weights renormalised to sum to 1.
+std::vector<PoseHypothesis> SeedingModes(const RelocPrediction& p, double min_weight);
 
 struct RelocTrainOptions {
   int epochs = 10;
@@ -52,13 +68,14 @@ struct RelocTrainOptions {
 struct RelocEpoch {
   int epoch = 0;
   double train_loss = 0, validation_loss = 0;
-  double validation_position_error_m = 0;  // mean over the validation samples
+  double validation_position_error_m = 0;  // mean over the validation samples (strongest mode)
   double seconds = 0;
 };
 
 class RelocationNet {
  public:
-  RelocationNet(const LaserImageOptions& image, std::vector<SceneBounds> scenes, uint64_t seed = 1);
+  // modes: 1 = the seed's regressor, K > 1 = a mixture density head of K modes.
+  RelocationNet(const LaserImageOptions& image, std::vector<SceneBounds> scenes, uint64_t seed = 1, int modes = 1);
   ~RelocationNet();
   RelocationNet(RelocationNet&&) noexcept;
   RelocationNet& operator=(RelocationNet&&) noexcept;
@@ -82,6 +99,7 @@ class RelocationNet {
 
   const LaserImageOptions& image_options() const;
   const std::vector<SceneBounds>& scenes() const;
+  int modes() const;
   int64_t parameter_count() const;
 
  private:
