@@ -90,7 +90,9 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--radius", eval.seed_radius_m, "Relo-Net seeding radius, m (default 2)");
   eval_cmd->add_option("--half-angle", eval.seed_half_angle_rad, "Relo-Net seeding half angle, rad (default 0.5)");
   eval_cmd->add_option("--min-mode-weight", eval.min_mode_weight,
-                       "mixture models: seed around every mode at least this heavy (default 0.05)");
+                       "K-mode models: seed around every mode at least this heavy (default 0.05)");
+  eval_cmd->add_option("--queries", eval.queries,
+                       "ask the CNN at this many scans 1 s apart and seed around all their modes (default 1)");
   eval_cmd->add_option("--seed", eval.seed, "seed of the trials (default 1)");
   eval_cmd->add_option("-o,--output", eval.output, "also write the tables (markdown) to this file");
 
@@ -107,7 +109,9 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("--radius", replay.seed_radius_m, "Relo-Net seeding radius, m (default 2)");
   replay_cmd->add_option("--half-angle", replay.seed_half_angle_rad, "Relo-Net seeding half angle, rad (default 0.5)");
   replay_cmd->add_option("--min-mode-weight", replay.min_mode_weight,
-                         "mixture models: seed around every mode at least this heavy (default 0.05)");
+                         "K-mode models: seed around every mode at least this heavy (default 0.05)");
+  replay_cmd->add_option("--queries", replay.queries,
+                         "ask the CNN at this many scans 1 s apart and seed around all their modes (default 1)");
   replay_cmd->add_option("--seed", replay.seed, "seed of the filters (default 1)");
   replay_cmd->add_option("-o,--output", replay.output, "also write the table (markdown) to this file");
 

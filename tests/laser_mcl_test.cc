@@ -121,6 +121,24 @@ TEST_F(LaserMclTest, SeedingAroundAPoseKeepsParticlesInTheRadiusAndWindow) {
   EXPECT_NEAR(mean_r2, 2.0, 0.15);  // uniform over a disc of radius R: E[r^2] = R^2 / 2
 }
 
+TEST(ApplyOdometry, MovesAPoseByTheOdometrysRelativeMotionInItsOwnFrame) {
+  // The odometry drove 1 m forward and turned 0.5 rad (its own frame starts turned by
+  // pi/2); a pose facing +y at (1, 2) therefore ends 1 m further along +y, turned 0.5.
+  const OdomSample from{0.0, 5.0, 5.0, kPi / 2}, to{1.0, 5.0, 6.0, kPi / 2 + 0.5};
+  const PoseHypothesis moved = ApplyOdometry({1.0, 2.0, kPi / 2, 0.3}, from, to);
+  EXPECT_NEAR(moved.x, 1.0, 1e-12);
+  EXPECT_NEAR(moved.y, 3.0, 1e-12);
+  EXPECT_NEAR(moved.theta, kPi / 2 + 0.5, 1e-12);
+  EXPECT_EQ(moved.weight, 0.3);
+  // Sideways motion in the odometry frame is sideways in the pose's frame; turning in
+  // place only turns (and wraps).
+  const PoseHypothesis side = ApplyOdometry({0.0, 0.0, 0.0, 1.0}, {0.0, 0.0, 0.0, 0.0}, {1.0, 0.0, 2.0, 0.0});
+  EXPECT_NEAR(side.y, 2.0, 1e-12);
+  const PoseHypothesis turned = ApplyOdometry({4.0, 4.0, 3.0, 1.0}, {0.0, 1.0, 1.0, 0.0}, {1.0, 1.0, 1.0, 0.5});
+  EXPECT_NEAR(turned.x, 4.0, 1e-12);
+  EXPECT_NEAR(turned.theta, 3.5 - 2 * kPi, 1e-12);
+}
+
 TEST_F(LaserMclTest, SeedingAroundSeveralHypothesesSharesParticlesByWeight) {
   LaserMclOptions options;
   options.particles = 4000;

@@ -296,6 +296,17 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   // Seeded around the true pose, the filter must lock on at every site.
   EXPECT_NE(table.find("| True pose as the seed + particle filter (upper bound) | 4/4 |"), std::string::npos) << table;
   EXPECT_NE(table.find("| A_1 | B_1 |"), std::string::npos);
+  // Several CNN queries: the filter starts at the last; more than the trial holds is an error.
+  eval.queries = 3;
+  ASSERT_EQ(harness::RunRelocEval(eval), 0);
+  {
+    std::ifstream q(eval.output);
+    const std::string t((std::istreambuf_iterator<char>(q)), {});
+    EXPECT_NE(t.find("asked at 3 scans 1 s apart"), std::string::npos) << t;
+  }
+  eval.queries = 7;  // the 7th would be at 6 s: past the 6 s trial
+  EXPECT_THROW(harness::RunRelocEval(eval), InputError);
+  eval.queries = 1;
 
   eval.scenarios = {corridor};
   try {

@@ -254,6 +254,7 @@ struct MethodSettings {
   int particles;
   double radius_m, half_angle_rad;
   double min_mode_weight;
+  int queries;  // CNN queries, 1 s apart
   uint64_t seed;
 };
 
@@ -263,6 +264,7 @@ struct CnnStats {
   int scene_right = 0, scene_total = 0;
   // The truth inside the seeding window of the strongest mode / of some seeded mode.
   int strongest_covers = 0, some_covers = 0;
+  int some_covers_position = 0;  // within the radius, whatever the heading
   int modes_seeded = 0;
 };
 
@@ -279,29 +281,52 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
   const LaserImageOptions& image = net.image_options();
   const size_t need = static_cast<size_t>(ScansForChannels(image.channels));
   if (m == kReloNet) {
-    std::vector<const LaserScan*> ptr;
-    for (size_t i = 0; i < need; ++i) ptr.push_back(&in.scans[i]);
-    const auto t0 = std::chrono::steady_clock::now();
-    double rotation = 0;
-    const std::vector<float> input = LaserImage(ptr, image, &rotation);
-    const RelocPrediction p = net.Predict(input, rotation);
-    cnn->inference_ms.push_back(1000 * Seconds(t0));
-    const Eigen::Vector3d& at = in.truth[need - 1];
-    ++cnn->scene_total;
-    if (p.scene != scene_index) return {};  // the wrong map: a failed trial
-    ++cnn->scene_right;
-    cnn->position_m.push_back(std::hypot(p.x - at.x(), p.y - at.y()));
-    cnn->heading_rad.push_back(std::abs(AngleDiff(p.theta, at.z())));
-    const std::vector<PoseHypothesis> modes = SeedingModes(p, ms.min_mode_weight);
+    // The CNN is asked at `queries` scans 1 s apart, the first as soon as it has its
+    // scans; the filter starts at the last of them, seeded around the modes of every
+    // query carried to that scan by the odometry, each query's weights divided by their
+    // number. One query is the seed's protocol.
+    const size_t step = static_cast<size_t>(std::max(1L, std::lround(in.rate_hz)));
+    const size_t last = need - 1 + static_cast<size_t>(ms.queries - 1) * step;
+    if (last >= in.scans.size()) throw InputError("<command line>", 0, "--queries: more than the trial's scans hold");
+    std::vector<PoseHypothesis> modes;
+    for (int q = 0; q < ms.queries; ++q) {
+      const size_t end = need - 1 + static_cast<size_t>(q) * step;  // the query's newest scan
+      std::vector<const LaserScan*> ptr;
+      for (size_t i = end + 1 - need; i <= end; ++i) ptr.push_back(&in.scans[i]);
+      const auto t0 = std::chrono::steady_clock::now();
+      double rotation = 0;
+      const std::vector<float> input = LaserImage(ptr, image, &rotation);
+      const RelocPrediction p = net.Predict(input, rotation);
+      if (q == 0) {
+        cnn->inference_ms.push_back(1000 * Seconds(t0));
+        const Eigen::Vector3d& at = in.truth[end];
+        ++cnn->scene_total;
+        if (p.scene != scene_index) return {};  // the wrong map: a failed trial
+        ++cnn->scene_right;
+        cnn->position_m.push_back(std::hypot(p.x - at.x(), p.y - at.y()));
+        cnn->heading_rad.push_back(std::abs(AngleDiff(p.theta, at.z())));
+      } else if (p.scene != scene_index) {
+        continue;  // a later query in another map adds nothing
+      }
+      for (PoseHypothesis h : SeedingModes(p, ms.min_mode_weight)) {
+        h = ApplyOdometry(h, in.odom[end], in.odom[last]);
+        h.weight /= ms.queries;
+        modes.push_back(h);
+      }
+    }
+    const Eigen::Vector3d& at = in.truth[last];
     auto covers = [&](const PoseHypothesis& h) {
       return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m &&
              std::abs(AngleDiff(h.theta, at.z())) <= ms.half_angle_rad;
     };
     cnn->strongest_covers += covers(modes[0]);
     cnn->some_covers += std::any_of(modes.begin(), modes.end(), covers);
+    cnn->some_covers_position += std::any_of(modes.begin(), modes.end(), [&](const PoseHypothesis& h) {
+      return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m;
+    });
     cnn->modes_seeded += static_cast<int>(modes.size());
     mcl.InitializeAround(modes, ms.radius_m, ms.half_angle_rad);
-    return RunFilter(&mcl, in.scans, in.odom, in.truth, need - 1, in.rate_hz);
+    return RunFilter(&mcl, in.scans, in.odom, in.truth, last, in.rate_hz);
   }
   if (m == kOracle) {
     // What the particle filter makes of a perfect prediction: seeded the same way around
@@ -325,10 +350,12 @@ void AppendCnnSummary(std::string* t, CnnStats* c, int threads, const MethodSett
              "(laser image + forward pass, %d thread(s); seed: 0.5 s).\n",
           mp, mr, c->scene_right, c->scene_total, 100.0 * c->scene_right / std::max(1, c->scene_total), median_ms,
           threads);
-  AppendF(t, "The truth inside the seeding window (%.1f m, +-%.2f rad) of the strongest mode: %d/%d; of some seeded "
-             "mode: %d/%d (%.2f modes seeded per trial, weight >= %.2f).\n",
+  AppendF(t, "The truth inside the seeding window (%.1f m, +-%.2f rad) of the (first query's) strongest mode: %d/%d; "
+             "of some seeded mode: %d/%d (%.2f modes seeded per trial, weight >= %.2f); within the radius of some seeded mode, "
+             "whatever the heading: %d/%d.\n",
           ms.radius_m, ms.half_angle_rad, c->strongest_covers, c->scene_right, c->some_covers, c->scene_right,
-          static_cast<double>(c->modes_seeded) / std::max(1, c->scene_right), ms.min_mode_weight);
+          static_cast<double>(c->modes_seeded) / std::max(1, c->scene_right), ms.min_mode_weight,
+          c->some_covers_position, c->scene_right);
 }
 
 // The scenarios' scenes, which must be the model's scenes in order.
@@ -392,8 +419,8 @@ int RunRelocTrain(const RelocTrainArgs& a) {
 }
 
 int RunRelocEval(const RelocEvalArgs& a) {
-  if (a.sites < 1 || a.trials < 1 || a.trial_s <= 0 || a.particles < 1) {
-    throw InputError("<command line>", 0, "--sites, --trials, --trial-s and --particles: expected > 0");
+  if (a.sites < 1 || a.trials < 1 || a.trial_s <= 0 || a.particles < 1 || a.queries < 1) {
+    throw InputError("<command line>", 0, "--sites, --trials, --trial-s, --particles and --queries: expected > 0");
   }
   const RelocationNet net = RelocationNet::Load(a.model);
   SetTorchThreads(a.threads);
@@ -404,10 +431,16 @@ int RunRelocEval(const RelocEvalArgs& a) {
               "0.5 rad/s for %.0f s; %d particles per filter; success = within 0.5 m and 10 deg over the last second. "
               "Relo-Net seeds within %.1f m and +-%.2f rad of its prediction%s. Model %s (%d channels, %d mode(s)).\n\n",
           a.sites, a.trials, a.trial_s, a.particles, a.seed_radius_m, a.seed_half_angle_rad,
-          net.modes() > 1 ? " (of each mode of weight >= min-mode-weight, particles in proportion to the weights)" : "",
+          net.modes() > 1 || a.queries > 1
+              ? " (of each mode of weight >= min-mode-weight, particles in proportion to the weights)" : "",
           a.model.c_str(), image.channels, net.modes());
+  if (a.queries > 1) {
+    AppendF(&t, "The CNN is asked at %d scans 1 s apart; the filter starts at the last, seeded around the modes of all of "
+                "them carried there by the odometry.\n\n", a.queries);
+  }
   CnnStats cnn;
-  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.min_mode_weight, a.seed};
+  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.min_mode_weight, a.queries,
+                                a.seed};
   for (size_t si = 0; si < scenes.size(); ++si) {
     const Scene& sc = *scenes[si];
     const double rate = sc.scenario.sensors.laser.rate_hz;
@@ -470,8 +503,8 @@ int RunRelocEval(const RelocEvalArgs& a) {
 }
 
 int RunRelocReplay(const RelocReplayArgs& a) {
-  if (a.kidnaps < 1 || a.scans < 2 || a.particles < 1) {
-    throw InputError("<command line>", 0, "--kidnaps, --particles: expected >= 1; --scans: expected >= 2");
+  if (a.kidnaps < 1 || a.scans < 2 || a.particles < 1 || a.queries < 1) {
+    throw InputError("<command line>", 0, "--kidnaps, --particles, --queries: expected >= 1; --scans: expected >= 2");
   }
   const RelocationNet net = RelocationNet::Load(a.model);
   SetTorchThreads(a.threads);
@@ -507,7 +540,8 @@ int RunRelocReplay(const RelocReplayArgs& a) {
           a.dataset.c_str(), a.scene.c_str(), n, rate, a.kidnaps, a.scans, a.scans / rate, a.particles,
           a.model.c_str());
   CnnStats cnn;
-  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.min_mode_weight, a.seed};
+  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.min_mode_weight, a.queries,
+                                a.seed};
   std::vector<int> success(kMethods, 0);
   std::vector<std::vector<double>> converged(kMethods);
   for (int j = 0; j < a.kidnaps; ++j) {

@@ -46,7 +46,9 @@ struct RelocEvalArgs {
   int particles = 5000;
   double seed_radius_m = 2.0;      // Relo-Net: particles within this radius of the prediction
   double seed_half_angle_rad = 0.5;  // and within +- this of its heading
-  double min_mode_weight = 0.05;     // mixture models: every mode this heavy gets particles
+  double min_mode_weight = 0.05;     // K-mode models: every mode this heavy gets particles
+  // CNN queries 1 s apart, their modes pooled (1: the seed's single prediction).
+  int queries = 1;
   int threads = 1;        // libtorch threads for inference
   std::string output;     // also write the tables (markdown)
   uint64_t seed = 1;
@@ -68,6 +70,7 @@ struct RelocReplayArgs {
   double seed_radius_m = 2.0;
   double seed_half_angle_rad = 0.5;
   double min_mode_weight = 0.05;
+  int queries = 1;
   int threads = 1;
   std::string output;
   uint64_t seed = 1;

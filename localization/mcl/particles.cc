@@ -12,6 +12,14 @@
 
 namespace semloc {
 
+PoseHypothesis ApplyOdometry(const PoseHypothesis& h, const OdomSample& from, const OdomSample& to) {
+  const double dx = to.x - from.x, dy = to.y - from.y;
+  const double c = std::cos(from.theta), s = std::sin(from.theta);
+  const double fx = c * dx + s * dy, fy = -s * dx + c * dy;  // in from's frame
+  const double ch = std::cos(h.theta), sh = std::sin(h.theta);
+  return {h.x + ch * fx - sh * fy, h.y + sh * fx + ch * fy, WrapAngle(h.theta + to.theta - from.theta), h.weight};
+}
+
 void SampleOdometryMotion(const OdomSample& a, const OdomSample& b, const OdometryNoise& o, Rng* rng,
                           std::vector<double>* x, std::vector<double>* y, std::vector<double>* theta) {
   const double dx = b.x - a.x, dy = b.y - a.y;

@@ -31,6 +31,10 @@ struct OdometryNoise {
 void SampleOdometryMotion(const OdomSample& previous, const OdomSample& current, const OdometryNoise& noise,
                           Rng* rng, std::vector<double>* x, std::vector<double>* y, std::vector<double>* theta);
 
+// A pose at odometry sample `from` moved by the odometry's motion up to `to` (no noise):
+// the relative motion in from's frame applied in the pose's frame. The weight is kept.
+PoseHypothesis ApplyOdometry(const PoseHypothesis& pose, const OdomSample& from, const OdomSample& to);
+
 double EffectiveSampleSize(const std::vector<double>& w);
 
 // Runs body(begin, end) over [0, n) split into `threads` contiguous blocks on a
