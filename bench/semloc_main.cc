@@ -87,6 +87,8 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--trials", eval.trials, "trials per site and method (default 10)");
   eval_cmd->add_option("--trial-s", eval.trial_s, "seconds of rotating in place per trial (default 15)");
   eval_cmd->add_option("--particles", eval.particles, "particles of every filter (default 5000)");
+  eval_cmd->add_option("--initial-particles", eval.initial_particles,
+                       "every filter takes its first scan with this many, then keeps --particles (default: no more)");
   eval_cmd->add_option("--radius", eval.seed_radius_m, "Relo-Net seeding radius, m (default 2)");
   eval_cmd->add_option("--half-angle", eval.seed_half_angle_rad, "Relo-Net seeding half angle, rad (default 0.5)");
   eval_cmd->add_option("--min-mode-weight", eval.min_mode_weight,
@@ -106,6 +108,8 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("--kidnaps", replay.kidnaps, "evenly spaced kidnaps (default 20)");
   replay_cmd->add_option("--scans", replay.scans, "scans per trial (default 45)");
   replay_cmd->add_option("--particles", replay.particles, "particles of every filter (default 5000)");
+  replay_cmd->add_option("--initial-particles", replay.initial_particles,
+                         "every filter takes its first scan with this many, then keeps --particles (default: no more)");
   replay_cmd->add_option("--radius", replay.seed_radius_m, "Relo-Net seeding radius, m (default 2)");
   replay_cmd->add_option("--half-angle", replay.seed_half_angle_rad, "Relo-Net seeding half angle, rad (default 0.5)");
   replay_cmd->add_option("--min-mode-weight", replay.min_mode_weight,

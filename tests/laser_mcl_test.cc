@@ -121,6 +121,37 @@ TEST_F(LaserMclTest, SeedingAroundAPoseKeepsParticlesInTheRadiusAndWindow) {
   EXPECT_NEAR(mean_r2, 2.0, 0.15);  // uniform over a disc of radius R: E[r^2] = R^2 / 2
 }
 
+TEST_F(LaserMclTest, ResampleToKeepsTheWeightedParticlesAtAnyCount) {
+  // 20 000 particles in two clouds, 500 kept: the count changes, weights are uniform
+  // again and the kept particles come from the clouds in proportion to their weight.
+  LaserMclOptions options;
+  options.particles = 20000;
+  LaserMcl mcl(grid_, options);
+  mcl.InitializeAround({PoseHypothesis{3.0, 3.0, 0.0, 1.0}, PoseHypothesis{8.0, 6.0, 2.0, 1.0}}, 0.5, 0.1);
+  std::vector<double> mass(2, 0);
+  for (int i = 0; i < mcl.size(); ++i) mass[mcl.x()[i] < 5.5 ? 0 : 1] += 1.0 / mcl.size();
+  mcl.ResampleTo(500);
+  ASSERT_EQ(mcl.size(), 500);
+  EXPECT_EQ(mcl.weights().size(), 500u);
+  EXPECT_DOUBLE_EQ(mcl.weights()[123], 1.0 / 500);
+  int first = 0;
+  for (int i = 0; i < mcl.size(); ++i) first += mcl.x()[i] < 5.5;
+  EXPECT_NEAR(first, 500 * mass[0], 45);  // the clouds' particles are interleaved: 4 sd of a binomial
+  for (int i = 0; i < mcl.size(); ++i) {
+    EXPECT_TRUE(std::hypot(mcl.x()[i] - 3.0, mcl.y()[i] - 3.0) <= 0.5 + 1e-9 ||
+                std::hypot(mcl.x()[i] - 8.0, mcl.y()[i] - 6.0) <= 0.5 + 1e-9);
+  }
+  // The filter goes on at its new size.
+  LaserScan scan;
+  scan.angle_min = -1.0;
+  scan.angle_increment = 0.05;
+  scan.range_max = 30;
+  scan.ranges.assign(41, 2.0f);
+  EXPECT_TRUE(mcl.Update(scan));
+  EXPECT_EQ(mcl.size(), 500);
+  EXPECT_THROW(mcl.ResampleTo(0), std::invalid_argument);
+}
+
 TEST(ApplyOdometry, MovesAPoseByTheOdometrysRelativeMotionInItsOwnFrame) {
   // The odometry drove 1 m forward and turned 0.5 rad (its own frame starts turned by
   // pi/2); a pose facing +y at (1, 2) therefore ends 1 m further along +y, turned 0.5.

@@ -223,16 +223,21 @@ bool Within(const PoseEstimate& e, const Eigen::Vector3d& truth) {
 }
 
 // Runs one filter over a trial's scans; the filter starts at scan `start` (already
-// initialised by the caller). Success: within 0.5 m and 10 degrees for the last second.
+// initialised by the caller) and, when it holds more than `keep` particles, keeps `keep`
+// of them after its first scan. Success: within 0.5 m and 10 degrees for the last second.
 TrialOutcome RunFilter(LaserMcl* mcl, const std::vector<LaserScan>& scans, const std::vector<OdomSample>& odom,
-                       const std::vector<Eigen::Vector3d>& truth, size_t start, double rate_hz) {
+                       const std::vector<Eigen::Vector3d>& truth, size_t start, double rate_hz, int keep) {
   TrialOutcome out;
   const size_t hold = static_cast<size_t>(std::ceil(rate_hz));
   std::vector<char> ok(scans.size(), 0);
   for (size_t k = start; k < scans.size(); ++k) {
     if (k > start) mcl->PredictOdometry(odom[k - 1], odom[k]);
     mcl->Update(scans[k]);
-    mcl->ResampleIfNeeded();
+    if (mcl->size() > keep) {
+      mcl->ResampleTo(keep);
+    } else {
+      mcl->ResampleIfNeeded();
+    }
     ok[k] = Within(mcl->Estimate(), truth[k]);
   }
   size_t first_good = scans.size();
@@ -252,6 +257,7 @@ struct TrialInput {
 
 struct MethodSettings {
   int particles;
+  int initial_particles;  // at the first scan (>= particles)
   double radius_m, half_angle_rad;
   double min_mode_weight;
   int queries;  // CNN queries, 1 s apart
@@ -273,7 +279,7 @@ struct CnnStats {
 TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialInput& in, const RelocationNet& net,
                        const MethodSettings& ms, const std::string& stream, CnnStats* cnn) {
   LaserMclOptions o;
-  o.particles = ms.particles;
+  o.particles = std::max(ms.particles, ms.initial_particles);
   o.field.range_max_m = sc.scenario.sensors.laser.range_max_m;
   o.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
   if (m == kAugmented) o.alpha_slow = 0.001, o.alpha_fast = 0.1;
@@ -326,17 +332,23 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
     });
     cnn->modes_seeded += static_cast<int>(modes.size());
     mcl.InitializeAround(modes, ms.radius_m, ms.half_angle_rad);
-    return RunFilter(&mcl, in.scans, in.odom, in.truth, last, in.rate_hz);
+    return RunFilter(&mcl, in.scans, in.odom, in.truth, last, in.rate_hz, ms.particles);
   }
   if (m == kOracle) {
     // What the particle filter makes of a perfect prediction: seeded the same way around
     // the true pose.
     const Eigen::Vector3d& at = in.truth[need - 1];
     mcl.InitializeAround(at.x(), at.y(), at.z(), ms.radius_m, ms.half_angle_rad);
-    return RunFilter(&mcl, in.scans, in.odom, in.truth, need - 1, in.rate_hz);
+    return RunFilter(&mcl, in.scans, in.odom, in.truth, need - 1, in.rate_hz, ms.particles);
   }
   mcl.InitializeUniform();
-  return RunFilter(&mcl, in.scans, in.odom, in.truth, 0, in.rate_hz);
+  return RunFilter(&mcl, in.scans, in.odom, in.truth, 0, in.rate_hz, ms.particles);
+}
+
+void AppendInitialParticles(std::string* t, int particles, int initial) {
+  if (initial > particles) {
+    AppendF(t, "Every filter takes its first scan with %d particles and keeps %d of them.\n\n", initial, particles);
+  }
 }
 
 void AppendCnnSummary(std::string* t, CnnStats* c, int threads, const MethodSettings& ms) {
@@ -438,9 +450,10 @@ int RunRelocEval(const RelocEvalArgs& a) {
     AppendF(&t, "The CNN is asked at %d scans 1 s apart; the filter starts at the last, seeded around the modes of all of "
                 "them carried there by the odometry.\n\n", a.queries);
   }
+  AppendInitialParticles(&t, a.particles, a.initial_particles);
   CnnStats cnn;
-  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.min_mode_weight, a.queries,
-                                a.seed};
+  const MethodSettings settings{a.particles, std::max(a.particles, a.initial_particles), a.seed_radius_m,
+                                a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
   for (size_t si = 0; si < scenes.size(); ++si) {
     const Scene& sc = *scenes[si];
     const double rate = sc.scenario.sensors.laser.rate_hz;
@@ -539,9 +552,10 @@ int RunRelocReplay(const RelocReplayArgs& a) {
               "within 0.5 m and 10 deg over the last second. Model %s.\n\n",
           a.dataset.c_str(), a.scene.c_str(), n, rate, a.kidnaps, a.scans, a.scans / rate, a.particles,
           a.model.c_str());
+  AppendInitialParticles(&t, a.particles, a.initial_particles);
   CnnStats cnn;
-  const MethodSettings settings{a.particles, a.seed_radius_m, a.seed_half_angle_rad, a.min_mode_weight, a.queries,
-                                a.seed};
+  const MethodSettings settings{a.particles, std::max(a.particles, a.initial_particles), a.seed_radius_m,
+                                a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
   std::vector<int> success(kMethods, 0);
   std::vector<std::vector<double>> converged(kMethods);
   for (int j = 0; j < a.kidnaps; ++j) {

@@ -44,6 +44,9 @@ struct RelocEvalArgs {
   int trials = 10;        // per site and method
   double trial_s = 15;    // rotating in place at 0.5 rad/s, laser at its rate
   int particles = 5000;
+  // Every filter takes its first scan with this many particles and keeps `particles`
+  // (0: no more than `particles`).
+  int initial_particles = 0;
   double seed_radius_m = 2.0;      // Relo-Net: particles within this radius of the prediction
   double seed_half_angle_rad = 0.5;  // and within +- this of its heading
   double min_mode_weight = 0.05;     // K-mode models: every mode this heavy gets particles
@@ -67,6 +70,7 @@ struct RelocReplayArgs {
   int kidnaps = 20;
   int scans = 45;  // per trial (10 s at the Freiburg log's 4.5 scans/s)
   int particles = 5000;
+  int initial_particles = 0;
   double seed_radius_m = 2.0;
   double seed_half_angle_rad = 0.5;
   double min_mode_weight = 0.05;

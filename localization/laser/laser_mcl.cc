@@ -161,18 +161,24 @@ bool LaserMcl::Update(const LaserScan& scan) {
 bool LaserMcl::ResampleIfNeeded() {
   if (EffectiveSampleSize(w_) >= options_.resample_ess * size()) return false;
   const double inject = augmented_.InjectionProbability();
-  SystematicResample(w_, &rng_, &resample_index_);
+  ResampleTo(size());
+  for (int i = 0; i < size(); ++i)
+    if (inject > 0 && rng_.Uniform() < inject) SampleFree(i);
+  return true;
+}
+
+void LaserMcl::ResampleTo(int n) {
+  if (n < 1) throw std::invalid_argument("LaserMcl::ResampleTo: expected n >= 1");
+  SystematicResample(w_, &rng_, &resample_index_, n);
   std::vector<double>&x = scratch_[0], &y = scratch_[1], &th = scratch_[2];  // no allocation once grown
-  x.resize(size()), y.resize(size()), th.resize(size());
-  for (int i = 0; i < size(); ++i) {
+  x.resize(n), y.resize(n), th.resize(n);
+  for (int i = 0; i < n; ++i) {
     const int j = resample_index_[i];
     x[i] = x_[j], y[i] = y_[j], th[i] = theta_[j];
   }
   x_.swap(x), y_.swap(y), theta_.swap(th);
-  for (int i = 0; i < size(); ++i)
-    if (inject > 0 && rng_.Uniform() < inject) SampleFree(i);
-  std::fill(w_.begin(), w_.end(), 1.0 / size());
-  return true;
+  w_.assign(n, 1.0 / n);
+  log_w_.resize(n);
 }
 
 PoseEstimate LaserMcl::Estimate() const {

@@ -76,6 +76,9 @@ class LaserMcl {
   // Weights from one scan; false (nothing changed) when it has no valid beam.
   bool Update(const LaserScan& scan);
   bool ResampleIfNeeded();
+  // Systematic resampling to n particles, whatever the ESS (n may differ from size()):
+  // a filter can take its first scan with many particles and keep n of them.
+  void ResampleTo(int n);
   PoseEstimate Estimate() const;
   // Geometric-mean per-beam likelihood of the last update, weighted over particles:
   // a falling value says the robot may have been kidnapped.

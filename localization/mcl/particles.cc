@@ -130,12 +130,16 @@ double EffectiveSampleSize(const std::vector<double>& w) {
 }
 
 void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices) {
+  SystematicResample(w, rng, indices, static_cast<int>(w.size()));
+}
+
+void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices, int count) {
   const int n = static_cast<int>(w.size());
-  indices->resize(n);
-  const double step = 1.0 / n;
+  indices->resize(count);
+  const double step = 1.0 / count;
   double u = rng->Uniform(0, step), c = w[0];
   int j = 0;
-  for (int i = 0; i < n; ++i, u += step) {
+  for (int i = 0; i < count; ++i, u += step) {
     while (u > c && j < n - 1) c += w[++j];
     (*indices)[i] = j;
   }

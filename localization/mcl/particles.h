@@ -43,8 +43,10 @@ double EffectiveSampleSize(const std::vector<double>& w);
 // independent: the result is the same for any thread count.
 void ParallelBlocks(int n, int threads, const std::function<void(int, int)>& body);
 
-// Systematic (low-variance) resampling: indices of the particles to keep, n of them.
+// Systematic (low-variance) resampling: indices of the particles to keep, n of them
+// (count of them with the second form).
 void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices);
+void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices, int count);
 
 // Normalises w from log-weights (max-shifted); uniform when they are all -inf or NaN.
 // Returns false in that degenerate case.
