@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
                        "ask the CNN at this many scans 1 s apart and seed around all their modes (default 1)");
   eval_cmd->add_option("--seed", eval.seed, "seed of the trials (default 1)");
   eval_cmd->add_option("-o,--output", eval.output, "also write the tables (markdown) to this file");
+  eval_cmd->add_flag("-v,--verbose", eval.verbose, "print each failed trial's true and final pose");
 
   semloc::harness::RelocReplayArgs replay;
   CLI::App* replay_cmd = reloc_cmd->add_subcommand("replay", "relocation on a recorded dataset's (real) scans, kidnapped at evenly spaced scans");

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 
+#include "bench/harness/options.h"
 #include "bench/harness/plot.h"
 #include "localization/core/angles.h"
 #include "localization/core/csv.h"
@@ -40,6 +41,7 @@ struct Scene {
   std::unique_ptr<LikelihoodField> field;
   SceneBounds bounds;
   std::vector<int> cells;  // free cells with kSampleClearanceM clearance
+  LaserMclOptions mcl;     // the scenario's localization.laser settings (beams, likelihood field)
 };
 
 std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& files,
@@ -52,6 +54,7 @@ std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& f
     if (!s->scenario.sensors.laser.enabled) {
       throw InputError(f, 0, "relocation needs a laser (sensors.laser)");
     }
+    s->mcl = ReadPipelineOptions(s->scenario).laser;
     s->grid = RasterizeFloorPlan(s->scenario.world, kGridResolutionM, s->scenario.sensors.laser.height_m);
     s->world = std::make_unique<sim::CollisionWorld>(s->scenario.world);
     LikelihoodFieldOptions lf;
@@ -216,6 +219,7 @@ const char* kMethodNames[kMethods] = {"Particle filter, global init", "Augmented
 struct TrialOutcome {
   bool success = false;
   double converged_s = NAN;  // from the trial's start; NaN when it never held to the end
+  PoseEstimate last;         // the estimate at the trial's last scan
 };
 
 bool Within(const PoseEstimate& e, const Eigen::Vector3d& truth) {
@@ -243,6 +247,7 @@ TrialOutcome RunFilter(LaserMcl* mcl, const std::vector<LaserScan>& scans, const
   size_t first_good = scans.size();
   for (size_t k = scans.size(); k-- > start && ok[k];) first_good = k;
   out.success = scans.size() - first_good >= hold;
+  out.last = mcl->Estimate();
   if (first_good < scans.size()) out.converged_s = first_good / rate_hz;
   return out;
 }
@@ -278,7 +283,7 @@ struct CnnStats {
 // only scores it).
 TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialInput& in, const RelocationNet& net,
                        const MethodSettings& ms, const std::string& stream, CnnStats* cnn) {
-  LaserMclOptions o;
+  LaserMclOptions o = sc.mcl;
   o.particles = std::max(ms.particles, ms.initial_particles);
   o.field.range_max_m = sc.scenario.sensors.laser.range_max_m;
   o.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
@@ -484,6 +489,11 @@ int RunRelocEval(const RelocEvalArgs& a) {
                                            net, settings, stream, &cnn);
           success[m][k] += r.success;
           if (r.success) converged[m].push_back(r.converged_s);
+          if (a.verbose && !r.success) {
+            std::fprintf(stderr, "    %s trial %d, %s: truth (%.2f, %.2f, %.2f), ended at (%.2f, %.2f, %.2f)\n",
+                         SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), j, kMethodNames[m],
+                         truth.back().x(), truth.back().y(), truth.back().z(), r.last.x, r.last.y, r.last.theta);
+          }
         }
       }
       std::fprintf(stderr, "  %s %s: global %d/%d, augmented %d/%d, Relo-Net %d/%d, true-pose seed %d/%d\n",

@@ -54,6 +54,7 @@ struct RelocEvalArgs {
   int queries = 1;
   int threads = 1;        // libtorch threads for inference
   std::string output;     // also write the tables (markdown)
+  bool verbose = false;   // print every failed trial's truth and final estimate
   uint64_t seed = 1;
 };
 int RunRelocEval(const RelocEvalArgs& args);

@@ -1,9 +1,11 @@
 # Seed 2 inside `semloc run`: laser MCL through the kidnap of each seed-2-like scene with
 # and without Relo-Net as its relocalizer (at the start, and when the scans stop fitting
-# the map), 5 seeds. Needs the canonical model of docs/results.md, run from the
-# repository root:
+# the map), 5 seeds. Needs the canonical regressor and the 8-mode model of
+# docs/results.md, run from the repository root:
 #   semloc reloc train scenarios/corridor_symmetric.yaml scenarios/hall_symmetric.yaml \
 #       -o out/reloc/relonet6c.pt --epochs 20 --canonical
+#   semloc reloc train scenarios/corridor_symmetric.yaml scenarios/hall_symmetric.yaml \
+#       -o out/reloc/relonet6cw8.pt --canonical --modes 8
 #   semloc sweep scenarios/sweeps/seed2_relonet_in_run.yaml -o out/sweeps/seed2_relonet
 name: seed2_relonet_in_run
 scenarios: [../corridor_symmetric.yaml, ../hall_symmetric.yaml]
@@ -11,3 +13,4 @@ seeds: 5
 configurations:
   - {localization.augmented.alpha_fast: 0.1}
   - {localization.reloc.model: out/reloc/relonet6c.pt}
+  - {localization.reloc.model: out/reloc/relonet6cw8.pt}
