@@ -29,9 +29,9 @@ namespace semloc {
 
 enum class LocalizationMethod { kSemantic, kLaser };
 
-// Global relocalization for the laser method (seed 2): pose hypotheses (one, or the
-// modes of a multi-modal guess with their weights) from the newest scans, oldest first -- the harness plugs Relocation-Net in, so this library never links
-// torch. Called once at the start (global initialisation) and whenever the scans stop
+// Global relocalization for the laser method (seed 2): pose hypotheses (one guess, or
+// the weighted modes of a multi-modal one) from the newest scans, oldest first -- the
+// harness plugs Relocation-Net in, so this library never links torch. Called once at the start (global initialisation) and whenever the scans stop
 // fitting the map: AMCL's short- against long-term average of the per-beam likelihood,
 // w_fast < (1 - trigger) w_slow. At the start every particle is then seeded within
 // radius_m and +-half_angle_rad of the hypotheses (LaserMcl::InitializeAround); later

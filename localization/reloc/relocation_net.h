@@ -60,7 +60,7 @@ struct RelocTrainOptions {
   int batch_size = 32;
   double learning_rate = 1e-3;
   double beta = 1.0;   // weight of the orientation error
-  double gamma = 0.1;  // weight of the scene cross-entropy
+  double gamma = 0.1;  // weight of the scene cross-entropy (and, K > 1, of the winning mode's)
   int threads = 2;
   uint64_t seed = 1;
 };
