@@ -59,23 +59,25 @@ void BM_LoadMapWorld(benchmark::State& state) {
 BENCHMARK(BM_LoadMapWorld)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One scan -> laser image -> CNN forward pass; args: channels, image size (px; the
-// window stays 16 m).
+// window stays 16 m), pose modes.
 void BM_ReloNetInference(benchmark::State& state) {
   SetTorchThreads(1);
   const int channels = static_cast<int>(state.range(0)), size = static_cast<int>(state.range(1));
-  const RelocationNet net({channels, size, 16.0 / size}, {{"corridor", 0, 30, 0, 12}}, 1);
+  const RelocationNet net({channels, size, 16.0 / size}, {{"corridor", 0, 30, 0, 12}}, 1,
+                          static_cast<int>(state.range(2)));
   const LaserScan scan = CorridorScan();
   std::vector<const LaserScan*> scans(ScansForChannels(channels), &scan);
   for (auto _ : state) benchmark::DoNotOptimize(net.Predict(LaserImage(scans, net.image_options())));
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ReloNetInference)
-    ->Args({6, 32})
-    ->Args({18, 32})
-    ->Args({3, 64})
-    ->Args({6, 64})
-    ->Args({12, 64})
-    ->Args({18, 64})
+    ->Args({6, 32, 1})
+    ->Args({6, 32, 8})
+    ->Args({18, 32, 1})
+    ->Args({3, 64, 1})
+    ->Args({6, 64, 1})
+    ->Args({12, 64, 1})
+    ->Args({18, 64, 1})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
