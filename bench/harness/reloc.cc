@@ -350,7 +350,12 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
   return RunFilter(&mcl, in.scans, in.odom, in.truth, 0, in.rate_hz, ms.particles);
 }
 
-void AppendInitialParticles(std::string* t, int particles, int initial) {
+// The options beyond the seed's protocol, when they are used.
+void AppendProtocol(std::string* t, int queries, int particles, int initial) {
+  if (queries > 1) {
+    AppendF(t, "The CNN is asked at %d scans 1 s apart; the filter starts at the last, seeded around the modes of all of "
+               "them carried there by the odometry.\n\n", queries);
+  }
   if (initial > particles) {
     AppendF(t, "Every filter takes its first scan with %d particles and keeps %d of them.\n\n", initial, particles);
   }
@@ -451,11 +456,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
           net.modes() > 1 || a.queries > 1
               ? " (of each mode of weight >= min-mode-weight, particles in proportion to the weights)" : "",
           a.model.c_str(), image.channels, net.modes());
-  if (a.queries > 1) {
-    AppendF(&t, "The CNN is asked at %d scans 1 s apart; the filter starts at the last, seeded around the modes of all of "
-                "them carried there by the odometry.\n\n", a.queries);
-  }
-  AppendInitialParticles(&t, a.particles, a.initial_particles);
+  AppendProtocol(&t, a.queries, a.particles, a.initial_particles);
   CnnStats cnn;
   const MethodSettings settings{a.particles, std::max(a.particles, a.initial_particles), a.seed_radius_m,
                                 a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
@@ -562,7 +563,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
               "within 0.5 m and 10 deg over the last second. Model %s.\n\n",
           a.dataset.c_str(), a.scene.c_str(), n, rate, a.kidnaps, a.scans, a.scans / rate, a.particles,
           a.model.c_str());
-  AppendInitialParticles(&t, a.particles, a.initial_particles);
+  AppendProtocol(&t, a.queries, a.particles, a.initial_particles);
   CnnStats cnn;
   const MethodSettings settings{a.particles, std::max(a.particles, a.initial_particles), a.seed_radius_m,
                                 a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
