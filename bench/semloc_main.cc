@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--refresh", train.refresh,
                         "share of the training samples replaced by new simulations after each epoch (default 0)");
   train_cmd->add_option("--modes", train.modes,
-                        "pose modes: 1 = the seed's regressor, K > 1 = a mixture density head (default 1)");
+                        "pose modes: 1 = the seed's regressor, K > 1 = K weighted modes (winner-takes-all head; default 1)");
   train_cmd->add_option("--threads", train.threads, "libtorch threads (default 2)");
   train_cmd->add_option("--seed", train.seed, "seed of the samples and the weights (default 1)");
   train_cmd->add_flag("-q,--quiet", train.quiet, "no progress bar or summary");

@@ -13,6 +13,13 @@
 namespace semloc {
 namespace {
 
+// A laser with the default spec, its scan plane at 0.3 m (that of the rasterised grids).
+sim::LaserModel ScanPlaneLaser(uint64_t seed) {
+  sim::LaserSpec spec;
+  spec.height_m = 0.3;
+  return sim::LaserModel(spec, seed);
+}
+
 class LaserMclTest : public ::testing::Test {
  protected:
   sim::Scenario room_ = sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml");
@@ -81,9 +88,7 @@ TEST_F(LaserMclTest, LikelihoodFieldDistancesAndScoresFollowTheGeometry) {
 
 TEST_F(LaserMclTest, GlobalInitialisationConvergesInAnAsymmetricRoom) {
   const sim::CollisionWorld world(room_.world);
-  sim::LaserSpec spec;
-  spec.height_m = 0.3;
-  sim::LaserModel laser(spec, 3);
+  sim::LaserModel laser = ScanPlaneLaser(3);
   LaserMclOptions options;
   options.particles = 5000;
   LaserMcl mcl(grid_, options);
@@ -196,6 +201,177 @@ TEST_F(LaserMclTest, SeedingAroundSeveralHypothesesSharesParticlesByWeight) {
   EXPECT_EQ(a.theta(), b.theta());
   EXPECT_THROW(mcl.InitializeAround(std::vector<PoseHypothesis>{}, 1.0, 0.2), std::invalid_argument);
   EXPECT_THROW(mcl.InitializeAround({PoseHypothesis{3.0, 3.0, 0.0, 0.0}}, 1.0, 0.2), std::invalid_argument);
+}
+
+TEST_F(LaserMclTest, ScanLogLikelihoodIsWhatUpdateWeighsParticlesBy) {
+  const sim::CollisionWorld world(room_.world);
+  sim::LaserModel laser = ScanPlaneLaser(5);
+  LaserMclOptions options;
+  options.particles = 300;
+  LaserMcl mcl(grid_, options);
+  mcl.InitializeAround(6.0, 5.0, 0.7, 0.5, 0.2);
+  const LaserScan scan = laser.Scan(world, {6.0, 5.0, 0.7}, 0.0);
+  std::vector<double> ll(mcl.size());
+  for (int i = 0; i < mcl.size(); ++i) ll[i] = mcl.ScanLogLikelihood(scan, mcl.x()[i], mcl.y()[i], mcl.theta()[i]);
+  ASSERT_TRUE(mcl.Update(scan));
+  for (int i = 1; i < mcl.size(); ++i)
+    EXPECT_NEAR(std::log(mcl.weights()[i] / mcl.weights()[0]), ll[i] - ll[0], 1e-6) << i;
+  // The truth explains its own scan better than a pose 0.3 m off; no valid beam: NaN.
+  EXPECT_GT(mcl.ScanLogLikelihood(scan, 6.0, 5.0, 0.7), mcl.ScanLogLikelihood(scan, 6.3, 5.0, 0.7) + 1);
+  LaserScan empty = scan;
+  empty.ranges.assign(empty.ranges.size(), NAN);
+  EXPECT_TRUE(std::isnan(mcl.ScanLogLikelihood(empty, 6.0, 5.0, 0.7)));
+}
+
+// Two 6 x 5 m rooms side by side that differ only by a cabinet in the west one: a
+// place in one and the same place in the other are look-alikes.
+class MixtureTest : public ::testing::Test {
+ protected:
+  static std::string Yaml() {
+    std::string y = semloc::testing::RoomScenarioYaml();
+    const size_t from = y.find("world:"), to = y.find("trajectory:");
+    y.replace(y.find("[[1, 1], [9, 1], [9, 7], [1, 7]]"), 32, "[[1, 1], [5, 1], [5, 4], [1, 4]]");
+    return y.replace(from, to - from, R"(world:
+  walls:
+    - {points: [[0, 0], [12, 0], [12, 5], [0, 5], [0, 0]], height: 3.0}
+    - {points: [[6, 0], [6, 5]], height: 3.0}
+  objects:
+    - {class: cabinet, x: 0.5, y: 4.4, yaw: 0.0, size: [0.8, 0.5, 1.8]}
+)");
+  }
+  sim::Scenario rooms_ = sim::ParseScenario(Yaml(), "rooms.yaml");
+  OccupancyGrid grid_ = RasterizeFloorPlan(rooms_.world, 0.05, 0.3);
+  const sim::CollisionWorld world_{rooms_.world};
+
+  LaserMclOptions Options(bool mixture) const {
+    LaserMclOptions o;
+    o.particles = 2000;
+    o.mixture.enabled = mixture;
+    return o;
+  }
+  // Turns in place at (3, 2.5) in the west room for `scans` scans.
+  void Turn(LaserMcl* mcl, int scans, uint64_t seed) const {
+    sim::LaserModel laser = ScanPlaneLaser(seed);
+    OdomSample previous{0, 0, 0, 0};
+    for (int k = 0; k < scans; ++k) {
+      const OdomSample now{k * 0.1, 0, 0, 0.05 * k};
+      if (k > 0) mcl->PredictOdometry(previous, now);
+      previous = now;
+      ASSERT_TRUE(mcl->Update(laser.Scan(world_, {3.0, 2.5, 0.2 + 0.05 * k}, k * 0.1)));
+      mcl->ResampleIfNeeded();
+    }
+  }
+};
+
+TEST_F(MixtureTest, EachHypothesisIsAComponentWeighedByItsScanLikelihood) {
+  LaserMcl mcl(grid_, Options(true));
+  const std::vector<PoseHypothesis> h = {{9.0, 2.5, 0.2, 0.8}, {3.0, 2.5, 0.2, 0.2}};
+  mcl.InitializeAround(h, 0.4, 0.1);
+  ASSERT_EQ(mcl.components(), 2);
+  EXPECT_NEAR(mcl.component_weights()[0], 0.8, 1e-12);
+  EXPECT_NEAR(mcl.component_weights()[1], 0.2, 1e-12);
+  // Equal shares of the particles, each within its own hypothesis' window, in order.
+  for (int i = 0; i < mcl.size(); ++i) {
+    const PoseHypothesis& own = h[i < 1000 ? 0 : 1];
+    EXPECT_LE(std::hypot(mcl.x()[i] - own.x, mcl.y()[i] - own.y), 0.4 + 1e-9) << i;
+  }
+  // One scan from the west room: each component's new weight is its old weight times the
+  // mean likelihood of its particles (forgetting 1: exact Bayes), normalised.
+  sim::LaserModel laser = ScanPlaneLaser(9);
+  const LaserScan scan = laser.Scan(world_, {3.0, 2.5, 0.2}, 0.0);
+  std::vector<double> mean_like(2, 0.0);
+  for (int i = 0; i < mcl.size(); ++i)
+    mean_like[i < 1000 ? 0 : 1] += std::exp(mcl.ScanLogLikelihood(scan, mcl.x()[i], mcl.y()[i], mcl.theta()[i])) / 1000;
+  ASSERT_TRUE(mcl.Update(scan));
+  ASSERT_EQ(mcl.components(), 2);
+  const double west = 0.2 * mean_like[1] / (0.2 * mean_like[1] + 0.8 * mean_like[0]);
+  EXPECT_NEAR(mcl.component_weights()[1], west, 1e-9 * west + 1e-12);
+  double in_west = 0;
+  for (int i = 1000; i < mcl.size(); ++i) in_west += mcl.weights()[i];
+  EXPECT_NEAR(in_west, mcl.component_weights()[1], 1e-9);
+  // Resampling stays within a component: each keeps its 1000 particles and its window.
+  mcl.ResampleTo(mcl.size());
+  for (int i = 0; i < mcl.size(); ++i) EXPECT_EQ(mcl.x()[i] > 6.0, i < 1000) << i;
+}
+
+TEST_F(MixtureTest, TheRightRoomWinsFromASmallPriorOnlyWithMixtureTracking) {
+  // The look-alike east room gets 95 % of the prior and 500 particles are shared. Seeded
+  // by weight in one cloud, the right room holds 25 particles, and the first scans --
+  // before any of them has found the pose -- often resample them away. As a mixture each
+  // room keeps its own 250 until the cabinet decides.
+  const std::vector<PoseHypothesis> h = {{9.0, 2.5, 0.2, 0.95}, {3.0, 2.5, 0.2, 0.05}};
+  int right[2] = {0, 0};  // plain, mixture
+  for (int mixture = 0; mixture < 2; ++mixture) {
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+      LaserMclOptions o = Options(mixture == 1);
+      o.particles = 500;
+      o.seed = seed;
+      LaserMcl mcl(grid_, o);
+      mcl.InitializeAround(h, 1.0, 0.3);
+      Turn(&mcl, 60, seed);
+      const PoseEstimate e = mcl.Estimate();
+      right[mixture] += std::hypot(e.x - 3.0, e.y - 2.5) < 0.2;
+      if (mixture == 1) EXPECT_EQ(mcl.components(), 1) << seed;  // the east room pruned
+      EXPECT_EQ(mcl.size(), 500);
+    }
+  }
+  std::printf("right room: plain filter %d/10, mixture %d/10\n", right[0], right[1]);
+  EXPECT_EQ(right[1], 10);
+  EXPECT_LE(right[0], 8);
+}
+
+TEST_F(MixtureTest, ComponentsThatMeetMergeAndForgettingDampsTheWeights) {
+  // Two hypotheses 0.1 m apart: once compact they are one component of weight 1.
+  LaserMcl mcl(grid_, Options(true));
+  mcl.InitializeAround({PoseHypothesis{3.0, 2.5, 0.2, 0.5}, PoseHypothesis{3.1, 2.5, 0.2, 0.5}}, 0.1, 0.05);
+  ASSERT_EQ(mcl.components(), 2);
+  Turn(&mcl, 1, 3);
+  EXPECT_EQ(mcl.components(), 1);
+  EXPECT_NEAR(mcl.component_weights()[0], 1.0, 1e-12);
+  EXPECT_EQ(mcl.size(), 2000);
+  // Forgetting 0.5: the new weight is old^0.5 times the scan's mean likelihood.
+  LaserMclOptions o = Options(true);
+  o.mixture.forgetting = 0.5;
+  LaserMcl damped(grid_, o);
+  damped.InitializeAround({PoseHypothesis{9.0, 2.5, 0.2, 0.9}, PoseHypothesis{3.0, 2.5, 0.2, 0.1}}, 0.3, 0.1);
+  sim::LaserModel laser = ScanPlaneLaser(4);
+  const LaserScan scan = laser.Scan(world_, {3.0, 2.5, 0.2}, 0.0);
+  std::vector<double> mean_like(2, 0.0);
+  for (int i = 0; i < damped.size(); ++i)
+    mean_like[i < 1000 ? 0 : 1] +=
+        std::exp(damped.ScanLogLikelihood(scan, damped.x()[i], damped.y()[i], damped.theta()[i])) / 1000;
+  ASSERT_TRUE(damped.Update(scan));
+  const double a = std::sqrt(0.9) * mean_like[0], b = std::sqrt(0.1) * mean_like[1];
+  EXPECT_NEAR(damped.component_weights()[1], b / (a + b), 1e-9);
+}
+
+TEST_F(MixtureTest, ALostFilterKeepsItsOldBeliefAsOneMoreComponent) {
+  LaserMcl mcl(grid_, Options(true));
+  mcl.InitializeAround(3.0, 2.5, 0.2, 0.3, 0.1);
+  EXPECT_EQ(mcl.components(), 1);  // one hypothesis: the plain filter
+  mcl.InitializeAround({PoseHypothesis{9.0, 2.5, 0.2, 3.0}, PoseHypothesis{9.0, 1.0, 0.2, 1.0}}, 0.3, 0.1, 0.4);
+  ASSERT_EQ(mcl.components(), 3);
+  EXPECT_NEAR(mcl.component_weights()[0], 0.6, 1e-12);
+  EXPECT_NEAR(mcl.component_weights()[1], 0.3, 1e-12);
+  EXPECT_NEAR(mcl.component_weights()[2], 0.1, 1e-12);
+  for (int i = 0; i < 1200; ++i) EXPECT_LT(std::hypot(mcl.x()[i] - 3.0, mcl.y()[i] - 2.5), 0.3 + 1e-9) << i;
+  for (int i = 1200; i < 1600; ++i) EXPECT_LT(std::hypot(mcl.x()[i] - 9.0, mcl.y()[i] - 2.5), 0.3 + 1e-9) << i;
+  EXPECT_EQ(mcl.size(), 2000);
+  // Fewer particles: each component keeps its share.
+  mcl.ResampleTo(500);
+  EXPECT_EQ(mcl.size(), 500);
+  int old_belief = 0;
+  for (int i = 0; i < mcl.size(); ++i) old_belief += mcl.x()[i] < 6.0;
+  EXPECT_EQ(old_belief, 300);
+  // One new hypothesis after an alarm: the old belief and the hypothesis, half each.
+  mcl.InitializeAround(9.0, 2.5, 0.2, 0.3, 0.1, 0.5);
+  ASSERT_EQ(mcl.components(), 2);
+  EXPECT_NEAR(mcl.component_weights()[0], 0.5, 1e-12);
+  EXPECT_EQ(mcl.size(), 500);
+  // Without mixture tracking the same call is one cloud.
+  LaserMcl plain(grid_, Options(false));
+  plain.InitializeAround({PoseHypothesis{9.0, 2.5, 0.2, 3.0}, PoseHypothesis{9.0, 1.0, 0.2, 1.0}}, 0.3, 0.1);
+  EXPECT_EQ(plain.components(), 1);
 }
 
 }  // namespace

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
 #include <unistd.h>
 
 #include "bench/harness/commands.h"
@@ -296,6 +299,25 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   // Seeded around the true pose, the filter must lock on at every site.
   EXPECT_NE(table.find("| True pose as the seed + particle filter (upper bound) | 4/4 |"), std::string::npos) << table;
   EXPECT_NE(table.find("| A_1 | B_1 |"), std::string::npos);
+  // Below it, each method's failed trials by what the scans say: as many as it failed,
+  // split into late / look-alike / ruled out.
+  ASSERT_NE(table.find("Failed trials by what the scans say"), std::string::npos) << table;
+  std::istringstream lines(table);
+  std::map<std::string, int> successes, failed, classes;
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_match(line, m, std::regex(R"(\| ([^|]+) \| (\d)/4 \|.*)"))) successes[m[1]] = std::stoi(m[2]);
+    if (std::regex_match(line, m, std::regex(R"(\| ([^|]+) \| (\d) \| (\d) \| (\d) \| (\d) \|)"))) {
+      failed[m[1]] = std::stoi(m[2]);
+      classes[m[1]] = std::stoi(m[3]) + std::stoi(m[4]) + std::stoi(m[5]);
+    }
+  }
+  ASSERT_EQ(successes.size(), 4u) << table;
+  for (const auto& [method, ok] : successes) {
+    ASSERT_EQ(failed.count(method), 1u) << method;
+    EXPECT_EQ(failed[method], 4 - ok) << method;
+    EXPECT_EQ(classes[method], failed[method]) << method;
+  }
   // Several CNN queries: the filter starts at the last; more than the trial holds is an error.
   eval.queries = 3;
   ASSERT_EQ(harness::RunRelocEval(eval), 0);
@@ -363,10 +385,10 @@ TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
   // The laser pipeline with an injected relocalizer that knows the pose (a test oracle;
   // the harness plugs Relocation-Net in here). Without it and without random particles
   // the filter does not find the kidnapped robot; with it, it does within seconds.
-  const sim::Scenario s = sim::ParseScenario(
-      semloc::testing::RoomScenarioYaml(), "room.yaml",
-      {"duration=16", "localization.method=laser", "localization.particles=1000",
-       "localization.augmented.alpha_fast=0", "trajectory.kidnaps=[{t: 8.0, to: [8.0, 6.0, 0.0], resume: 2}]"});
+  std::vector<std::string> overrides = {"duration=16", "localization.method=laser", "localization.particles=1000",
+                                        "localization.augmented.alpha_fast=0",
+                                        "trajectory.kidnaps=[{t: 8.0, to: [8.0, 6.0, 0.0], resume: 2}]"};
+  sim::Scenario s = sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides);
   auto run = [&](bool relocalize, std::vector<double>* error_after, int* relocalizations) {
     PipelineOptions o = harness::ReadPipelineOptions(s);
     sim::Simulator simulator(s);
@@ -399,6 +421,18 @@ TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
   for (double e : without) mean_without += e / without.size();
   EXPECT_LT(mean_with, 0.3);
   EXPECT_GT(mean_without, 1.0);
+  // With mixture tracking the particles that stay at the alarm are a component of their
+  // own; the scans rule it out and the guess's component takes over.
+  overrides.push_back("localization.laser.mixture=true");
+  s = sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides);
+  std::vector<double> mixed;
+  int n_mixed = 0;
+  run(true, &mixed, &n_mixed);
+  EXPECT_GE(n_mixed, 2);
+  ASSERT_FALSE(mixed.empty());
+  double mean_mixed = 0;
+  for (double e : mixed) mean_mixed += e / mixed.size();
+  EXPECT_LT(mean_mixed, 0.3);
 }
 
 }  // namespace

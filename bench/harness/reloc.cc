@@ -1,11 +1,14 @@
 #include "bench/harness/reloc.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
+
+#include <Eigen/Geometry>
 
 #include "bench/harness/options.h"
 #include "bench/harness/plot.h"
@@ -220,10 +223,65 @@ struct TrialOutcome {
   bool success = false;
   double converged_s = NAN;  // from the trial's start; NaN when it never held to the end
   PoseEstimate last;         // the estimate at the trial's last scan
+  bool ended_within = false;  // a failure that ended within the bound, but not for the last second
+  // A failure elsewhere: how much better the truth explains the trial's scans than the
+  // place the filter ended at (TruthAdvantage).
+  double truth_advantage = NAN;
 };
+
+// ln 99: against one look-alike of equal prior, a Bayesian decision on the scans puts
+// less than 99 % on the truth when the truth's advantage is below this.
+const double kUndecidable = std::log(99.0);
 
 bool Within(const PoseEstimate& e, const Eigen::Vector3d& truth) {
   return std::hypot(e.x - truth.x(), e.y - truth.y()) <= 0.5 && std::abs(AngleDiff(e.theta, truth.z())) <= 10 * kPi / 180;
+}
+
+// The filter's own scan log-likelihood (LaserMcl::ScanLogLikelihood) summed over the
+// scans from `start`, along the true trajectory moved rigidly so that its last pose
+// becomes `end`.
+double TrajectoryLogLikelihood(const LaserMcl& mcl, const std::vector<LaserScan>& scans,
+                               const std::vector<Eigen::Vector3d>& truth, size_t start, const Eigen::Vector3d& end) {
+  const Eigen::Vector3d& t_end = truth.back();
+  const double turn = AngleDiff(end.z(), t_end.z());
+  const Eigen::Rotation2Dd rotate(turn);
+  double sum = 0;
+  for (size_t k = start; k < scans.size(); ++k) {
+    const Eigen::Vector2d p = end.head<2>() + rotate * (truth[k].head<2>() - t_end.head<2>());
+    const double ll = mcl.ScanLogLikelihood(scans[k], p.x(), p.y(), WrapAngle(truth[k].z() + turn));
+    if (std::isfinite(ll)) sum += ll;
+  }
+  return sum;
+}
+
+// The best TrajectoryLogLikelihood near `end` (pattern search from 5 cm and 0.02 rad
+// steps down to 5 mm): the fit of a place, not of one pose on the map's raster.
+double BestFitNear(const LaserMcl& mcl, const std::vector<LaserScan>& scans, const std::vector<Eigen::Vector3d>& truth,
+                   size_t start, Eigen::Vector3d end) {
+  double best = TrajectoryLogLikelihood(mcl, scans, truth, start, end);
+  Eigen::Vector3d step(0.05, 0.05, 0.02);
+  while (step.x() >= 0.005) {
+    bool moved = false;
+    for (int d = 0; d < 3; ++d) {
+      for (double sign : {-1.0, 1.0}) {
+        Eigen::Vector3d trial = end;
+        trial[d] += sign * step[d];
+        const double ll = TrajectoryLogLikelihood(mcl, scans, truth, start, trial);
+        if (ll > best) best = ll, end = trial, moved = true;
+      }
+    }
+    if (!moved) step /= 2;
+  }
+  return best;
+}
+
+// How much better the truth's place explains a trial's scans than the place a filter
+// ended at, each at its best fit nearby (BestFitNear): near 0, the scans cannot tell
+// the two places apart, whatever the method. Scoring only: it reads the truth.
+double TruthAdvantage(const LaserMcl& mcl, const std::vector<LaserScan>& scans,
+                      const std::vector<Eigen::Vector3d>& truth, size_t start, const PoseEstimate& end) {
+  return BestFitNear(mcl, scans, truth, start, truth.back()) -
+         BestFitNear(mcl, scans, truth, start, Eigen::Vector3d(end.x, end.y, end.theta));
 }
 
 // Runs one filter over a trial's scans; the filter starts at scan `start` (already
@@ -249,6 +307,10 @@ TrialOutcome RunFilter(LaserMcl* mcl, const std::vector<LaserScan>& scans, const
   out.success = scans.size() - first_good >= hold;
   out.last = mcl->Estimate();
   if (first_good < scans.size()) out.converged_s = first_good / rate_hz;
+  if (!out.success) {
+    out.ended_within = ok.back();
+    if (!out.ended_within) out.truth_advantage = TruthAdvantage(*mcl, scans, truth, start, out.last);
+  }
   return out;
 }
 
@@ -348,6 +410,20 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
   }
   mcl.InitializeUniform();
   return RunFilter(&mcl, in.scans, in.odom, in.truth, 0, in.rate_hz, ms.particles);
+}
+
+// The failed trials of a scene by what their scans say.
+void AppendFailures(std::string* t, const std::vector<std::array<int, 3>>& failed) {
+  *t += "Failed trials by what the scans say (advantage: the filter's scan log-likelihood summed over the trial at "
+        "the truth's place minus at the place the filter ended, the true motion moved there, each at its best fit "
+        "within a few cm):\n\n"
+        "| Method | Failed | ended within the bound, not for the last second | at a look-alike the scans cannot "
+        "rule out (advantage < ln 99) | at a place the scans rule out |\n|---|---|---|---|---|\n";
+  for (int m = 0; m < kMethods; ++m) {
+    const std::array<int, 3>& f = failed[m];
+    AppendF(t, "| %s | %d | %d | %d | %d |\n", kMethodNames[m], f[0] + f[1] + f[2], f[0], f[1], f[2]);
+  }
+  *t += "\n";
 }
 
 // The options beyond the seed's protocol, when they are used.
@@ -466,6 +542,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
     const auto sites = Sites(sc, a.sites);
     std::vector<std::vector<int>> success(kMethods, std::vector<int>(sites.size(), 0));
     std::vector<std::vector<double>> converged(kMethods);
+    std::vector<std::array<int, 3>> failed(kMethods, {0, 0, 0});  // late, undecidable, ruled out
     for (size_t k = 0; k < sites.size(); ++k) {
       for (int j = 0; j < a.trials; ++j) {
         const std::string stream = "reloc.trial." + sc.scenario.name + "." + std::to_string(k) + "." + std::to_string(j);
@@ -490,10 +567,16 @@ int RunRelocEval(const RelocEvalArgs& a) {
                                            net, settings, stream, &cnn);
           success[m][k] += r.success;
           if (r.success) converged[m].push_back(r.converged_s);
+          if (!r.success) ++failed[m][r.ended_within ? 0 : r.truth_advantage < kUndecidable ? 1 : 2];
           if (a.verbose && !r.success) {
-            std::fprintf(stderr, "    %s trial %d, %s: truth (%.2f, %.2f, %.2f), ended at (%.2f, %.2f, %.2f)\n",
+            std::fprintf(stderr, "    %s trial %d, %s: truth (%.2f, %.2f, %.2f), ended at (%.2f, %.2f, %.2f)",
                          SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), j, kMethodNames[m],
                          truth.back().x(), truth.back().y(), truth.back().z(), r.last.x, r.last.y, r.last.theta);
+            if (r.ended_within) {
+              std::fprintf(stderr, ", not held for the last second\n");
+            } else {
+              std::fprintf(stderr, ", truth's advantage %.1f\n", r.truth_advantage);
+            }
           }
         }
       }
@@ -519,6 +602,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
       AppendF(&t, converged[m].empty() ? " - |\n" : " %.1f |\n", mean);
     }
     t += "\n";
+    AppendFailures(&t, failed);
   }
   AppendCnnSummary(&t, &cnn, a.threads, settings);
   std::fputs(t.c_str(), stdout);
