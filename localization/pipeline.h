@@ -36,8 +36,7 @@ enum class LocalizationMethod { kSemantic, kLaser };
 // w_fast < (1 - trigger) w_slow. At the start every particle is then seeded within
 // radius_m and +-half_angle_rad of the hypotheses (LaserMcl::InitializeAround); later
 // only lost_fraction of them, so that a wrong guess (or a false alarm) costs the filter
-// part of its particles, not the pose (with laser.mixture the particles that stay are a
-// component of their own).
+// part of its particles, not the pose.
 struct RelocalizerOptions {
   // Returns no hypothesis when it has no guess; the function itself empty: no relocalizer.
   std::function<std::vector<PoseHypothesis>(const std::vector<const LaserScan*>&)> guess;

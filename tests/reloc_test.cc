@@ -385,10 +385,10 @@ TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
   // The laser pipeline with an injected relocalizer that knows the pose (a test oracle;
   // the harness plugs Relocation-Net in here). Without it and without random particles
   // the filter does not find the kidnapped robot; with it, it does within seconds.
-  std::vector<std::string> overrides = {"duration=16", "localization.method=laser", "localization.particles=1000",
-                                        "localization.augmented.alpha_fast=0",
-                                        "trajectory.kidnaps=[{t: 8.0, to: [8.0, 6.0, 0.0], resume: 2}]"};
-  sim::Scenario s = sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides);
+  const sim::Scenario s = sim::ParseScenario(
+      semloc::testing::RoomScenarioYaml(), "room.yaml",
+      {"duration=16", "localization.method=laser", "localization.particles=1000",
+       "localization.augmented.alpha_fast=0", "trajectory.kidnaps=[{t: 8.0, to: [8.0, 6.0, 0.0], resume: 2}]"});
   auto run = [&](bool relocalize, std::vector<double>* error_after, int* relocalizations) {
     PipelineOptions o = harness::ReadPipelineOptions(s);
     sim::Simulator simulator(s);
@@ -421,18 +421,6 @@ TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
   for (double e : without) mean_without += e / without.size();
   EXPECT_LT(mean_with, 0.3);
   EXPECT_GT(mean_without, 1.0);
-  // With mixture tracking the particles that stay at the alarm are a component of their
-  // own; the scans rule it out and the guess's component takes over.
-  overrides.push_back("localization.laser.mixture=true");
-  s = sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides);
-  std::vector<double> mixed;
-  int n_mixed = 0;
-  run(true, &mixed, &n_mixed);
-  EXPECT_GE(n_mixed, 2);
-  ASSERT_FALSE(mixed.empty());
-  double mean_mixed = 0;
-  for (double e : mixed) mean_mixed += e / mixed.size();
-  EXPECT_LT(mean_mixed, 0.3);
 }
 
 }  // namespace

@@ -39,11 +39,6 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   lm.GetProbability("z_hit", &o.laser.field.z_hit);
   o.laser.field.z_rand = 1 - o.laser.field.z_hit;
   lm.Get("mode_radius", &o.laser.mode_radius_m, 0.0);
-  lm.Get("mixture", &o.laser.mixture.enabled);
-  lm.GetProbability("mixture_forgetting", &o.laser.mixture.forgetting);
-  lm.Get("merge_radius", &o.laser.mixture.merge_radius_m, 0.0);
-  lm.Get("merge_angle", &o.laser.mixture.merge_angle_rad, 0.0);
-  lm.GetProbability("prune_weight", &o.laser.mixture.prune_weight);
   lm.Finish();
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");

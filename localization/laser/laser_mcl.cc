@@ -66,7 +66,6 @@ LaserMcl::LaserMcl(const OccupancyGrid& grid, const LaserMclOptions& options)
     if (grid.cells[i] == OccupancyGrid::kFree) free_cells_.push_back(i);
   const int n = options.particles;
   x_.resize(n), y_.resize(n), theta_.resize(n), w_.assign(n, 1.0 / n), log_w_.resize(n);
-  components_ = {{0, n, 0.0}};
 }
 
 void LaserMcl::SampleFree(int i) {
@@ -84,26 +83,12 @@ void LaserMcl::SampleFree(int i) {
 void LaserMcl::InitializeUniform() {
   for (int i = 0; i < size(); ++i) SampleFree(i);
   std::fill(w_.begin(), w_.end(), 1.0 / size());
-  components_ = {{0, size(), 0.0}};
   augmented_.Reset();
 }
 
 void LaserMcl::InitializeAround(double x, double y, double theta, double radius_m, double half_angle_rad,
                                 double fraction) {
   InitializeAround({PoseHypothesis{x, y, theta, 1.0}}, radius_m, half_angle_rad, fraction);
-}
-
-void LaserMcl::SampleAround(const PoseHypothesis& h, double radius_m, double half_angle_rad, double* x, double* y,
-                            double* theta) {
-  // Uniform over the disc, preferring free cells (a few tries, then anywhere in it).
-  for (int attempt = 0; attempt < 20; ++attempt) {
-    const double r = radius_m * std::sqrt(rng_.Uniform()), a = rng_.Uniform(-kPi, kPi);
-    *x = h.x + r * std::cos(a);
-    *y = h.y + r * std::sin(a);
-    int cx, cy;
-    if (grid_.CellOf(*x, *y, &cx, &cy) && grid_.at(cx, cy) == OccupancyGrid::kFree) break;
-  }
-  *theta = WrapAngle(h.theta + rng_.Uniform(-half_angle_rad, half_angle_rad));
 }
 
 void LaserMcl::InitializeAround(const std::vector<PoseHypothesis>& hypotheses, double radius_m,
@@ -113,10 +98,6 @@ void LaserMcl::InitializeAround(const std::vector<PoseHypothesis>& hypotheses, d
   double total = 0;
   for (const PoseHypothesis& h : hypotheses) cdf.push_back(total += std::max(0.0, h.weight));
   if (!(total > 0)) throw std::invalid_argument("LaserMcl::InitializeAround: weights sum to zero");
-  if (options_.mixture.enabled && (hypotheses.size() > 1 || fraction < 1)) {
-    InitializeMixture(hypotheses, radius_m, half_angle_rad, fraction);
-    return;
-  }
   for (int i = 0; i < size(); ++i) {
     if (fraction < 1 && !(rng_.Uniform() < fraction)) continue;  // this particle stays
     size_t k = 0;
@@ -124,80 +105,19 @@ void LaserMcl::InitializeAround(const std::vector<PoseHypothesis>& hypotheses, d
       const double u = rng_.Uniform() * total;
       k = std::min(hypotheses.size() - 1, static_cast<size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()));
     }
-    SampleAround(hypotheses[k], radius_m, half_angle_rad, &x_[i], &y_[i], &theta_[i]);
+    const PoseHypothesis& h = hypotheses[k];
+    // Uniform over the disc, preferring free cells (a few tries, then anywhere in it).
+    for (int attempt = 0; attempt < 20; ++attempt) {
+      const double r = radius_m * std::sqrt(rng_.Uniform()), a = rng_.Uniform(-kPi, kPi);
+      x_[i] = h.x + r * std::cos(a);
+      y_[i] = h.y + r * std::sin(a);
+      int cx, cy;
+      if (grid_.CellOf(x_[i], y_[i], &cx, &cy) && grid_.at(cx, cy) == OccupancyGrid::kFree) break;
+    }
+    theta_[i] = WrapAngle(h.theta + rng_.Uniform(-half_angle_rad, half_angle_rad));
   }
   std::fill(w_.begin(), w_.end(), 1.0 / size());
-  components_ = {{0, size(), 0.0}};
   augmented_.Reset();
-}
-
-void LaserMcl::InitializeMixture(const std::vector<PoseHypothesis>& hypotheses, double radius_m,
-                                 double half_angle_rad, double fraction) {
-  const int n = size();
-  const int kept = fraction < 1 ? static_cast<int>(std::lround(std::max(0.0, 1 - fraction) * n)) : 0;
-  std::vector<int> counts;
-  std::vector<double> log_weights;
-  for (auto& a : scratch_) a.clear();
-  if (kept > 0) {  // the cloud as it was, as one component
-    ResampleComponent({0, n, 0.0}, kept);
-    counts.push_back(kept);
-    log_weights.push_back(std::log(1 - fraction));
-  }
-  std::vector<const PoseHypothesis*> seeded;
-  double total = 0;
-  for (const PoseHypothesis& h : hypotheses)
-    if (h.weight > 0) seeded.push_back(&h), total += h.weight;
-  const int moved = n - kept, k_count = static_cast<int>(seeded.size());
-  for (int k = 0; k < k_count; ++k) {
-    const int count = moved / k_count + (k < moved % k_count ? 1 : 0);
-    if (count == 0) continue;
-    for (int j = 0; j < count; ++j) {
-      double x, y, th;
-      SampleAround(*seeded[k], radius_m, half_angle_rad, &x, &y, &th);
-      scratch_[0].push_back(x), scratch_[1].push_back(y), scratch_[2].push_back(th);
-    }
-    counts.push_back(count);
-    log_weights.push_back(std::log(std::min(1.0, fraction) * seeded[k]->weight / total));
-  }
-  TakeScratch(counts, log_weights);
-  augmented_.Reset();
-}
-
-void LaserMcl::ResampleComponent(const Component& c, int count) {
-  std::vector<double>& v = scratch_[3];
-  v.assign(w_.begin() + c.begin, w_.begin() + c.end);
-  double sum = 0;
-  for (double w : v) sum += w;
-  for (double& w : v) w = sum > 0 ? w / sum : 1.0 / v.size();
-  SystematicResample(v, &rng_, &resample_index_, count);
-  for (int j : resample_index_) {
-    scratch_[0].push_back(x_[c.begin + j]);
-    scratch_[1].push_back(y_[c.begin + j]);
-    scratch_[2].push_back(theta_[c.begin + j]);
-  }
-}
-
-void LaserMcl::TakeScratch(const std::vector<int>& counts, const std::vector<double>& log_weights) {
-  double max_lw = -INFINITY, z = 0;
-  for (double l : log_weights) max_lw = std::max(max_lw, l);
-  for (double l : log_weights) z += std::exp(l - max_lw);
-  x_.swap(scratch_[0]), y_.swap(scratch_[1]), theta_.swap(scratch_[2]);
-  const int n = static_cast<int>(x_.size());
-  w_.resize(n), log_w_.resize(n);
-  components_.clear();
-  int begin = 0;
-  for (size_t c = 0; c < counts.size(); ++c) {
-    const double lw = log_weights[c] - max_lw - std::log(z);
-    components_.push_back({begin, begin + counts[c], lw});
-    for (int i = begin; i < begin + counts[c]; ++i) w_[i] = std::exp(lw) / counts[c];
-    begin += counts[c];
-  }
-}
-
-std::vector<double> LaserMcl::component_weights() const {
-  std::vector<double> out;
-  for (const Component& c : components_) out.push_back(std::exp(c.log_weight));
-  return out;
 }
 
 void LaserMcl::PredictOdometry(const OdomSample& previous, const OdomSample& current) {
@@ -254,170 +174,13 @@ bool LaserMcl::Update(const LaserScan& scan) {
   for (int i = 0; i < size(); ++i) mean_like += mean_terms_[i];
   mean_beam_likelihood_ = mean_like;
   augmented_.Observe(mean_like);
-  if (components_.size() > 1) {
-    UpdateMixtureWeights();
-    MergeComponents();
-    PruneComponents();
-  } else {
-    NormalizeFromLog(log_w_, &w_, options_.threads);
-  }
+  NormalizeFromLog(log_w_, &w_, options_.threads);
   return true;
 }
 
-void LaserMcl::UpdateMixtureWeights() {
-  // L_c = log sum of the component's log_w (its weight times its scan likelihood);
-  // new log weight = forgetting * old + (L_c - old), normalised over components.
-  const size_t k_count = components_.size();
-  std::vector<double> log_sum(k_count), score(k_count);
-  double max_score = -INFINITY;
-  for (size_t c = 0; c < k_count; ++c) {
-    const Component& comp = components_[c];
-    double m = -INFINITY, z = 0;
-    for (int i = comp.begin; i < comp.end; ++i) m = std::max(m, log_w_[i]);
-    if (std::isfinite(m))
-      for (int i = comp.begin; i < comp.end; ++i) z += std::exp(log_w_[i] - m);
-    log_sum[c] = std::isfinite(m) ? m + std::log(z) : -INFINITY;
-    score[c] = std::isfinite(m) ? options_.mixture.forgetting * comp.log_weight + (log_sum[c] - comp.log_weight)
-                                : -INFINITY;
-    max_score = std::max(max_score, score[c]);
-  }
-  if (!std::isfinite(max_score)) {  // no particle can explain the scan: keep the weights
-    for (const Component& comp : components_)
-      for (int i = comp.begin; i < comp.end; ++i) w_[i] = std::exp(comp.log_weight) / (comp.end - comp.begin);
-    return;
-  }
-  double z = 0;
-  for (double v : score) z += std::exp(v - max_score);
-  for (size_t c = 0; c < k_count; ++c) {
-    Component& comp = components_[c];
-    comp.log_weight = std::max(-700.0, score[c] - max_score - std::log(z));  // never exactly 0
-    for (int i = comp.begin; i < comp.end; ++i)
-      w_[i] = std::isfinite(log_sum[c]) ? std::exp(log_w_[i] - log_sum[c] + comp.log_weight) : 0.0;
-  }
-}
-
-void LaserMcl::MergeComponents() {
-  const MixtureOptions& mo = options_.mixture;
-  const size_t k_count = components_.size();
-  std::vector<PoseEstimate> mean(k_count);
-  for (size_t c = 0; c < k_count; ++c) {
-    const Component& comp = components_[c];
-    std::vector<double>& v = scratch_[3];
-    v.assign(w_.begin() + comp.begin, w_.begin() + comp.end);
-    double sum = 0;
-    for (double w : v) sum += w;
-    for (double& w : v) w = sum > 0 ? w / sum : 1.0 / v.size();
-    mean[c] = WeightedPose(std::vector<double>(x_.begin() + comp.begin, x_.begin() + comp.end),
-                           std::vector<double>(y_.begin() + comp.begin, y_.begin() + comp.end),
-                           std::vector<double>(theta_.begin() + comp.begin, theta_.begin() + comp.end), v);
-  }
-  // Strongest first; a compact component joins the first compact, stronger one it lies close to.
-  std::vector<size_t> order(k_count);
-  for (size_t c = 0; c < k_count; ++c) order[c] = c;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return components_[a].log_weight > components_[b].log_weight; });
-  std::vector<size_t> target(k_count);
-  for (size_t c = 0; c < k_count; ++c) target[c] = c;
-  bool merged = false;
-  auto compact = [&](size_t c) { return mean[c].position_spread_m < mo.merge_radius_m; };
-  for (size_t a = 0; a < k_count; ++a) {
-    const size_t c = order[a];
-    if (!compact(c)) continue;
-    for (size_t b = 0; b < a; ++b) {
-      const size_t t = order[b];
-      if (target[t] != t || !compact(t)) continue;
-      if (std::hypot(mean[c].x - mean[t].x, mean[c].y - mean[t].y) < mo.merge_radius_m &&
-          std::abs(AngleDiff(mean[c].theta, mean[t].theta)) < mo.merge_angle_rad) {
-        target[c] = t;
-        merged = true;
-        break;
-      }
-    }
-  }
-  if (!merged) return;
-  // Rebuild the arrays: each surviving component followed by those merged into it. The
-  // particles keep their weights; a merged component's weight is the sum of its parts'.
-  for (auto& a : scratch_) a.clear();
-  std::vector<Component> rebuilt;
-  for (size_t t = 0; t < k_count; ++t) {
-    if (target[t] != t) continue;
-    Component out{static_cast<int>(scratch_[0].size()), 0, -INFINITY};
-    double weight = 0;
-    for (size_t c = 0; c < k_count; ++c) {
-      if (target[c] != t) continue;
-      const Component& comp = components_[c];
-      weight += std::exp(comp.log_weight);
-      for (int i = comp.begin; i < comp.end; ++i) {
-        scratch_[0].push_back(x_[i]), scratch_[1].push_back(y_[i]), scratch_[2].push_back(theta_[i]);
-        scratch_[3].push_back(w_[i]);
-      }
-    }
-    out.end = static_cast<int>(scratch_[0].size());
-    out.log_weight = std::log(weight);
-    rebuilt.push_back(out);
-  }
-  x_.swap(scratch_[0]), y_.swap(scratch_[1]), theta_.swap(scratch_[2]), w_.swap(scratch_[3]);
-  components_ = std::move(rebuilt);
-}
-
-void LaserMcl::PruneComponents() {
-  double kept_weight = 0;
-  int freed = 0;
-  for (const Component& c : components_) {
-    if (std::exp(c.log_weight) < options_.mixture.prune_weight) {
-      freed += c.end - c.begin;
-    } else {
-      kept_weight += std::exp(c.log_weight);
-    }
-  }
-  if (freed == 0 || !(kept_weight > 0)) return;
-  // The survivors share the freed particles by weight (largest remainders) and are
-  // resampled to their new sizes.
-  std::vector<const Component*> kept;
-  std::vector<int> counts;
-  std::vector<double> log_weights, remainder;
-  int given = 0;
-  for (const Component& c : components_) {
-    if (std::exp(c.log_weight) < options_.mixture.prune_weight) continue;
-    const double share = freed * std::exp(c.log_weight) / kept_weight;
-    kept.push_back(&c);
-    counts.push_back(c.end - c.begin + static_cast<int>(share));
-    remainder.push_back(share - static_cast<int>(share));
-    log_weights.push_back(c.log_weight);
-    given += static_cast<int>(share);
-  }
-  std::vector<size_t> order(kept.size());
-  for (size_t c = 0; c < order.size(); ++c) order[c] = c;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return remainder[a] > remainder[b]; });
-  for (size_t j = 0; given < freed; ++j, ++given) ++counts[order[j % order.size()]];
-  for (auto& a : scratch_) a.clear();
-  for (size_t c = 0; c < kept.size(); ++c) ResampleComponent(*kept[c], counts[c]);
-  TakeScratch(counts, log_weights);
-}
-
 bool LaserMcl::ResampleIfNeeded() {
-  const double inject = augmented_.InjectionProbability();
-  if (components_.size() > 1) {
-    // Each component among its own particles, when its own weights have degenerated.
-    bool resampled = false;
-    for (const Component& c : components_) {
-      const int count = c.end - c.begin;
-      double sum = 0, sum2 = 0;
-      for (int i = c.begin; i < c.end; ++i) sum += w_[i], sum2 += w_[i] * w_[i];
-      if (sum > 0 && sum * sum / sum2 >= options_.resample_ess * count) continue;
-      for (auto& a : scratch_) a.clear();
-      ResampleComponent(c, count);
-      for (int j = 0; j < count; ++j) {
-        const int i = c.begin + j;
-        x_[i] = scratch_[0][j], y_[i] = scratch_[1][j], theta_[i] = scratch_[2][j];
-        w_[i] = std::exp(c.log_weight) / count;
-        if (inject > 0 && rng_.Uniform() < inject) SampleFree(i);
-      }
-      resampled = true;
-    }
-    return resampled;
-  }
   if (EffectiveSampleSize(w_) >= options_.resample_ess * size()) return false;
+  const double inject = augmented_.InjectionProbability();
   ResampleTo(size());
   for (int i = 0; i < size(); ++i)
     if (inject > 0 && rng_.Uniform() < inject) SampleFree(i);
@@ -426,33 +189,6 @@ bool LaserMcl::ResampleIfNeeded() {
 
 void LaserMcl::ResampleTo(int n) {
   if (n < 1) throw std::invalid_argument("LaserMcl::ResampleTo: expected n >= 1");
-  if (components_.size() > 1) {
-    // Each component keeps its share of the particles (largest remainders; a component
-    // left with none is dropped).
-    std::vector<int> counts;
-    std::vector<double> log_weights, remainder;
-    int given = 0;
-    for (const Component& c : components_) {
-      const double share = static_cast<double>(n) * (c.end - c.begin) / size();
-      counts.push_back(static_cast<int>(share));
-      remainder.push_back(share - counts.back());
-      given += counts.back();
-    }
-    std::vector<size_t> order(counts.size());
-    for (size_t c = 0; c < order.size(); ++c) order[c] = c;
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return remainder[a] > remainder[b]; });
-    for (size_t j = 0; given < n; ++j, ++given) ++counts[order[j % order.size()]];
-    for (auto& a : scratch_) a.clear();
-    std::vector<int> kept_counts;
-    for (size_t c = 0; c < counts.size(); ++c) {
-      if (counts[c] == 0) continue;
-      ResampleComponent(components_[c], counts[c]);
-      kept_counts.push_back(counts[c]);
-      log_weights.push_back(components_[c].log_weight);
-    }
-    TakeScratch(kept_counts, log_weights);
-    return;
-  }
   SystematicResample(w_, &rng_, &resample_index_, n);
   std::vector<double>&x = scratch_[0], &y = scratch_[1], &th = scratch_[2];  // no allocation once grown
   x.resize(n), y.resize(n), th.resize(n);
@@ -463,26 +199,15 @@ void LaserMcl::ResampleTo(int n) {
   x_.swap(x), y_.swap(y), theta_.swap(th);
   w_.assign(n, 1.0 / n);
   log_w_.resize(n);
-  components_ = {{0, n, 0.0}};
 }
 
 PoseEstimate LaserMcl::Estimate() const {
-  // Of the strongest component (the whole cloud unless it is a mixture).
-  const Component* strongest = &components_[0];
-  for (const Component& c : components_)
-    if (c.log_weight > strongest->log_weight) strongest = &c;
-  PoseEstimate e = ModeOf(strongest->begin, strongest->end);
-  e.position_spread_m = WeightedPose(x_, y_, theta_, w_).position_spread_m;
-  return e;
-}
-
-PoseEstimate LaserMcl::ModeOf(int begin, int end) const {
   // The strongest mode: around each of the heaviest few particles, the weight within
   // mode_radius_m; the estimate is the weighted mean of the heaviest neighbourhood.
-  const int n = end - begin;
+  const int n = size();
   const double r2 = options_.mode_radius_m * options_.mode_radius_m;
   std::vector<int> order(n);
-  for (int i = 0; i < n; ++i) order[i] = begin + i;
+  for (int i = 0; i < n; ++i) order[i] = i;
   const int candidates = std::min(n, 8);
   std::partial_sort(order.begin(), order.begin() + candidates, order.end(),
                     [&](int a, int b) { return w_[a] > w_[b]; });
@@ -491,7 +216,7 @@ PoseEstimate LaserMcl::ModeOf(int begin, int end) const {
   for (int k = 0; k < candidates; ++k) {
     const int c = order[k];
     double mass = 0, sx = 0, sy = 0, sc = 0, ss = 0;
-    for (int i = begin; i < end; ++i) {
+    for (int i = 0; i < n; ++i) {
       const double dx = x_[i] - x_[c], dy = y_[i] - y_[c];
       if (dx * dx + dy * dy > r2) continue;
       mass += w_[i];
@@ -504,6 +229,7 @@ PoseEstimate LaserMcl::ModeOf(int begin, int end) const {
     best.y = sy / mass;
     best.theta = sc == 0 && ss == 0 ? 0.0 : std::atan2(ss, sc);
   }
+  best.position_spread_m = WeightedPose(x_, y_, theta_, w_).position_spread_m;
   return best;
 }
 

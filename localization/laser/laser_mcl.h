@@ -4,9 +4,8 @@
 // the odometry motion model, systematic resampling, optional augmented-MCL random
 // particles (alpha_slow / alpha_fast), and initialisation either uniform over the free
 // cells or within a radius and an angle window of a given pose (the seed's Relo-Net
-// seeding), optionally as a mixture of one cloud per hypothesis (MixtureOptions). The
-// estimate is the weighted mean of the particles near the best particle, so a
-// multi-modal cloud reports its strongest mode, not the average of all modes.
+// seeding). The estimate is the weighted mean of the particles near the best particle,
+// so a multi-modal cloud reports its strongest mode, not the average of all modes.
 #pragma once
 
 #include <array>
@@ -45,25 +44,6 @@ class LikelihoodField {
   float log_p_outside_ = 0;
 };
 
-// Mixture tracking (Vermaak, Doucet & Perez, "Maintaining multi-modality through mixture
-// tracking", ICCV 2003): seeded around several hypotheses, each becomes a component with
-// an equal share of the particles that resamples only among its own particles, so a
-// hypothesis whose particles have not yet found the pose is not resampled away by a
-// better-placed look-alike. A component's weight starts at its hypothesis' weight and is
-// multiplied by its particles' likelihood of every scan -- with forgetting = 1 exactly the
-// weight the whole cloud would give it; below 1 the weights forget old scans (log weight
-// times forgetting per scan), so the sampling noise of the first scans, before every
-// component has found its local pose, fades. Components whose means come within
-// merge_radius_m and merge_angle_rad (both compact) become one; a component whose
-// weight falls below prune_weight is dropped and the others share its particles. The
-// estimate is the strongest component's.
-struct MixtureOptions {
-  bool enabled = false;
-  double forgetting = 1.0;
-  double merge_radius_m = 0.5, merge_angle_rad = 0.2;
-  double prune_weight = 1e-9;  // ln 1e-9 = -20.7: the scans rule it out
-};
-
 struct LaserMclOptions {
   int particles = 2000;
   LikelihoodFieldOptions field;
@@ -75,7 +55,6 @@ struct LaserMclOptions {
   OdometryNoise odometry;
   double alpha_slow = 0, alpha_fast = 0;  // 0: no random particles (plain MCL)
   double mode_radius_m = 1.0;             // particles within this of the best form the estimate
-  MixtureOptions mixture;
   uint64_t seed = 1;
   int threads = 1;  // of the measurement update; results do not depend on it
 };
@@ -91,10 +70,6 @@ class LaserMcl {
                         double fraction = 1.0);
   // The same around several hypotheses: each moved particle goes to hypothesis k with
   // probability weight_k / sum of weights (one hypothesis: exactly the call above).
-  // With options.mixture.enabled, several hypotheses or fraction < 1: one component per
-  // hypothesis, with equal shares of the moved particles; the particles that stay
-  // (fraction < 1) are a resample of the cloud as it was and form one more component,
-  // of weight 1 - fraction.
   void InitializeAround(const std::vector<PoseHypothesis>& hypotheses, double radius_m, double half_angle_rad,
                         double fraction = 1.0);
   void PredictOdometry(const OdomSample& previous, const OdomSample& current);
@@ -112,35 +87,14 @@ class LaserMcl {
   // a falling value says the robot may have been kidnapped.
   double mean_beam_likelihood() const { return mean_beam_likelihood_; }
   int size() const { return static_cast<int>(x_.size()); }
-  // Mixture components (one unless seeded as a mixture) and their weights, summing to 1.
-  int components() const { return static_cast<int>(components_.size()); }
-  std::vector<double> component_weights() const;
   const std::vector<double>& x() const { return x_; }
   const std::vector<double>& y() const { return y_; }
   const std::vector<double>& theta() const { return theta_; }
-  // Normalised over all particles (a component's particles sum to its weight).
   const std::vector<double>& weights() const { return w_; }
   const LikelihoodField& field() const { return field_; }
 
  private:
-  // Particles [begin, end) of the arrays; log_weight normalised over components.
-  struct Component {
-    int begin, end;
-    double log_weight;
-  };
   void SampleFree(int i);
-  void InitializeMixture(const std::vector<PoseHypothesis>& hypotheses, double radius_m, double half_angle_rad,
-                         double fraction);
-  void SampleAround(const PoseHypothesis& h, double radius_m, double half_angle_rad, double* x, double* y,
-                    double* theta);
-  void UpdateMixtureWeights();
-  void MergeComponents();
-  void PruneComponents();
-  // Resamples component c to `count` particles into the scratch arrays (appended).
-  void ResampleComponent(const Component& c, int count);
-  // Replaces the particles by the scratch arrays, with components of the given sizes.
-  void TakeScratch(const std::vector<int>& counts, const std::vector<double>& log_weights);
-  PoseEstimate ModeOf(int begin, int end) const;
 
   OccupancyGrid grid_;
   LaserMclOptions options_;
@@ -152,8 +106,7 @@ class LaserMcl {
   std::vector<double> mean_terms_;  // scratch of Update()
   std::vector<int> valid_beams_;
   std::vector<int> resample_index_;
-  std::array<std::vector<double>, 4> scratch_;  // x, y, theta, w: resampling and merging
-  std::vector<Component> components_;
+  std::array<std::vector<double>, 3> scratch_;  // of ResampleIfNeeded()
   AugmentedMcl augmented_;
   double mean_beam_likelihood_ = 0;
 };
