@@ -267,6 +267,30 @@ TEST_F(RelocNetTest, LossFallsAndASavedModelPredictsIdentically) {
 namespace semloc {
 namespace {
 
+// Below a table of `trials` trials per method: each method's failed trials by what the
+// scans say -- as many as it failed, split into late / look-alike / ruled out.
+void ExpectFailuresAddUp(const std::string& table, int trials) {
+  ASSERT_NE(table.find("Failed trials by what the scans say"), std::string::npos) << table;
+  std::istringstream lines(table);
+  std::map<std::string, int> successes, failed, classes;
+  const std::regex success_row(R"(\| ([^|]+) \| (\d+)/)" + std::to_string(trials) + R"( \|.*)");
+  const std::regex failure_row(R"(\| ([^|]+) \| (\d+) \| (\d+) \| (\d+) \| (\d+) \|)");
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_match(line, m, success_row)) successes[m[1]] = std::stoi(m[2]);
+    if (std::regex_match(line, m, failure_row)) {
+      failed[m[1]] = std::stoi(m[2]);
+      classes[m[1]] = std::stoi(m[3]) + std::stoi(m[4]) + std::stoi(m[5]);
+    }
+  }
+  ASSERT_EQ(successes.size(), 4u) << table;
+  for (const auto& [method, ok] : successes) {
+    ASSERT_EQ(failed.count(method), 1u) << method;
+    EXPECT_EQ(failed[method], trials - ok) << method;
+    EXPECT_EQ(classes[method], failed[method]) << method;
+  }
+}
+
 TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes) {
   const fs::path dir = fs::temp_directory_path() / ("semloc_reloc_cli_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -299,25 +323,7 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   // Seeded around the true pose, the filter must lock on at every site.
   EXPECT_NE(table.find("| True pose as the seed + particle filter (upper bound) | 4/4 |"), std::string::npos) << table;
   EXPECT_NE(table.find("| A_1 | B_1 |"), std::string::npos);
-  // Below it, each method's failed trials by what the scans say: as many as it failed,
-  // split into late / look-alike / ruled out.
-  ASSERT_NE(table.find("Failed trials by what the scans say"), std::string::npos) << table;
-  std::istringstream lines(table);
-  std::map<std::string, int> successes, failed, classes;
-  for (std::string line; std::getline(lines, line);) {
-    std::smatch m;
-    if (std::regex_match(line, m, std::regex(R"(\| ([^|]+) \| (\d)/4 \|.*)"))) successes[m[1]] = std::stoi(m[2]);
-    if (std::regex_match(line, m, std::regex(R"(\| ([^|]+) \| (\d) \| (\d) \| (\d) \| (\d) \|)"))) {
-      failed[m[1]] = std::stoi(m[2]);
-      classes[m[1]] = std::stoi(m[3]) + std::stoi(m[4]) + std::stoi(m[5]);
-    }
-  }
-  ASSERT_EQ(successes.size(), 4u) << table;
-  for (const auto& [method, ok] : successes) {
-    ASSERT_EQ(failed.count(method), 1u) << method;
-    EXPECT_EQ(failed[method], 4 - ok) << method;
-    EXPECT_EQ(classes[method], failed[method]) << method;
-  }
+  ExpectFailuresAddUp(table, 4);
   // Several CNN queries: the filter starts at the last; more than the trial holds is an error.
   eval.queries = 3;
   ASSERT_EQ(harness::RunRelocEval(eval), 0);
@@ -329,6 +335,29 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   eval.queries = 7;  // the 7th would be at 6 s: past the 6 s trial
   EXPECT_THROW(harness::RunRelocEval(eval), InputError);
   eval.queries = 1;
+
+  // Replayed from a recorded dataset of the scene (`semloc sim`): the same four methods,
+  // kidnapped at evenly spaced scans; a scene that is not among the scenarios is an error.
+  const harness::SimArgs sim_args{hall, (dir / "data").string(), {"duration=12"}, false, true};
+  ASSERT_EQ(harness::RunSimCommand(sim_args), 0);
+  harness::RelocReplayArgs replay;
+  replay.dataset = sim_args.output_dir;
+  replay.scenarios = {hall};
+  replay.scene = "hall_symmetric";
+  replay.model = train.output;
+  replay.kidnaps = 3;
+  replay.scans = 40;
+  replay.particles = 500;
+  replay.output = (dir / "replay.md").string();
+  ASSERT_EQ(harness::RunRelocReplay(replay), 0);
+  {
+    std::ifstream r(replay.output);
+    const std::string t((std::istreambuf_iterator<char>(r)), {});
+    EXPECT_NE(t.find("| True pose as the seed + particle filter (upper bound) | 3/3 |"), std::string::npos) << t;
+    ExpectFailuresAddUp(t, 3);
+  }
+  replay.scene = "corridor_symmetric";
+  EXPECT_THROW(harness::RunRelocReplay(replay), InputError);
 
   eval.scenarios = {corridor};
   try {

@@ -412,6 +412,11 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
   return RunFilter(&mcl, in.scans, in.odom, in.truth, 0, in.rate_hz, ms.particles);
 }
 
+// A failed trial by what its scans say: [0] late, [1] at a look-alike, [2] ruled out.
+void CountFailure(const TrialOutcome& r, std::array<int, 3>* failed) {
+  if (!r.success) ++(*failed)[r.ended_within ? 0 : r.truth_advantage < kUndecidable ? 1 : 2];
+}
+
 // The failed trials of a scene by what their scans say.
 void AppendFailures(std::string* t, const std::vector<std::array<int, 3>>& failed) {
   *t += "Failed trials by what the scans say (advantage: the filter's scan log-likelihood summed over the trial at "
@@ -567,7 +572,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
                                            net, settings, stream, &cnn);
           success[m][k] += r.success;
           if (r.success) converged[m].push_back(r.converged_s);
-          if (!r.success) ++failed[m][r.ended_within ? 0 : r.truth_advantage < kUndecidable ? 1 : 2];
+          CountFailure(r, &failed[m]);
           if (a.verbose && !r.success) {
             std::fprintf(stderr, "    %s trial %d, %s: truth (%.2f, %.2f, %.2f), ended at (%.2f, %.2f, %.2f)",
                          SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), j, kMethodNames[m],
@@ -653,6 +658,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
                                 a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
   std::vector<int> success(kMethods, 0);
   std::vector<std::vector<double>> converged(kMethods);
+  std::vector<std::array<int, 3>> failed(kMethods, {0, 0, 0});
   for (int j = 0; j < a.kidnaps; ++j) {
     const size_t start = a.kidnaps == 1 ? 0 : static_cast<size_t>(j) * (n - a.scans) / (a.kidnaps - 1);
     const std::vector<LaserScan> s(scans.begin() + start, scans.begin() + start + a.scans);
@@ -663,6 +669,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
       const TrialOutcome r = RunMethod(static_cast<Method>(m), sc, si, {s, o, g, rate}, net, settings, stream, &cnn);
       success[m] += r.success;
       if (r.success) converged[m].push_back(r.converged_s);
+      CountFailure(r, &failed[m]);
     }
     std::fprintf(stderr, "\r  kidnap %d/%d at scan %zu", j + 1, a.kidnaps, start);
   }
@@ -675,6 +682,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
     AppendF(&t, converged[m].empty() ? " - |\n" : " %.1f |\n", mean);
   }
   t += "\n";
+  AppendFailures(&t, failed);
   AppendCnnSummary(&t, &cnn, a.threads, settings);
   std::fputs(t.c_str(), stdout);
   if (!a.output.empty()) WriteFileAtomically(a.output, t);
