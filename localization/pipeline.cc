@@ -107,7 +107,8 @@ FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
       }
     }
   }
-  est.pose = laser_mcl_->Estimate();
+  est.pose = last_laser_pose_ ? laser_mcl_->EstimateNear(*last_laser_pose_) : laser_mcl_->Estimate();
+  last_laser_pose_ = est.pose;
   return est;
 }
 
@@ -127,6 +128,7 @@ void Pipeline::MaybeRelocalize(FrameEstimate* est) {
   const std::vector<PoseHypothesis> hypotheses = r.guess(scans);
   if (!hypotheses.empty()) {
     laser_mcl_->InitializeAround(hypotheses, r.radius_m, r.half_angle_rad, start ? 1.0 : r.lost_fraction);
+    last_laser_pose_.reset();  // the new guess may be the heavier mode: no hysteresis against it
     scan_fit_.Reset();
     est->relocalized = true;
   }

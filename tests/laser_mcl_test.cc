@@ -223,5 +223,33 @@ TEST_F(LaserMclTest, ScanLogLikelihoodIsWhatUpdateWeighsParticlesBy) {
   EXPECT_TRUE(std::isnan(mcl.ScanLogLikelihood(empty, 6.0, 5.0, 0.7)));
 }
 
+TEST_F(LaserMclTest, EstimateNearStaysWithTheReportedModeUntilAnotherIsClearlyHeavier) {
+  // Two clouds, 60 % and 40 % of the weight. Estimate() reports the heavier; with a
+  // switch ratio of 2, a caller that reported the lighter one keeps it (0.6 < 2 x 0.4),
+  // with 1.2 it moves (0.6 > 1.2 x 0.4).
+  LaserMclOptions options;
+  options.particles = 5000;
+  LaserMcl mcl(grid_, options);
+  mcl.InitializeAround({PoseHypothesis{3.0, 6.0, 0.5, 0.6}, PoseHypothesis{8.0, 2.0, -1.0, 0.4}}, 0.2, 0.05);
+  const PoseEstimate heavy = mcl.Estimate();
+  EXPECT_NEAR(heavy.x, 3.0, 0.05);
+  EXPECT_NEAR(heavy.y, 6.0, 0.05);
+  PoseEstimate reported;
+  reported.x = 8.1, reported.y = 2.1;  // near the lighter cloud
+  EXPECT_EQ(mcl.EstimateNear(reported).x, heavy.x);  // ratio 1 (default): always the heaviest
+  options.mode_switch_ratio = 2.0;
+  LaserMcl sticky(grid_, options);
+  sticky.InitializeAround({PoseHypothesis{3.0, 6.0, 0.5, 0.6}, PoseHypothesis{8.0, 2.0, -1.0, 0.4}}, 0.2, 0.05);
+  const PoseEstimate kept = sticky.EstimateNear(reported);
+  EXPECT_NEAR(kept.x, 8.0, 0.05);
+  EXPECT_NEAR(kept.y, 2.0, 0.05);
+  EXPECT_NEAR(kept.theta, -1.0, 0.02);
+  EXPECT_NEAR(sticky.EstimateNear(heavy).x, heavy.x, 1e-12);  // reported the heavier: stays
+  options.mode_switch_ratio = 1.2;
+  LaserMcl loose(grid_, options);
+  loose.InitializeAround({PoseHypothesis{3.0, 6.0, 0.5, 0.6}, PoseHypothesis{8.0, 2.0, -1.0, 0.4}}, 0.2, 0.05);
+  EXPECT_NEAR(loose.EstimateNear(reported).x, 3.0, 0.05);
+}
+
 }  // namespace
 }  // namespace semloc

@@ -408,6 +408,10 @@ TEST(LaserMethod, OptionErrorsNameTheKey) {
   EXPECT_NE(error_of({"localization.reloc.model=none.pt"}).find("localization.reloc.model"), std::string::npos);
   EXPECT_NE(error_of({"localization.method=laser", "localization.reloc.model=/nonexistent.pt"}).find("no such model"),
             std::string::npos);
+  EXPECT_EQ(error_of({"localization.method=laser", "localization.laser.mode_switch_ratio=2"}), "");
+  EXPECT_NE(error_of({"localization.method=laser", "localization.laser.mode_switch_ratio=0.5"})
+                .find("localization.laser.mode_switch_ratio"),
+            std::string::npos);
 }
 
 TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {

@@ -39,6 +39,8 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   lm.GetProbability("z_hit", &o.laser.field.z_hit);
   o.laser.field.z_rand = 1 - o.laser.field.z_hit;
   lm.Get("mode_radius", &o.laser.mode_radius_m, 0.0);
+  lm.Get("mode_switch_ratio", &o.laser.mode_switch_ratio, 0.0);
+  if (o.laser.mode_switch_ratio < 1) lm.Fail("mode_switch_ratio", "expected >= 1 (1: always the heaviest mode)");
   lm.Finish();
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");

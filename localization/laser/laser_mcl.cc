@@ -201,36 +201,64 @@ void LaserMcl::ResampleTo(int n) {
   log_w_.resize(n);
 }
 
-PoseEstimate LaserMcl::Estimate() const {
-  // The strongest mode: around each of the heaviest few particles, the weight within
-  // mode_radius_m; the estimate is the weighted mean of the heaviest neighbourhood.
-  const int n = size();
+PoseEstimate LaserMcl::Neighbourhood(double cx, double cy, double* mass) const {
   const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  double m = 0, sx = 0, sy = 0, sc = 0, ss = 0;
+  for (int i = 0; i < size(); ++i) {
+    const double dx = x_[i] - cx, dy = y_[i] - cy;
+    if (dx * dx + dy * dy > r2) continue;
+    m += w_[i];
+    sx += w_[i] * x_[i], sy += w_[i] * y_[i];
+    sc += w_[i] * std::cos(theta_[i]), ss += w_[i] * std::sin(theta_[i]);
+  }
+  *mass = m;
+  PoseEstimate e;
+  if (m > 0) {
+    e.x = sx / m;
+    e.y = sy / m;
+    e.theta = sc == 0 && ss == 0 ? 0.0 : std::atan2(ss, sc);
+  }
+  return e;
+}
+
+PoseEstimate LaserMcl::StrongestMode(double* best_mass) const {
+  // Around each of the heaviest few particles, the weight within mode_radius_m; the
+  // estimate is the weighted mean of the heaviest neighbourhood.
+  const int n = size();
   std::vector<int> order(n);
   for (int i = 0; i < n; ++i) order[i] = i;
   const int candidates = std::min(n, 8);
   std::partial_sort(order.begin(), order.begin() + candidates, order.end(),
                     [&](int a, int b) { return w_[a] > w_[b]; });
-  double best_mass = 0;
+  *best_mass = 0;
   PoseEstimate best;
   for (int k = 0; k < candidates; ++k) {
-    const int c = order[k];
-    double mass = 0, sx = 0, sy = 0, sc = 0, ss = 0;
-    for (int i = 0; i < n; ++i) {
-      const double dx = x_[i] - x_[c], dy = y_[i] - y_[c];
-      if (dx * dx + dy * dy > r2) continue;
-      mass += w_[i];
-      sx += w_[i] * x_[i], sy += w_[i] * y_[i];
-      sc += w_[i] * std::cos(theta_[i]), ss += w_[i] * std::sin(theta_[i]);
-    }
-    if (mass <= best_mass) continue;
-    best_mass = mass;
-    best.x = sx / mass;
-    best.y = sy / mass;
-    best.theta = sc == 0 && ss == 0 ? 0.0 : std::atan2(ss, sc);
+    double mass;
+    const PoseEstimate e = Neighbourhood(x_[order[k]], y_[order[k]], &mass);
+    if (mass <= *best_mass) continue;
+    *best_mass = mass;
+    best = e;
   }
+  return best;
+}
+
+PoseEstimate LaserMcl::Estimate() const {
+  double mass;
+  PoseEstimate best = StrongestMode(&mass);
   best.position_spread_m = WeightedPose(x_, y_, theta_, w_).position_spread_m;
   return best;
+}
+
+PoseEstimate LaserMcl::EstimateNear(const PoseEstimate& previous) const {
+  PoseEstimate e = Estimate();
+  if (!(options_.mode_switch_ratio > 1)) return e;
+  double best_mass, near_mass;
+  StrongestMode(&best_mass);
+  const PoseEstimate near = Neighbourhood(previous.x, previous.y, &near_mass);
+  if (near_mass > 0 && best_mass <= options_.mode_switch_ratio * near_mass) {
+    e.x = near.x, e.y = near.y, e.theta = near.theta;
+  }
+  return e;
 }
 
 }  // namespace semloc

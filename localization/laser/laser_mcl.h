@@ -55,6 +55,9 @@ struct LaserMclOptions {
   OdometryNoise odometry;
   double alpha_slow = 0, alpha_fast = 0;  // 0: no random particles (plain MCL)
   double mode_radius_m = 1.0;             // particles within this of the best form the estimate
+  // EstimateNear: the estimate leaves the mode reported last only when another holds
+  // more than this many times its weight (1: always the heaviest, as Estimate()).
+  double mode_switch_ratio = 1.0;
   uint64_t seed = 1;
   int threads = 1;  // of the measurement update; results do not depend on it
 };
@@ -80,6 +83,11 @@ class LaserMcl {
   // a filter can take its first scan with many particles and keep n of them.
   void ResampleTo(int n);
   PoseEstimate Estimate() const;
+  // Estimate() with hysteresis between modes, for a caller that reports a pose per scan:
+  // the mode around `previous` (the pose reported last) unless another holds more than
+  // options.mode_switch_ratio times its weight, so that two look-alike modes of nearly
+  // equal weight do not make the reported pose jump between them.
+  PoseEstimate EstimateNear(const PoseEstimate& previous) const;
   // The scan's log-likelihood at a pose as Update weighs it (the same beams, scaled to
   // independent_beams); NaN when the scan has no valid beam.
   double ScanLogLikelihood(const LaserScan& scan, double x, double y, double theta) const;
@@ -95,6 +103,9 @@ class LaserMcl {
 
  private:
   void SampleFree(int i);
+  // The weighted mean pose (and weight) of the particles within mode_radius_m of (cx, cy).
+  PoseEstimate Neighbourhood(double cx, double cy, double* mass) const;
+  PoseEstimate StrongestMode(double* best_mass) const;
 
   OccupancyGrid grid_;
   LaserMclOptions options_;

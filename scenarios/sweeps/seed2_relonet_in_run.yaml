@@ -1,6 +1,7 @@
 # Seed 2 inside `semloc run`: laser MCL through the kidnap of each seed-2-like scene with
 # and without Relo-Net as its relocalizer (at the start, and when the scans stop fitting
-# the map), 5 seeds. Needs the canonical regressor and the 8-mode model of
+# the map), 5 seeds; the last row reports the pose with hysteresis between modes
+# (localization.laser.mode_switch_ratio). Needs the canonical regressor and the 8-mode model of
 # docs/results.md, run from the repository root:
 #   semloc reloc train scenarios/corridor_symmetric.yaml scenarios/hall_symmetric.yaml \
 #       -o out/reloc/relonet6c.pt --epochs 20 --canonical
@@ -14,3 +15,4 @@ configurations:
   - {localization.augmented.alpha_fast: 0.1}
   - {localization.reloc.model: out/reloc/relonet6c.pt}
   - {localization.reloc.model: out/reloc/relonet6cw8.pt}
+  - {localization.reloc.model: out/reloc/relonet6cw8.pt, localization.laser.mode_switch_ratio: 2}
