@@ -250,14 +250,14 @@ PoseEstimate LaserMcl::Estimate() const {
 }
 
 PoseEstimate LaserMcl::EstimateNear(const PoseEstimate& previous) const {
-  PoseEstimate e = Estimate();
-  if (!(options_.mode_switch_ratio > 1)) return e;
-  double best_mass, near_mass;
-  StrongestMode(&best_mass);
-  const PoseEstimate near = Neighbourhood(previous.x, previous.y, &near_mass);
-  if (near_mass > 0 && best_mass <= options_.mode_switch_ratio * near_mass) {
-    e.x = near.x, e.y = near.y, e.theta = near.theta;
+  double best_mass;
+  PoseEstimate e = StrongestMode(&best_mass);
+  if (options_.mode_switch_ratio > 1) {
+    double near_mass;
+    const PoseEstimate near = Neighbourhood(previous.x, previous.y, &near_mass);
+    if (near_mass > 0 && best_mass <= options_.mode_switch_ratio * near_mass) e = near;
   }
+  e.position_spread_m = WeightedPose(x_, y_, theta_, w_).position_spread_m;
   return e;
 }
 
