@@ -237,18 +237,18 @@ bool Within(const PoseEstimate& e, const Eigen::Vector3d& truth) {
   return std::hypot(e.x - truth.x(), e.y - truth.y()) <= 0.5 && std::abs(AngleDiff(e.theta, truth.z())) <= 10 * kPi / 180;
 }
 
-// The filter's own scan log-likelihood (LaserMcl::ScanLogLikelihood) summed over the
-// scans from `start`, along the true trajectory moved rigidly so that its last pose
-// becomes `end`.
-double TrajectoryLogLikelihood(const LaserMcl& mcl, const std::vector<LaserScan>& scans,
+// The filter's own scan log-likelihood (LaserMcl::LogLikelihood of each scan's beams)
+// summed over the scans from `start`, along the true trajectory moved rigidly so that its
+// last pose becomes `end`.
+double TrajectoryLogLikelihood(const LaserMcl& mcl, const std::vector<LaserMcl::ScanBeams>& beams,
                                const std::vector<Eigen::Vector3d>& truth, size_t start, const Eigen::Vector3d& end) {
   const Eigen::Vector3d& t_end = truth.back();
   const double turn = AngleDiff(end.z(), t_end.z());
   const Eigen::Rotation2Dd rotate(turn);
   double sum = 0;
-  for (size_t k = start; k < scans.size(); ++k) {
+  for (size_t k = start; k < beams.size(); ++k) {
     const Eigen::Vector2d p = end.head<2>() + rotate * (truth[k].head<2>() - t_end.head<2>());
-    const double ll = mcl.ScanLogLikelihood(scans[k], p.x(), p.y(), WrapAngle(truth[k].z() + turn));
+    const double ll = mcl.LogLikelihood(beams[k], p.x(), p.y(), WrapAngle(truth[k].z() + turn));
     if (std::isfinite(ll)) sum += ll;
   }
   return sum;
@@ -256,9 +256,9 @@ double TrajectoryLogLikelihood(const LaserMcl& mcl, const std::vector<LaserScan>
 
 // The best TrajectoryLogLikelihood near `end` (pattern search from 5 cm and 0.02 rad
 // steps down to 5 mm): the fit of a place, not of one pose on the map's raster.
-double BestFitNear(const LaserMcl& mcl, const std::vector<LaserScan>& scans, const std::vector<Eigen::Vector3d>& truth,
-                   size_t start, Eigen::Vector3d end) {
-  double best = TrajectoryLogLikelihood(mcl, scans, truth, start, end);
+double BestFitNear(const LaserMcl& mcl, const std::vector<LaserMcl::ScanBeams>& beams,
+                   const std::vector<Eigen::Vector3d>& truth, size_t start, Eigen::Vector3d end) {
+  double best = TrajectoryLogLikelihood(mcl, beams, truth, start, end);
   Eigen::Vector3d step(0.05, 0.05, 0.02);
   while (step.x() >= 0.005) {
     bool moved = false;
@@ -266,7 +266,7 @@ double BestFitNear(const LaserMcl& mcl, const std::vector<LaserScan>& scans, con
       for (double sign : {-1.0, 1.0}) {
         Eigen::Vector3d trial = end;
         trial[d] += sign * step[d];
-        const double ll = TrajectoryLogLikelihood(mcl, scans, truth, start, trial);
+        const double ll = TrajectoryLogLikelihood(mcl, beams, truth, start, trial);
         if (ll > best) best = ll, end = trial, moved = true;
       }
     }
@@ -276,12 +276,15 @@ double BestFitNear(const LaserMcl& mcl, const std::vector<LaserScan>& scans, con
 }
 
 // How much better the truth's place explains a trial's scans than the place a filter
-// ended at, each at its best fit nearby (BestFitNear): near 0, the scans cannot tell
-// the two places apart, whatever the method. Scoring only: it reads the truth.
+// ended at, each at its best fit nearby (BestFitNear), in the filter's own likelihood:
+// near 0, that likelihood cannot tell the two places apart. Scoring only: it reads the
+// truth. Each scan's beams are selected once, not once per pose scored.
 double TruthAdvantage(const LaserMcl& mcl, const std::vector<LaserScan>& scans,
                       const std::vector<Eigen::Vector3d>& truth, size_t start, const PoseEstimate& end) {
-  return BestFitNear(mcl, scans, truth, start, truth.back()) -
-         BestFitNear(mcl, scans, truth, start, Eigen::Vector3d(end.x, end.y, end.theta));
+  std::vector<LaserMcl::ScanBeams> beams(scans.size());
+  for (size_t k = start; k < scans.size(); ++k) beams[k] = mcl.Beams(scans[k]);
+  return BestFitNear(mcl, beams, truth, start, truth.back()) -
+         BestFitNear(mcl, beams, truth, start, Eigen::Vector3d(end.x, end.y, end.theta));
 }
 
 // Runs one filter over a trial's scans; the filter starts at scan `start` (already

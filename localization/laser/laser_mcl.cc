@@ -150,12 +150,21 @@ int ScanEndpoints(const LaserScan& scan, int max_beams, std::vector<int>* valid,
 
 }  // namespace
 
-double LaserMcl::ScanLogLikelihood(const LaserScan& scan, double x, double y, double theta) const {
+LaserMcl::ScanBeams LaserMcl::Beams(const LaserScan& scan) const {
+  ScanBeams b;
   std::vector<int> valid;
-  std::vector<float> ex, ey;
-  const int n = ScanEndpoints(scan, options_.max_beams, &valid, &ex, &ey);
-  if (n == 0) return NAN;
-  return std::min(1.0, options_.independent_beams / n) * field_.LogLikelihood(x, y, theta, ex.data(), ey.data(), n);
+  const int n = ScanEndpoints(scan, options_.max_beams, &valid, &b.ex, &b.ey);
+  if (n > 0) b.scale = std::min(1.0, options_.independent_beams / n);
+  return b;
+}
+
+double LaserMcl::LogLikelihood(const ScanBeams& b, double x, double y, double theta) const {
+  if (b.ex.empty()) return NAN;
+  return b.scale * field_.LogLikelihood(x, y, theta, b.ex.data(), b.ey.data(), static_cast<int>(b.ex.size()));
+}
+
+double LaserMcl::ScanLogLikelihood(const LaserScan& scan, double x, double y, double theta) const {
+  return LogLikelihood(Beams(scan), x, y, theta);
 }
 
 bool LaserMcl::Update(const LaserScan& scan) {

@@ -89,8 +89,15 @@ class LaserMcl {
   // equal weight do not make the reported pose jump between them.
   PoseEstimate EstimateNear(const PoseEstimate& previous) const;
   // The scan's log-likelihood at a pose as Update weighs it (the same beams, scaled to
-  // independent_beams); NaN when the scan has no valid beam.
+  // independent_beams); NaN when the scan has no valid beam. To score one scan at many
+  // poses, select its beams once (Beams) and score them (LogLikelihood).
   double ScanLogLikelihood(const LaserScan& scan, double x, double y, double theta) const;
+  struct ScanBeams {
+    std::vector<float> ex, ey;  // endpoints in the robot frame; empty: no valid beam
+    double scale = 0;           // of the summed log-likelihood (independent_beams / beams)
+  };
+  ScanBeams Beams(const LaserScan& scan) const;
+  double LogLikelihood(const ScanBeams& beams, double x, double y, double theta) const;
   // Geometric-mean per-beam likelihood of the last update, weighted over particles:
   // a falling value says the robot may have been kidnapped.
   double mean_beam_likelihood() const { return mean_beam_likelihood_; }
