@@ -12,6 +12,7 @@ add_library(semloc_localization
   frontend/image_features.cc
   frontend/spherical_ransac.cc
   laser/laser_mcl.cc
+  laser/mode_verifier.cc
   laser/grid_mapping.cc
   laser/map_io.cc
   laser/occupancy_grid.cc

@@ -14,7 +14,9 @@ Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
     l.alpha_fast = options_.mcl.alpha_fast;
     l.seed = options_.mcl.seed;
     l.threads = options_.mcl.threads;
-    laser_mcl_ = std::make_unique<LaserMcl>(RasterizeFloorPlan(map, 0.05, options_.laser_height_m), l);
+    const OccupancyGrid grid = RasterizeFloorPlan(map, 0.05, options_.laser_height_m);
+    laser_mcl_ = std::make_unique<LaserMcl>(grid, l);
+    if (options_.laser_verifier.enabled) verifier_ = std::make_unique<ModeVerifier>(grid, l, options_.laser_verifier);
     scan_fit_ = AugmentedMcl(options_.relocalizer.alpha_slow, options_.relocalizer.alpha_fast);
     relocalized_once_ = !options_.global_init;  // a prior needs no start-up relocalization
     if (options_.global_init) {
@@ -99,6 +101,10 @@ FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
         ScopedStageTimer timer(&times_, "laser_resample");
         laser_mcl_->ResampleIfNeeded();
       }
+      if (verifier_ && last_odom_) {
+        ScopedStageTimer timer(&times_, "laser_verify");
+        if (verifier_->Observe(*frame.scan, *last_odom_, laser_mcl_.get())) last_laser_pose_.reset();
+      }
       if (options_.relocalizer.guess) {
         recent_scans_.push_back(*frame.scan);
         while (static_cast<int>(recent_scans_.size()) > options_.relocalizer.scans) recent_scans_.pop_front();
@@ -129,6 +135,7 @@ void Pipeline::MaybeRelocalize(FrameEstimate* est) {
   if (!hypotheses.empty()) {
     laser_mcl_->InitializeAround(hypotheses, r.radius_m, r.half_angle_rad, start ? 1.0 : r.lost_fraction);
     last_laser_pose_.reset();  // the new guess may be the heavier mode: no hysteresis against it
+    if (verifier_) verifier_->Reset();
     scan_fit_.Reset();
     est->relocalized = true;
   }

@@ -23,6 +23,7 @@
 #include "localization/frontend/image_features.h"
 #include "localization/frontend/spherical_ransac.h"
 #include "localization/laser/laser_mcl.h"
+#include "localization/laser/mode_verifier.h"
 #include "localization/mcl/semantic_mcl.h"
 
 namespace semloc {
@@ -62,6 +63,7 @@ struct PipelineOptions {
   // kLaser: the filter (its particles, odometry noise, alpha_slow / alpha_fast and seed
   // are taken from `mcl`) and the height of the scan plane the map is cut at.
   LaserMclOptions laser;
+  ModeVerifierOptions laser_verifier;  // kLaser: off unless enabled
   double laser_height_m = 0.3;
   RelocalizerOptions relocalizer;
   TrackerOptions tracker;
@@ -92,6 +94,7 @@ class Pipeline {
   PipelineOptions options_;
   std::optional<SemanticMcl> mcl_;  // kSemantic
   std::unique_ptr<LaserMcl> laser_mcl_;  // kLaser
+  std::unique_ptr<ModeVerifier> verifier_;  // kLaser, when laser_verifier.enabled
   void MaybeRelocalize(FrameEstimate* est);
   std::deque<LaserScan> recent_scans_;  // for the relocalizer
   AugmentedMcl scan_fit_{0.05, 0.5};    // kidnap detector: slow / fast beam-likelihood averages

@@ -8,6 +8,7 @@ add_executable(semloc_tests
   equirect_test.cc
   imu_model_test.cc
   laser_mcl_test.cc
+  mode_verifier_test.cc
   laser_model_test.cc
   map_io_test.cc
   mcl_index_test.cc

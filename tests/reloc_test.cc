@@ -412,6 +412,16 @@ TEST(LaserMethod, OptionErrorsNameTheKey) {
   EXPECT_NE(error_of({"localization.method=laser", "localization.laser.mode_switch_ratio=0.5"})
                 .find("localization.laser.mode_switch_ratio"),
             std::string::npos);
+  EXPECT_EQ(error_of({"localization.method=laser", "localization.laser.verify.enabled=true"}), "");
+  EXPECT_NE(error_of({"localization.method=laser", "localization.laser.verify.sigma_hit=0"})
+                .find("localization.laser.verify.sigma_hit"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.method=laser", "localization.laser.verify.drop_nats=1"})
+                .find("localization.laser.verify.drop_nats"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.method=laser", "localization.laser.verify.window=10"})
+                .find("localization.laser.verify.window"),
+            std::string::npos);  // an unknown key
 }
 
 TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {

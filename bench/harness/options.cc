@@ -41,6 +41,18 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   lm.Get("mode_radius", &o.laser.mode_radius_m, 0.0);
   lm.Get("mode_switch_ratio", &o.laser.mode_switch_ratio, 0.0);
   if (o.laser.mode_switch_ratio < 1) lm.Fail("mode_switch_ratio", "expected >= 1 (1: always the heaviest mode)");
+  sim::YamlSection vf = lm.Child("verify");  // ModeVerifier
+  ModeVerifierOptions& v = o.laser_verifier;
+  vf.Get("enabled", &v.enabled);
+  vf.Get("sigma_hit", &v.sigma_hit_m, 0.0);
+  vf.Get("window_scans", &v.window_scans, 1);
+  vf.GetProbability("min_mass", &v.min_mass);
+  vf.Get("min_shared_scans", &v.min_shared_scans, 1);
+  vf.Get("decide_nats", &v.decide_nats, 0.0);
+  vf.Get("drop_nats", &v.drop_nats, 0.0);
+  if (v.drop_nats < v.decide_nats) vf.Fail("drop_nats", "expected >= decide_nats");
+  vf.Get("max_hypotheses", &v.max_hypotheses, 1);
+  vf.Finish();
   lm.Finish();
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");

@@ -18,6 +18,7 @@
 #include "localization/core/error.h"
 #include "localization/core/rng.h"
 #include "localization/laser/laser_mcl.h"
+#include "localization/laser/mode_verifier.h"
 #include "localization/reloc/relocation_net.h"
 #include "sim/sensors/laser_model.h"
 #include "sim/sensors/odometry_model.h"
@@ -45,6 +46,7 @@ struct Scene {
   SceneBounds bounds;
   std::vector<int> cells;  // free cells with kSampleClearanceM clearance
   LaserMclOptions mcl;     // the scenario's localization.laser settings (beams, likelihood field)
+  ModeVerifierOptions verifier;  // localization.laser.verify
 };
 
 std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& files,
@@ -57,7 +59,9 @@ std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& f
     if (!s->scenario.sensors.laser.enabled) {
       throw InputError(f, 0, "relocation needs a laser (sensors.laser)");
     }
-    s->mcl = ReadPipelineOptions(s->scenario).laser;
+    const PipelineOptions pipeline = ReadPipelineOptions(s->scenario);
+    s->mcl = pipeline.laser;
+    s->verifier = pipeline.laser_verifier;
     s->grid = RasterizeFloorPlan(s->scenario.world, kGridResolutionM, s->scenario.sensors.laser.height_m);
     s->world = std::make_unique<sim::CollisionWorld>(s->scenario.world);
     LikelihoodFieldOptions lf;
@@ -290,8 +294,10 @@ double TruthAdvantage(const LaserMcl& mcl, const std::vector<LaserScan>& scans,
 // Runs one filter over a trial's scans; the filter starts at scan `start` (already
 // initialised by the caller) and, when it holds more than `keep` particles, keeps `keep`
 // of them after its first scan. Success: within 0.5 m and 10 degrees for the last second.
-TrialOutcome RunFilter(LaserMcl* mcl, const std::vector<LaserScan>& scans, const std::vector<OdomSample>& odom,
-                       const std::vector<Eigen::Vector3d>& truth, size_t start, double rate_hz, int keep) {
+// A verifier, when given, checks the cloud's modes after every scan (ModeVerifier).
+TrialOutcome RunFilter(LaserMcl* mcl, ModeVerifier* verifier, const std::vector<LaserScan>& scans,
+                       const std::vector<OdomSample>& odom, const std::vector<Eigen::Vector3d>& truth, size_t start,
+                       double rate_hz, int keep) {
   TrialOutcome out;
   const size_t hold = static_cast<size_t>(std::ceil(rate_hz));
   std::vector<char> ok(scans.size(), 0);
@@ -303,6 +309,7 @@ TrialOutcome RunFilter(LaserMcl* mcl, const std::vector<LaserScan>& scans, const
     } else {
       mcl->ResampleIfNeeded();
     }
+    if (verifier) verifier->Observe(scans[k], odom[k], mcl);
     ok[k] = Within(mcl->Estimate(), truth[k]);
   }
   size_t first_good = scans.size();
@@ -354,6 +361,9 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
   o.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
   if (m == kAugmented) o.alpha_slow = 0.001, o.alpha_fast = 0.1;
   LaserMcl mcl(sc.grid, o);
+  std::optional<ModeVerifier> verifier;
+  if (sc.verifier.enabled) verifier.emplace(sc.grid, o, sc.verifier);
+  ModeVerifier* v = verifier ? &*verifier : nullptr;
   const LaserImageOptions& image = net.image_options();
   const size_t need = static_cast<size_t>(ScansForChannels(image.channels));
   if (m == kReloNet) {
@@ -402,17 +412,17 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
     });
     cnn->modes_seeded += static_cast<int>(modes.size());
     mcl.InitializeAround(modes, ms.radius_m, ms.half_angle_rad);
-    return RunFilter(&mcl, in.scans, in.odom, in.truth, last, in.rate_hz, ms.particles);
+    return RunFilter(&mcl, v, in.scans, in.odom, in.truth, last, in.rate_hz, ms.particles);
   }
   if (m == kOracle) {
     // What the particle filter makes of a perfect prediction: seeded the same way around
     // the true pose.
     const Eigen::Vector3d& at = in.truth[need - 1];
     mcl.InitializeAround(at.x(), at.y(), at.z(), ms.radius_m, ms.half_angle_rad);
-    return RunFilter(&mcl, in.scans, in.odom, in.truth, need - 1, in.rate_hz, ms.particles);
+    return RunFilter(&mcl, v, in.scans, in.odom, in.truth, need - 1, in.rate_hz, ms.particles);
   }
   mcl.InitializeUniform();
-  return RunFilter(&mcl, in.scans, in.odom, in.truth, 0, in.rate_hz, ms.particles);
+  return RunFilter(&mcl, v, in.scans, in.odom, in.truth, 0, in.rate_hz, ms.particles);
 }
 
 // A failed trial by what its scans say: [0] late, [1] at a look-alike, [2] ruled out.
@@ -432,6 +442,13 @@ void AppendFailures(std::string* t, const std::vector<std::array<int, 3>>& faile
     AppendF(t, "| %s | %d | %d | %d | %d |\n", kMethodNames[m], f[0] + f[1] + f[2], f[0], f[1], f[2]);
   }
   *t += "\n";
+}
+
+// The verifier, when the scene's scenario enables it.
+void AppendVerifier(std::string* t, const Scene& sc) {
+  if (!sc.verifier.enabled) return;
+  AppendF(t, "Every filter's modes are verified by scan matching in a sigma_hit %.2f m field (localization.laser.verify, "
+             "ModeVerifier).\n\n", sc.verifier.sigma_hit_m);
 }
 
 // The options beyond the seed's protocol, when they are used.
@@ -593,8 +610,9 @@ int RunRelocEval(const RelocEvalArgs& a) {
                    success[0][k], a.trials, success[1][k], a.trials, success[2][k], a.trials, success[3][k], a.trials);
     }
     const char* paper[2][2] = {{"2/140", "139/140"}, {"6/160", "158/160"}};
-    AppendF(&t, "Scene %zu: %s\n\n| Method | Success | paper (env. %s) |", si + 1, sc.scenario.name.c_str(),
-            si == 0 ? "I" : "II");
+    AppendF(&t, "Scene %zu: %s\n\n", si + 1, sc.scenario.name.c_str());
+    AppendVerifier(&t, sc);
+    AppendF(&t, "| Method | Success | paper (env. %s) |", si == 0 ? "I" : "II");
     for (size_t k = 0; k < sites.size(); ++k) AppendF(&t, " %s |", SiteName(static_cast<int>(k), static_cast<int>(si)).c_str());
     AppendF(&t, " mean time to converge (s) |\n|---|---|---|");
     for (size_t k = 0; k < sites.size(); ++k) t += "---|";
@@ -656,6 +674,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
           a.dataset.c_str(), a.scene.c_str(), n, rate, a.kidnaps, a.scans, a.scans / rate, a.particles,
           a.model.c_str());
   AppendProtocol(&t, a.queries, a.particles, a.initial_particles);
+  AppendVerifier(&t, sc);
   CnnStats cnn;
   const MethodSettings settings{a.particles, std::max(a.particles, a.initial_particles), a.seed_radius_m,
                                 a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};

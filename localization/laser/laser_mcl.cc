@@ -251,6 +251,31 @@ PoseEstimate LaserMcl::StrongestMode(double* best_mass) const {
   return best;
 }
 
+std::vector<PoseHypothesis> LaserMcl::Modes(double min_mass) const {
+  constexpr int kCandidates = 64;  // a mode of mass m gets about 64 m of them
+  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  std::vector<PoseHypothesis> modes;
+  std::vector<int> centres;  // the particles modes were grown around
+  double cumulative = 0;
+  int i = 0;
+  for (int c = 0; c < kCandidates && size() > 0; ++c) {
+    const double u = (c + 0.5) / kCandidates;
+    while (i < size() - 1 && cumulative + w_[i] < u) cumulative += w_[i++];
+    const bool known = std::any_of(centres.begin(), centres.end(), [&](int j) {
+      const double dx = x_[i] - x_[j], dy = y_[i] - y_[j];
+      return dx * dx + dy * dy <= r2;
+    });
+    if (known) continue;
+    centres.push_back(i);
+    double mass;
+    const PoseEstimate e = Neighbourhood(x_[i], y_[i], &mass);
+    if (mass >= min_mass) modes.push_back({e.x, e.y, e.theta, mass});
+  }
+  std::stable_sort(modes.begin(), modes.end(),
+                   [](const PoseHypothesis& a, const PoseHypothesis& b) { return a.weight > b.weight; });
+  return modes;
+}
+
 PoseEstimate LaserMcl::Estimate() const {
   double mass;
   PoseEstimate best = StrongestMode(&mass);

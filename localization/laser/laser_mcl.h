@@ -88,6 +88,9 @@ class LaserMcl {
   // options.mode_switch_ratio times its weight, so that two look-alike modes of nearly
   // equal weight do not make the reported pose jump between them.
   PoseEstimate EstimateNear(const PoseEstimate& previous) const;
+  // The cloud's modes of at least min_mass, heaviest first (weight = mass): around
+  // particles picked systematically by weight, the weighted mean within mode_radius_m.
+  std::vector<PoseHypothesis> Modes(double min_mass) const;
   // The scan's log-likelihood at a pose as Update weighs it (the same beams, scaled to
   // independent_beams); NaN when the scan has no valid beam. To score one scan at many
   // poses, select its beams once (Beams) and score them (LogLikelihood).

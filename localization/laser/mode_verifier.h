@@ -1,0 +1,76 @@
+// Verification of a laser MCL cloud's modes by scan matching in a sharp likelihood field.
+//
+// Two look-alike places (a point-symmetric corridor, rooms that differ by one table)
+// score nearly the same in the filter's broad field (sigma_hit 0.2 m), so a cloud holding
+// both lets resampling noise, not the scans, decide which survives. The cue that tells
+// them apart is in the scans at a finer scale than a particle cloud tracks: each mode
+// becomes a hypothesis whose pose is refined every scan by a pattern search over the last
+// few scans (carried by the odometry) in a sharp field, and which sums the sharp field's
+// log-likelihood of every scan at its refined pose. When a hypothesis leads the one the
+// cloud reports by more than `decide_nats` over the scans both have seen, the cloud is
+// moved to it (LaserMcl::InitializeAround). The verifier keeps a hypothesis after the
+// cloud has dropped it, which is what lets it overrule resampling.
+#pragma once
+
+#include <cmath>
+#include <deque>
+#include <vector>
+
+#include "localization/core/messages.h"
+#include "localization/laser/laser_mcl.h"
+
+namespace semloc {
+
+struct ModeVerifierOptions {
+  bool enabled = false;
+  double sigma_hit_m = 0.05;        // of the sharp field
+  int window_scans = 10;            // the scans a hypothesis's pose is refined over
+  double min_mass = 0.05;           // a cloud mode at least this heavy becomes a hypothesis
+  int min_shared_scans = 10;        // scans two hypotheses must share before one overrules
+  double decide_nats = std::log(99.0);  // lead over the cloud's mode that moves the cloud
+  double drop_nats = 3 * std::log(99.0);  // a hypothesis this far behind the best is dropped
+  int max_hypotheses = 8;
+  double reseed_radius_m = 0.2, reseed_half_angle_rad = 0.05;  // the cloud moved to a hypothesis
+};
+
+class ModeVerifier {
+ public:
+  struct Hypothesis {
+    PoseHypothesis pose;         // refined, at the last scan observed
+    std::vector<double> scores;  // sharp-field log-likelihood of each scan since its birth
+    long born = 0;               // index of its first scan
+  };
+
+  ModeVerifier(const OccupancyGrid& grid, const LaserMclOptions& mcl, const ModeVerifierOptions& options);
+  // Forgets every hypothesis and scan (at every (re)initialisation of the cloud).
+  void Reset();
+  // After the cloud's update and resampling for `scan`, taken at odometry `odom`: tracks
+  // the hypotheses, adds the cloud's new modes, and moves the cloud when one overrules
+  // its mode. Returns true when the cloud was moved. A scan without a valid beam only
+  // carries the hypotheses along.
+  bool Observe(const LaserScan& scan, const OdomSample& odom, LaserMcl* mcl);
+  const std::vector<Hypothesis>& hypotheses() const { return hypotheses_; }
+
+ private:
+  struct Scan {
+    LaserMcl::ScanBeams beams;
+    OdomSample odom;
+  };
+  // Sum over the window of the sharp log-likelihood of each scan, at the pose the odometry
+  // carries `pose` (at the newest scan) back to.
+  double WindowScore(const PoseHypothesis& pose) const;
+  void Refine(PoseHypothesis* pose, double step_m, double step_rad) const;
+  double ScanScore(const Scan& s, const PoseHypothesis& pose) const;
+  // Sum of a's scores minus b's over the scans both have seen, and how many those are.
+  static double Lead(const Hypothesis& a, const Hypothesis& b, int* shared);
+  int Nearest(const PoseHypothesis& p) const;  // hypothesis within separation, or -1
+
+  ModeVerifierOptions options_;
+  double separation_m_;
+  LikelihoodField sharp_;
+  std::deque<Scan> window_;
+  std::vector<Hypothesis> hypotheses_;
+  long scans_ = 0;
+};
+
+}  // namespace semloc
