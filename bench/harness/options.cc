@@ -45,6 +45,8 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   ModeVerifierOptions& v = o.laser_verifier;
   vf.Get("enabled", &v.enabled);
   vf.Get("sigma_hit", &v.sigma_hit_m, 0.0);
+  vf.Get("max_beams", &v.max_beams, 1);
+  vf.Get("independent_beams", &v.independent_beams, 0.0);
   vf.Get("window_scans", &v.window_scans, 1);
   vf.GetProbability("min_mass", &v.min_mass);
   vf.Get("min_shared_scans", &v.min_shared_scans, 1);

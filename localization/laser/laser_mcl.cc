@@ -150,12 +150,16 @@ int ScanEndpoints(const LaserScan& scan, int max_beams, std::vector<int>* valid,
 
 }  // namespace
 
-LaserMcl::ScanBeams LaserMcl::Beams(const LaserScan& scan) const {
+LaserMcl::ScanBeams LaserMcl::Beams(const LaserScan& scan, int max_beams, double independent_beams) {
   ScanBeams b;
   std::vector<int> valid;
-  const int n = ScanEndpoints(scan, options_.max_beams, &valid, &b.ex, &b.ey);
-  if (n > 0) b.scale = std::min(1.0, options_.independent_beams / n);
+  const int n = ScanEndpoints(scan, max_beams, &valid, &b.ex, &b.ey);
+  if (n > 0) b.scale = std::min(1.0, independent_beams / n);
   return b;
+}
+
+LaserMcl::ScanBeams LaserMcl::Beams(const LaserScan& scan) const {
+  return Beams(scan, options_.max_beams, options_.independent_beams);
 }
 
 double LaserMcl::LogLikelihood(const ScanBeams& b, double x, double y, double theta) const {

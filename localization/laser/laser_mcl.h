@@ -100,6 +100,8 @@ class LaserMcl {
     double scale = 0;           // of the summed log-likelihood (independent_beams / beams)
   };
   ScanBeams Beams(const LaserScan& scan) const;
+  // The same with another beam count and weighting than the filter's.
+  static ScanBeams Beams(const LaserScan& scan, int max_beams, double independent_beams);
   double LogLikelihood(const ScanBeams& beams, double x, double y, double theta) const;
   // Geometric-mean per-beam likelihood of the last update, weighted over particles:
   // a falling value says the robot may have been kidnapped.

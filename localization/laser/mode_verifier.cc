@@ -16,7 +16,11 @@ LikelihoodFieldOptions SharpField(const LaserMclOptions& mcl, double sigma_hit_m
 }  // namespace
 
 ModeVerifier::ModeVerifier(const OccupancyGrid& grid, const LaserMclOptions& mcl, const ModeVerifierOptions& options)
-    : options_(options), separation_m_(mcl.mode_radius_m), sharp_(grid, SharpField(mcl, options.sigma_hit_m)) {}
+    : options_(options),
+      separation_m_(mcl.mode_radius_m),
+      mcl_beams_(mcl.max_beams),
+      mcl_independent_(mcl.independent_beams),
+      sharp_(grid, SharpField(mcl, options.sigma_hit_m)) {}
 
 void ModeVerifier::Reset() {
   window_.clear();
@@ -78,7 +82,11 @@ bool ModeVerifier::Observe(const LaserScan& scan, const OdomSample& odom, LaserM
   if (!window_.empty()) {
     for (Hypothesis& h : hypotheses_) h.pose = ApplyOdometry(h.pose, window_.back().odom, odom);
   }
-  Scan s{mcl->Beams(scan), odom};
+  Scan s{options_.max_beams > 0 || options_.independent_beams > 0
+             ? LaserMcl::Beams(scan, options_.max_beams > 0 ? options_.max_beams : mcl_beams_,
+                               options_.independent_beams > 0 ? options_.independent_beams : mcl_independent_)
+             : mcl->Beams(scan),
+         odom};
   if (s.beams.ex.empty()) {
     if (!window_.empty()) window_.back().odom = odom;  // the hypotheses are now carried to here
     return false;

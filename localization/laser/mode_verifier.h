@@ -24,6 +24,9 @@ namespace semloc {
 struct ModeVerifierOptions {
   bool enabled = false;
   double sigma_hit_m = 0.05;        // of the sharp field
+  // Beams per scan and the independent beams they count as; 0: the filter's.
+  int max_beams = 0;
+  double independent_beams = 0;
   int window_scans = 10;            // the scans a hypothesis's pose is refined over
   double min_mass = 0.05;           // a cloud mode at least this heavy becomes a hypothesis
   int min_shared_scans = 10;        // scans two hypotheses must share before one overrules
@@ -67,6 +70,8 @@ class ModeVerifier {
 
   ModeVerifierOptions options_;
   double separation_m_;
+  int mcl_beams_;
+  double mcl_independent_;
   LikelihoodField sharp_;
   std::deque<Scan> window_;
   std::vector<Hypothesis> hypotheses_;
