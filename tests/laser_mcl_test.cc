@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "localization/core/angles.h"
+#include "localization/core/rng.h"
 #include "sim/sensors/laser_model.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"
@@ -35,7 +36,9 @@ TEST_F(LaserMclTest, RasterisedGridHasWallsFreeSpaceAndCutObjects) {
     return grid_.at(cx, cy);
   };
   EXPECT_EQ(value(5.0, 0.01), OccupancyGrid::kOccupied);   // the wall y = 0
-  EXPECT_EQ(value(10.01, 6.0), OccupancyGrid::kOccupied);  // x = 10 (the cell [10, 10.05))
+  EXPECT_EQ(value(10.01, 6.0), OccupancyGrid::kOccupied);  // x = 10: the cells on both sides of it
+  EXPECT_EQ(value(9.99, 6.0), OccupancyGrid::kOccupied);
+  EXPECT_EQ(value(9.94, 6.0), OccupancyGrid::kFree);
   EXPECT_EQ(value(5.0, 0.2), OccupancyGrid::kFree);
   EXPECT_EQ(value(5.0, -0.3), OccupancyGrid::kUnknown);    // outside
   EXPECT_EQ(value(3.0, 4.0), OccupancyGrid::kOccupied);    // the table (0.75 m tall) at the scan height
@@ -84,6 +87,48 @@ TEST_F(LaserMclTest, LikelihoodFieldDistancesAndScoresFollowTheGeometry) {
   const double peak = std::log(0.95 / (std::sqrt(2 * kPi) * 0.2) + 0.05 / 30);
   EXPECT_GT(at_truth / n, peak - 0.1);
   EXPECT_LE(at_truth / n, peak + 1e-6);
+}
+
+TEST_F(LaserMclTest, TheRasterisedMapStandsWhereTheWorldIs) {
+  // Noise-free scans from 40 poses, each fitted by a pattern search in a sharp field
+  // (every beam): on average the best fit is the true pose. Walls on cell boundaries
+  // drawn into one side only put it 2.5 cm off in x and y.
+  const sim::CollisionWorld world(room_.world);
+  sim::LaserModel laser = ScanPlaneLaser(1);
+  LaserMclOptions o;
+  o.field.sigma_hit_m = 0.05;
+  o.max_beams = 1000;
+  const LaserMcl mcl(grid_, o);
+  Rng rng(3, "raster");
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  int n = 0;
+  while (n < 40) {
+    const Eigen::Vector3d truth(rng.Uniform(0.6, 9.4), rng.Uniform(0.6, 7.4), rng.Uniform(-kPi, kPi));
+    int cx, cy;
+    if (!grid_.CellOf(truth.x(), truth.y(), &cx, &cy) || mcl.field().DistanceM(cx, cy) < 0.5) continue;
+    LaserScan scan = laser.Scan(world, truth, 0.0);
+    scan.ranges = laser.TrueRanges(world, truth);
+    const LaserMcl::ScanBeams beams = mcl.Beams(scan);
+    Eigen::Vector3d fit = truth, step(0.04, 0.04, 0.01);
+    double best = mcl.LogLikelihood(beams, fit.x(), fit.y(), fit.z());
+    while (step.x() > 0.002) {
+      bool moved = false;
+      for (int d = 0; d < 3; ++d) {
+        for (double sign : {-1.0, 1.0}) {
+          Eigen::Vector3d trial = fit;
+          trial[d] += sign * step[d];
+          const double ll = mcl.LogLikelihood(beams, trial.x(), trial.y(), trial.z());
+          if (ll > best) best = ll, fit = trial, moved = true;
+        }
+      }
+      if (!moved) step /= 2;
+    }
+    mean += (fit - truth) / 40;
+    ++n;
+  }
+  EXPECT_LT(std::abs(mean.x()), 0.005);
+  EXPECT_LT(std::abs(mean.y()), 0.005);
+  EXPECT_LT(std::abs(mean.z()), 0.002);
 }
 
 TEST_F(LaserMclTest, GlobalInitialisationConvergesInAnAsymmetricRoom) {

@@ -14,7 +14,7 @@
 namespace semloc {
 namespace {
 
-// Two 6 x 5 m rooms side by side, each with a 0.3 m chair; the east room's stands 5 cm
+// Two 6 x 5 m rooms side by side, each with a 0.3 m chair; the east room's stands 10 cm
 // further north. A place in one room and the same place in the other score nearly alike
 // in the filter's 0.2 m field.
 class ModeVerifierTest : public ::testing::Test {
@@ -29,7 +29,7 @@ class ModeVerifierTest : public ::testing::Test {
     - {points: [[6, 0], [6, 5]], height: 3.0}
   objects:
     - {class: chair, x: 5.0, y: 4.2, yaw: 0.0, size: [0.3, 0.3, 0.9]}
-    - {class: chair, x: 11.0, y: 4.25, yaw: 0.0, size: [0.3, 0.3, 0.9]}
+    - {class: chair, x: 11.0, y: 4.3, yaw: 0.0, size: [0.3, 0.3, 0.9]}
 )");
   }
   sim::Scenario rooms_ = sim::ParseScenario(Yaml(), "rooms.yaml");
@@ -98,8 +98,9 @@ TEST_F(ModeVerifierTest, TheRoomsDifferLittleInTheBroadFieldAndClearlyInTheSharp
 }
 
 TEST_F(ModeVerifierTest, TheSharpFieldPicksTheRoomWhoseChairFits) {
-  // A broad-field cloud over both rooms settles in either, as resampling noise decides;
-  // with the verifier it ends in the right one, its hypothesis refined onto the truth.
+  // A broad-field cloud seeded 30 % in the right room and 70 % in the look-alike settles
+  // in either, as the prior and resampling noise decide; with the verifier it ends in the
+  // right one, its hypothesis refined onto the truth.
   int right[2] = {0, 0};  // without, with the verifier
   for (int with = 0; with < 2; ++with) {
     for (uint64_t seed = 1; seed <= 20; ++seed) {
@@ -110,7 +111,7 @@ TEST_F(ModeVerifierTest, TheSharpFieldPicksTheRoomWhoseChairFits) {
       ModeVerifierOptions vo;
       vo.enabled = true;
       ModeVerifier verifier(grid_, o, vo);
-      const PoseEstimate e = Turn(&mcl, with ? &verifier : nullptr, 0.5, 120, seed);
+      const PoseEstimate e = Turn(&mcl, with ? &verifier : nullptr, 0.3, 120, seed);
       right[with] += std::hypot(e.x - 3.0, e.y - 2.0) < 0.2;
       if (!with) continue;
       int near_truth = 0;

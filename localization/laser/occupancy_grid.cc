@@ -38,6 +38,18 @@ cv::Point GridPixel(const OccupancyGrid& g, const Eigen::Vector2d& p) {
                    static_cast<int>(std::lround(q.y() * scale - (1 << kShift) / 2.0)));
 }
 
+// A line on a cell boundary belongs to the cells on both sides: drawn once, it would go
+// to whichever side the rounding picks, and the map would stand half a cell off the
+// world (a scan's best fit 2.5 cm off in x and y at 5 cm cells). So every line is drawn
+// twice, a fraction of a pixel to either side, which marks one cell off a boundary and
+// both cells on it.
+void DrawLine(cv::Mat* image, cv::Point a, cv::Point b) {
+  for (const int d : {-1, 1}) {
+    const cv::Point o(d, d);
+    cv::line(*image, a + o, b + o, cv::Scalar(255), 1, cv::LINE_8, kShift);
+  }
+}
+
 // Draws the objects that the scan plane cuts into `occupied`.
 void DrawObjects(const std::vector<MapObject>& objects, double scan_height_m, const OccupancyGrid& g,
                  cv::Mat* occupied) {
@@ -50,7 +62,7 @@ void DrawObjects(const std::vector<MapObject>& objects, double scan_height_m, co
       corners.push_back(pixel({o.x + c * a - s * b, o.y + s * a + c * b}));
     }
     cv::fillConvexPoly(*occupied, corners, cv::Scalar(255), cv::LINE_8, kShift);
-    cv::polylines(*occupied, corners, true, cv::Scalar(255), 1, cv::LINE_8, kShift);
+    for (size_t i = 0; i < corners.size(); ++i) DrawLine(occupied, corners[i], corners[(i + 1) % corners.size()]);
   }
 }
 
@@ -81,7 +93,7 @@ OccupancyGrid RasterizeFloorPlan(const FloorPlan& plan, double resolution_m, dou
   for (const Wall& w : plan.walls) {
     if (w.height_m < scan_height_m) continue;
     for (size_t i = 0; i + 1 < w.points.size(); ++i) {
-      cv::line(occupied, pixel(w.points[i]), pixel(w.points[i + 1]), cv::Scalar(255), 1, cv::LINE_8, kShift);
+      DrawLine(&occupied, pixel(w.points[i]), pixel(w.points[i + 1]));
     }
   }
   DrawObjects(plan.objects, scan_height_m, g, &occupied);
