@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -72,6 +73,38 @@ TEST_F(ModeVerifierTest, ModesAreTheCloudsClustersHeaviestFirst) {
   EXPECT_NEAR(modes[1].x, 3.0, 0.05);
   EXPECT_NEAR(modes[1].weight, 0.4, 0.03);
   EXPECT_TRUE(mcl.Modes(0.5).size() == 1);
+}
+
+TEST_F(ModeVerifierTest, TheEstimateIsTheHeaviestModeNotTheModeOfTheHeaviestParticles) {
+  // 6 % of the particles within 5 mm of the truth in the west room, 94 % spread 0.25 m
+  // about the look-alike place in the east room. After one scan from the truth the 8
+  // heaviest particles are all west, but the east mode holds most of the weight: the
+  // estimate, the strongest mode, is east.
+  LaserMclOptions o;
+  o.particles = 1000;
+  LaserMcl mcl(grid_, o);
+  mcl.InitializeAround(9.0, 2.0, 0.2, 0.25, 0.08);
+  mcl.InitializeAround(3.0, 2.0, 0.2, 0.005, 0.002, 0.06);
+  sim::LaserSpec spec;
+  spec.height_m = 0.3;
+  sim::LaserModel laser(spec, 5);
+  ASSERT_TRUE(mcl.Update(laser.Scan(world_, {3.0, 2.0, 0.2}, 0.0)));
+  double east = 0;
+  int west_in_top8 = 0;
+  std::vector<int> order(mcl.size());
+  for (int i = 0; i < mcl.size(); ++i) order[i] = i, east += mcl.x()[i] > 6 ? mcl.weights()[i] : 0;
+  std::partial_sort(order.begin(), order.begin() + 8, order.end(),
+                    [&](int a, int b) { return mcl.weights()[a] > mcl.weights()[b]; });
+  for (int k = 0; k < 8; ++k) west_in_top8 += mcl.x()[order[k]] < 6;
+  std::printf("east mass %.3f, west particles among the 8 heaviest: %d\n", east, west_in_top8);
+  ASSERT_GT(east, 0.6);
+  ASSERT_EQ(west_in_top8, 8);
+  const PoseEstimate e = mcl.Estimate();
+  EXPECT_NEAR(e.x, 9.0, 0.1);
+  EXPECT_NEAR(e.y, 2.0, 0.1);
+  const std::vector<PoseHypothesis> modes = mcl.Modes(0.05);
+  ASSERT_EQ(modes.size(), 2u);
+  EXPECT_NEAR(modes[0].weight, east, 0.05);
 }
 
 TEST_F(ModeVerifierTest, TheRoomsDifferLittleInTheBroadFieldAndClearlyInTheSharpOne) {

@@ -234,37 +234,23 @@ PoseEstimate LaserMcl::Neighbourhood(double cx, double cy, double* mass) const {
   return e;
 }
 
-PoseEstimate LaserMcl::StrongestMode(double* best_mass) const {
-  // Around each of the heaviest few particles, the weight within mode_radius_m; the
-  // estimate is the weighted mean of the heaviest neighbourhood.
-  const int n = size();
-  std::vector<int> order(n);
-  for (int i = 0; i < n; ++i) order[i] = i;
-  const int candidates = std::min(n, 8);
-  std::partial_sort(order.begin(), order.begin() + candidates, order.end(),
-                    [&](int a, int b) { return w_[a] > w_[b]; });
-  *best_mass = 0;
-  PoseEstimate best;
-  for (int k = 0; k < candidates; ++k) {
-    double mass;
-    const PoseEstimate e = Neighbourhood(x_[order[k]], y_[order[k]], &mass);
-    if (mass <= *best_mass) continue;
-    *best_mass = mass;
-    best = e;
-  }
-  return best;
-}
-
-std::vector<PoseHypothesis> LaserMcl::Modes(double min_mass) const {
-  constexpr int kCandidates = 64;  // a mode of mass m gets about 64 m of them
-  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
-  std::vector<PoseHypothesis> modes;
-  std::vector<int> centres;  // the particles modes were grown around
+std::vector<int> LaserMcl::SystematicPicks(int count) const {
+  std::vector<int> picks;
   double cumulative = 0;
   int i = 0;
-  for (int c = 0; c < kCandidates && size() > 0; ++c) {
-    const double u = (c + 0.5) / kCandidates;
+  for (int c = 0; c < count && size() > 0; ++c) {
+    const double u = (c + 0.5) / count;
     while (i < size() - 1 && cumulative + w_[i] < u) cumulative += w_[i++];
+    picks.push_back(i);
+  }
+  return picks;
+}
+
+std::vector<PoseHypothesis> LaserMcl::Clusters(const std::vector<int>& candidates) const {
+  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  std::vector<PoseHypothesis> clusters;
+  std::vector<int> centres;  // the particles the clusters were grown around
+  for (const int i : candidates) {
     const bool known = std::any_of(centres.begin(), centres.end(), [&](int j) {
       const double dx = x_[i] - x_[j], dy = y_[i] - y_[j];
       return dx * dx + dy * dy <= r2;
@@ -273,8 +259,38 @@ std::vector<PoseHypothesis> LaserMcl::Modes(double min_mass) const {
     centres.push_back(i);
     double mass;
     const PoseEstimate e = Neighbourhood(x_[i], y_[i], &mass);
-    if (mass >= min_mass) modes.push_back({e.x, e.y, e.theta, mass});
+    clusters.push_back({e.x, e.y, e.theta, mass});
   }
+  return clusters;
+}
+
+PoseEstimate LaserMcl::StrongestMode(double* best_mass) const {
+  // Neighbourhoods around the heaviest few particles and around particles picked
+  // systematically by weight (a mode of mass m gets about 16 m of those picks); the
+  // estimate is the heaviest. The heaviest particles alone can all sit in a light mode
+  // that fits a little better than a heavy one.
+  const int n = size();
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  const int heaviest = std::min(n, 8);
+  std::partial_sort(order.begin(), order.begin() + heaviest, order.end(),
+                    [&](int a, int b) { return w_[a] > w_[b]; });
+  order.resize(heaviest);
+  for (const int i : SystematicPicks(16)) order.push_back(i);
+  *best_mass = 0;
+  PoseEstimate best;
+  for (const PoseHypothesis& c : Clusters(order)) {
+    if (c.weight <= *best_mass) continue;
+    *best_mass = c.weight;
+    best.x = c.x, best.y = c.y, best.theta = c.theta;
+  }
+  return best;
+}
+
+std::vector<PoseHypothesis> LaserMcl::Modes(double min_mass) const {
+  std::vector<PoseHypothesis> modes;
+  for (const PoseHypothesis& c : Clusters(SystematicPicks(64)))  // a mode of mass m gets about 64 m picks
+    if (c.weight >= min_mass) modes.push_back(c);
   std::stable_sort(modes.begin(), modes.end(),
                    [](const PoseHypothesis& a, const PoseHypothesis& b) { return a.weight > b.weight; });
   return modes;

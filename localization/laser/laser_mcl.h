@@ -4,8 +4,9 @@
 // the odometry motion model, systematic resampling, optional augmented-MCL random
 // particles (alpha_slow / alpha_fast), and initialisation either uniform over the free
 // cells or within a radius and an angle window of a given pose (the seed's Relo-Net
-// seeding). The estimate is the weighted mean of the particles near the best particle,
-// so a multi-modal cloud reports its strongest mode, not the average of all modes.
+// seeding). The estimate is the weighted mean of the particles within mode_radius_m of
+// the heaviest neighbourhood found around the heaviest particles and particles picked
+// by weight, so a multi-modal cloud reports its strongest mode, not the average of all.
 #pragma once
 
 #include <array>
@@ -118,6 +119,11 @@ class LaserMcl {
   // The weighted mean pose (and weight) of the particles within mode_radius_m of (cx, cy).
   PoseEstimate Neighbourhood(double cx, double cy, double* mass) const;
   PoseEstimate StrongestMode(double* best_mass) const;
+  // `count` particles picked systematically by weight (midpoints of the weight CDF).
+  std::vector<int> SystematicPicks(int count) const;
+  // Neighbourhood() of each candidate particle that no earlier candidate's covers
+  // (weight = its mass), in the candidates' order.
+  std::vector<PoseHypothesis> Clusters(const std::vector<int>& candidates) const;
 
   OccupancyGrid grid_;
   LaserMclOptions options_;
