@@ -268,6 +268,29 @@ TEST_F(LaserMclTest, ScanLogLikelihoodIsWhatUpdateWeighsParticlesBy) {
   EXPECT_TRUE(std::isnan(mcl.ScanLogLikelihood(empty, 6.0, 5.0, 0.7)));
 }
 
+TEST_F(LaserMclTest, MoveModeMovesOneModesParticlesAndKeepsTheWeights) {
+  LaserMclOptions options;
+  options.particles = 2000;
+  LaserMcl mcl(grid_, options);
+  mcl.InitializeAround({PoseHypothesis{3.0, 6.0, 0.5, 0.6}, PoseHypothesis{8.0, 2.0, -1.0, 0.4}}, 0.2, 0.05);
+  const std::vector<double> before_x = mcl.x(), before_w = mcl.weights();
+  const int moved = mcl.MoveMode(3.0, 6.0, {6.0, 4.0, 2.0, 1}, 0.1, 0.02);
+  int near_first = 0;
+  for (int i = 0; i < mcl.size(); ++i) {
+    EXPECT_EQ(mcl.weights()[i], before_w[i]);
+    if (before_x[i] < 5) {  // of the first mode: now around (6, 4, 2)
+      ++near_first;
+      EXPECT_LE(std::hypot(mcl.x()[i] - 6.0, mcl.y()[i] - 4.0), 0.1 + 1e-9);
+      EXPECT_LE(std::abs(AngleDiff(mcl.theta()[i], 2.0)), 0.02 + 1e-9);
+    } else {
+      EXPECT_EQ(mcl.x()[i], before_x[i]);
+    }
+  }
+  EXPECT_EQ(moved, near_first);
+  EXPECT_NEAR(moved, 1200, 100);
+  EXPECT_NEAR(mcl.Estimate().x, 6.0, 0.05);
+}
+
 TEST_F(LaserMclTest, EstimateNearStaysWithTheReportedModeUntilAnotherIsClearlyHeavier) {
   // Two clouds, 60 % and 40 % of the weight. Estimate() reports the heavier; with a
   // switch ratio of 2, a caller that reported the lighter one keeps it (0.6 < 2 x 0.4),

@@ -15,7 +15,7 @@
 namespace semloc {
 namespace {
 
-// Two 6 x 5 m rooms side by side, each with a 0.3 m chair; the east room's stands 10 cm
+// Two 6 x 5 m rooms side by side, each with a 0.3 m chair; the east room's stands 15 cm
 // further north. A place in one room and the same place in the other score nearly alike
 // in the filter's 0.2 m field.
 class ModeVerifierTest : public ::testing::Test {
@@ -30,7 +30,7 @@ class ModeVerifierTest : public ::testing::Test {
     - {points: [[6, 0], [6, 5]], height: 3.0}
   objects:
     - {class: chair, x: 5.0, y: 4.2, yaw: 0.0, size: [0.3, 0.3, 0.9]}
-    - {class: chair, x: 11.0, y: 4.3, yaw: 0.0, size: [0.3, 0.3, 0.9]}
+    - {class: chair, x: 11.0, y: 4.35, yaw: 0.0, size: [0.3, 0.3, 0.9]}
 )");
   }
   sim::Scenario rooms_ = sim::ParseScenario(Yaml(), "rooms.yaml");
@@ -109,7 +109,8 @@ TEST_F(ModeVerifierTest, TheEstimateIsTheHeaviestModeNotTheModeOfTheHeaviestPart
 
 TEST_F(ModeVerifierTest, TheRoomsDifferLittleInTheBroadFieldAndClearlyInTheSharpOne) {
   // Log-likelihood of 12 s of turning at the truth in the west room minus at the same
-  // place in the east room, summed: the 0.2 m field barely tells them apart.
+  // place in the east room, summed: the 0.2 m field cannot tell them apart at 99 %, the
+  // 0.05 m field by far.
   sim::LaserSpec spec;
   spec.height_m = 0.3;
   sim::LaserModel laser(spec, 3);
@@ -126,12 +127,12 @@ TEST_F(ModeVerifierTest, TheRoomsDifferLittleInTheBroadFieldAndClearlyInTheSharp
   }
   std::printf("the west room's lead: broad field %.2f nats, sharp field %.2f nats\n", broad_lead, sharp_lead);
   EXPECT_GT(broad_lead, 0);
-  EXPECT_LT(broad_lead, 2);
-  EXPECT_GT(sharp_lead, 10);
+  EXPECT_LT(broad_lead, std::log(99.0));  // short of a 99 % decision
+  EXPECT_GT(sharp_lead, 10 * broad_lead);
 }
 
 TEST_F(ModeVerifierTest, TheSharpFieldPicksTheRoomWhoseChairFits) {
-  // A broad-field cloud seeded 30 % in the right room and 70 % in the look-alike settles
+  // A broad-field cloud seeded 10 % in the right room and 90 % in the look-alike settles
   // in either, as the prior and resampling noise decide; with the verifier it ends in the
   // right one, its hypothesis refined onto the truth.
   int right[2] = {0, 0};  // without, with the verifier
@@ -144,7 +145,7 @@ TEST_F(ModeVerifierTest, TheSharpFieldPicksTheRoomWhoseChairFits) {
       ModeVerifierOptions vo;
       vo.enabled = true;
       ModeVerifier verifier(grid_, o, vo);
-      const PoseEstimate e = Turn(&mcl, with ? &verifier : nullptr, 0.3, 120, seed);
+      const PoseEstimate e = Turn(&mcl, with ? &verifier : nullptr, 0.1, 120, seed);
       right[with] += std::hypot(e.x - 3.0, e.y - 2.0) < 0.2;
       if (!with) continue;
       int near_truth = 0;

@@ -49,6 +49,7 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   vf.Get("independent_beams", &v.independent_beams, 0.0);
   vf.Get("window_scans", &v.window_scans, 1);
   vf.GetProbability("min_mass", &v.min_mass);
+  vf.Get("burn_in_scans", &v.burn_in_scans, 0);
   vf.Get("min_shared_scans", &v.min_shared_scans, 1);
   vf.Get("decide_nats", &v.decide_nats, 0.0);
   vf.Get("drop_nats", &v.drop_nats, 0.0);

@@ -105,19 +105,34 @@ void LaserMcl::InitializeAround(const std::vector<PoseHypothesis>& hypotheses, d
       const double u = rng_.Uniform() * total;
       k = std::min(hypotheses.size() - 1, static_cast<size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()));
     }
-    const PoseHypothesis& h = hypotheses[k];
-    // Uniform over the disc, preferring free cells (a few tries, then anywhere in it).
-    for (int attempt = 0; attempt < 20; ++attempt) {
-      const double r = radius_m * std::sqrt(rng_.Uniform()), a = rng_.Uniform(-kPi, kPi);
-      x_[i] = h.x + r * std::cos(a);
-      y_[i] = h.y + r * std::sin(a);
-      int cx, cy;
-      if (grid_.CellOf(x_[i], y_[i], &cx, &cy) && grid_.at(cx, cy) == OccupancyGrid::kFree) break;
-    }
-    theta_[i] = WrapAngle(h.theta + rng_.Uniform(-half_angle_rad, half_angle_rad));
+    SampleAround(i, hypotheses[k], radius_m, half_angle_rad);
   }
   std::fill(w_.begin(), w_.end(), 1.0 / size());
   augmented_.Reset();
+}
+
+void LaserMcl::SampleAround(int i, const PoseHypothesis& h, double radius_m, double half_angle_rad) {
+  // Uniform over the disc, preferring free cells (a few tries, then anywhere in it).
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    const double r = radius_m * std::sqrt(rng_.Uniform()), a = rng_.Uniform(-kPi, kPi);
+    x_[i] = h.x + r * std::cos(a);
+    y_[i] = h.y + r * std::sin(a);
+    int cx, cy;
+    if (grid_.CellOf(x_[i], y_[i], &cx, &cy) && grid_.at(cx, cy) == OccupancyGrid::kFree) break;
+  }
+  theta_[i] = WrapAngle(h.theta + rng_.Uniform(-half_angle_rad, half_angle_rad));
+}
+
+int LaserMcl::MoveMode(double x, double y, const PoseHypothesis& to, double radius_m, double half_angle_rad) {
+  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  int moved = 0;
+  for (int i = 0; i < size(); ++i) {
+    const double dx = x_[i] - x, dy = y_[i] - y;
+    if (dx * dx + dy * dy > r2) continue;
+    SampleAround(i, to, radius_m, half_angle_rad);
+    ++moved;
+  }
+  return moved;
 }
 
 void LaserMcl::PredictOdometry(const OdomSample& previous, const OdomSample& current) {

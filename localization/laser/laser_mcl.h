@@ -76,6 +76,10 @@ class LaserMcl {
   // probability weight_k / sum of weights (one hypothesis: exactly the call above).
   void InitializeAround(const std::vector<PoseHypothesis>& hypotheses, double radius_m, double half_angle_rad,
                         double fraction = 1.0);
+  // Moves the particles within mode_radius_m of (x, y) to within radius_m and
+  // +-half_angle_rad of `to`, keeping their weights (the mode's weight goes to `to`, the
+  // other modes stay); returns how many moved.
+  int MoveMode(double x, double y, const PoseHypothesis& to, double radius_m, double half_angle_rad);
   void PredictOdometry(const OdomSample& previous, const OdomSample& current);
   // Weights from one scan; false (nothing changed) when it has no valid beam.
   bool Update(const LaserScan& scan);
@@ -116,6 +120,7 @@ class LaserMcl {
 
  private:
   void SampleFree(int i);
+  void SampleAround(int i, const PoseHypothesis& h, double radius_m, double half_angle_rad);
   // The weighted mean pose (and weight) of the particles within mode_radius_m of (cx, cy).
   PoseEstimate Neighbourhood(double cx, double cy, double* mass) const;
   PoseEstimate StrongestMode(double* best_mass) const;

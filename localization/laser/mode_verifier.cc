@@ -58,8 +58,8 @@ void ModeVerifier::Refine(PoseHypothesis* pose, double step_m, double step_rad) 
   }
 }
 
-double ModeVerifier::Lead(const Hypothesis& a, const Hypothesis& b, int* shared) {
-  const long first = std::max(a.born, b.born);
+double ModeVerifier::Lead(const Hypothesis& a, const Hypothesis& b, int* shared) const {
+  const long first = std::max(a.born, b.born) + options_.burn_in_scans;
   const long end = a.born + static_cast<long>(a.scores.size());  // both end at the newest scan
   double lead = 0;
   for (long k = first; k < end; ++k) lead += a.scores[k - a.born] - b.scores[k - b.born];
@@ -141,8 +141,7 @@ bool ModeVerifier::Observe(const LaserScan& scan, const OdomSample& odom, LaserM
     if (shared >= options_.min_shared_scans && lead > best_lead) best = static_cast<int>(i), best_lead = lead;
   }
   if (best < 0) return false;
-  mcl->InitializeAround(hypotheses_[best].pose.x, hypotheses_[best].pose.y, hypotheses_[best].pose.theta,
-                        options_.reseed_radius_m, options_.reseed_half_angle_rad);
+  mcl->MoveMode(e.x, e.y, hypotheses_[best].pose, options_.reseed_radius_m, options_.reseed_half_angle_rad);
   return true;
 }
 

@@ -8,7 +8,8 @@
 // few scans (carried by the odometry) in a sharp field, and which sums the sharp field's
 // log-likelihood of every scan at its refined pose. When a hypothesis leads the one the
 // cloud reports by more than `decide_nats` over the scans both have seen, the cloud is
-// moved to it (LaserMcl::InitializeAround). The verifier keeps a hypothesis after the
+// moved to it (LaserMcl::MoveMode: that mode's particles go there, the other modes stay).
+// The verifier keeps a hypothesis after the
 // cloud has dropped it, which is what lets it overrule resampling.
 #pragma once
 
@@ -29,9 +30,15 @@ struct ModeVerifierOptions {
   double independent_beams = 0;
   int window_scans = 10;            // the scans a hypothesis's pose is refined over
   double min_mass = 0.05;           // a cloud mode at least this heavy becomes a hypothesis
-  int min_shared_scans = 10;        // scans two hypotheses must share before one overrules
-  double decide_nats = std::log(99.0);  // lead over the cloud's mode that moves the cloud
-  double drop_nats = 3 * std::log(99.0);  // a hypothesis this far behind the best is dropped
+  // A hypothesis's first scans score where it was born more than the place it tracks:
+  // they are left out of its comparisons.
+  int burn_in_scans = 10;
+  int min_shared_scans = 10;        // scans two hypotheses must share (after burn-in) to compare
+  // Lead over the cloud's mode that moves the cloud. The sharp field's beams err together
+  // more than the broad field's, so its sums are overconfident: at ln 99 the verifier
+  // moved `semloc run`'s corridor cloud to wrong places in 2 of 5 seeds; 3 ln 99 did not.
+  double decide_nats = 3 * std::log(99.0);
+  double drop_nats = 4 * std::log(99.0);  // a hypothesis this far behind another is dropped
   int max_hypotheses = 8;
   double reseed_radius_m = 0.2, reseed_half_angle_rad = 0.05;  // the cloud moved to a hypothesis
 };
@@ -64,8 +71,9 @@ class ModeVerifier {
   double WindowScore(const PoseHypothesis& pose) const;
   void Refine(PoseHypothesis* pose, double step_m, double step_rad) const;
   double ScanScore(const Scan& s, const PoseHypothesis& pose) const;
-  // Sum of a's scores minus b's over the scans both have seen, and how many those are.
-  static double Lead(const Hypothesis& a, const Hypothesis& b, int* shared);
+  // Sum of a's scores minus b's over the scans both have seen after their burn-in, and
+  // how many those are.
+  double Lead(const Hypothesis& a, const Hypothesis& b, int* shared) const;
   int Nearest(const PoseHypothesis& p) const;  // hypothesis within separation, or -1
 
   ModeVerifierOptions options_;
