@@ -168,6 +168,7 @@ TEST_F(ModeVerifierTest, AScanWithoutBeamsOnlyCarriesTheHypothesesAndResetForget
   LaserMcl mcl(grid_, o);
   ModeVerifierOptions vo;
   vo.enabled = true;
+  vo.window_scans = 2;  // so that a scan carried by the wrong odometry would show
   ModeVerifier verifier(grid_, o, vo);
   Turn(&mcl, &verifier, 0.5, 30, 4);
   const std::vector<ModeVerifier::Hypothesis> before = verifier.hypotheses();
@@ -185,6 +186,14 @@ TEST_F(ModeVerifierTest, AScanWithoutBeamsOnlyCarriesTheHypothesesAndResetForget
     EXPECT_NEAR(h.pose.x, before[i].pose.x, 1e-12);
     EXPECT_NEAR(AngleDiff(h.pose.theta, before[i].pose.theta), 0.1, 1e-9);
   }
+  // The next scan, 0.05 rad later, refines each against the scans before the blind one
+  // at their own odometry: the west hypothesis stays on the truth.
+  const double th = 0.2 + 0.05 * 29 + 0.15;
+  verifier.Observe(sim::LaserModel(spec, 5).Scan(world_, {3.0, 2.0, th}, 3.1), {3.1, 0, 0, th}, &mcl);
+  int on_truth = 0;
+  for (const ModeVerifier::Hypothesis& h : verifier.hypotheses())
+    on_truth += std::hypot(h.pose.x - 3.0, h.pose.y - 2.0) < 0.05 && std::abs(AngleDiff(h.pose.theta, th)) < 0.02;
+  EXPECT_EQ(on_truth, 1);
   verifier.Reset();
   EXPECT_TRUE(verifier.hypotheses().empty());
 }

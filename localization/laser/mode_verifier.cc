@@ -25,6 +25,7 @@ ModeVerifier::ModeVerifier(const OccupancyGrid& grid, const LaserMclOptions& mcl
 void ModeVerifier::Reset() {
   window_.clear();
   hypotheses_.clear();
+  carried_.reset();
 }
 
 double ModeVerifier::ScanScore(const Scan& s, const PoseHypothesis& pose) const {
@@ -34,9 +35,8 @@ double ModeVerifier::ScanScore(const Scan& s, const PoseHypothesis& pose) const 
 }
 
 double ModeVerifier::WindowScore(const PoseHypothesis& pose) const {
-  const OdomSample& newest = window_.back().odom;
   double sum = 0;
-  for (const Scan& s : window_) sum += ScanScore(s, ApplyOdometry(pose, newest, s.odom));
+  for (const Scan& s : window_) sum += ScanScore(s, ApplyOdometry(pose, *carried_, s.odom));
   return sum;
 }
 
@@ -79,18 +79,16 @@ int ModeVerifier::Nearest(const PoseHypothesis& p) const {
 }
 
 bool ModeVerifier::Observe(const LaserScan& scan, const OdomSample& odom, LaserMcl* mcl) {
-  if (!window_.empty()) {
-    for (Hypothesis& h : hypotheses_) h.pose = ApplyOdometry(h.pose, window_.back().odom, odom);
+  if (carried_) {
+    for (Hypothesis& h : hypotheses_) h.pose = ApplyOdometry(h.pose, *carried_, odom);
   }
+  carried_ = odom;
   Scan s{options_.max_beams > 0 || options_.independent_beams > 0
              ? LaserMcl::Beams(scan, options_.max_beams > 0 ? options_.max_beams : mcl_beams_,
                                options_.independent_beams > 0 ? options_.independent_beams : mcl_independent_)
              : mcl->Beams(scan),
          odom};
-  if (s.beams.ex.empty()) {
-    if (!window_.empty()) window_.back().odom = odom;  // the hypotheses are now carried to here
-    return false;
-  }
+  if (s.beams.ex.empty()) return false;
   window_.push_back(std::move(s));
   while (static_cast<int>(window_.size()) > options_.window_scans) window_.pop_front();
   const long index = scans_++;

@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <deque>
+#include <optional>
 #include <vector>
 
 #include "localization/core/messages.h"
@@ -67,7 +68,7 @@ class ModeVerifier {
     OdomSample odom;
   };
   // Sum over the window of the sharp log-likelihood of each scan, at the pose the odometry
-  // carries `pose` (at the newest scan) back to.
+  // carries `pose` (at odometry carried_) back to.
   double WindowScore(const PoseHypothesis& pose) const;
   void Refine(PoseHypothesis* pose, double step_m, double step_rad) const;
   double ScanScore(const Scan& s, const PoseHypothesis& pose) const;
@@ -81,7 +82,8 @@ class ModeVerifier {
   int mcl_beams_;
   double mcl_independent_;
   LikelihoodField sharp_;
-  std::deque<Scan> window_;
+  std::deque<Scan> window_;               // each scan with the odometry it was taken at
+  std::optional<OdomSample> carried_;     // the odometry the hypotheses' poses are at
   std::vector<Hypothesis> hypotheses_;
   long scans_ = 0;
 };
