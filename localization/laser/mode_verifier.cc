@@ -18,8 +18,8 @@ LikelihoodFieldOptions SharpField(const LaserMclOptions& mcl, double sigma_hit_m
 ModeVerifier::ModeVerifier(const OccupancyGrid& grid, const LaserMclOptions& mcl, const ModeVerifierOptions& options)
     : options_(options),
       separation_m_(mcl.mode_radius_m),
-      mcl_beams_(mcl.max_beams),
-      mcl_independent_(mcl.independent_beams),
+      max_beams_(options.max_beams > 0 ? options.max_beams : mcl.max_beams),
+      independent_beams_(options.independent_beams > 0 ? options.independent_beams : mcl.independent_beams),
       sharp_(grid, SharpField(mcl, options.sigma_hit_m)) {}
 
 void ModeVerifier::Reset() {
@@ -83,11 +83,7 @@ bool ModeVerifier::Observe(const LaserScan& scan, const OdomSample& odom, LaserM
     for (Hypothesis& h : hypotheses_) h.pose = ApplyOdometry(h.pose, *carried_, odom);
   }
   carried_ = odom;
-  Scan s{options_.max_beams > 0 || options_.independent_beams > 0
-             ? LaserMcl::Beams(scan, options_.max_beams > 0 ? options_.max_beams : mcl_beams_,
-                               options_.independent_beams > 0 ? options_.independent_beams : mcl_independent_)
-             : mcl->Beams(scan),
-         odom};
+  Scan s{LaserMcl::Beams(scan, max_beams_, independent_beams_), odom};
   if (s.beams.ex.empty()) return false;
   window_.push_back(std::move(s));
   while (static_cast<int>(window_.size()) > options_.window_scans) window_.pop_front();

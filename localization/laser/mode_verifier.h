@@ -9,8 +9,8 @@
 // log-likelihood of every scan at its refined pose. When a hypothesis leads the one the
 // cloud reports by more than `decide_nats` over the scans both have seen, the cloud is
 // moved to it (LaserMcl::MoveMode: that mode's particles go there, the other modes stay).
-// The verifier keeps a hypothesis after the
-// cloud has dropped it, which is what lets it overrule resampling.
+// The verifier keeps a hypothesis after the cloud has dropped it, which is what lets it
+// overrule resampling.
 #pragma once
 
 #include <cmath>
@@ -79,8 +79,8 @@ class ModeVerifier {
 
   ModeVerifierOptions options_;
   double separation_m_;
-  int mcl_beams_;
-  double mcl_independent_;
+  int max_beams_;              // options' or the filter's
+  double independent_beams_;
   LikelihoodField sharp_;
   std::deque<Scan> window_;               // each scan with the odometry it was taken at
   std::optional<OdomSample> carried_;     // the odometry the hypotheses' poses are at
