@@ -8,6 +8,7 @@
 #include <map>
 #include <regex>
 #include <sstream>
+#include <stdexcept>
 #include <unistd.h>
 
 #include "bench/harness/commands.h"
@@ -192,6 +193,24 @@ TEST(SeedingModes, KeepsTheStrongestAndTheModesAboveTheWeight) {
   ASSERT_EQ(one.size(), 1u);
   EXPECT_DOUBLE_EQ(one[0].weight, 1.0);
   EXPECT_EQ(SeedingModes(p, 0.0).size(), 3u);
+}
+
+TEST(FusedScene, WeighsEveryQuerysClassProbabilities) {
+  const auto query = [](std::vector<double> probabilities) {
+    RelocPrediction p;
+    p.scene = static_cast<int>(std::max_element(probabilities.begin(), probabilities.end()) - probabilities.begin());
+    p.scene_probabilities = std::move(probabilities);
+    return p;
+  };
+  // One unsure query for scene 1 against two confident ones for scene 0.
+  EXPECT_EQ(FusedScene({query({0.45, 0.55}), query({0.9, 0.1}), query({0.8, 0.2})}), 0);
+  // One confident query outweighs two unsure ones: 0.02 * 0.6 * 0.6 < 0.98 * 0.4 * 0.4.
+  EXPECT_EQ(FusedScene({query({0.02, 0.98}), query({0.6, 0.4}), query({0.6, 0.4})}), 1);
+  EXPECT_EQ(FusedScene({query({0.3, 0.7})}), 1);
+  // Scene 0 has the largest product (0.16, against 0.072 and 0.066), but no query classified
+  // it, so none has modes there: the choice is among scenes 1 and 2.
+  EXPECT_EQ(FusedScene({query({0.4, 0.45, 0.15}), query({0.4, 0.16, 0.44})}), 1);
+  EXPECT_THROW(FusedScene({}), std::out_of_range);
 }
 
 TEST_F(RelocNetTest, RefreshReplacesSamplesBetweenEpochs) {

@@ -228,6 +228,7 @@ struct TrialOutcome {
   double converged_s = NAN;  // from the trial's start; NaN when it never held to the end
   PoseEstimate last;         // the estimate at the trial's last scan
   bool ended_within = false;  // a failure that ended within the bound, but not for the last second
+  bool wrong_scene = false;   // Relo-Net classified the trial's scans as another scene's
   // A failure elsewhere: how much better the truth explains the trial's scans than the
   // place the filter ended at (TruthAdvantage).
   double truth_advantage = NAN;
@@ -344,7 +345,8 @@ struct MethodSettings {
 // What the CNN alone did at the trials' first scans.
 struct CnnStats {
   std::vector<double> position_m, heading_rad, inference_ms;
-  int scene_right = 0, scene_total = 0;
+  int scene_right = 0, scene_total = 0;  // the first query's class
+  int seeded = 0;  // trials in the right scene by all queries' classes together: seeded
   // The truth inside the seeding window of the strongest mode / of some seeded mode.
   int strongest_covers = 0, some_covers = 0;
   int some_covers_position = 0;  // within the radius, whatever the heading
@@ -368,13 +370,14 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
   const size_t need = static_cast<size_t>(ScansForChannels(image.channels));
   if (m == kReloNet) {
     // The CNN is asked at `queries` scans 1 s apart, the first as soon as it has its
-    // scans; the filter starts at the last of them, seeded around the modes of every
-    // query carried to that scan by the odometry, each query's weights divided by their
-    // number. One query is the seed's protocol.
+    // scans; the filter starts at the last of them, in the scene the queries favour
+    // together (FusedScene), seeded around the modes of
+    // every query of that scene carried to that scan by the odometry, each query's
+    // weights divided by their number. One query is the seed's protocol.
     const size_t step = static_cast<size_t>(std::max(1L, std::lround(in.rate_hz)));
     const size_t last = need - 1 + static_cast<size_t>(ms.queries - 1) * step;
     if (last >= in.scans.size()) throw InputError("<command line>", 0, "--queries: more than the trial's scans hold");
-    std::vector<PoseHypothesis> modes;
+    std::vector<RelocPrediction> predictions;
     for (int q = 0; q < ms.queries; ++q) {
       const size_t end = need - 1 + static_cast<size_t>(q) * step;  // the query's newest scan
       std::vector<const LaserScan*> ptr;
@@ -382,19 +385,29 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
       const auto t0 = std::chrono::steady_clock::now();
       double rotation = 0;
       const std::vector<float> input = LaserImage(ptr, image, &rotation);
-      const RelocPrediction p = net.Predict(input, rotation);
-      if (q == 0) {
-        cnn->inference_ms.push_back(1000 * Seconds(t0));
-        const Eigen::Vector3d& at = in.truth[end];
-        ++cnn->scene_total;
-        if (p.scene != scene_index) return {};  // the wrong map: a failed trial
-        ++cnn->scene_right;
-        cnn->position_m.push_back(std::hypot(p.x - at.x(), p.y - at.y()));
-        cnn->heading_rad.push_back(std::abs(AngleDiff(p.theta, at.z())));
-      } else if (p.scene != scene_index) {
-        continue;  // a later query in another map adds nothing
-      }
-      for (PoseHypothesis h : SeedingModes(p, ms.min_mode_weight)) {
+      predictions.push_back(net.Predict(input, rotation));
+      const RelocPrediction& p = predictions.back();
+      if (q > 0) continue;
+      cnn->inference_ms.push_back(1000 * Seconds(t0));
+      ++cnn->scene_total;
+      if (p.scene != scene_index) continue;
+      ++cnn->scene_right;
+      const Eigen::Vector3d& at = in.truth[end];
+      cnn->position_m.push_back(std::hypot(p.x - at.x(), p.y - at.y()));
+      cnn->heading_rad.push_back(std::abs(AngleDiff(p.theta, at.z())));
+    }
+    const int scene = FusedScene(predictions);
+    if (scene != scene_index) {  // the wrong map: a failed trial, and the method's own
+      TrialOutcome wrong;
+      wrong.wrong_scene = true;
+      return wrong;
+    }
+    ++cnn->seeded;
+    std::vector<PoseHypothesis> modes;
+    for (int q = 0; q < ms.queries; ++q) {
+      if (predictions[q].scene != scene) continue;  // its modes are places in another map
+      const size_t end = need - 1 + static_cast<size_t>(q) * step;
+      for (PoseHypothesis h : SeedingModes(predictions[q], ms.min_mode_weight)) {
         h = ApplyOdometry(h, in.odom[end], in.odom[last]);
         h.weight /= ms.queries;
         modes.push_back(h);
@@ -427,7 +440,7 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
 
 // A failed trial by what its scans say: [0] late, [1] at a look-alike, [2] ruled out.
 void CountFailure(const TrialOutcome& r, std::array<int, 3>* failed) {
-  if (!r.success) ++(*failed)[r.ended_within ? 0 : r.truth_advantage < kUndecidable ? 1 : 2];
+  if (!r.success) ++(*failed)[r.ended_within ? 0 : r.wrong_scene || r.truth_advantage >= kUndecidable ? 2 : 1];
 }
 
 // The failed trials of a scene by what their scans say.
@@ -473,12 +486,16 @@ void AppendCnnSummary(std::string* t, CnnStats* c, int threads, const MethodSett
              "(laser image + forward pass, %d thread(s); seed: 0.5 s).\n",
           mp, mr, c->scene_right, c->scene_total, 100.0 * c->scene_right / std::max(1, c->scene_total), median_ms,
           threads);
-  AppendF(t, "The truth inside the seeding window (%.1f m, +-%.2f rad) of the (first query's) strongest mode: %d/%d; "
-             "of some seeded mode: %d/%d (%.2f modes seeded per trial, weight >= %.2f); within the radius of some seeded mode, "
-             "whatever the heading: %d/%d.\n",
-          ms.radius_m, ms.half_angle_rad, c->strongest_covers, c->scene_right, c->some_covers, c->scene_right,
-          static_cast<double>(c->modes_seeded) / std::max(1, c->scene_right), ms.min_mode_weight,
-          c->some_covers_position, c->scene_right);
+  AppendF(t, "The truth inside the seeding window (%.1f m, +-%.2f rad) of the strongest mode (of the first query in "
+             "that scene): %d/%d; of some seeded mode: %d/%d (%.2f modes seeded per trial, weight >= %.2f); within the "
+             "radius of some seeded mode, whatever the heading: %d/%d.\n",
+          ms.radius_m, ms.half_angle_rad, c->strongest_covers, c->seeded, c->some_covers, c->seeded,
+          static_cast<double>(c->modes_seeded) / std::max(1, c->seeded), ms.min_mode_weight,
+          c->some_covers_position, c->seeded);
+  if (ms.queries > 1) {
+    AppendF(t, "The scene by all %d queries' class probabilities together: right in %d/%d.\n", ms.queries, c->seeded,
+            c->scene_total);
+  }
 }
 
 // The scenarios' scenes, which must be the model's scenes in order.
@@ -594,9 +611,14 @@ int RunRelocEval(const RelocEvalArgs& a) {
           if (r.success) converged[m].push_back(r.converged_s);
           CountFailure(r, &failed[m]);
           if (a.verbose && !r.success) {
-            std::fprintf(stderr, "    %s trial %d, %s: truth (%.2f, %.2f, %.2f), ended at (%.2f, %.2f, %.2f)",
+            std::fprintf(stderr, "    %s trial %d, %s: truth (%.2f, %.2f, %.2f), ",
                          SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), j, kMethodNames[m],
-                         truth.back().x(), truth.back().y(), truth.back().z(), r.last.x, r.last.y, r.last.theta);
+                         truth.back().x(), truth.back().y(), truth.back().z());
+            if (r.wrong_scene) {
+              std::fprintf(stderr, "the CNN classified its scans as another scene's\n");
+              continue;
+            }
+            std::fprintf(stderr, "ended at (%.2f, %.2f, %.2f)", r.last.x, r.last.y, r.last.theta);
             if (r.ended_within) {
               std::fprintf(stderr, ", not held for the last second\n");
             } else {

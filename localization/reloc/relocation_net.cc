@@ -109,6 +109,24 @@ std::vector<PoseHypothesis> SeedingModes(const RelocPrediction& p, double min_we
   return out;
 }
 
+int FusedScene(const std::vector<RelocPrediction>& predictions) {
+  const auto log_p = [&](int scene) {
+    double sum = 0;
+    for (const RelocPrediction& p : predictions) {
+      const double q = scene < static_cast<int>(p.scene_probabilities.size()) ? p.scene_probabilities[scene] : 0.0;
+      sum += std::log(std::max(q, 1e-300));
+    }
+    return sum;
+  };
+  int best = predictions.at(0).scene;
+  double best_log_p = log_p(best);
+  for (const RelocPrediction& p : predictions) {
+    const double l = log_p(p.scene);
+    if (l > best_log_p) best = p.scene, best_log_p = l;
+  }
+  return best;
+}
+
 struct RelocationNet::Impl {
   LaserImageOptions image;
   std::vector<SceneBounds> scenes;
@@ -367,6 +385,7 @@ RelocPrediction RelocationNet::Predict(const std::vector<float>& image, double r
   RelocPrediction p;
   p.scene = static_cast<int>(prob.argmax(1).item<int64_t>());
   p.scene_probability = prob[0][p.scene].item<double>();
+  for (int64_t k = 0; k < prob.size(1); ++k) p.scene_probabilities.push_back(prob[0][k].item<double>());
   const auto [cx, cy] = impl_->Centre(p.scene);
   const double scale = impl_->Scale(p.scene);
   if (impl_->modes == 1) {

@@ -48,12 +48,18 @@ struct RelocPrediction {
   double x = 0, y = 0, theta = 0;  // the strongest mode
   int scene = 0;
   double scene_probability = 1;
+  std::vector<double> scene_probabilities;  // of every scene, in the model's order
   std::vector<PoseHypothesis> modes;  // strongest first, weights summing to 1 (one for K = 1)
 };
 
 // The modes worth seeding a filter around: those of weight >= min_weight (the strongest
 // always), weights renormalised to sum to 1.
 std::vector<PoseHypothesis> SeedingModes(const RelocPrediction& p, double min_weight);
+
+// The scene that several predictions favour together: the largest sum of the logs of
+// their class probabilities, among the scenes some prediction classified (a prediction's
+// modes are places in its own scene). `predictions` must not be empty.
+int FusedScene(const std::vector<RelocPrediction>& predictions);
 
 struct RelocTrainOptions {
   int epochs = 10;
