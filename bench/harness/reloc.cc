@@ -371,9 +371,9 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
   if (m == kReloNet) {
     // The CNN is asked at `queries` scans 1 s apart, the first as soon as it has its
     // scans; the filter starts at the last of them, in the scene the queries favour
-    // together (FusedScene), seeded around the modes of
-    // every query of that scene carried to that scan by the odometry, each query's
-    // weights divided by their number. One query is the seed's protocol.
+    // together (FusedScene), seeded around the modes of every query of that scene carried
+    // to that scan by the odometry, each query's weights divided by their number. One
+    // query is the seed's protocol.
     const size_t step = static_cast<size_t>(std::max(1L, std::lround(in.rate_hz)));
     const size_t last = need - 1 + static_cast<size_t>(ms.queries - 1) * step;
     if (last >= in.scans.size()) throw InputError("<command line>", 0, "--queries: more than the trial's scans hold");
