@@ -111,6 +111,16 @@ TEST(Scenario, LegThroughAWallIsAnError) {
   EXPECT_NE(e.find("the leg from waypoint 0 to 1 crosses a wall"), std::string::npos) << e;
 }
 
+TEST(Scenario, LegThroughAnObjectOnTheFloorIsAnError) {
+  // The table moved onto the first leg, (1, 1) -> (9, 1): a walk through furniture.
+  const std::string e = ErrorOf(Replace(testing::RoomScenarioYaml(), "x: 3.0, y: 4.0", "x: 3.0, y: 1.2"));
+  EXPECT_NE(e.find("the leg from waypoint 0 to 1 passes through world.objects[3] (table at (3, 1.2))"),
+            std::string::npos) << e;
+  // Lifted off the floor (a shelf above head height), it is no obstacle to the walk.
+  EXPECT_NO_THROW(ParseScenario(
+      Replace(testing::RoomScenarioYaml(), "x: 3.0, y: 4.0, yaw", "x: 3.0, y: 1.2, z: 2.2, yaw"), "ok.yaml", {}));
+}
+
 TEST(Scenario, UnreadableFileIsAnError) {
   try {
     LoadScenario("/nonexistent/scenario.yaml");

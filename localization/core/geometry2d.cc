@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "localization/laser/occupancy_grid.h"
 
@@ -43,6 +44,22 @@ bool SegmentsIntersect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const
   };
   return (d1 == 0 && on(c, d, a)) || (d2 == 0 && on(c, d, b)) || (d3 == 0 && on(a, b, c)) ||
          (d4 == 0 && on(a, b, d));
+}
+
+std::vector<Eigen::Vector2d> Footprint(const MapObject& o) {
+  const double c = std::cos(o.yaw), s = std::sin(o.yaw), hx = o.size.x() / 2, hy = o.size.y() / 2;
+  std::vector<Eigen::Vector2d> corners;
+  for (const auto& [a, b] : {std::pair{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}}) {
+    corners.emplace_back(o.x + c * a - s * b, o.y + s * a + c * b);
+  }
+  return corners;
+}
+
+bool SegmentTouchesPolygon(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                           const std::vector<Eigen::Vector2d>& convex) {
+  for (size_t i = 0; i < convex.size(); ++i)
+    if (SegmentsIntersect(a, b, convex[i], convex[(i + 1) % convex.size()])) return true;
+  return InsidePolygon(a, convex);  // wholly inside
 }
 
 bool InsideWorld(const FloorPlan& world, const Eigen::Vector2d& p, double tolerance_m) {

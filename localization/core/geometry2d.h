@@ -15,6 +15,12 @@ bool InsidePolygon(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>&
 bool SegmentsIntersect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
                        const Eigen::Vector2d& d);
 
+// An object's footprint: the corners of its box in the plane, counter-clockwise.
+std::vector<Eigen::Vector2d> Footprint(const MapObject& object);
+// Whether segment ab touches or enters a convex polygon.
+bool SegmentTouchesPolygon(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                           const std::vector<Eigen::Vector2d>& convex);
+
 // True when p lies inside a closed wall polyline (first point == last), or within
 // tolerance_m of any wall (doors and windows sit on walls). For a map_server world
 // (world.grid set): p's cell, or a cell within tolerance_m of it, is free.

@@ -56,11 +56,8 @@ void DrawObjects(const std::vector<MapObject>& objects, double scan_height_m, co
   auto pixel = [&](const Eigen::Vector2d& p) { return GridPixel(g, p); };
   for (const MapObject& o : objects) {
     if (scan_height_m < o.z || scan_height_m > o.z + o.size.z()) continue;
-    const double c = std::cos(o.yaw), s = std::sin(o.yaw), hx = o.size.x() / 2, hy = o.size.y() / 2;
     std::vector<cv::Point> corners;
-    for (const auto& [a, b] : {std::pair{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}}) {
-      corners.push_back(pixel({o.x + c * a - s * b, o.y + s * a + c * b}));
-    }
+    for (const Eigen::Vector2d& p : Footprint(o)) corners.push_back(pixel(p));
     cv::fillConvexPoly(*occupied, corners, cv::Scalar(255), cv::LINE_8, kShift);
     for (size_t i = 0; i < corners.size(); ++i) DrawLine(occupied, corners[i], corners[(i + 1) % corners.size()]);
   }

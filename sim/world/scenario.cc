@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "localization/core/csv.h"
@@ -128,11 +129,19 @@ void ReadTrajectory(YamlSection t, Scenario* s) {
     spec.kidnaps.push_back(kid);
   }
   t.Finish();
-  // Every leg the plan walks must stay clear of the walls.
+  // Every leg the plan walks must stay clear of the walls and of the objects standing on
+  // the floor, doors excepted (a walker opens them).
   auto check_leg = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const std::string& what) {
     for (const Wall& w : s->world.walls)
       for (size_t i = 0; i + 1 < w.points.size(); ++i)
         if (SegmentsIntersect(a, b, w.points[i], w.points[i + 1])) t.Fail("waypoints", what + " crosses a wall");
+    for (size_t k = 0; k < s->world.objects.size(); ++k) {
+      const MapObject& o = s->world.objects[k];
+      if (o.z > 0 || o.class_name == "door" || !SegmentTouchesPolygon(a, b, Footprint(o))) continue;
+      char at[64];
+      std::snprintf(at, sizeof at, " at (%g, %g)", o.x, o.y);
+      t.Fail("waypoints", what + " passes through world.objects[" + std::to_string(k) + "] (" + o.class_name + at + ")");
+    }
   };
   const auto& wp = spec.waypoints;
   for (size_t i = 0; i + 1 < wp.size(); ++i) {
