@@ -384,7 +384,6 @@ RelocPrediction RelocationNet::Predict(const std::vector<float>& image, double r
   const torch::Tensor prob = torch::softmax(logits, 1);
   RelocPrediction p;
   p.scene = static_cast<int>(prob.argmax(1).item<int64_t>());
-  p.scene_probability = prob[0][p.scene].item<double>();
   for (int64_t k = 0; k < prob.size(1); ++k) p.scene_probabilities.push_back(prob[0][k].item<double>());
   const auto [cx, cy] = impl_->Centre(p.scene);
   const double scale = impl_->Scale(p.scene);

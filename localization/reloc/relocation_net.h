@@ -46,8 +46,7 @@ struct RelocSample {
 
 struct RelocPrediction {
   double x = 0, y = 0, theta = 0;  // the strongest mode
-  int scene = 0;
-  double scene_probability = 1;
+  int scene = 0;                            // the most probable scene
   std::vector<double> scene_probabilities;  // of every scene, in the model's order
   std::vector<PoseHypothesis> modes;  // strongest first, weights summing to 1 (one for K = 1)
 };
