@@ -25,10 +25,11 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# Warnings per target, not global flags.
-add_library(semloc_warnings INTERFACE)
-target_compile_options(semloc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+# Per-library include roots and warning flags (not global ones): cmake/SemlocLibrary.cmake.
+include(cmake/SemlocLibrary.cmake)
 
+# The layers, bottom up: core -> sim, core -> localization (-> reloc) -> bench.
+add_subdirectory(core)
 add_subdirectory(localization)
 add_subdirectory(sim)
 add_subdirectory(bench)

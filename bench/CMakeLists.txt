@@ -1,4 +1,5 @@
-# The harness: the `semloc` command (runner, reports, plots) and micro-benchmarks.
+# The harness: the `semloc` command (runner, reports, plots) and micro-benchmarks. The
+# top layer: links sim, localization and reloc.
 add_library(semloc_harness
   harness/plot.cc
   harness/bench_plot.cc
@@ -9,18 +10,22 @@ add_library(semloc_harness
   harness/reloc.cc
   harness/sweep.cc
 )
-target_include_directories(semloc_harness PUBLIC ${PROJECT_SOURCE_DIR})
+semloc_public_folder(semloc_harness bench)
+semloc_warnings(semloc_harness)
 target_link_libraries(semloc_harness
   PUBLIC semloc_sim semloc_localization
-  PRIVATE semloc_reloc semloc_warnings ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
-target_include_directories(semloc_harness PRIVATE ${OpenCV_INCLUDE_DIRS})
+  PRIVATE semloc_reloc ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_compile_definitions(semloc_harness PRIVATE SEMLOC_VERSION="${PROJECT_VERSION}")
 
 add_executable(semloc semloc_main.cc)
-target_link_libraries(semloc PRIVATE semloc_harness semloc_warnings CLI11::CLI11)
+semloc_warnings(semloc)
+target_link_libraries(semloc PRIVATE semloc_harness CLI11::CLI11)
+target_compile_definitions(semloc PRIVATE SEMLOC_VERSION="${PROJECT_VERSION}")
 
 if(SEMLOC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(semloc_micro_benchmarks micro/sim_benchmark.cc micro/mcl_benchmark.cc micro/image_benchmark.cc micro/laser_benchmark.cc)
-  target_link_libraries(semloc_micro_benchmarks PRIVATE semloc_sim semloc_localization semloc_reloc semloc_warnings opencv_features2d opencv_imgproc benchmark::benchmark_main)
+  semloc_warnings(semloc_micro_benchmarks)
+  target_link_libraries(semloc_micro_benchmarks PRIVATE semloc_sim semloc_localization semloc_reloc opencv_features2d opencv_imgproc benchmark::benchmark_main)
   target_compile_definitions(semloc_micro_benchmarks PRIVATE SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -11,7 +11,7 @@
 #include "bench/harness/maps.h"
 #include "bench/harness/reloc.h"
 #include "bench/harness/sweep.h"
-#include "localization/core/error.h"
+#include "core/error.h"
 
 int main(int argc, char** argv) {
   // Keep freed frame-sized buffers (images, AKAZE's scale space: megabytes per frame)

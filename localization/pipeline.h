@@ -16,9 +16,9 @@
 #include <optional>
 #include <vector>
 
-#include "localization/core/floor_plan.h"
-#include "localization/core/messages.h"
-#include "localization/core/stage_timer.h"
+#include "core/floor_plan.h"
+#include "core/messages.h"
+#include "core/stage_timer.h"
 #include "localization/frontend/box_tracker.h"
 #include "localization/frontend/image_features.h"
 #include "localization/frontend/spherical_ransac.h"

@@ -1,5 +1,5 @@
-# libsemloc_sim: the synthetic world, motion and sensors. Depends on
-# localization/core messages only; the pipeline never links against it.
+# libsemloc_sim: the synthetic world, motion and sensors. Links semloc_core only: the
+# pipeline never links against it, and it never sees the pipeline.
 add_library(semloc_sim
   world/collision_world.cc
   world/scenario.cc
@@ -14,7 +14,10 @@ add_library(semloc_sim
   simulator.cc
 )
 add_library(semloc::sim ALIAS semloc_sim)
-target_include_directories(semloc_sim PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${BULLET_INCLUDE_DIRS})
+set_target_properties(semloc_sim PROPERTIES EXPORT_NAME sim)
+semloc_public_folder(semloc_sim sim)
+semloc_warnings(semloc_sim)
+target_include_directories(semloc_sim PRIVATE ${BULLET_INCLUDE_DIRS})
 target_link_libraries(semloc_sim
-  PUBLIC semloc_localization yaml-cpp Eigen3::Eigen
-  PRIVATE semloc_warnings ${BULLET_LIBRARIES})
+  PUBLIC semloc_core yaml-cpp
+  PRIVATE ${BULLET_LIBRARIES})

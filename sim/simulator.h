@@ -8,8 +8,8 @@
 #include <memory>
 #include <optional>
 
-#include "localization/core/dataset.h"
-#include "localization/core/messages.h"
+#include "core/dataset.h"
+#include "core/messages.h"
 #include "sim/motion/trajectory.h"
 #include "sim/sensors/camera_model.h"
 #include "sim/sensors/feature_model.h"

@@ -20,7 +20,9 @@ add_executable(semloc_tests
   sweep_test.cc
   trajectory_test.cc
 )
-target_link_libraries(semloc_tests PRIVATE semloc_harness semloc_reloc semloc_sim semloc_localization semloc_warnings ZLIB::ZLIB GTest::gtest_main)
+semloc_warnings(semloc_tests)
+target_include_directories(semloc_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(semloc_tests PRIVATE semloc_harness semloc_reloc semloc_sim semloc_localization ZLIB::ZLIB GTest::gtest_main)
 target_compile_definitions(semloc_tests PRIVATE
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SEMLOC_BINARY="$<TARGET_FILE:semloc>")

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 
 namespace semloc::sim {
 namespace {

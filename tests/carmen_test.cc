@@ -1,4 +1,4 @@
-#include "localization/core/carmen_log.h"
+#include "core/carmen_log.h"
 
 #include <gtest/gtest.h>
 #include <zlib.h>
@@ -9,10 +9,10 @@
 
 #include "bench/harness/commands.h"
 #include "bench/harness/maps.h"
-#include "localization/core/dataset.h"
-#include "localization/core/error.h"
+#include "core/dataset.h"
+#include "core/error.h"
 #include "localization/laser/grid_mapping.h"
-#include "localization/laser/map_io.h"
+#include "core/map_io.h"
 #include "sim/world/scenario.h"
 #include "test_util.h"
 

@@ -1,6 +1,6 @@
 // The recorded dataset: byte-identical for a seed, read back through FrameSource, and
 // damaged files rejected (or glitches skipped and counted) with file and line.
-#include "localization/core/dataset.h"
+#include "core/dataset.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <unistd.h>
 
 #include "bench/harness/commands.h"
-#include "localization/core/error.h"
+#include "core/error.h"
 #include "tests/test_util.h"
 
 namespace semloc {

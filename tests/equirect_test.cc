@@ -1,8 +1,8 @@
-#include "localization/core/equirect.h"
+#include "core/equirect.h"
 
 #include <gtest/gtest.h>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 
 namespace semloc {
 namespace {

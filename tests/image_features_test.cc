@@ -8,8 +8,8 @@
 #include <unordered_map>
 
 #include "bench/harness/options.h"
-#include "localization/core/angles.h"
-#include "localization/core/error.h"
+#include "core/angles.h"
+#include "core/error.h"
 #include "localization/frontend/spherical_ransac.h"
 #include "localization/pipeline.h"
 #include "sim/sensors/camera_model.h"

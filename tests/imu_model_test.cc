@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 
 namespace semloc::sim {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "localization/core/angles.h"
-#include "localization/core/rng.h"
+#include "core/angles.h"
+#include "core/rng.h"
 #include "sim/sensors/laser_model.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"

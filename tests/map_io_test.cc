@@ -1,4 +1,4 @@
-#include "localization/laser/map_io.h"
+#include "core/map_io.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "bench/harness/maps.h"
-#include "localization/core/error.h"
-#include "localization/core/geometry2d.h"
+#include "core/error.h"
+#include "core/geometry2d.h"
 #include "sim/sensors/laser_model.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"

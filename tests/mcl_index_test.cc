@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "localization/core/angles.h"
-#include "localization/core/rng.h"
+#include "core/angles.h"
+#include "core/rng.h"
 #include "localization/laser/laser_mcl.h"
 #include "localization/mcl/semantic_mcl.h"
 #include "sim/sensors/laser_model.h"

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 #include "sim/sensors/laser_model.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"

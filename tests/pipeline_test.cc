@@ -4,7 +4,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 #include "localization/frontend/box_tracker.h"
 #include "localization/frontend/spherical_ransac.h"
 #include "localization/mcl/semantic_mcl.h"

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 #include "sim/sensors/camera_model.h"
 #include "sim/world/collision_world.h"
 #include "test_util.h"

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "localization/core/error.h"
+#include "core/error.h"
 #include "tests/test_util.h"
 
 namespace semloc::sim {

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "localization/core/error.h"
+#include "core/error.h"
 #include "test_util.h"
 
 namespace semloc {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 #include "sim/sensors/odometry_model.h"
 
 namespace semloc::sim {

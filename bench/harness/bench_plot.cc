@@ -10,7 +10,7 @@
 #include <map>
 
 #include "bench/harness/plot.h"
-#include "localization/core/error.h"
+#include "core/error.h"
 
 namespace semloc::harness {
 namespace {

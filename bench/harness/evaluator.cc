@@ -3,8 +3,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "localization/core/angles.h"
-#include "localization/core/stage_timer.h"
+#include "core/angles.h"
+#include "core/stage_timer.h"
 
 namespace semloc::harness {
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "localization/core/floor_plan.h"
+#include "core/floor_plan.h"
 
 namespace semloc::harness {
 

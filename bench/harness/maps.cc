@@ -6,12 +6,12 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "localization/core/angles.h"
-#include "localization/core/carmen_log.h"
-#include "localization/core/dataset.h"
-#include "localization/core/error.h"
+#include "core/angles.h"
+#include "core/carmen_log.h"
+#include "core/dataset.h"
+#include "core/error.h"
 #include "localization/laser/grid_mapping.h"
-#include "localization/laser/map_io.h"
+#include "core/map_io.h"
 #include "sim/sensors/odometry_model.h"
 #include "sim/world/scenario.h"
 

@@ -2,7 +2,7 @@
 
 #include <memory>
 
-#include "localization/core/error.h"
+#include "core/error.h"
 #include "localization/reloc/laser_image.h"
 #include "localization/reloc/relocation_net.h"
 #include "sim/world/yaml_section.h"

@@ -5,8 +5,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "localization/core/csv.h"
-#include "localization/core/error.h"
+#include "core/csv.h"
+#include "core/error.h"
 
 namespace semloc::harness {
 namespace {

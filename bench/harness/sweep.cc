@@ -16,8 +16,8 @@
 
 #include "bench/harness/commands.h"
 #include "bench/harness/plot.h"
-#include "localization/core/csv.h"
-#include "localization/core/error.h"
+#include "core/csv.h"
+#include "core/error.h"
 #include "sim/world/scenario.h"
 #include "sim/world/yaml_section.h"
 

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 #include "localization/frontend/box_tracker.h"
 #include "localization/mcl/semantic_mcl.h"
 #include "localization/pipeline.h"

@@ -2,7 +2,7 @@
 // building, and the whole 3-minute classroom. Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
 
-#include "localization/core/rng.h"
+#include "core/rng.h"
 #include "sim/simulator.h"
 #include "sim/world/scenario.h"
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "localization/core/equirect.h"
-#include "localization/core/messages.h"
+#include "core/equirect.h"
+#include "core/messages.h"
 
 namespace semloc {
 
@@ -28,7 +28,7 @@ struct TrackerOptions {
   double accel_sigma_px_s2 = 400;      // white-acceleration process noise
 };
 
-// Bearing of a box centre, radians, counter-clockwise (localization/core/equirect.h).
+// Bearing of a box centre, radians, counter-clockwise (core/equirect.h).
 inline double BoxBearing(const Detection& d, const EquirectCamera& camera) { return camera.BearingFromU(d.u); }
 
 // Horizontal pixel difference a - b taken the short way round the seam.

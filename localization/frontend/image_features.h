@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "localization/core/messages.h"
-#include "localization/core/stage_timer.h"
+#include "core/messages.h"
+#include "core/stage_timer.h"
 
 namespace cv {
 class Feature2D;

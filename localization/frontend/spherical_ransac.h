@@ -11,7 +11,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "localization/core/rng.h"
+#include "core/rng.h"
 
 namespace semloc {
 

@@ -9,8 +9,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "localization/core/messages.h"
-#include "localization/laser/occupancy_grid.h"
+#include "core/messages.h"
+#include "core/occupancy_grid.h"
 
 namespace semloc {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 
 namespace semloc {
 

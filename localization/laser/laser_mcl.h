@@ -13,9 +13,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "localization/core/messages.h"
-#include "localization/core/rng.h"
-#include "localization/laser/occupancy_grid.h"
+#include "core/messages.h"
+#include "core/rng.h"
+#include "core/occupancy_grid.h"
 #include "localization/mcl/particles.h"
 
 namespace semloc {

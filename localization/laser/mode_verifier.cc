@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 
 namespace semloc {
 namespace {

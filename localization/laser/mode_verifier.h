@@ -18,7 +18,7 @@
 #include <optional>
 #include <vector>
 
-#include "localization/core/messages.h"
+#include "core/messages.h"
 #include "localization/laser/laser_mcl.h"
 
 namespace semloc {

@@ -8,7 +8,7 @@
 #include <mutex>
 #include <thread>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 
 namespace semloc {
 

@@ -6,8 +6,8 @@
 #include <functional>
 #include <vector>
 
-#include "localization/core/messages.h"
-#include "localization/core/rng.h"
+#include "core/messages.h"
+#include "core/rng.h"
 
 namespace semloc {
 

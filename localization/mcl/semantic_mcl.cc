@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "localization/core/angles.h"
-#include "localization/core/geometry2d.h"
+#include "core/angles.h"
+#include "core/geometry2d.h"
 
 namespace semloc {
 

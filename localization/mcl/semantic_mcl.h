@@ -20,9 +20,9 @@
 #include <string>
 #include <vector>
 
-#include "localization/core/floor_plan.h"
-#include "localization/core/messages.h"
-#include "localization/core/rng.h"
+#include "core/floor_plan.h"
+#include "core/messages.h"
+#include "core/rng.h"
 #include "localization/mcl/particles.h"
 
 namespace semloc {

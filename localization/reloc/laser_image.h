@@ -14,7 +14,7 @@
 
 #include <vector>
 
-#include "localization/core/messages.h"
+#include "core/messages.h"
 
 namespace semloc {
 

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "localization/core/error.h"
+#include "core/error.h"
 
 namespace semloc {
 namespace {

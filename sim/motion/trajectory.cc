@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 
 namespace semloc::sim {
 namespace {

@@ -16,7 +16,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "localization/core/floor_plan.h"
+#include "core/floor_plan.h"
 #include "sim/world/scenario.h"
 
 namespace semloc::sim {

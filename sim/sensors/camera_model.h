@@ -3,15 +3,15 @@
 // apparent size, and gives each the extent of its 8 corners on the sphere. The noise
 // layer (DetectionNoise) adds white and first-order Gauss-Markov jitter of centre and
 // size, size-dependent and motion-blur misses, Poisson false positives, a class
-// confusion matrix and a score. Conventions: localization/core/equirect.h.
+// confusion matrix and a score. Conventions: core/equirect.h.
 #pragma once
 
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "localization/core/messages.h"
-#include "localization/core/rng.h"
+#include "core/messages.h"
+#include "core/rng.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"
 

@@ -9,8 +9,8 @@
 #include <unordered_set>
 #include <vector>
 
-#include "localization/core/messages.h"
-#include "localization/core/rng.h"
+#include "core/messages.h"
+#include "core/rng.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"
 

@@ -4,8 +4,8 @@
 //   meas = true + bias + (density / sqrt(dt)) n,    bias += random_walk sqrt(dt) n.
 #pragma once
 
-#include "localization/core/messages.h"
-#include "localization/core/rng.h"
+#include "core/messages.h"
+#include "core/rng.h"
 #include "sim/motion/trajectory.h"
 #include "sim/world/scenario.h"
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "localization/core/angles.h"
+#include "core/angles.h"
 
 namespace semloc::sim {
 

@@ -5,8 +5,8 @@
 // trans^2) (variances), then integrated into the odometry-frame pose it reports.
 #pragma once
 
-#include "localization/core/messages.h"
-#include "localization/core/rng.h"
+#include "core/messages.h"
+#include "core/rng.h"
 #include "sim/world/scenario.h"
 
 namespace semloc::sim {

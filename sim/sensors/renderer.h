@@ -1,6 +1,6 @@
 // The 360-degree camera's pixels: an equirectangular image of the floor-plan world
 // (walls, floor, ceiling and every object box) seen from the camera pose, in the
-// conventions of localization/core/equirect.h (pixel (i, j) is the direction of the
+// conventions of core/equirect.h (pixel (i, j) is the direction of the
 // continuous pixel coordinate (i + 0.5, j + 0.5)).
 //
 // The world is 2.5D: vertical walls and upright boxes over a flat floor under a flat
@@ -24,8 +24,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "localization/core/equirect.h"
-#include "localization/core/floor_plan.h"
+#include "core/equirect.h"
+#include "core/floor_plan.h"
 #include "sim/world/scenario.h"
 
 namespace semloc::sim {

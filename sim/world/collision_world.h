@@ -10,7 +10,7 @@
 #include <array>
 #include <memory>
 
-#include "localization/core/floor_plan.h"
+#include "core/floor_plan.h"
 
 namespace semloc::sim {
 

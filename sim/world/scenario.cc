@@ -5,10 +5,10 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "localization/core/csv.h"
-#include "localization/core/error.h"
-#include "localization/core/geometry2d.h"
-#include "localization/laser/map_io.h"
+#include "core/csv.h"
+#include "core/error.h"
+#include "core/geometry2d.h"
+#include "core/map_io.h"
 #include "sim/world/yaml_section.h"
 
 namespace semloc::sim {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "localization/core/error.h"
+#include "core/error.h"
 
 namespace semloc::sim {
 namespace {

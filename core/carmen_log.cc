@@ -1,4 +1,4 @@
-#include "localization/core/carmen_log.h"
+#include "core/carmen_log.h"
 
 #include <zlib.h>
 
@@ -8,8 +8,8 @@
 #include <memory>
 #include <sstream>
 
-#include "localization/core/angles.h"
-#include "localization/core/error.h"
+#include "core/angles.h"
+#include "core/error.h"
 
 namespace semloc {
 namespace {

@@ -1,4 +1,4 @@
-#include "localization/core/rng.h"
+#include "core/rng.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "localization/core/dataset.h"
+#include "core/dataset.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "localization/core/csv.h"
-#include "localization/core/error.h"
+#include "core/csv.h"
+#include "core/error.h"
 
 namespace semloc {
 namespace fs = std::filesystem;

@@ -4,7 +4,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "localization/core/floor_plan.h"
+#include "core/floor_plan.h"
 
 namespace semloc {
 

@@ -1,4 +1,4 @@
-#include "localization/core/angles.h"
+#include "core/angles.h"
 
 namespace semloc {
 namespace {

@@ -1,4 +1,4 @@
-#include "localization/core/stage_timer.h"
+#include "core/stage_timer.h"
 
 #include <algorithm>
 #include <numeric>

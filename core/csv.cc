@@ -1,4 +1,4 @@
-#include "localization/core/csv.h"
+#include "core/csv.h"
 
 #include <cerrno>
 #include <charconv>
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "localization/core/error.h"
+#include "core/error.h"
 
 namespace semloc {
 namespace {

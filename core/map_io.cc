@@ -1,4 +1,4 @@
-#include "localization/laser/map_io.h"
+#include "core/map_io.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -9,8 +9,8 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "localization/core/csv.h"
-#include "localization/core/error.h"
+#include "core/csv.h"
+#include "core/error.h"
 
 namespace semloc {
 namespace {

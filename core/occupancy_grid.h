@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "localization/core/floor_plan.h"
+#include "core/floor_plan.h"
 
 namespace semloc {
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "localization/core/floor_plan.h"
-#include "localization/core/messages.h"
+#include "core/floor_plan.h"
+#include "core/messages.h"
 
 namespace semloc {
 

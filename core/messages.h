@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "localization/core/equirect.h"
+#include "core/equirect.h"
 
 namespace semloc {
 

@@ -13,7 +13,7 @@
 
 #include <string>
 
-#include "localization/laser/occupancy_grid.h"
+#include "core/occupancy_grid.h"
 
 namespace semloc {
 

@@ -21,7 +21,7 @@ struct MapObject {
   Eigen::Vector3d size = Eigen::Vector3d::Ones();  // along the object's x, y, z
 };
 
-struct OccupancyGrid;  // localization/laser/occupancy_grid.h
+struct OccupancyGrid;  // core/occupancy_grid.h
 
 struct FloorPlan {
   std::vector<Wall> walls;

@@ -1,10 +1,10 @@
-#include "localization/core/geometry2d.h"
+#include "core/geometry2d.h"
 
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
-#include "localization/laser/occupancy_grid.h"
+#include "core/occupancy_grid.h"
 
 namespace semloc {
 

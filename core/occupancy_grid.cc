@@ -1,10 +1,10 @@
-#include "localization/laser/occupancy_grid.h"
+#include "core/occupancy_grid.h"
 
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
 
-#include "localization/core/geometry2d.h"
+#include "core/geometry2d.h"
 
 namespace semloc {
 
