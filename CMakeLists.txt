@@ -34,6 +34,32 @@ add_subdirectory(localization)
 add_subdirectory(sim)
 add_subdirectory(bench)
 
+# cmake --install: the three libraries, their headers under include/semloc/, and the
+# package that find_package(semloc) reads (semloc::core, semloc::sim, semloc::localization).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS semloc_core semloc_sim semloc_localization EXPORT semlocTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY core/ DESTINATION include/semloc/core FILES_MATCHING PATTERN "*.h")
+install(DIRECTORY sim/ DESTINATION include/semloc/sim FILES_MATCHING PATTERN "*.h")
+install(DIRECTORY localization/ DESTINATION include/semloc/localization FILES_MATCHING PATTERN "*.h"
+        PATTERN reloc EXCLUDE)
+install(EXPORT semlocTargets NAMESPACE semloc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/semloc)
+configure_package_config_file(cmake/semlocConfig.cmake.in ${PROJECT_BINARY_DIR}/semlocConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/semloc)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/semlocConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/semlocConfig.cmake ${PROJECT_BINARY_DIR}/semlocConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/semloc)
+
+# Each library's direct links, for scripts/check_layers.py --build (the layers table).
+set(_links "")
+foreach(t semloc_core semloc_sim semloc_localization semloc_reloc semloc_harness semloc semloc_micro_benchmarks)
+  if(TARGET ${t})
+    string(APPEND _links "${t}: $<TARGET_PROPERTY:${t},LINK_LIBRARIES>\n")
+  endif()
+endforeach()
+file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/semloc_links.txt CONTENT "${_links}")
+
 if(SEMLOC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,33 +1,63 @@
+# One GoogleTest executable per library, in folders that mirror the source tree, so
+# that a change in core/ or sim/ relinks neither torch nor the harness.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_executable(semloc_tests
-  camera_model_test.cc
-  carmen_test.cc
-  dataset_test.cc
-  equirect_test.cc
-  imu_model_test.cc
-  laser_mcl_test.cc
-  mode_verifier_test.cc
-  laser_model_test.cc
-  map_io_test.cc
-  mcl_index_test.cc
-  pipeline_test.cc
-  reloc_test.cc
-  renderer_test.cc
-  image_features_test.cc
-  scenario_test.cc
-  sweep_test.cc
-  trajectory_test.cc
-)
-semloc_warnings(semloc_tests)
-target_include_directories(semloc_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(semloc_tests PRIVATE semloc_harness semloc_reloc semloc_sim semloc_localization ZLIB::ZLIB GTest::gtest_main)
-target_compile_definitions(semloc_tests PRIVATE
-  SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SEMLOC_BINARY="$<TARGET_FILE:semloc>")
-add_dependencies(semloc_tests semloc)
-gtest_discover_tests(semloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+# semloc_test(NAME LIBRARIES... SOURCES...): tests/<NAME>/*_test.cc linked with the
+# libraries they exercise; each TEST is a ctest of label `unit`.
+function(semloc_test name)
+  cmake_parse_arguments(ARG "" "" "LIBRARIES;SOURCES" ${ARGN})
+  add_executable(semloc_${name}_tests ${ARG_SOURCES})
+  semloc_warnings(semloc_${name}_tests)
+  target_include_directories(semloc_${name}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # test_util.h
+  target_link_libraries(semloc_${name}_tests PRIVATE ${ARG_LIBRARIES} GTest::gtest_main)
+  target_compile_definitions(semloc_${name}_tests PRIVATE
+    SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SEMLOC_BINARY="$<TARGET_FILE:semloc>")
+  gtest_discover_tests(semloc_${name}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+
+semloc_test(core LIBRARIES semloc_core SOURCES
+  core/equirect_test.cc)
+semloc_test(sim LIBRARIES semloc_sim SOURCES
+  sim/camera_model_test.cc
+  sim/imu_model_test.cc
+  sim/laser_model_test.cc
+  sim/renderer_test.cc
+  sim/scenario_test.cc
+  sim/trajectory_test.cc)
+# The filters are exercised on the simulator's sensors: sim stands in for a recording.
+semloc_test(localization LIBRARIES semloc_localization semloc_sim SOURCES
+  localization/box_tracker_test.cc
+  localization/laser_mcl_test.cc
+  localization/mcl_index_test.cc
+  localization/mode_verifier_test.cc
+  localization/semantic_mcl_test.cc
+  localization/spherical_ransac_test.cc)
+semloc_test(reloc LIBRARIES semloc_harness semloc_reloc SOURCES
+  reloc/reloc_test.cc)
+# The harness's commands run the semloc binary itself.
+semloc_test(bench LIBRARIES semloc_harness ZLIB::ZLIB SOURCES
+  bench/carmen_test.cc
+  bench/dataset_test.cc
+  bench/image_features_test.cc
+  bench/map_io_test.cc
+  bench/sim_command_test.cc
+  bench/sweep_test.cc)
+add_dependencies(semloc_bench_tests semloc)
+add_dependencies(semloc_reloc_tests semloc)
+
+# The layers of docs/architecture.md, on the sources and the build's links; and the
+# checker itself reporting a planted upward include.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layers.check COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+         --root ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR})
+add_test(NAME layers.self_test COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
+# An outside project built against the installed package.
+add_test(NAME package.consumer COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+         -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/package -DWORK=${PROJECT_BINARY_DIR}/package_consumer
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
+set_tests_properties(layers.check layers.self_test package.consumer PROPERTIES LABELS unit)
 
 # Scenario regression: every scenario in scenarios/ is a test of its own expect: bounds.
 file(GLOB SEMLOC_SCENARIOS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)

@@ -13,7 +13,7 @@
 
 #include "bench/harness/commands.h"
 #include "core/error.h"
-#include "tests/test_util.h"
+#include "test_util.h"
 
 namespace semloc {
 namespace {

@@ -1,5 +1,5 @@
 // Scenario loading: one test per class of bad input, each checking that the error
-// names the file, the line and the key; and that `semloc sim` exits 2 writing nothing.
+// names the file, the line and the key (tests/bench/sim_command_test.cc: the command's exit).
 #include "sim/world/scenario.h"
 
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 #include "core/error.h"
-#include "tests/test_util.h"
+#include "test_util.h"
 
 namespace semloc::sim {
 namespace {
@@ -150,25 +150,6 @@ TEST(Scenario, ConfusionRowsMustSumToOne) {
   const std::string e = ErrorOf(Replace(testing::RoomScenarioYaml(), "camera: {rate: 15,",
                                         "camera: {confusion: {door: {door: 0.9, window: 0.2}}, rate: 15,"));
   EXPECT_NE(e.find("sensors.camera.confusion.door': expected probabilities that sum to 1"), std::string::npos) << e;
-}
-
-TEST(SimCommand, BadScenarioExitsTwoAndWritesNothing) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "semloc_bad_input_test";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  {
-    std::ofstream(dir / "bad.yaml") << Replace(testing::RoomScenarioYaml(), "rate: 15", "rate: -3");
-  }
-  const std::string cmd = std::string(SEMLOC_BINARY) + " sim " + (dir / "bad.yaml").string() + " -o " +
-                          (dir / "out").string() + " 2> " + (dir / "stderr.txt").string();
-  const int status = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 2);
-  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
-  std::ifstream err(dir / "stderr.txt");
-  const std::string message((std::istreambuf_iterator<char>(err)), {});
-  EXPECT_NE(message.find("error: " + (dir / "bad.yaml").string() + ":"), std::string::npos) << message;
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

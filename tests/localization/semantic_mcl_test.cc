@@ -1,0 +1,111 @@
+// SemanticMcl on a known room, and the composed pipeline through camera blackouts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/angles.h"
+#include "localization/mcl/semantic_mcl.h"
+#include "localization/pipeline.h"
+
+namespace semloc {
+namespace {
+
+FloorPlan Room() {
+  FloorPlan p;
+  p.walls.push_back({{{0, 0}, {10, 0}, {10, 8}, {0, 8}, {0, 0}}, 3.0});
+  const char* classes[] = {"door", "window", "board", "table", "chair", "door", "window"};
+  const double xy[][2] = {{0, 2}, {5, 8}, {10, 4}, {3, 4}, {7, 3}, {6, 0}, {1, 8}};
+  for (int i = 0; i < 7; ++i) {
+    MapObject o;
+    o.class_name = classes[i];
+    o.x = xy[i][0], o.y = xy[i][1];
+    p.objects.push_back(o);
+  }
+  return p;
+}
+
+std::vector<BearingObservation> Observe(const FloorPlan& map, double x, double y, double th) {
+  std::vector<BearingObservation> z;
+  for (const MapObject& o : map.objects) z.push_back({o.class_name, AngleDiff(std::atan2(o.y - y, o.x - x), th)});
+  return z;
+}
+
+TEST(SemanticMcl, ConvergesFromGlobalInitialisationOnExactBearings) {
+  const FloorPlan map = Room();
+  MclOptions options;
+  options.particles = 3000;
+  SemanticMcl mcl(map, options);
+  mcl.InitializeUniform();
+  for (int k = 0; k < 30; ++k) {
+    mcl.PredictImu({}, k * 0.1, (k + 1) * 0.1);  // standing still: diffusion only
+    mcl.Update(Observe(map, 4.0, 5.5, 0.7));
+    mcl.ResampleIfNeeded();
+  }
+  const PoseEstimate e = mcl.Estimate();
+  EXPECT_NEAR(e.x, 4.0, 0.15);
+  EXPECT_NEAR(e.y, 5.5, 0.15);
+  EXPECT_NEAR(AngleDiff(e.theta, 0.7), 0.0, 0.05);
+}
+
+TEST(SemanticMcl, AFalsePositiveDoesNotKillTheTrueHypothesis) {
+  const FloorPlan map = Room();
+  for (Fusion fusion : {Fusion::kProduct, Fusion::kGeometricMean}) {
+    MclOptions options;
+    options.particles = 2000;
+    options.fusion = fusion;
+    options.alpha_fast = 0;
+    SemanticMcl mcl(map, options);
+    mcl.InitializeGaussian(4.0, 5.5, 0.7, 0.05, 0.02);
+    auto z = Observe(map, 4.0, 5.5, 0.7);
+    z.push_back({"chair", 2.5});  // no chair in that direction
+    z.push_back({"board", -1.0});
+    mcl.Update(z);
+    EXPECT_GT(mcl.EffectiveSampleSize(), 100);  // weights did not all collapse
+    mcl.ResampleIfNeeded();
+    const PoseEstimate e = mcl.Estimate();
+    EXPECT_NEAR(e.x, 4.0, 0.1);
+    EXPECT_NEAR(e.y, 5.5, 0.1);
+  }
+}
+
+TEST(SemanticMcl, ImuPredictionMovesParticlesByTheIntegratedMotion) {
+  const FloorPlan map = Room();
+  MclOptions options;
+  options.particles = 500;
+  options.gyro_noise_rad_sqrt_s = options.velocity_noise_m_s_sqrt_s = options.position_noise_m_sqrt_s = 0;
+  options.initial_speed_sigma_m_s = 0;
+  SemanticMcl mcl(map, options);
+  mcl.InitializeGaussian(2, 2, kPi / 2, 0, 0);
+  std::vector<ImuSample> imu;
+  for (int i = 1; i <= 200; ++i) imu.push_back({i * 0.005, {0, 0, 0.5}, {1.0, 0, 9.81}});  // 1 m/s^2 forward, turning
+  mcl.PredictImu(imu, 0.0, 1.0);
+  // Analytic: heading pi/2 + 0.5 t; position = integral of integral of a(t).
+  double x = 2, y = 2, vx = 0, vy = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const double t = (i + 0.5) * 1e-5, h = kPi / 2 + 0.5 * t;
+    vx += std::cos(h) * 1e-5, vy += std::sin(h) * 1e-5;
+    x += vx * 1e-5, y += vy * 1e-5;
+  }
+  const PoseEstimate e = mcl.Estimate();
+  EXPECT_NEAR(e.x, x, 2e-3);
+  EXPECT_NEAR(e.y, y, 2e-3);
+  EXPECT_NEAR(e.theta, kPi / 2 + 0.5, 1e-9);
+}
+
+TEST(Pipeline, NoDetectionsAndLongBlackoutsDoNotCrash) {
+  const FloorPlan map = Room();
+  PipelineOptions options;
+  options.mcl.particles = 300;
+  Pipeline pipeline(map, options);
+  for (int k = 0; k < 100; ++k) {
+    SensorFrame f;
+    f.index = k;
+    f.t = k / 15.0;
+    if (k < 20 || k > 80) f.camera = CameraFrame{};  // frames 20..80: camera blackout
+    const FrameEstimate e = pipeline.Process(f);
+    EXPECT_TRUE(std::isfinite(e.pose.x) && std::isfinite(e.pose.y) && std::isfinite(e.pose.theta));
+  }
+}
+
+}  // namespace
+}  // namespace semloc
