@@ -13,6 +13,7 @@ function(semloc_test name)
   target_link_libraries(semloc_${name}_tests PRIVATE ${ARG_LIBRARIES} GTest::gtest_main)
   target_compile_definitions(semloc_${name}_tests PRIVATE
     SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SEMLOC_VERSION="${PROJECT_VERSION}"
     SEMLOC_BINARY="$<TARGET_FILE:semloc>")
   gtest_discover_tests(semloc_${name}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
@@ -42,7 +43,7 @@ semloc_test(bench LIBRARIES semloc_harness ZLIB::ZLIB SOURCES
   bench/dataset_test.cc
   bench/image_features_test.cc
   bench/map_io_test.cc
-  bench/sim_command_test.cc
+  bench/cli_test.cc
   bench/sweep_test.cc)
 add_dependencies(semloc_bench_tests semloc)
 add_dependencies(semloc_reloc_tests semloc)
