@@ -5,18 +5,11 @@
 namespace semloc {
 
 Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
-    : options_(options), ransac_rng_(options.mcl.seed, "ransac") {
+    : options_(options), ransac_rng_(options.filter.seed, "ransac") {
   if (options_.method == LocalizationMethod::kLaser) {
-    LaserMclOptions l = options_.laser;
-    l.particles = options_.mcl.particles;
-    l.odometry = {options_.mcl.odom_alpha1, options_.mcl.odom_alpha2, options_.mcl.odom_alpha3, options_.mcl.odom_alpha4};
-    l.alpha_slow = options_.mcl.alpha_slow;
-    l.alpha_fast = options_.mcl.alpha_fast;
-    l.seed = options_.mcl.seed;
-    l.threads = options_.mcl.threads;
-    const OccupancyGrid grid = RasterizeFloorPlan(map, 0.05, options_.laser_height_m);
-    laser_mcl_ = std::make_unique<LaserMcl>(grid, l);
-    if (options_.laser_verifier.enabled) verifier_ = std::make_unique<ModeVerifier>(grid, l, options_.laser_verifier);
+    const OccupancyGrid grid = RasterizeFloorPlan(map, options_.laser_grid_resolution_m, options_.laser_height_m);
+    laser_mcl_ = std::make_unique<LaserMcl>(grid, options_.filter, options_.laser);
+    if (options_.laser_verifier.enabled) verifier_ = std::make_unique<ModeVerifier>(*laser_mcl_, options_.laser_verifier);
     scan_fit_ = AugmentedMcl(options_.relocalizer.alpha_slow, options_.relocalizer.alpha_fast);
     relocalized_once_ = !options_.global_init;  // a prior needs no start-up relocalization
     if (options_.global_init) {
@@ -27,7 +20,7 @@ Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
     }
     return;
   }
-  mcl_.emplace(map, options_.mcl);
+  mcl_.emplace(map, options_.filter, options_.semantic);
   if (options_.feature_points && options_.features != FeatureMethod::kSynthetic) {
     image_tracker_ = std::make_unique<ImageFeatureTracker>(options_.features, options_.image_features);
   }

@@ -59,12 +59,12 @@ struct PipelineOptions {
   bool use_odometry = true;  // wheel odometry drives the motion model when present
   bool global_init = true;   // uniform over the free space; else the prior below
   double prior_x = 0, prior_y = 0, prior_theta = 0, prior_sigma_xy = 0.5, prior_sigma_theta = 0.2;
-  MclOptions mcl;
-  // kLaser: the filter (its particles, odometry noise, alpha_slow / alpha_fast and seed
-  // are taken from `mcl`) and the height of the scan plane the map is cut at.
-  LaserMclOptions laser;
+  FilterOptions filter;          // the particle filter, either method
+  SemanticMclOptions semantic;   // kSemantic: the bearing and IMU models
+  LaserMclOptions laser;         // kLaser: the likelihood field
   ModeVerifierOptions laser_verifier;  // kLaser: off unless enabled
-  double laser_height_m = 0.3;
+  double laser_height_m = 0.3;         // kLaser: the scan plane the floor plan is cut at
+  double laser_grid_resolution_m = 0.05;  // kLaser: cells of the rasterised floor plan
   RelocalizerOptions relocalizer;
   TrackerOptions tracker;
   RansacOptions ransac;

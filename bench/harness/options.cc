@@ -1,6 +1,9 @@
 #include "bench/harness/options.h"
 
+#include <initializer_list>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "core/error.h"
 #include "localization/reloc/laser_image.h"
@@ -11,7 +14,7 @@ namespace semloc::harness {
 
 PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   PipelineOptions o;
-  o.mcl.seed = s.seed;
+  o.filter.seed = s.seed;
   const bool images = s.sensors.images.enabled;
   o.feature_points = s.sensors.features.enabled || images;
   o.features = images ? FeatureMethod::kAkaze : FeatureMethod::kSynthetic;
@@ -32,15 +35,27 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   } else {
     l.Fail("method", "expected 'semantic' or 'laser', found '" + method + "'");
   }
+  const bool laser = o.method == LocalizationMethod::kLaser;
+  // A key that does nothing for the chosen method is an error, not a silent no-op. For a
+  // section, the error names its first key.
+  auto fail_unused = [&](const std::string& key, const std::string& what) {
+    const YAML::Node v = node[key];
+    l.Fail(v.IsMap() && v.size() > 0 ? key + "." + v.begin()->first.as<std::string>() : key, what);
+  };
+  for (const char* key : {"laser", "reloc"})
+    if (!laser && l.Has(key)) fail_unused(key, "only with method: laser (this scenario runs method: semantic)");
+  for (const char* key : {"fusion", "smoothing_lambda", "bearing_sigma", "outlier_prob", "max_range", "use_odometry",
+                          "features", "image_features", "tracker", "ransac"})
+    if (laser && l.Has(key)) fail_unused(key, "only with method: semantic (this scenario runs method: laser)");
   sim::YamlSection lm = l.Child("laser");
   lm.Get("max_beams", &o.laser.max_beams, 1);
   lm.Get("independent_beams", &o.laser.independent_beams, 0.0);
   lm.Get("sigma_hit", &o.laser.field.sigma_hit_m, 0.0);
   lm.GetProbability("z_hit", &o.laser.field.z_hit);
   o.laser.field.z_rand = 1 - o.laser.field.z_hit;
-  lm.Get("mode_radius", &o.laser.mode_radius_m, 0.0);
-  lm.Get("mode_switch_ratio", &o.laser.mode_switch_ratio, 0.0);
-  if (o.laser.mode_switch_ratio < 1) lm.Fail("mode_switch_ratio", "expected >= 1 (1: always the heaviest mode)");
+  lm.Get("mode_radius", &o.filter.mode_radius_m, 0.0);
+  lm.Get("mode_switch_ratio", &o.filter.mode_switch_ratio, 0.0);
+  if (o.filter.mode_switch_ratio < 1) lm.Fail("mode_switch_ratio", "expected >= 1 (1: always the heaviest mode)");
   sim::YamlSection vf = lm.Child("verify");  // ModeVerifier
   ModeVerifierOptions& v = o.laser_verifier;
   vf.Get("enabled", &v.enabled);
@@ -93,10 +108,10 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   rl.Get("cooldown_scans", &o.relocalizer.cooldown_scans, 0);
   rl.GetProbability("lost_fraction", &o.relocalizer.lost_fraction);
   rl.Finish();
-  l.Get("particles", &o.mcl.particles, 1);
-  l.Get("threads", &o.mcl.threads, 1);
+  l.Get("particles", &o.filter.particles, 1);
+  l.Get("threads", &o.filter.threads, 1);
   l.Get("feature_points", &o.feature_points);
-  if (o.method == LocalizationMethod::kLaser && o.feature_points) l.Fail("feature_points", "not with method: laser");
+  if (laser && o.feature_points) l.Fail("feature_points", "not with method: laser");
   if (l.Has("features")) {
     std::string name;
     l.Get("features", &name);
@@ -124,14 +139,14 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   f.Finish();
   std::string fusion = "product";
   l.Get("fusion", &fusion);
-  if (fusion == "product") o.mcl.fusion = Fusion::kProduct;
-  else if (fusion == "geometric") o.mcl.fusion = Fusion::kGeometricMean;
+  if (fusion == "product") o.semantic.fusion = Fusion::kProduct;
+  else if (fusion == "geometric") o.semantic.fusion = Fusion::kGeometricMean;
   else l.Fail("fusion", "expected 'product' (seed Eq. 2) or 'geometric' (Eq. 3), found '" + fusion + "'");
-  l.Get("smoothing_lambda", &o.mcl.smoothing_lambda, 0.0);
-  l.Get("bearing_sigma", &o.mcl.bearing_sigma_rad, 0.0);
-  l.GetProbability("outlier_prob", &o.mcl.outlier_prob);
-  l.Get("max_range", &o.mcl.max_range_m, 0.0);
-  l.GetProbability("resample_ess", &o.mcl.resample_ess_fraction);
+  l.Get("smoothing_lambda", &o.semantic.smoothing_lambda, 0.0);
+  l.Get("bearing_sigma", &o.semantic.bearing_sigma_rad, 0.0);
+  l.GetProbability("outlier_prob", &o.semantic.outlier_prob);
+  l.Get("max_range", &o.semantic.max_range_m, 0.0);
+  l.GetProbability("resample_ess", &o.filter.resample_ess_fraction);
   l.Get("use_odometry", &o.use_odometry);
   std::string init = "global";
   l.Get("init", &init);
@@ -160,18 +175,45 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   r.Get("threshold_rad", &o.ransac.threshold_rad, 0.0);
   r.Finish();
   sim::YamlSection m = l.Child("motion");
-  m.GetNonNegative("gyro_noise", &o.mcl.gyro_noise_rad_sqrt_s);
-  m.GetNonNegative("velocity_noise", &o.mcl.velocity_noise_m_s_sqrt_s);
-  m.GetNonNegative("position_noise", &o.mcl.position_noise_m_sqrt_s);
-  m.GetNonNegative("odom_alpha1", &o.mcl.odom_alpha1);
-  m.GetNonNegative("odom_alpha2", &o.mcl.odom_alpha2);
-  m.GetNonNegative("odom_alpha3", &o.mcl.odom_alpha3);
-  m.GetNonNegative("odom_alpha4", &o.mcl.odom_alpha4);
+  for (const char* key : {"gyro_noise", "velocity_noise", "position_noise"})
+    if (laser && m.Has(key)) m.Fail(key, "the IMU motion model's; method: laser runs on odometry");
+  m.GetNonNegative("gyro_noise", &o.semantic.gyro_noise_rad_sqrt_s);
+  m.GetNonNegative("velocity_noise", &o.semantic.velocity_noise_m_s_sqrt_s);
+  m.GetNonNegative("position_noise", &o.semantic.position_noise_m_sqrt_s);
+  m.GetNonNegative("odom_alpha1", &o.filter.odometry.alpha1);
+  m.GetNonNegative("odom_alpha2", &o.filter.odometry.alpha2);
+  m.GetNonNegative("odom_alpha3", &o.filter.odometry.alpha3);
+  m.GetNonNegative("odom_alpha4", &o.filter.odometry.alpha4);
   m.Finish();
   sim::YamlSection a = l.Child("augmented");
-  a.GetProbability("alpha_slow", &o.mcl.alpha_slow);
-  a.GetProbability("alpha_fast", &o.mcl.alpha_fast);
+  a.GetProbability("alpha_slow", &o.filter.alpha_slow);
+  a.GetProbability("alpha_fast", &o.filter.alpha_fast);
   a.Finish();
+  // Each struct's own IsValid, reported at the key that set the violated field.
+  auto key_of = [](const std::string& error, std::initializer_list<std::pair<const char*, const char*>> fields,
+                   const char* fallback) {
+    for (const auto& [field, key] : fields)
+      if (error.find(field) != std::string::npos) return std::string(key);
+    return std::string(fallback);
+  };
+  std::string error;
+  if (!o.filter.IsValid(&error)) {
+    l.Fail(key_of(error, {{"alpha_", "augmented"}, {"mode_radius", "laser.mode_radius"}, {"odometry", "motion"}},
+                  "particles"),
+           error);
+  }
+  if (!o.semantic.IsValid(&error)) {
+    l.Fail(key_of(error, {{"bearing_sigma", "bearing_sigma"}, {"outlier_prob", "outlier_prob"},
+                          {"max_range", "max_range"}, {"smoothing_lambda", "smoothing_lambda"}},
+                  "motion"),
+           error);
+  }
+  if (!o.laser.IsValid(&error)) {
+    l.Fail(key_of(error, {{"max_beams", "laser.max_beams"}, {"independent_beams", "laser.independent_beams"},
+                          {"sigma_hit", "laser.sigma_hit"}, {"z_hit", "laser.z_hit"}},
+                  "laser"),
+           error);
+  }
   l.Finish();
   return o;
 }

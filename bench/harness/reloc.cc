@@ -28,7 +28,6 @@
 namespace semloc::harness {
 namespace {
 
-constexpr double kGridResolutionM = 0.05;
 constexpr double kSampleClearanceM = 0.35;  // training poses keep this far from obstacles
 constexpr double kSiteClearanceM = 0.6;
 
@@ -45,8 +44,12 @@ struct Scene {
   std::unique_ptr<LikelihoodField> field;
   SceneBounds bounds;
   std::vector<int> cells;  // free cells with kSampleClearanceM clearance
-  LaserMclOptions mcl;     // the scenario's localization.laser settings (beams, likelihood field)
-  ModeVerifierOptions verifier;  // localization.laser.verify
+  // The scenario's localization settings, as semloc run reads them: the filter
+  // (odometry noise, resampling, augmented MCL's rates, threads, modes), the laser model
+  // (beams, likelihood field) and localization.laser.verify.
+  FilterOptions filter;
+  LaserMclOptions laser;
+  ModeVerifierOptions verifier;
 };
 
 std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& files,
@@ -60,9 +63,10 @@ std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& f
       throw InputError(f, 0, "relocation needs a laser (sensors.laser)");
     }
     const PipelineOptions pipeline = ReadPipelineOptions(s->scenario);
-    s->mcl = pipeline.laser;
+    s->filter = pipeline.filter;
+    s->laser = pipeline.laser;
     s->verifier = pipeline.laser_verifier;
-    s->grid = RasterizeFloorPlan(s->scenario.world, kGridResolutionM, s->scenario.sensors.laser.height_m);
+    s->grid = RasterizeFloorPlan(s->scenario.world, pipeline.laser_grid_resolution_m, pipeline.laser_height_m);
     s->world = std::make_unique<sim::CollisionWorld>(s->scenario.world);
     LikelihoodFieldOptions lf;
     lf.range_max_m = s->scenario.sensors.laser.range_max_m;
@@ -357,14 +361,15 @@ struct CnnStats {
 // only scores it).
 TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialInput& in, const RelocationNet& net,
                        const MethodSettings& ms, const std::string& stream, CnnStats* cnn) {
-  LaserMclOptions o = sc.mcl;
-  o.particles = std::max(ms.particles, ms.initial_particles);
-  o.field.range_max_m = sc.scenario.sensors.laser.range_max_m;
-  o.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
-  if (m == kAugmented) o.alpha_slow = 0.001, o.alpha_fast = 0.1;
-  LaserMcl mcl(sc.grid, o);
+  FilterOptions f = sc.filter;
+  f.particles = std::max(ms.particles, ms.initial_particles);
+  f.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
+  // The protocol's methods differ in augmented MCL only: the scenario's rates
+  // (localization.augmented, default 0.001 / 0.1) for that method, none for the others.
+  if (m != kAugmented) f.alpha_slow = f.alpha_fast = 0;
+  LaserMcl mcl(sc.grid, f, sc.laser);
   std::optional<ModeVerifier> verifier;
-  if (sc.verifier.enabled) verifier.emplace(sc.grid, o, sc.verifier);
+  if (sc.verifier.enabled) verifier.emplace(mcl, sc.verifier);
   ModeVerifier* v = verifier ? &*verifier : nullptr;
   const LaserImageOptions& image = net.image_options();
   const size_t need = static_cast<size_t>(ScansForChannels(image.channels));

@@ -25,11 +25,13 @@ LaserScan CorridorScan() {
 // args: particles, beams per scan, threads
 void BM_LaserMclUpdate(benchmark::State& state) {
   const OccupancyGrid grid = RasterizeFloorPlan(Corridor().world, 0.05, 0.3);
+  FilterOptions f;
+  f.particles = static_cast<int>(state.range(0));
+  f.threads = static_cast<int>(state.range(2));
+  f.alpha_slow = f.alpha_fast = 0;  // as before the options were shared: no injection
   LaserMclOptions o;
-  o.particles = static_cast<int>(state.range(0));
   o.max_beams = static_cast<int>(state.range(1));
-  o.threads = static_cast<int>(state.range(2));
-  LaserMcl mcl(grid, o);
+  LaserMcl mcl(grid, f, o);
   mcl.InitializeUniform();
   const LaserScan scan = CorridorScan();
   for (auto _ : state) mcl.Update(scan);

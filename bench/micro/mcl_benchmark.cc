@@ -36,10 +36,11 @@ FloorPlan Map(int objects) {
 // args: particles, observations, map objects, threads
 void BM_MclUpdate(benchmark::State& state) {
   const FloorPlan map = Map(static_cast<int>(state.range(2)));
-  MclOptions options;
-  options.particles = static_cast<int>(state.range(0));
-  options.threads = static_cast<int>(state.range(3));
-  SemanticMcl mcl(map, options);
+  FilterOptions filter;
+  SemanticMclOptions options;
+  filter.particles = static_cast<int>(state.range(0));
+  filter.threads = static_cast<int>(state.range(3));
+  SemanticMcl mcl(map, filter, options);
   mcl.InitializeUniform();
   std::vector<BearingObservation> z;
   const char* classes[] = {"door", "window", "board", "table", "chair"};
@@ -63,9 +64,10 @@ BENCHMARK(BM_MclUpdate)
 
 void BM_MclPredictOdometry(benchmark::State& state) {
   const FloorPlan map = Map(30);
-  MclOptions options;
-  options.particles = static_cast<int>(state.range(0));
-  SemanticMcl mcl(map, options);
+  FilterOptions filter;
+  SemanticMclOptions options;
+  filter.particles = static_cast<int>(state.range(0));
+  SemanticMcl mcl(map, filter, options);
   mcl.InitializeUniform();
   OdomSample a{0, 0, 0, 0}, b{0.05, 0.04, 0.01, 0.02};
   for (auto _ : state) mcl.PredictOdometry(a, b);
@@ -75,10 +77,11 @@ BENCHMARK(BM_MclPredictOdometry)->Arg(1000)->Arg(10000)->Arg(100000);
 
 void BM_MclResample(benchmark::State& state) {
   const FloorPlan map = Map(30);
-  MclOptions options;
-  options.particles = static_cast<int>(state.range(0));
-  options.resample_ess_fraction = 1.01;  // always resample
-  SemanticMcl mcl(map, options);
+  FilterOptions filter;
+  SemanticMclOptions options;
+  filter.particles = static_cast<int>(state.range(0));
+  filter.resample_ess_fraction = 1.01;  // always resample
+  SemanticMcl mcl(map, filter, options);
   mcl.InitializeUniform();
   const std::vector<BearingObservation> z = {{"door", 0.3}, {"window", -1.2}};
   for (auto _ : state) {
@@ -111,9 +114,10 @@ BENCHMARK(BM_BoxTracker)->Arg(5)->Arg(20)->Arg(50);
 
 void BM_MclPredictImu(benchmark::State& state) {
   const FloorPlan map = Map(30);
-  MclOptions options;
-  options.particles = static_cast<int>(state.range(0));
-  SemanticMcl mcl(map, options);
+  FilterOptions filter;
+  SemanticMclOptions options;
+  filter.particles = static_cast<int>(state.range(0));
+  SemanticMcl mcl(map, filter, options);
   mcl.InitializeUniform();
   std::vector<ImuSample> imu;
   for (int i = 1; i <= 13; ++i) imu.push_back({i * 0.005, {0, 0, 0.1}, {0.1, 0, 9.81}});
@@ -141,7 +145,7 @@ void BM_ClassroomSimulationAndPipeline(benchmark::State& state) {
   for (auto _ : state) {
     sim::Simulator simulator(s);
     PipelineOptions options;
-    options.mcl.particles = 2000;
+    options.filter.particles = 2000;
     Pipeline pipeline(s.world, options);
     SensorFrame f;
     while (simulator.Next(&f)) benchmark::DoNotOptimize(pipeline.Process(f));

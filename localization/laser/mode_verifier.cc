@@ -15,12 +15,12 @@ LikelihoodFieldOptions SharpField(const LaserMclOptions& mcl, double sigma_hit_m
 
 }  // namespace
 
-ModeVerifier::ModeVerifier(const OccupancyGrid& grid, const LaserMclOptions& mcl, const ModeVerifierOptions& options)
+ModeVerifier::ModeVerifier(const LaserMcl& mcl, const ModeVerifierOptions& options)
     : options_(options),
-      separation_m_(mcl.mode_radius_m),
-      max_beams_(options.max_beams > 0 ? options.max_beams : mcl.max_beams),
-      independent_beams_(options.independent_beams > 0 ? options.independent_beams : mcl.independent_beams),
-      sharp_(grid, SharpField(mcl, options.sigma_hit_m)) {}
+      separation_m_(mcl.filter_options().mode_radius_m),
+      max_beams_(options.max_beams > 0 ? options.max_beams : mcl.options().max_beams),
+      independent_beams_(options.independent_beams > 0 ? options.independent_beams : mcl.options().independent_beams),
+      sharp_(mcl.grid(), SharpField(mcl.options(), options.sigma_hit_m)) {}
 
 void ModeVerifier::Reset() {
   window_.clear();

@@ -52,7 +52,8 @@ class ModeVerifier {
     long born = 0;               // index of its first scan
   };
 
-  ModeVerifier(const OccupancyGrid& grid, const LaserMclOptions& mcl, const ModeVerifierOptions& options);
+  // For `mcl`'s grid, beams and mode radius (the filter itself is passed to Observe).
+  ModeVerifier(const LaserMcl& mcl, const ModeVerifierOptions& options);
   // Forgets every hypothesis and scan (at every (re)initialisation of the cloud).
   void Reset();
   // After the cloud's update and resampling for `scan`, taken at odometry `odom`: tracks

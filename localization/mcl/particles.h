@@ -3,6 +3,7 @@
 // pose estimate. Particles are structure-of-arrays x, y, theta with weights w.
 #pragma once
 
+#include <Eigen/Core>
 #include <functional>
 #include <vector>
 
@@ -13,7 +14,10 @@ namespace semloc {
 
 struct PoseEstimate {
   double x = 0, y = 0, theta = 0;
-  double position_spread_m = 0;  // weighted std of particle positions
+  double position_spread_m = 0;  // weighted std of every particle's position
+  // Of (x, y, theta) in the estimate's mode (ParticleCloud::Estimate); zero where the
+  // estimate is not a filter's.
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
 };
 
 // One guess of where the robot is (a relocalizer's mode), with its share of the

@@ -3,14 +3,40 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 #include "core/angles.h"
 #include "core/geometry2d.h"
 
 namespace semloc {
 
-SemanticMcl::SemanticMcl(const FloorPlan& map, const MclOptions& options)
-    : map_(map), options_(options), rng_(options.seed, "mcl"), augmented_(options.alpha_slow, options.alpha_fast) {
+bool SemanticMclOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& constraint) {
+    if (error) *error = "Violated constraint: semantic." + constraint;
+    return false;
+  };
+  if (!(bearing_sigma_rad > 0) || !std::isfinite(bearing_sigma_rad)) return fail("bearing_sigma_rad > 0");
+  if (!(outlier_prob > 0 && outlier_prob < 1)) return fail("outlier_prob in (0, 1)");
+  if (!(max_range_m > 0) || !std::isfinite(max_range_m)) return fail("max_range_m > 0");
+  if (!(smoothing_lambda > 0) || !std::isfinite(smoothing_lambda)) return fail("smoothing_lambda > 0");
+  for (const double v : {gyro_noise_rad_sqrt_s, velocity_noise_m_s_sqrt_s, position_noise_m_sqrt_s,
+                         initial_speed_sigma_m_s})
+    if (!(v >= 0) || !std::isfinite(v)) return fail("IMU motion noise and initial_speed_sigma_m_s >= 0");
+  return true;
+}
+
+namespace {
+
+const SemanticMclOptions& Checked(const SemanticMclOptions& o) {
+  std::string error;
+  if (!o.IsValid(&error)) throw std::invalid_argument(error);
+  return o;
+}
+
+}  // namespace
+
+SemanticMcl::SemanticMcl(const FloorPlan& map, const FilterOptions& filter, const SemanticMclOptions& options)
+    : map_(map), options_(Checked(options)), cloud_(filter, /*velocity=*/true, "mcl") {
   for (const MapObject& o : map_.objects) {
     auto it = std::find(class_names_.begin(), class_names_.end(), o.class_name);
     size_t c = it - class_names_.begin();
@@ -28,9 +54,7 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const MclOptions& options)
   hi_ = Eigen::Vector2d::Constant(-INFINITY);
   for (const Wall& w : map_.walls)
     for (const auto& p : w.points) lo_ = lo_.cwiseMin(p), hi_ = hi_.cwiseMax(p);
-  const int n = options_.particles;
-  x_.resize(n), y_.resize(n), theta_.resize(n), vx_.resize(n), vy_.resize(n), w_.assign(n, 1.0 / n);
-  log_weights_.resize(n);
+  log_weights_.resize(size());
 }
 
 void SemanticMcl::BuildIndex() {
@@ -70,33 +94,33 @@ void SemanticMcl::BuildIndex() {
     }
 }
 
-void SemanticMcl::SampleFreeSpace(int i) {
+void SemanticMcl::SampleFree(int i) {
+  Rng& rng = *cloud_.rng();
   for (int attempt = 0; attempt < 1000; ++attempt) {
-    const Eigen::Vector2d p(rng_.Uniform(lo_.x(), hi_.x()), rng_.Uniform(lo_.y(), hi_.y()));
+    const Eigen::Vector2d p(rng.Uniform(lo_.x(), hi_.x()), rng.Uniform(lo_.y(), hi_.y()));
     if (attempt < 999 && !InsideWorld(map_, p, 0.0)) continue;
-    x_[i] = p.x();
-    y_[i] = p.y();
+    cloud_.x[i] = p.x();
+    cloud_.y[i] = p.y();
     break;
   }
-  theta_[i] = rng_.Uniform(-kPi, kPi);
-  vx_[i] = rng_.Normal(options_.initial_speed_sigma_m_s);
-  vy_[i] = rng_.Normal(options_.initial_speed_sigma_m_s);
+  cloud_.theta[i] = rng.Uniform(-kPi, kPi);
+  cloud_.vx[i] = rng.Normal(options_.initial_speed_sigma_m_s);
+  cloud_.vy[i] = rng.Normal(options_.initial_speed_sigma_m_s);
 }
 
 void SemanticMcl::InitializeUniform() {
-  for (int i = 0; i < size(); ++i) SampleFreeSpace(i);
-  std::fill(w_.begin(), w_.end(), 1.0 / size());
+  cloud_.Initialize([this](int i) { SampleFree(i); });
 }
 
 void SemanticMcl::InitializeGaussian(double x, double y, double theta, double sxy, double sth) {
-  for (int i = 0; i < size(); ++i) {
-    x_[i] = x + rng_.Normal(sxy);
-    y_[i] = y + rng_.Normal(sxy);
-    theta_[i] = WrapAngle(theta + rng_.Normal(sth));
-    vx_[i] = rng_.Normal(options_.initial_speed_sigma_m_s);
-    vy_[i] = rng_.Normal(options_.initial_speed_sigma_m_s);
-  }
-  std::fill(w_.begin(), w_.end(), 1.0 / size());
+  Rng& rng = *cloud_.rng();
+  cloud_.Initialize([&](int i) {
+    cloud_.x[i] = x + rng.Normal(sxy);
+    cloud_.y[i] = y + rng.Normal(sxy);
+    cloud_.theta[i] = WrapAngle(theta + rng.Normal(sth));
+    cloud_.vx[i] = rng.Normal(options_.initial_speed_sigma_m_s);
+    cloud_.vy[i] = rng.Normal(options_.initial_speed_sigma_m_s);
+  });
 }
 
 void SemanticMcl::PredictImu(const std::vector<ImuSample>& samples, double t_from, double t_to) {
@@ -118,19 +142,20 @@ void SemanticMcl::PredictImu(const std::vector<ImuSample>& samples, double t_fro
   const double sg = options_.gyro_noise_rad_sqrt_s * std::sqrt(T);
   const double sv = options_.velocity_noise_m_s_sqrt_s * std::sqrt(T);
   const double sp = options_.position_noise_m_sqrt_s * std::sqrt(T);
+  std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta, &vx = cloud_.vx, &vy = cloud_.vy;
+  Rng& rng = *cloud_.rng();
   for (int i = 0; i < size(); ++i) {
-    const double c = std::cos(theta_[i]), s = std::sin(theta_[i]);
-    x_[i] += vx_[i] * T + c * dp.x() - s * dp.y() + rng_.Normal(sp);
-    y_[i] += vy_[i] * T + s * dp.x() + c * dp.y() + rng_.Normal(sp);
-    vx_[i] += c * dv.x() - s * dv.y() + rng_.Normal(sv);
-    vy_[i] += s * dv.x() + c * dv.y() + rng_.Normal(sv);
-    theta_[i] = WrapAngle(theta_[i] + dth + rng_.Normal(sg));
+    const double c = std::cos(theta[i]), s = std::sin(theta[i]);
+    x[i] += vx[i] * T + c * dp.x() - s * dp.y() + rng.Normal(sp);
+    y[i] += vy[i] * T + s * dp.x() + c * dp.y() + rng.Normal(sp);
+    vx[i] += c * dv.x() - s * dv.y() + rng.Normal(sv);
+    vy[i] += s * dv.x() + c * dv.y() + rng.Normal(sv);
+    theta[i] = WrapAngle(theta[i] + dth + rng.Normal(sg));
   }
 }
 
 void SemanticMcl::PredictOdometry(const OdomSample& a, const OdomSample& b) {
-  const MclOptions& o = options_;
-  SampleOdometryMotion(a, b, {o.odom_alpha1, o.odom_alpha2, o.odom_alpha3, o.odom_alpha4}, &rng_, &x_, &y_, &theta_);
+  SampleOdometryMotion(a, b, filter_options().odometry, cloud_.rng(), &cloud_.x, &cloud_.y, &cloud_.theta);
 }
 
 // log((1 - eps) vM(best) + eps / 2pi) for best = cos(bearing error) in [-1, 1], the von
@@ -170,10 +195,11 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
                            const std::vector<double>& sa, const std::vector<char>& needed, double scale,
                            double* lw) const {
   const double r2max = options_.max_range_m * options_.max_range_m;
+  const std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta;
   // The run's particles share an index cell: its 3 x 3 neighbourhood holds every object
   // within max_range of any of them. Candidates of the observed classes, class by class.
   const int C = static_cast<int>(class_names_.size());
-  const int key = CellKey(x_[idx[0]], y_[idx[0]]);
+  const int key = CellKey(x[idx[0]], y[idx[0]]);
   const int gx = key % (grid_w_ + 4) - 2, gy = key / (grid_w_ + 4) - 2;
   thread_local std::vector<double> ox, oy, ux, uy;
   thread_local std::vector<int> begin;
@@ -199,7 +225,7 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
     double px[kBlock], py[kBlock], ct[kBlock], st[kBlock], sum[kBlock];
     for (int i = 0; i < kBlock; ++i) {
       const int p = idx[std::min(b + i, m - 1)];
-      px[i] = x_[p], py[i] = y_[p], ct[i] = std::cos(theta_[p]), st[i] = std::sin(theta_[p]), sum[i] = 0;
+      px[i] = x[p], py[i] = y[p], ct[i] = std::cos(theta[p]), st[i] = std::sin(theta[p]), sum[i] = 0;
     }
     // Unit directions to every candidate (0 when out of range, which scores as a
     // 90-degree error), once for all observations.
@@ -264,13 +290,14 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
   key_begin_.assign(keys + 1, 0);
   particle_key_.resize(n);
   order_.resize(n);
-  ParallelBlocks(n, options_.threads, [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) particle_key_[i] = CellKey(x_[i], y_[i]);
+  const int threads = filter_options().threads;
+  ParallelBlocks(n, threads, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) particle_key_[i] = CellKey(cloud_.x[i], cloud_.y[i]);
   });
   for (int i = 0; i < n; ++i) ++key_begin_[particle_key_[i] + 1];
   for (int k = 0; k < keys; ++k) key_begin_[k + 1] += key_begin_[k];
   for (int i = 0; i < n; ++i) order_[key_begin_[particle_key_[i]]++] = i;
-  ParallelBlocks(n, options_.threads, [&](int begin, int end) {
+  ParallelBlocks(n, threads, [&](int begin, int end) {
     for (int r = begin; r < end;) {
       int e = r + 1;
       while (e < end && particle_key_[order_[e]] == particle_key_[order_[r]]) ++e;
@@ -278,55 +305,26 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
       r = e;
     }
   });
-  double max_lw = -INFINITY;
-  for (int i = 0; i < n; ++i) max_lw = std::max(max_lw, lw[i]);
-  // Per particle (in parallel): the likelihood relative to the best, and its average
-  // per-observation likelihood relative to a uniform bearing (for augmented MCL); summed
-  // in particle order below, so the result is the same for any thread count.
-  like_.resize(n), mean_terms_.resize(n);
-  const bool augmented = options_.alpha_fast > 0;
-  ParallelBlocks(n, options_.threads, [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) {
-      like_[i] = std::exp(lw[i] - max_lw);
-      mean_terms_[i] = augmented ? w_[i] * std::exp(lw[i] / (scale * z.size()) + std::log(kTwoPi)) : 0.0;
-    }
+  // Per particle (in parallel): its average per-observation likelihood relative to a
+  // uniform bearing, for augmented MCL; summed in particle order below, so the result is
+  // the same for any thread count.
+  mean_terms_.resize(n);
+  const bool augmented = filter_options().alpha_fast > 0;
+  const std::vector<double>& w = cloud_.w;
+  ParallelBlocks(n, threads, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i)
+      mean_terms_[i] = augmented ? w[i] * std::exp(lw[i] / (scale * z.size()) + std::log(kTwoPi)) : 0.0;
   });
-  double total = 0, mean_like = 0;
-  for (int i = 0; i < n; ++i) {
-    mean_like += mean_terms_[i];
-    w_[i] *= like_[i];
-    total += w_[i];
-  }
-  if (!(total > 0) || !std::isfinite(total)) {
-    std::fill(w_.begin(), w_.end(), 1.0 / size());
-  } else {
-    for (double& w : w_) w /= total;
-  }
-  augmented_.Observe(mean_like);
+  double mean_like = 0;
+  for (int i = 0; i < n; ++i) mean_like += mean_terms_[i];
+  cloud_.MultiplyWeights(lw, mean_like);
   return true;
 }
-
-double SemanticMcl::EffectiveSampleSize() const { return semloc::EffectiveSampleSize(w_); }
 
 bool SemanticMcl::ResampleIfNeeded() {
-  if (EffectiveSampleSize() >= options_.resample_ess_fraction * size()) return false;
-  const int n = size();
-  const double inject = augmented_.InjectionProbability();
-  SystematicResample(w_, &rng_, &resample_index_);
-  // Into the scratch arrays, then swapped: no allocation once they have grown.
-  std::vector<double>&x = scratch_[0], &y = scratch_[1], &th = scratch_[2], &vx = scratch_[3], &vy = scratch_[4];
-  x.resize(n), y.resize(n), th.resize(n), vx.resize(n), vy.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const int j = resample_index_[i];
-    x[i] = x_[j], y[i] = y_[j], th[i] = theta_[j], vx[i] = vx_[j], vy[i] = vy_[j];
-  }
-  x_.swap(x), y_.swap(y), theta_.swap(th), vx_.swap(vx), vy_.swap(vy);
-  for (int i = 0; i < n; ++i)
-    if (inject > 0 && rng_.Uniform() < inject) SampleFreeSpace(i);
-  std::fill(w_.begin(), w_.end(), 1.0 / n);
-  return true;
+  return cloud_.ResampleIfNeeded([this](int i) { SampleFree(i); });
 }
 
-PoseEstimate SemanticMcl::Estimate() const { return WeightedPose(x_, y_, theta_, w_); }
+PoseEstimate SemanticMcl::Estimate() const { return WeightedPose(cloud_.x, cloud_.y, cloud_.theta, cloud_.w); }
 
 }  // namespace semloc

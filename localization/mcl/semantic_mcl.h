@@ -10,46 +10,39 @@
 // killing the true hypothesis. Joint likelihood: the product (Eq. 2, sum of logs) or the
 // weighted geometric mean (Eq. 3; with equal weights lambda_i = 1 it is the geometric
 // mean, and smoothing_lambda tempers it further: (prod p_k)^(lambda / K)).
-// Systematic resampling when ESS < resample_ess_fraction * N. Augmented MCL
-// (alpha_slow / alpha_fast) injects uniform particles when the measurement likelihood
-// collapses (kidnap). Pose estimate: weighted mean, circular mean for theta.
+// Resampling, augmented MCL's injection of uniform free-space states when the
+// measurement likelihood collapses (kidnap), and the pose estimate are the shared
+// ParticleCloud's (localization/mcl/particle_cloud.h).
 #pragma once
 
 #include <Eigen/Core>
-#include <array>
 #include <string>
 #include <vector>
 
 #include "core/floor_plan.h"
 #include "core/messages.h"
 #include "core/rng.h"
-#include "localization/mcl/particles.h"
+#include "localization/mcl/particle_cloud.h"
 
 namespace semloc {
 
 enum class Fusion { kProduct, kGeometricMean };
 
-struct MclOptions {
-  int particles = 2000;
+// The bearing sensor model's and the IMU motion model's options (the filter's are
+// FilterOptions).
+struct SemanticMclOptions {
   Fusion fusion = Fusion::kProduct;
   double smoothing_lambda = 1.0;
   double bearing_sigma_rad = 0.05;
   double outlier_prob = 0.1;
   double max_range_m = 12.0;  // map objects farther than this are not candidates
-  double resample_ess_fraction = 0.5;
   // IMU motion model noise
   double gyro_noise_rad_sqrt_s = 0.02;
   double velocity_noise_m_s_sqrt_s = 0.25;
   double position_noise_m_sqrt_s = 0.03;
   double initial_speed_sigma_m_s = 0.1;
-  // odometry motion model (Probabilistic Robotics Table 5.6)
-  double odom_alpha1 = 0.05, odom_alpha2 = 0.02, odom_alpha3 = 0.05, odom_alpha4 = 0.02;
-  // augmented MCL (Probabilistic Robotics Table 8.3); alpha_fast = 0 disables injection
-  double alpha_slow = 0.001, alpha_fast = 0.1;
-  uint64_t seed = 1;
-  // Threads of the measurement update (particles split in contiguous blocks; every
-  // particle's weight is computed the same way, so results do not depend on it).
-  int threads = 1;
+
+  bool IsValid(std::string* error) const;  // "Violated constraint: semantic.bearing_sigma_rad > 0"
 };
 
 struct BearingObservation {
@@ -59,7 +52,8 @@ struct BearingObservation {
 
 class SemanticMcl {
  public:
-  SemanticMcl(const FloorPlan& map, const MclOptions& options);
+  // Throws std::invalid_argument when an option is invalid.
+  SemanticMcl(const FloorPlan& map, const FilterOptions& filter, const SemanticMclOptions& options);
 
   void InitializeUniform();
   void InitializeGaussian(double x, double y, double theta, double sigma_xy, double sigma_theta);
@@ -71,19 +65,21 @@ class SemanticMcl {
   void PredictOdometry(const OdomSample& previous, const OdomSample& current);
   // Weight update; returns false (and changes nothing) for an empty Z.
   bool Update(const std::vector<BearingObservation>& z);
-  // Systematic resampling if ESS is low; returns true when it resampled.
+  // The cloud's resampling policy, injecting uniform free-space states; true when it
+  // resampled.
   bool ResampleIfNeeded();
 
   PoseEstimate Estimate() const;
-  double EffectiveSampleSize() const;
-  int size() const { return static_cast<int>(x_.size()); }
-  const std::vector<double>& x() const { return x_; }
-  const std::vector<double>& y() const { return y_; }
-  const std::vector<double>& theta() const { return theta_; }
-  const std::vector<double>& weights() const { return w_; }
+  double EffectiveSampleSize() const { return cloud_.EffectiveSampleSize(); }
+  int size() const { return cloud_.size(); }
+  const std::vector<double>& x() const { return cloud_.x; }
+  const std::vector<double>& y() const { return cloud_.y; }
+  const std::vector<double>& theta() const { return cloud_.theta; }
+  const std::vector<double>& weights() const { return cloud_.w; }
+  const FilterOptions& filter_options() const { return cloud_.options(); }
 
  private:
-  void SampleFreeSpace(int i);
+  void SampleFree(int i);
   // Log-likelihoods (times scale) of the m particles idx[0..m), which share an index
   // cell, into lw[idx[i]].
   void ScoreRun(const int* idx, int m, const std::vector<int>& class_ids, const std::vector<double>& cos_a,
@@ -95,8 +91,7 @@ class SemanticMcl {
   void BuildLikelihoodTable();
 
   FloorPlan map_;
-  MclOptions options_;
-  Rng rng_;
+  SemanticMclOptions options_;
   // map objects grouped by class (SoA)
   std::vector<std::string> class_names_;
   std::vector<std::vector<double>> obj_x_, obj_y_;
@@ -114,14 +109,10 @@ class SemanticMcl {
   double floor_ = -1, table_step_inv_ = 1, log_uniform_ = 0;
   std::vector<double> table_;
   Eigen::Vector2d lo_, hi_;  // bounding box of the walls
-  // particles (SoA)
-  std::vector<double> x_, y_, theta_, vx_, vy_, w_;
-  std::vector<double> log_weights_;  // scratch of Update()
-  std::vector<int> resample_index_;  // scratch of ResampleIfNeeded()
+  ParticleCloud cloud_;  // x, y, theta, vx, vy
+  std::vector<double> log_weights_;                    // scratch of Update()
   std::vector<int> particle_key_, order_, key_begin_;  // scratch of Update(): particles by cell
-  std::vector<double> like_, mean_terms_;              // scratch of Update()
-  std::array<std::vector<double>, 5> scratch_;         // scratch of ResampleIfNeeded()
-  AugmentedMcl augmented_;
+  std::vector<double> mean_terms_;                     // scratch of Update()
 };
 
 }  // namespace semloc

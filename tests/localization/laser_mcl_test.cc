@@ -14,6 +14,15 @@
 namespace semloc {
 namespace {
 
+// The filter of these tests: plain MCL (no random particles), as LaserMcl's callers
+// that want augmented MCL ask for it.
+FilterOptions PlainFilter(int particles) {
+  FilterOptions f;
+  f.particles = particles;
+  f.alpha_slow = f.alpha_fast = 0;
+  return f;
+}
+
 // A laser with the default spec, its scan plane at 0.3 m (that of the rasterised grids).
 sim::LaserModel ScanPlaneLaser(uint64_t seed) {
   sim::LaserSpec spec;
@@ -98,7 +107,7 @@ TEST_F(LaserMclTest, TheRasterisedMapStandsWhereTheWorldIs) {
   LaserMclOptions o;
   o.field.sigma_hit_m = 0.05;
   o.max_beams = 1000;
-  const LaserMcl mcl(grid_, o);
+  const LaserMcl mcl(grid_, PlainFilter(2000), o);
   Rng rng(3, "raster");
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   int n = 0;
@@ -134,9 +143,8 @@ TEST_F(LaserMclTest, TheRasterisedMapStandsWhereTheWorldIs) {
 TEST_F(LaserMclTest, GlobalInitialisationConvergesInAnAsymmetricRoom) {
   const sim::CollisionWorld world(room_.world);
   sim::LaserModel laser = ScanPlaneLaser(3);
-  LaserMclOptions options;
-  options.particles = 5000;
-  LaserMcl mcl(grid_, options);
+  FilterOptions options = PlainFilter(5000);
+  LaserMcl mcl(grid_, options, {});
   mcl.InitializeUniform();
   // The robot turns in place at (7.5, 5.5): odometry reports the turn.
   const Eigen::Vector2d p(7.5, 5.5);
@@ -156,9 +164,8 @@ TEST_F(LaserMclTest, GlobalInitialisationConvergesInAnAsymmetricRoom) {
 }
 
 TEST_F(LaserMclTest, SeedingAroundAPoseKeepsParticlesInTheRadiusAndWindow) {
-  LaserMclOptions options;
-  options.particles = 4000;
-  LaserMcl mcl(grid_, options);
+  FilterOptions options = PlainFilter(4000);
+  LaserMcl mcl(grid_, options, {});
   mcl.InitializeAround(6.0, 5.0, 3.0, 2.0, 0.3);
   int outside = 0;
   double mean_r2 = 0;
@@ -174,9 +181,8 @@ TEST_F(LaserMclTest, SeedingAroundAPoseKeepsParticlesInTheRadiusAndWindow) {
 TEST_F(LaserMclTest, ResampleToKeepsTheWeightedParticlesAtAnyCount) {
   // 20 000 particles in two clouds, 500 kept: the count changes, weights are uniform
   // again and the kept particles come from the clouds in proportion to their weight.
-  LaserMclOptions options;
-  options.particles = 20000;
-  LaserMcl mcl(grid_, options);
+  FilterOptions options = PlainFilter(20000);
+  LaserMcl mcl(grid_, options, {});
   mcl.InitializeAround({PoseHypothesis{3.0, 3.0, 0.0, 1.0}, PoseHypothesis{8.0, 6.0, 2.0, 1.0}}, 0.5, 0.1);
   std::vector<double> mass(2, 0);
   for (int i = 0; i < mcl.size(); ++i) mass[mcl.x()[i] < 5.5 ? 0 : 1] += 1.0 / mcl.size();
@@ -221,9 +227,8 @@ TEST(ApplyOdometry, MovesAPoseByTheOdometrysRelativeMotionInItsOwnFrame) {
 }
 
 TEST_F(LaserMclTest, SeedingAroundSeveralHypothesesSharesParticlesByWeight) {
-  LaserMclOptions options;
-  options.particles = 4000;
-  LaserMcl mcl(grid_, options);
+  FilterOptions options = PlainFilter(4000);
+  LaserMcl mcl(grid_, options, {});
   const std::vector<PoseHypothesis> h = {{3.0, 3.0, 0.5, 3.0}, {8.0, 6.0, -2.0, 1.0}};  // 75 % / 25 %
   mcl.InitializeAround(h, 1.0, 0.2);
   int first = 0, second = 0;
@@ -239,7 +244,7 @@ TEST_F(LaserMclTest, SeedingAroundSeveralHypothesesSharesParticlesByWeight) {
   // Binomial(4000, 0.75): sd 27; 5 sd.
   EXPECT_NEAR(first, 3000, 140);
   // Only a share moves; one hypothesis is exactly the single-pose call.
-  LaserMcl a(grid_, options), b(grid_, options);
+  LaserMcl a(grid_, options, {}), b(grid_, options, {});
   a.InitializeAround(6.0, 5.0, 3.0, 2.0, 0.3, 0.5);
   b.InitializeAround({PoseHypothesis{6.0, 5.0, 3.0, 0.2}}, 2.0, 0.3, 0.5);
   EXPECT_EQ(a.x(), b.x());
@@ -251,9 +256,8 @@ TEST_F(LaserMclTest, SeedingAroundSeveralHypothesesSharesParticlesByWeight) {
 TEST_F(LaserMclTest, ScanLogLikelihoodIsWhatUpdateWeighsParticlesBy) {
   const sim::CollisionWorld world(room_.world);
   sim::LaserModel laser = ScanPlaneLaser(5);
-  LaserMclOptions options;
-  options.particles = 300;
-  LaserMcl mcl(grid_, options);
+  FilterOptions options = PlainFilter(300);
+  LaserMcl mcl(grid_, options, {});
   mcl.InitializeAround(6.0, 5.0, 0.7, 0.5, 0.2);
   const LaserScan scan = laser.Scan(world, {6.0, 5.0, 0.7}, 0.0);
   std::vector<double> ll(mcl.size());
@@ -269,9 +273,8 @@ TEST_F(LaserMclTest, ScanLogLikelihoodIsWhatUpdateWeighsParticlesBy) {
 }
 
 TEST_F(LaserMclTest, MoveModeMovesOneModesParticlesAndKeepsTheWeights) {
-  LaserMclOptions options;
-  options.particles = 2000;
-  LaserMcl mcl(grid_, options);
+  FilterOptions options = PlainFilter(2000);
+  LaserMcl mcl(grid_, options, {});
   mcl.InitializeAround({PoseHypothesis{3.0, 6.0, 0.5, 0.6}, PoseHypothesis{8.0, 2.0, -1.0, 0.4}}, 0.2, 0.05);
   const std::vector<double> before_x = mcl.x(), before_w = mcl.weights();
   const int moved = mcl.MoveMode(3.0, 6.0, {6.0, 4.0, 2.0, 1}, 0.1, 0.02);
@@ -295,9 +298,8 @@ TEST_F(LaserMclTest, EstimateNearStaysWithTheReportedModeUntilAnotherIsClearlyHe
   // Two clouds, 60 % and 40 % of the weight. Estimate() reports the heavier; with a
   // switch ratio of 2, a caller that reported the lighter one keeps it (0.6 < 2 x 0.4),
   // with 1.2 it moves (0.6 > 1.2 x 0.4).
-  LaserMclOptions options;
-  options.particles = 5000;
-  LaserMcl mcl(grid_, options);
+  FilterOptions options = PlainFilter(5000);
+  LaserMcl mcl(grid_, options, {});
   mcl.InitializeAround({PoseHypothesis{3.0, 6.0, 0.5, 0.6}, PoseHypothesis{8.0, 2.0, -1.0, 0.4}}, 0.2, 0.05);
   const PoseEstimate heavy = mcl.Estimate();
   EXPECT_NEAR(heavy.x, 3.0, 0.05);
@@ -306,7 +308,7 @@ TEST_F(LaserMclTest, EstimateNearStaysWithTheReportedModeUntilAnotherIsClearlyHe
   reported.x = 8.1, reported.y = 2.1;  // near the lighter cloud
   EXPECT_EQ(mcl.EstimateNear(reported).x, heavy.x);  // ratio 1 (default): always the heaviest
   options.mode_switch_ratio = 2.0;
-  LaserMcl sticky(grid_, options);
+  LaserMcl sticky(grid_, options, {});
   sticky.InitializeAround({PoseHypothesis{3.0, 6.0, 0.5, 0.6}, PoseHypothesis{8.0, 2.0, -1.0, 0.4}}, 0.2, 0.05);
   const PoseEstimate kept = sticky.EstimateNear(reported);
   EXPECT_NEAR(kept.x, 8.0, 0.05);
@@ -314,7 +316,7 @@ TEST_F(LaserMclTest, EstimateNearStaysWithTheReportedModeUntilAnotherIsClearlyHe
   EXPECT_NEAR(kept.theta, -1.0, 0.02);
   EXPECT_NEAR(sticky.EstimateNear(heavy).x, heavy.x, 1e-12);  // reported the heavier: stays
   options.mode_switch_ratio = 1.2;
-  LaserMcl loose(grid_, options);
+  LaserMcl loose(grid_, options, {});
   loose.InitializeAround({PoseHypothesis{3.0, 6.0, 0.5, 0.6}, PoseHypothesis{8.0, 2.0, -1.0, 0.4}}, 0.2, 0.05);
   EXPECT_NEAR(loose.EstimateNear(reported).x, 3.0, 0.05);
 }

@@ -36,7 +36,7 @@ FloorPlan BigMap() {
 }
 
 // Eq. 4 with a von Mises bearing density and an outlier mixture, over every object.
-double BruteLogLikelihood(const FloorPlan& map, const MclOptions& o, double px, double py, double th,
+double BruteLogLikelihood(const FloorPlan& map, const SemanticMclOptions& o, double px, double py, double th,
                           const std::vector<BearingObservation>& z) {
   const double kappa = 1 / (o.bearing_sigma_rad * o.bearing_sigma_rad), eps = o.outlier_prob;
   double sum = 0;
@@ -63,11 +63,12 @@ TEST(MclIndex, WeightsEqualBruteForceForAnyThreadCount) {
                                              {"plant", 1.0}};
   std::vector<std::vector<double>> weights;
   for (int threads : {1, 2, 3}) {
-    MclOptions o;
-    o.particles = 3000;
-    o.threads = threads;
-    o.alpha_fast = 0;
-    SemanticMcl mcl(map, o);
+    FilterOptions filter;
+    SemanticMclOptions o;
+    filter.particles = 3000;
+    filter.threads = threads;
+    filter.alpha_fast = 0;
+    SemanticMcl mcl(map, filter, o);
     mcl.InitializeUniform();
     ASSERT_TRUE(mcl.Update(z));
     weights.push_back(mcl.weights());
@@ -95,10 +96,10 @@ TEST(MclIndex, LaserUpdateIsTheSameForAnyThreadCount) {
   const LaserScan scan = laser.Scan(world, {4.0, 2.5, 0.4}, 0);
   std::vector<std::vector<double>> w;
   for (int threads : {1, 2}) {
-    LaserMclOptions o;
-    o.particles = 4000;
-    o.threads = threads;
-    LaserMcl mcl(grid, o);
+    FilterOptions filter;
+    filter.particles = 4000;
+    filter.threads = threads;
+    LaserMcl mcl(grid, filter, {});
     mcl.InitializeUniform();
     ASSERT_TRUE(mcl.Update(scan));
     w.push_back(mcl.weights());

@@ -15,6 +15,15 @@
 namespace semloc {
 namespace {
 
+// The filter of these tests: plain MCL (no random particles), as LaserMcl's callers
+// that want augmented MCL ask for it.
+FilterOptions PlainFilter(int particles) {
+  FilterOptions f;
+  f.particles = particles;
+  f.alpha_slow = f.alpha_fast = 0;
+  return f;
+}
+
 // Two 6 x 5 m rooms side by side, each with a 0.3 m chair; the east room's stands 15 cm
 // further north. A place in one room and the same place in the other score nearly alike
 // in the filter's 0.2 m field.
@@ -60,9 +69,8 @@ class ModeVerifierTest : public ::testing::Test {
 };
 
 TEST_F(ModeVerifierTest, ModesAreTheCloudsClustersHeaviestFirst) {
-  LaserMclOptions o;
-  o.particles = 5000;
-  LaserMcl mcl(grid_, o);
+  FilterOptions o = PlainFilter(5000);
+  LaserMcl mcl(grid_, o, {});
   mcl.InitializeAround({PoseHypothesis{3.0, 2.0, 0.5, 0.4}, PoseHypothesis{9.0, 3.0, -1.0, 0.6}}, 0.2, 0.05);
   const std::vector<PoseHypothesis> modes = mcl.Modes(0.05);
   ASSERT_EQ(modes.size(), 2u);
@@ -80,9 +88,8 @@ TEST_F(ModeVerifierTest, TheEstimateIsTheHeaviestModeNotTheModeOfTheHeaviestPart
   // about the look-alike place in the east room. After one scan from the truth the 8
   // heaviest particles are all west, but the east mode holds most of the weight: the
   // estimate, the strongest mode, is east.
-  LaserMclOptions o;
-  o.particles = 1000;
-  LaserMcl mcl(grid_, o);
+  FilterOptions o = PlainFilter(1000);
+  LaserMcl mcl(grid_, o, {});
   mcl.InitializeAround(9.0, 2.0, 0.2, 0.25, 0.08);
   mcl.InitializeAround(3.0, 2.0, 0.2, 0.005, 0.002, 0.06);
   sim::LaserSpec spec;
@@ -115,9 +122,9 @@ TEST_F(ModeVerifierTest, TheRoomsDifferLittleInTheBroadFieldAndClearlyInTheSharp
   spec.height_m = 0.3;
   sim::LaserModel laser(spec, 3);
   LaserMclOptions o;
-  const LaserMcl broad(grid_, o);
+  const LaserMcl broad(grid_, PlainFilter(2000), o);
   o.field.sigma_hit_m = 0.05;
-  const LaserMcl sharp(grid_, o);
+  const LaserMcl sharp(grid_, PlainFilter(2000), o);
   double broad_lead = 0, sharp_lead = 0;
   for (int k = 0; k < 120; ++k) {
     const double th = 0.2 + 0.05 * k;
@@ -138,13 +145,12 @@ TEST_F(ModeVerifierTest, TheSharpFieldPicksTheRoomWhoseChairFits) {
   int right[2] = {0, 0};  // without, with the verifier
   for (int with = 0; with < 2; ++with) {
     for (uint64_t seed = 1; seed <= 20; ++seed) {
-      LaserMclOptions o;
-      o.particles = 500;
+      FilterOptions o = PlainFilter(500);
       o.seed = seed;
-      LaserMcl mcl(grid_, o);
+      LaserMcl mcl(grid_, o, {});
       ModeVerifierOptions vo;
       vo.enabled = true;
-      ModeVerifier verifier(grid_, o, vo);
+      ModeVerifier verifier(mcl, vo);
       const PoseEstimate e = Turn(&mcl, with ? &verifier : nullptr, 0.1, 120, seed);
       right[with] += std::hypot(e.x - 3.0, e.y - 2.0) < 0.2;
       if (!with) continue;
@@ -163,13 +169,12 @@ TEST_F(ModeVerifierTest, TheSharpFieldPicksTheRoomWhoseChairFits) {
 }
 
 TEST_F(ModeVerifierTest, AScanWithoutBeamsOnlyCarriesTheHypothesesAndResetForgetsThem) {
-  LaserMclOptions o;
-  o.particles = 500;
-  LaserMcl mcl(grid_, o);
+  FilterOptions o = PlainFilter(500);
+  LaserMcl mcl(grid_, o, {});
   ModeVerifierOptions vo;
   vo.enabled = true;
   vo.window_scans = 2;  // so that a scan carried by the wrong odometry would show
-  ModeVerifier verifier(grid_, o, vo);
+  ModeVerifier verifier(mcl, vo);
   Turn(&mcl, &verifier, 0.5, 30, 4);
   const std::vector<ModeVerifier::Hypothesis> before = verifier.hypotheses();
   ASSERT_FALSE(before.empty());

@@ -32,9 +32,10 @@ std::vector<BearingObservation> Observe(const FloorPlan& map, double x, double y
 
 TEST(SemanticMcl, ConvergesFromGlobalInitialisationOnExactBearings) {
   const FloorPlan map = Room();
-  MclOptions options;
-  options.particles = 3000;
-  SemanticMcl mcl(map, options);
+  FilterOptions filter;
+  SemanticMclOptions options;
+  filter.particles = 3000;
+  SemanticMcl mcl(map, filter, options);
   mcl.InitializeUniform();
   for (int k = 0; k < 30; ++k) {
     mcl.PredictImu({}, k * 0.1, (k + 1) * 0.1);  // standing still: diffusion only
@@ -50,11 +51,12 @@ TEST(SemanticMcl, ConvergesFromGlobalInitialisationOnExactBearings) {
 TEST(SemanticMcl, AFalsePositiveDoesNotKillTheTrueHypothesis) {
   const FloorPlan map = Room();
   for (Fusion fusion : {Fusion::kProduct, Fusion::kGeometricMean}) {
-    MclOptions options;
-    options.particles = 2000;
+    FilterOptions filter;
+    SemanticMclOptions options;
+    filter.particles = 2000;
     options.fusion = fusion;
-    options.alpha_fast = 0;
-    SemanticMcl mcl(map, options);
+    filter.alpha_fast = 0;
+    SemanticMcl mcl(map, filter, options);
     mcl.InitializeGaussian(4.0, 5.5, 0.7, 0.05, 0.02);
     auto z = Observe(map, 4.0, 5.5, 0.7);
     z.push_back({"chair", 2.5});  // no chair in that direction
@@ -70,11 +72,12 @@ TEST(SemanticMcl, AFalsePositiveDoesNotKillTheTrueHypothesis) {
 
 TEST(SemanticMcl, ImuPredictionMovesParticlesByTheIntegratedMotion) {
   const FloorPlan map = Room();
-  MclOptions options;
-  options.particles = 500;
+  FilterOptions filter;
+  SemanticMclOptions options;
+  filter.particles = 500;
   options.gyro_noise_rad_sqrt_s = options.velocity_noise_m_s_sqrt_s = options.position_noise_m_sqrt_s = 0;
   options.initial_speed_sigma_m_s = 0;
-  SemanticMcl mcl(map, options);
+  SemanticMcl mcl(map, filter, options);
   mcl.InitializeGaussian(2, 2, kPi / 2, 0, 0);
   std::vector<ImuSample> imu;
   for (int i = 1; i <= 200; ++i) imu.push_back({i * 0.005, {0, 0, 0.5}, {1.0, 0, 9.81}});  // 1 m/s^2 forward, turning
@@ -95,7 +98,7 @@ TEST(SemanticMcl, ImuPredictionMovesParticlesByTheIntegratedMotion) {
 TEST(Pipeline, NoDetectionsAndLongBlackoutsDoNotCrash) {
   const FloorPlan map = Room();
   PipelineOptions options;
-  options.mcl.particles = 300;
+  options.filter.particles = 300;
   Pipeline pipeline(map, options);
   for (int k = 0; k < 100; ++k) {
     SensorFrame f;

@@ -24,7 +24,7 @@ sensors: {camera: {rate: 10, width: 480, height: 240}}
 )", "consumer.yaml");
   const semloc::OccupancyGrid grid = semloc::RasterizeFloorPlan(scenario.world, 0.05, 0.3);
   semloc::sim::Simulator simulator(scenario);
-  semloc::SemanticMcl mcl(scenario.world, semloc::MclOptions{});
+  semloc::SemanticMcl mcl(scenario.world, semloc::FilterOptions{}, semloc::SemanticMclOptions{});
   mcl.InitializeUniform();
   semloc::SensorFrame frame;
   int frames = 0;
@@ -36,7 +36,7 @@ sensors: {camera: {rate: 10, width: 480, height: 240}}
     return grid.CellOf(x, y, &cx, &cy) ? grid.at(cx, cy) : int8_t{-2};
   };
   const bool ok = cell(4, 4) == semloc::OccupancyGrid::kOccupied && cell(2, 3) == semloc::OccupancyGrid::kFree &&
-                  frames == 5 && std::isfinite(e.x) && mcl.size() == semloc::MclOptions{}.particles;
+                  frames == 5 && std::isfinite(e.x) && mcl.size() == semloc::FilterOptions{}.particles;
   std::printf("grid %d x %d, chair cell %d, floor cell %d, %d frames, %d particles: %s\n", grid.width, grid.height,
               cell(4, 4), cell(2, 3), frames, mcl.size(), ok ? "ok" : "FAILED");
   return ok ? 0 : 1;

@@ -425,6 +425,20 @@ TEST(LaserMethod, OptionErrorsNameTheKey) {
   EXPECT_NE(error_of({"localization.method=laser", "localization.feature_points=true"}).find("feature_points"),
             std::string::npos);
   EXPECT_NE(error_of({"localization.reloc.model=none.pt"}).find("localization.reloc.model"), std::string::npos);
+  // A key that does nothing for the method is an error naming it, both ways.
+  EXPECT_NE(error_of({"localization.laser.max_beams=30"}).find("localization.laser.max_beams': only with method: laser"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.method=laser", "localization.bearing_sigma=0.1"})
+                .find("localization.bearing_sigma': only with method: semantic"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.method=laser", "localization.motion.gyro_noise=0.1"})
+                .find("localization.motion.gyro_noise': the IMU motion model's"),
+            std::string::npos);
+  EXPECT_EQ(error_of({"localization.method=laser", "localization.motion.odom_alpha1=0.1"}), "");
+  // The structs' own IsValid, at the key that set the field.
+  EXPECT_NE(error_of({"localization.augmented.alpha_slow=0.5", "localization.augmented.alpha_fast=0.1"})
+                .find("Violated constraint: filter.alpha_fast > alpha_slow"),
+            std::string::npos);
   EXPECT_NE(error_of({"localization.method=laser", "localization.reloc.model=/nonexistent.pt"}).find("no such model"),
             std::string::npos);
   EXPECT_EQ(error_of({"localization.method=laser", "localization.laser.mode_switch_ratio=2"}), "");

@@ -1,0 +1,238 @@
+#include "localization/mcl/particle_cloud.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/angles.h"
+
+namespace semloc {
+
+bool FilterOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& constraint) {
+    if (error) *error = "Violated constraint: filter." + constraint;
+    return false;
+  };
+  if (particles < 1) return fail("particles >= 1");
+  if (!(resample_ess_fraction >= 0) || !std::isfinite(resample_ess_fraction)) return fail("resample_ess_fraction >= 0");
+  for (const double a : {odometry.alpha1, odometry.alpha2, odometry.alpha3, odometry.alpha4})
+    if (!(a >= 0) || !std::isfinite(a)) return fail("odometry.alpha1..alpha4 >= 0");
+  if (!(alpha_slow >= 0 && alpha_slow <= 1)) return fail("alpha_slow in [0, 1]");
+  if (!(alpha_fast >= 0 && alpha_fast <= 1)) return fail("alpha_fast in [0, 1]");
+  if (alpha_fast > 0 && !(alpha_fast > alpha_slow)) return fail("alpha_fast > alpha_slow (or alpha_fast = 0)");
+  if (!(mode_radius_m > 0) || !std::isfinite(mode_radius_m)) return fail("mode_radius_m > 0");
+  if (!(mode_switch_ratio >= 1) || !std::isfinite(mode_switch_ratio)) return fail("mode_switch_ratio >= 1");
+  if (threads < 1) return fail("threads >= 1");
+  return true;
+}
+
+namespace {
+
+const FilterOptions& Checked(const FilterOptions& o) {
+  std::string error;
+  if (!o.IsValid(&error)) throw std::invalid_argument(error);
+  return o;
+}
+
+}  // namespace
+
+ParticleCloud::ParticleCloud(const FilterOptions& options, bool velocity, const std::string& stream)
+    : options_(Checked(options)),
+      velocity_(velocity),
+      rng_(options.seed, stream),
+      augmented_(options.alpha_slow, options.alpha_fast) {
+  const int n = options.particles;
+  x.resize(n), y.resize(n), theta.resize(n), w.assign(n, 1.0 / n);
+  if (velocity_) vx.resize(n), vy.resize(n);
+}
+
+void ParticleCloud::ResetWeights() {
+  std::fill(w.begin(), w.end(), 1.0 / size());
+  augmented_.Reset();
+}
+
+void ParticleCloud::Initialize(const StateSampler& sample) {
+  for (int i = 0; i < size(); ++i) sample(i);
+  ResetWeights();
+}
+
+void ParticleCloud::MultiplyWeights(const std::vector<double>& lw, double mean_likelihood) {
+  const int n = size();
+  double max_lw = -INFINITY;
+  for (int i = 0; i < n; ++i) max_lw = std::max(max_lw, lw[i]);
+  double total = 0;
+  for (int i = 0; i < n; ++i) {
+    w[i] *= std::exp(lw[i] - max_lw);
+    total += w[i];
+  }
+  if (!(total > 0) || !std::isfinite(total)) {
+    std::fill(w.begin(), w.end(), 1.0 / n);
+  } else {
+    for (double& v : w) v /= total;
+  }
+  augmented_.Observe(mean_likelihood);
+}
+
+void ParticleCloud::AddLogWeights(const std::vector<double>& ll, double mean_likelihood) {
+  const int n = size();
+  log_w_.resize(n);
+  ParallelBlocks(n, options_.threads, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) log_w_[i] = std::log(w[i]) + ll[i];
+  });
+  augmented_.Observe(mean_likelihood);
+  NormalizeFromLog(log_w_, &w, options_.threads);
+}
+
+bool ParticleCloud::ResampleIfNeeded(const StateSampler& random_state) {
+  if (EffectiveSampleSize() >= options_.resample_ess_fraction * size()) return false;
+  const double inject = augmented_.InjectionProbability();
+  ResampleTo(size());
+  for (int i = 0; i < size(); ++i)
+    if (inject > 0 && rng_.Uniform() < inject) random_state(i);
+  return true;
+}
+
+void ParticleCloud::ResampleTo(int n) {
+  if (n < 1) throw std::invalid_argument("ParticleCloud::ResampleTo: expected n >= 1");
+  SystematicResample(w, &rng_, &resample_index_, n);
+  std::array<std::vector<double>*, 5> columns = {&x, &y, &theta, &vx, &vy};
+  const int kept = velocity_ ? 5 : 3;
+  for (int c = 0; c < kept; ++c) {  // into the scratch column, then swapped
+    std::vector<double>& from = *columns[c];
+    std::vector<double>& to = scratch_[c];
+    to.resize(n);
+    for (int i = 0; i < n; ++i) to[i] = from[resample_index_[i]];
+    from.swap(to);
+  }
+  w.assign(n, 1.0 / n);
+}
+
+PoseEstimate ParticleCloud::Neighbourhood(double cx, double cy, double* mass) const {
+  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  double m = 0, sx = 0, sy = 0, sc = 0, ss = 0;
+  for (int i = 0; i < size(); ++i) {
+    const double dx = x[i] - cx, dy = y[i] - cy;
+    if (dx * dx + dy * dy > r2) continue;
+    m += w[i];
+    sx += w[i] * x[i], sy += w[i] * y[i];
+    sc += w[i] * std::cos(theta[i]), ss += w[i] * std::sin(theta[i]);
+  }
+  *mass = m;
+  PoseEstimate e;
+  if (m > 0) {
+    e.x = sx / m;
+    e.y = sy / m;
+    e.theta = sc == 0 && ss == 0 ? 0.0 : std::atan2(ss, sc);
+  }
+  return e;
+}
+
+std::vector<int> ParticleCloud::SystematicPicks(int count) const {
+  std::vector<int> picks;
+  double cumulative = 0;
+  int i = 0;
+  for (int c = 0; c < count && size() > 0; ++c) {
+    const double u = (c + 0.5) / count;
+    while (i < size() - 1 && cumulative + w[i] < u) cumulative += w[i++];
+    picks.push_back(i);
+  }
+  return picks;
+}
+
+std::vector<PoseHypothesis> ParticleCloud::Clusters(const std::vector<int>& candidates,
+                                                    std::vector<int>* grown_around) const {
+  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  std::vector<PoseHypothesis> clusters;
+  std::vector<int> local;
+  std::vector<int>& centres = grown_around ? *grown_around : local;  // the particles the clusters were grown around
+  centres.clear();
+  for (const int i : candidates) {
+    const bool known = std::any_of(centres.begin(), centres.end(), [&](int j) {
+      const double dx = x[i] - x[j], dy = y[i] - y[j];
+      return dx * dx + dy * dy <= r2;
+    });
+    if (known) continue;
+    centres.push_back(i);
+    double mass;
+    const PoseEstimate e = Neighbourhood(x[i], y[i], &mass);
+    clusters.push_back({e.x, e.y, e.theta, mass});
+  }
+  return clusters;
+}
+
+PoseEstimate ParticleCloud::StrongestMode(double* best_mass, Eigen::Vector2d* centre) const {
+  // Neighbourhoods around the heaviest few particles and around particles picked
+  // systematically by weight (a mode of mass m gets about 16 m of those picks); the
+  // estimate is the heaviest. The heaviest particles alone can all sit in a light mode
+  // that fits a little better than a heavy one.
+  const int n = size();
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  const int heaviest = std::min(n, 8);
+  std::partial_sort(order.begin(), order.begin() + heaviest, order.end(), [&](int a, int b) { return w[a] > w[b]; });
+  order.resize(heaviest);
+  for (const int i : SystematicPicks(16)) order.push_back(i);
+  *best_mass = 0;
+  PoseEstimate best;
+  std::vector<int> centres;
+  const std::vector<PoseHypothesis> clusters = Clusters(order, &centres);
+  for (size_t k = 0; k < clusters.size(); ++k) {
+    const PoseHypothesis& c = clusters[k];
+    if (c.weight <= *best_mass) continue;
+    *best_mass = c.weight;
+    best.x = c.x, best.y = c.y, best.theta = c.theta;
+    if (centre) *centre = Eigen::Vector2d(x[centres[k]], y[centres[k]]);
+  }
+  return best;
+}
+
+Eigen::Matrix3d ParticleCloud::Covariance(const Eigen::Vector2d& centre, const PoseEstimate& mean) const {
+  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+  double m = 0;
+  for (int i = 0; i < size(); ++i) {
+    const double dx = x[i] - centre.x(), dy = y[i] - centre.y();
+    if (dx * dx + dy * dy > r2) continue;
+    const Eigen::Vector3d d(x[i] - mean.x, y[i] - mean.y, AngleDiff(theta[i], mean.theta));
+    c += w[i] * d * d.transpose();
+    m += w[i];
+  }
+  return m > 0 ? Eigen::Matrix3d(c / m) : c;
+}
+
+std::vector<PoseHypothesis> ParticleCloud::Modes(double min_mass) const {
+  std::vector<PoseHypothesis> modes;
+  for (const PoseHypothesis& c : Clusters(SystematicPicks(64)))  // a mode of mass m gets about 64 m picks
+    if (c.weight >= min_mass) modes.push_back(c);
+  std::stable_sort(modes.begin(), modes.end(),
+                   [](const PoseHypothesis& a, const PoseHypothesis& b) { return a.weight > b.weight; });
+  return modes;
+}
+
+PoseEstimate ParticleCloud::Estimate() const {
+  double mass;
+  Eigen::Vector2d centre;
+  PoseEstimate best = StrongestMode(&mass, &centre);
+  best.covariance = Covariance(centre, best);
+  best.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
+  return best;
+}
+
+PoseEstimate ParticleCloud::EstimateNear(const PoseEstimate& previous) const {
+  double best_mass;
+  Eigen::Vector2d centre;
+  PoseEstimate e = StrongestMode(&best_mass, &centre);
+  if (options_.mode_switch_ratio > 1) {
+    double near_mass;
+    const PoseEstimate near = Neighbourhood(previous.x, previous.y, &near_mass);
+    if (near_mass > 0 && best_mass <= options_.mode_switch_ratio * near_mass) {
+      e = near;
+      centre = Eigen::Vector2d(previous.x, previous.y);
+    }
+  }
+  e.covariance = Covariance(centre, e);
+  e.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
+  return e;
+}
+
+}  // namespace semloc

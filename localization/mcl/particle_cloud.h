@@ -1,0 +1,121 @@
+// The particle filter both methods share (Beluga's composition, one of each part):
+//   storage     structure-of-arrays x, y, theta and weights, with optional velocity
+//               columns vx, vy (the IMU motion model's state);
+//   resampling  systematic (low-variance) when ESS < resample_ess_fraction * N
+//               (Probabilistic Robotics Table 4.4; Doucet et al.'s ESS criterion);
+//   injection   augmented MCL (Probabilistic Robotics Table 8.3): after resampling,
+//               each particle is replaced with probability max(0, 1 - w_fast / w_slow)
+//               by a state from the filter's random-state sampler (its map's free space);
+//   estimate    the weighted mean and covariance of the heaviest mode: neighbourhoods of
+//               mode_radius_m around the heaviest particles and particles picked
+//               systematically by weight, so that a multi-modal cloud reports its
+//               strongest mode rather than the average of all; with hysteresis
+//               (EstimateNear) so that look-alike modes of nearly equal weight do not
+//               make the reported pose jump.
+// The sensor models (SemanticMcl's bearing likelihood, LaserMcl's likelihood field) and
+// the motion models live in the filters that own a cloud; they write the states and the
+// log-likelihoods, the cloud does the rest.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/rng.h"
+#include "localization/mcl/particles.h"
+
+namespace semloc {
+
+// Options every particle filter here shares, whatever its sensor model. Defaults are
+// AMCL's (resampling, odometry noise, augmented MCL's rates) where it has one.
+struct FilterOptions {
+  int particles = 2000;
+  double resample_ess_fraction = 0.5;  // resample when ESS < this * particles; > 1: every update
+  OdometryNoise odometry;              // Probabilistic Robotics Table 5.6
+  // Augmented MCL's short- and long-term likelihood averages; alpha_fast = 0: no injection.
+  double alpha_slow = 0.001, alpha_fast = 0.1;
+  double mode_radius_m = 1.0;  // the estimate: the heaviest mode's particles within this
+  // EstimateNear: the estimate leaves the mode reported last only when another holds
+  // more than this many times its weight (1: always the heaviest).
+  double mode_switch_ratio = 1.0;
+  uint64_t seed = 1;
+  // Threads of the measurement updates (particles in contiguous blocks; every particle's
+  // value is computed the same way and sums run in particle order: results do not
+  // depend on it).
+  int threads = 1;
+
+  // Ceres' pattern: false, and *error says which constraint ("filter.particles >= 1"),
+  // when an option is out of its domain.
+  bool IsValid(std::string* error) const;
+};
+
+class ParticleCloud {
+ public:
+  // Writes particle i's state (x, y, theta and, with velocity, vx, vy).
+  using StateSampler = std::function<void(int i)>;
+
+  // Throws std::invalid_argument when !options.IsValid(). `stream` names the RNG
+  // stream (Rng(options.seed, stream)).
+  ParticleCloud(const FilterOptions& options, bool velocity, const std::string& stream);
+
+  // Every particle from `sample`, uniform weights, augmented MCL's averages reset.
+  void Initialize(const StateSampler& sample);
+  // Weights uniform and augmented MCL reset, the states as the caller left them.
+  void ResetWeights();
+  // w_i *= exp(log_likelihood_i - max), then normalised (uniform when every weight
+  // vanishes); mean_likelihood feeds augmented MCL.
+  void MultiplyWeights(const std::vector<double>& log_likelihood, double mean_likelihood);
+  // w_i = normalised exp(log w_i + log_likelihood_i) (max-shifted; uniform when all are
+  // -inf), the same product in log space; mean_likelihood feeds augmented MCL.
+  void AddLogWeights(const std::vector<double>& log_likelihood, double mean_likelihood);
+  // The resampling policy: systematic when ESS < resample_ess_fraction * N, then
+  // augmented MCL's injection of states from `random_state`. True when it resampled.
+  bool ResampleIfNeeded(const StateSampler& random_state);
+  // Systematic resampling to n particles whatever the ESS (a filter can take its first
+  // measurement with many particles and keep n).
+  void ResampleTo(int n);
+
+  PoseEstimate Estimate() const;
+  PoseEstimate EstimateNear(const PoseEstimate& previous) const;
+  // The cloud's modes of at least min_mass, heaviest first (weight = mass).
+  std::vector<PoseHypothesis> Modes(double min_mass) const;
+  // The weighted mean pose, its covariance and mass of the particles within
+  // mode_radius_m of (cx, cy).
+  PoseEstimate Neighbourhood(double cx, double cy, double* mass) const;
+
+  double EffectiveSampleSize() const { return semloc::EffectiveSampleSize(w); }
+  double InjectionProbability() const { return augmented_.InjectionProbability(); }
+  int size() const { return static_cast<int>(x.size()); }
+  bool has_velocity() const { return velocity_; }
+  const FilterOptions& options() const { return options_; }
+  Rng* rng() { return &rng_; }
+
+  // The particles (structure of arrays; vx, vy empty without velocity). Filters write
+  // states through these; only the cloud changes their size.
+  std::vector<double> x, y, theta, vx, vy, w;
+
+ private:
+  // The heaviest mode's mean; *centre: the point its neighbourhood is around.
+  PoseEstimate StrongestMode(double* best_mass, Eigen::Vector2d* centre) const;
+  // Weighted covariance of (x, y, theta) about `mean` of the particles within
+  // mode_radius_m of centre (theta deviations wrapped to (-pi, pi]).
+  Eigen::Matrix3d Covariance(const Eigen::Vector2d& centre, const PoseEstimate& mean) const;
+  // `count` particles picked systematically by weight (midpoints of the weight CDF).
+  std::vector<int> SystematicPicks(int count) const;
+  // Neighbourhood() of each candidate particle that no earlier candidate's covers
+  // (weight = its mass), in the candidates' order; *grown_around: those candidates.
+  std::vector<PoseHypothesis> Clusters(const std::vector<int>& candidates, std::vector<int>* grown_around = nullptr) const;
+
+  FilterOptions options_;
+  bool velocity_;
+  Rng rng_;
+  AugmentedMcl augmented_;
+  std::vector<int> resample_index_;             // scratch of resampling
+  std::array<std::vector<double>, 5> scratch_;  // of resampling: no allocation once grown
+  std::vector<double> log_w_;                   // scratch of AddLogWeights
+};
+
+}  // namespace semloc
