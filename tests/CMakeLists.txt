@@ -33,6 +33,7 @@ semloc_test(localization LIBRARIES semloc_localization semloc_sim SOURCES
   localization/laser_mcl_test.cc
   localization/mcl_index_test.cc
   localization/mode_verifier_test.cc
+  localization/particle_cloud_test.cc
   localization/semantic_mcl_test.cc
   localization/spherical_ransac_test.cc)
 semloc_test(reloc LIBRARIES semloc_harness semloc_reloc SOURCES

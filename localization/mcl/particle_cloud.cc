@@ -197,7 +197,8 @@ Eigen::Matrix3d ParticleCloud::Covariance(const Eigen::Vector2d& centre, const P
     c += w[i] * d * d.transpose();
     m += w[i];
   }
-  return m > 0 ? Eigen::Matrix3d(c / m) : c;
+  if (m > 0) c /= m;
+  return 0.5 * (c + c.transpose());  // exactly symmetric (the sums' rounding is not)
 }
 
 std::vector<PoseHypothesis> ParticleCloud::Modes(double min_mass) const {

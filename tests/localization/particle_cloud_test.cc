@@ -1,0 +1,269 @@
+// The particle filter's shared parts, one at a time: systematic resampling is unbiased,
+// log-weights normalise through -inf, NaN and huge values, augmented MCL injects at its
+// stated rate, the estimate is the heaviest mode's mean with its covariance, options
+// validate themselves, and the thread pool's blocks give the same bits for any count.
+#include "localization/mcl/particle_cloud.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "core/angles.h"
+#include "core/rng.h"
+
+namespace semloc {
+namespace {
+
+TEST(SystematicResample, CopiesAreUnbiasedAndWithinOneOfTheExpectedCount) {
+  // E[copies of i] = N w_i, and systematic resampling keeps every count within 1 of it.
+  const std::vector<double> w = {0.5, 0.25, 0.125, 0.0625, 0.03125, 0.03125};
+  const int n = 1000, draws = 2000;
+  Rng rng(5, "test");
+  std::vector<double> mean(w.size(), 0);
+  std::vector<int> indices;
+  for (int d = 0; d < draws; ++d) {
+    SystematicResample(w, &rng, &indices, n);
+    ASSERT_EQ(indices.size(), static_cast<size_t>(n));
+    std::vector<int> count(w.size(), 0);
+    for (int i : indices) ++count[i];
+    for (size_t i = 0; i < w.size(); ++i) {
+      EXPECT_LE(std::abs(count[i] - n * w[i]), 1.0 + 1e-9) << "draw " << d << " particle " << i;
+      mean[i] += count[i] / static_cast<double>(draws);
+    }
+  }
+  // The fractional part of N w_i is drawn: its mean converges at 1 / sqrt(draws).
+  for (size_t i = 0; i < w.size(); ++i) EXPECT_NEAR(mean[i], n * w[i], 0.05) << i;
+}
+
+TEST(SystematicResample, FractionalExpectationsAreMetOnAverage) {
+  // w = 1/3 each, n = 4: every count is 1 or 2 and averages 4/3.
+  const std::vector<double> w = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+  Rng rng(6, "test");
+  std::vector<double> mean(3, 0);
+  std::vector<int> indices;
+  const int draws = 30000;
+  for (int d = 0; d < draws; ++d) {
+    SystematicResample(w, &rng, &indices, 4);
+    std::vector<int> count(3, 0);
+    for (int i : indices) ++count[i];
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_TRUE(count[i] == 1 || count[i] == 2) << count[i];
+      mean[i] += count[i] / static_cast<double>(draws);
+    }
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(mean[i], 4.0 / 3, 0.02) << i;  // sd of the mean ~0.003
+}
+
+TEST(NormalizeFromLog, HandlesMinusInfinityHugeValuesAndTheDegenerateCase) {
+  std::vector<double> w;
+  // Log-weights whose exp overflows (> 709.78): shifted by the maximum, so no overflow.
+  ASSERT_TRUE(NormalizeFromLog({800, 800 - std::log(3.0), -INFINITY}, &w));
+  EXPECT_NEAR(w[0], 0.75, 1e-12);
+  EXPECT_NEAR(w[1], 0.25, 1e-12);
+  EXPECT_EQ(w[2], 0.0);
+  // Whose exp underflows (< -745): the same ratios (to the rounding of -1e4 + log 4).
+  ASSERT_TRUE(NormalizeFromLog({-1e4, -1e4 + std::log(4.0)}, &w));
+  EXPECT_NEAR(w[0], 0.2, 1e-10);
+  EXPECT_NEAR(w[1], 0.8, 1e-10);
+  // Every weight -inf, or NaN: uniform, and reported.
+  EXPECT_FALSE(NormalizeFromLog({-INFINITY, -INFINITY, -INFINITY, -INFINITY}, &w));
+  for (double v : w) EXPECT_EQ(v, 0.25);
+  EXPECT_FALSE(NormalizeFromLog({NAN, NAN}, &w));
+  for (double v : w) EXPECT_EQ(v, 0.5);
+  // +inf is not a weight either.
+  EXPECT_FALSE(NormalizeFromLog({INFINITY, 0.0}, &w));
+  // Any thread count, the same bits.
+  std::vector<double> lw(5000), w1, w2;
+  Rng rng(7, "test");
+  for (double& l : lw) l = rng.Normal(30);
+  NormalizeFromLog(lw, &w1, 1);
+  NormalizeFromLog(lw, &w2, 2);
+  EXPECT_EQ(w1, w2);
+  EXPECT_NEAR(std::accumulate(w1.begin(), w1.end(), 0.0), 1.0, 1e-12);
+}
+
+TEST(AugmentedMcl, InjectsOneMinusFastOverSlowAndNothingWhenDisabled) {
+  AugmentedMcl a(0.1, 0.5);
+  a.Observe(1.0);  // both start at the first value
+  EXPECT_EQ(a.InjectionProbability(), 0.0);
+  a.Observe(0.2);  // w_slow = 0.92, w_fast = 0.6
+  EXPECT_NEAR(a.InjectionProbability(), 1 - 0.6 / 0.92, 1e-12);
+  a.Reset();
+  EXPECT_EQ(a.InjectionProbability(), 0.0);
+  AugmentedMcl off(0.1, 0.0);
+  off.Observe(1.0);
+  off.Observe(1e-9);
+  EXPECT_FALSE(off.enabled());
+  EXPECT_EQ(off.InjectionProbability(), 0.0);
+}
+
+// A cloud of n particles in two modes: share `first` at (0, 0, 0.5), the rest at
+// (10, 0, -1), each spread by sigma.
+ParticleCloud TwoModes(int n, double first, double sigma, const FilterOptions& base = {}) {
+  FilterOptions o = base;
+  o.particles = n;
+  ParticleCloud cloud(o, false, "test");
+  Rng rng(11, "modes");
+  const int split = static_cast<int>(first * n);
+  cloud.Initialize([&](int i) {
+    const bool a = i < split;
+    cloud.x[i] = (a ? 0.0 : 10.0) + rng.Normal(sigma);
+    cloud.y[i] = rng.Normal(sigma);
+    cloud.theta[i] = WrapAngle((a ? 0.5 : -1.0) + rng.Normal(0.05));
+  });
+  return cloud;
+}
+
+TEST(ParticleCloud, InjectionReplacesTheStatedShareOfParticles) {
+  FilterOptions o;
+  o.particles = 20000;
+  o.alpha_slow = 0.1, o.alpha_fast = 0.5;
+  o.resample_ess_fraction = 2;  // resample at every call
+  ParticleCloud cloud(o, false, "inject");
+  cloud.Initialize([&](int i) { cloud.x[i] = cloud.y[i] = cloud.theta[i] = 0; });
+  const std::vector<double> zero(o.particles, 0.0);
+  cloud.MultiplyWeights(zero, 1.0);
+  cloud.MultiplyWeights(zero, 0.2);  // the likelihood collapsed: inject 1 - 0.6 / 0.92
+  const double p = cloud.InjectionProbability();
+  ASSERT_NEAR(p, 1 - 0.6 / 0.92, 1e-12);
+  int injected = 0;
+  ASSERT_TRUE(cloud.ResampleIfNeeded([&](int i) {
+    cloud.x[i] = 100;
+    ++injected;
+  }));
+  // Binomial(20000, 0.348): sd 67; 5 sd.
+  EXPECT_NEAR(injected, p * o.particles, 340);
+  EXPECT_EQ(std::count(cloud.x.begin(), cloud.x.end(), 100.0), injected);
+  for (double w : cloud.w) EXPECT_EQ(w, 1.0 / o.particles);
+  // Re-initialising resets augmented MCL: nothing is injected after it.
+  cloud.Initialize([&](int i) { cloud.x[i] = 0; });
+  EXPECT_EQ(cloud.InjectionProbability(), 0.0);
+}
+
+TEST(ParticleCloud, ResamplesOnlyBelowTheEssThreshold) {
+  FilterOptions o;
+  o.particles = 100;
+  o.resample_ess_fraction = 0.5;
+  ParticleCloud cloud(o, true, "ess");
+  cloud.Initialize([&](int i) { cloud.x[i] = i, cloud.vx[i] = -i; });
+  const auto never = [](int) { FAIL() << "no injection without augmented MCL's drop"; };
+  EXPECT_FALSE(cloud.ResampleIfNeeded(never));  // uniform: ESS = N
+  std::vector<double> ll(100, 0.0);
+  for (int i = 0; i < 30; ++i) ll[i] = -INFINITY;  // ESS = 70 >= 50
+  cloud.MultiplyWeights(ll, 1.0);
+  EXPECT_NEAR(cloud.EffectiveSampleSize(), 70, 1e-9);
+  EXPECT_FALSE(cloud.ResampleIfNeeded(never));
+  for (int i = 30; i < 80; ++i) ll[i] = -INFINITY;  // ESS = 20 < 50
+  cloud.MultiplyWeights(ll, 1.0);
+  EXPECT_TRUE(cloud.ResampleIfNeeded(never));
+  // Only the 20 surviving particles remain, each state with its own velocity.
+  for (int i = 0; i < cloud.size(); ++i) {
+    EXPECT_GE(cloud.x[i], 80);
+    EXPECT_EQ(cloud.vx[i], -cloud.x[i]);
+  }
+}
+
+TEST(ParticleCloud, AddLogWeightsIsMultiplyWeightsInLogSpace) {
+  FilterOptions o;
+  o.particles = 1000;
+  ParticleCloud a(o, false, "a"), b(o, false, "a");
+  Rng rng(3, "ll");
+  std::vector<double> ll(o.particles);
+  for (double& l : ll) l = rng.Normal(5);
+  a.MultiplyWeights(ll, 1.0);
+  b.AddLogWeights(ll, 1.0);
+  for (int i = 0; i < o.particles; ++i) EXPECT_NEAR(a.w[i], b.w[i], 1e-12 * (1 + a.w[i]));
+}
+
+TEST(ParticleCloud, EstimateIsTheHeavierModesMeanAndCovariance) {
+  // 70 % of the particles at (10, 0, -1): the weighted mean of all (at x = 7) is in
+  // neither mode; the estimate is the heavy mode's mean.
+  const double sigma = 0.1;
+  const ParticleCloud cloud = TwoModes(20000, 0.3, sigma);
+  const PoseEstimate e = cloud.Estimate();
+  EXPECT_NEAR(e.x, 10.0, 0.01);
+  EXPECT_NEAR(e.y, 0.0, 0.01);
+  EXPECT_NEAR(e.theta, -1.0, 0.01);
+  // Its covariance: sigma^2 on x and y, 0.05^2 on theta, uncorrelated (3 sd of the
+  // sample variances at 14 000 particles: 3.6 %).
+  EXPECT_NEAR(e.covariance(0, 0), sigma * sigma, 0.04 * sigma * sigma);
+  EXPECT_NEAR(e.covariance(1, 1), sigma * sigma, 0.04 * sigma * sigma);
+  EXPECT_NEAR(e.covariance(2, 2), 0.05 * 0.05, 0.04 * 0.05 * 0.05);
+  EXPECT_NEAR(e.covariance(0, 1), 0.0, 0.05 * sigma * sigma);
+  EXPECT_EQ(e.covariance, e.covariance.transpose());  // exactly symmetric
+  // The spread is still the whole cloud's: sqrt(0.3 * 0.7) * 10 m between the modes.
+  EXPECT_NEAR(e.position_spread_m, std::sqrt(0.21 * 100 + 2 * sigma * sigma), 0.05);
+  // Modes: both, heaviest first, with their masses.
+  const std::vector<PoseHypothesis> modes = cloud.Modes(0.05);
+  ASSERT_EQ(modes.size(), 2u);
+  EXPECT_NEAR(modes[0].x, 10.0, 0.01);
+  EXPECT_NEAR(modes[0].weight, 0.7, 1e-9);
+  EXPECT_NEAR(modes[1].x, 0.0, 0.01);
+  EXPECT_NEAR(modes[1].theta, 0.5, 0.01);
+  EXPECT_NEAR(modes[1].weight, 0.3, 1e-9);
+}
+
+TEST(ParticleCloud, HysteresisKeepsTheReportedModeUntilAnotherIsClearlyHeavier) {
+  FilterOptions o;
+  o.mode_switch_ratio = 3;
+  // 45 / 55: the reported mode at x = 0 stays; without a previous pose the heavier wins.
+  const ParticleCloud close = TwoModes(10000, 0.45, 0.1, o);
+  PoseEstimate previous;
+  EXPECT_NEAR(close.EstimateNear(previous).x, 0.0, 0.02);
+  EXPECT_NEAR(close.Estimate().x, 10.0, 0.02);
+  // 20 / 80: more than 3 times heavier, so the estimate moves.
+  const ParticleCloud clear = TwoModes(10000, 0.2, 0.1, o);
+  EXPECT_NEAR(clear.EstimateNear(previous).x, 10.0, 0.02);
+  // Ratio 1 (the default): always the heaviest.
+  const ParticleCloud plain = TwoModes(10000, 0.45, 0.1);
+  EXPECT_NEAR(plain.EstimateNear(previous).x, 10.0, 0.02);
+}
+
+TEST(FilterOptions, IsValidNamesTheViolatedConstraint) {
+  std::string error;
+  EXPECT_TRUE(FilterOptions{}.IsValid(&error));
+  auto error_of = [](FilterOptions o) {
+    std::string e;
+    EXPECT_FALSE(o.IsValid(&e));
+    return e;
+  };
+  FilterOptions o;
+  o.particles = 0;
+  EXPECT_EQ(error_of(o), "Violated constraint: filter.particles >= 1");
+  o = {};
+  o.alpha_slow = 0.2, o.alpha_fast = 0.1;
+  EXPECT_EQ(error_of(o), "Violated constraint: filter.alpha_fast > alpha_slow (or alpha_fast = 0)");
+  o = {};
+  o.odometry.alpha3 = NAN;
+  EXPECT_EQ(error_of(o), "Violated constraint: filter.odometry.alpha1..alpha4 >= 0");
+  o = {};
+  o.mode_switch_ratio = 0.5;
+  EXPECT_EQ(error_of(o), "Violated constraint: filter.mode_switch_ratio >= 1");
+  o = {};
+  o.threads = 0;
+  EXPECT_EQ(error_of(o), "Violated constraint: filter.threads >= 1");
+  // However the struct was made, the cloud will not take it.
+  EXPECT_THROW(ParticleCloud(o, false, "x"), std::invalid_argument);
+}
+
+TEST(ParallelBlocks, CoversEveryIndexOnceForAnyThreadCount) {
+  for (int threads : {1, 2, 3, 8}) {
+    const int n = 10007;
+    std::vector<std::atomic<int>> seen(n);
+    ParallelBlocks(n, threads, [&](int begin, int end) {
+      for (int i = begin; i < end; ++i) seen[i].fetch_add(1);
+    });
+    for (int i = 0; i < n; ++i) ASSERT_EQ(seen[i].load(), 1) << "threads " << threads << " index " << i;
+  }
+  int calls = 0;
+  ParallelBlocks(0, 4, [&](int begin, int end) { calls += end - begin; });
+  EXPECT_EQ(calls, 0);
+}
+
+}  // namespace
+}  // namespace semloc
