@@ -96,7 +96,7 @@ FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
       }
       if (verifier_ && last_odom_) {
         ScopedStageTimer timer(&times_, "laser_verify");
-        if (verifier_->Observe(*frame.scan, *last_odom_, laser_mcl_.get())) last_laser_pose_.reset();
+        if (verifier_->Observe(*frame.scan, *last_odom_, laser_mcl_.get())) last_pose_.reset();
       }
       if (options_.relocalizer.guess) {
         recent_scans_.push_back(*frame.scan);
@@ -106,8 +106,8 @@ FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
       }
     }
   }
-  est.pose = last_laser_pose_ ? laser_mcl_->EstimateNear(*last_laser_pose_) : laser_mcl_->Estimate();
-  last_laser_pose_ = est.pose;
+  est.pose = last_pose_ ? laser_mcl_->EstimateNear(*last_pose_) : laser_mcl_->Estimate();
+  last_pose_ = est.pose;
   return est;
 }
 
@@ -127,7 +127,7 @@ void Pipeline::MaybeRelocalize(FrameEstimate* est) {
   const std::vector<PoseHypothesis> hypotheses = r.guess(scans);
   if (!hypotheses.empty()) {
     laser_mcl_->InitializeAround(hypotheses, r.radius_m, r.half_angle_rad, start ? 1.0 : r.lost_fraction);
-    last_laser_pose_.reset();  // the new guess may be the heavier mode: no hysteresis against it
+    last_pose_.reset();  // the new guess may be the heavier mode: no hysteresis against it
     if (verifier_) verifier_->Reset();
     scan_fit_.Reset();
     est->relocalized = true;
@@ -186,7 +186,8 @@ FrameEstimate Pipeline::Process(const SensorFrame& frame) {
     cam.image.release();  // only the features are needed from the previous frame
     previous_camera_ = std::move(cam);
   }
-  est.pose = mcl_->Estimate();
+  est.pose = last_pose_ ? mcl_->EstimateNear(*last_pose_) : mcl_->Estimate();
+  last_pose_ = est.pose;
   return est;
 }
 

@@ -100,7 +100,7 @@ class Pipeline {
   AugmentedMcl scan_fit_{0.05, 0.5};    // kidnap detector: slow / fast beam-likelihood averages
   bool relocalized_once_ = false;
   int scans_since_relocalization_ = 0;
-  std::optional<PoseEstimate> last_laser_pose_;  // reported last (LaserMcl::EstimateNear)
+  std::optional<PoseEstimate> last_pose_;  // reported last (the filters' EstimateNear)
   std::optional<BoxTracker> tracker_;
   std::unique_ptr<ImageFeatureTracker> image_tracker_;
   Rng ransac_rng_;

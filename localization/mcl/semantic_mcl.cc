@@ -325,6 +325,8 @@ bool SemanticMcl::ResampleIfNeeded() {
   return cloud_.ResampleIfNeeded([this](int i) { SampleFree(i); });
 }
 
-PoseEstimate SemanticMcl::Estimate() const { return WeightedPose(cloud_.x, cloud_.y, cloud_.theta, cloud_.w); }
+PoseEstimate SemanticMcl::Estimate() const { return cloud_.Estimate(); }
+
+PoseEstimate SemanticMcl::EstimateNear(const PoseEstimate& previous) const { return cloud_.EstimateNear(previous); }
 
 }  // namespace semloc

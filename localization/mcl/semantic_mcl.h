@@ -69,7 +69,10 @@ class SemanticMcl {
   // resampled.
   bool ResampleIfNeeded();
 
+  // The heaviest mode's weighted mean and covariance (ParticleCloud::Estimate); with
+  // hysteresis against the pose reported last (EstimateNear, filter.mode_switch_ratio).
   PoseEstimate Estimate() const;
+  PoseEstimate EstimateNear(const PoseEstimate& previous) const;
   double EffectiveSampleSize() const { return cloud_.EffectiveSampleSize(); }
   int size() const { return cloud_.size(); }
   const std::vector<double>& x() const { return cloud_.x; }
