@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "bench/harness/evaluator.h"
+#include "bench/harness/metrics.h"
 #include "bench/harness/options.h"
 #include "bench/harness/plot.h"
 #include "core/dataset.h"
@@ -169,8 +170,12 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
                          " frames");
   }
   std::vector<Eigen::Vector3d> est;
-  for (const FrameEstimate& e : r.estimates) est.emplace_back(e.pose.x, e.pose.y, e.pose.theta);
-  r.eval = Evaluate(r.truth, est, r.kidnaps);
+  std::vector<Eigen::Matrix3d> covariances;
+  for (const FrameEstimate& e : r.estimates) {
+    est.emplace_back(e.pose.x, e.pose.y, e.pose.theta);
+    covariances.push_back(e.pose.covariance);
+  }
+  r.eval = Evaluate(r.truth, est, r.kidnaps, covariances);
   r.times = pipeline.times();
   r.duration_s = r.truth.empty() ? 0 : r.truth.back().t - r.truth.front().t;
   r.pipeline_s = pipeline_s;
@@ -183,9 +188,12 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   return r;
 }
 
+// null fields when no frame counted (a run that never converged has no error "after
+// convergence": not a zero one).
 nlohmann::json StatsJson(const ErrorStats& s, bool p95) {
-  nlohmann::json j = {{"mean", s.mean}, {"std", s.std}, {"rmse", s.rmse}};
-  if (p95) j["p95"] = s.p95;
+  auto v = [&](double x) { return s.count > 0 ? nlohmann::json(x) : nlohmann::json(); };
+  nlohmann::json j = {{"mean", v(s.mean)}, {"std", v(s.std)}, {"rmse", v(s.rmse)}, {"frames", s.count}};
+  if (p95) j["p95"] = v(s.p95);
   return j;
 }
 
@@ -202,6 +210,8 @@ nlohmann::json MetricsJson(const RunResult& r) {
   j["whole_run"] = {{"position_error_m", StatsJson(r.eval.position_all, true)},
                     {"orientation_error_rad", StatsJson(r.eval.orientation_all, true)}};
   j["convergence_time_s"] = r.eval.convergence_time_s ? nlohmann::json(*r.eval.convergence_time_s) : nlohmann::json();
+  j["position_sigma_m"] = StatsJson(r.eval.position_sigma_stats, false);
+  j["position_nees"] = StatsJson(r.eval.position_nees_stats, false);
   nlohmann::json rec = nlohmann::json::array();
   for (const auto& k : r.eval.kidnap_recovery_s) rec.push_back(k ? nlohmann::json(*k) : nlohmann::json());
   j["kidnap_recovery_s"] = rec;
@@ -231,6 +241,8 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r) {
   if (ec) throw InputError(dir, 0, "cannot create output directory: " + ec.message());
   const fs::path d(dir);
   std::string est_tum, truth_tum, errors = "t,position_error_m,orientation_error_rad,observations,spread_m\n";
+  // estimate.tum's companion: the estimate's covariance (its mode's particles), frame by frame.
+  std::string covariance = "t,xx_m2,xy_m2,xtheta_m_rad,yy_m2,ytheta_m_rad,thetatheta_rad2\n";
   Track truth{"ground truth", {}, {0, 90, 200}}, estimate{"estimate (MCL)", {}, {220, 40, 40}};
   for (size_t i = 0; i < r.estimates.size(); ++i) {
     const FrameEstimate& e = r.estimates[i];
@@ -238,6 +250,9 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r) {
     AppendTumLine(&truth_tum, r.truth[i].t, r.truth[i].position, r.truth[i].yaw);
     AppendF(&errors, "%.6f,%.6f,%.6f,%d,%.6f\n", e.t, r.eval.position_error[i], r.eval.orientation_error[i],
             e.observations, e.pose.position_spread_m);
+    const Eigen::Matrix3d& c = e.pose.covariance;
+    AppendF(&covariance, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", e.t, c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2),
+            c(2, 2));
     truth.xy.push_back(r.truth[i].position.head<2>());
     estimate.xy.emplace_back(e.pose.x, e.pose.y);
   }
@@ -249,6 +264,7 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r) {
   WriteFileAtomically(d / "estimate.tum", est_tum);
   WriteFileAtomically(d / "groundtruth.tum", truth_tum);
   WriteFileAtomically(d / "errors.csv", errors);
+  WriteFileAtomically(d / "estimate_covariance.csv", covariance);
   WriteFileAtomically(d / "timings.csv", timings);
   WriteFileAtomically(d / "metrics.json", MetricsJson(r).dump(1) + "\n");
   WriteFloorPlanPng((d / "trajectory.png").string(), r.map, {truth, estimate},
@@ -305,25 +321,24 @@ void PrintSummary(const RunResult& r) {
   }
 }
 
-// Each expect: bound against the measured figure; prints both; true when all hold.
-bool CheckExpect(const sim::Scenario& s, const std::vector<RunResult>& runs) {
+// Each expect: bound against the measured figure (the metric's mean over the seeds'
+// runs; a run without the figure, such as one that never converged, fails it); prints
+// both; true when all hold.
+bool CheckExpect(const ExpectSpec& expect, const std::vector<RunResult>& runs) {
   bool ok = true;
-  auto mean_of = [&](auto f) {
+  std::vector<nlohmann::json> metrics;
+  for (const RunResult& r : runs) metrics.push_back(MetricsJson(r));
+  for (const auto& [key, bound] : expect.bounds) {
+    const Metric& m = *FindMetric(key);
     double sum = 0;
-    for (const RunResult& r : runs) sum += f(r);
-    return sum / runs.size();
-  };
-  for (const auto& [key, bound] : s.expect) {
-    if (key == "seeds") continue;
-    double measured = 0;
-    if (key == "position_error_mean_m") measured = mean_of([](const RunResult& r) { return r.eval.position.mean; });
-    else if (key == "position_error_p95_m") measured = mean_of([](const RunResult& r) { return r.eval.position.p95; });
-    else if (key == "position_error_rmse_m") measured = mean_of([](const RunResult& r) { return r.eval.position.rmse; });
-    else if (key == "orientation_error_mean_rad") measured = mean_of([](const RunResult& r) { return r.eval.orientation.mean; });
-    else if (key == "convergence_time_s")
-      measured = mean_of([](const RunResult& r) { return r.eval.convergence_time_s.value_or(INFINITY); });
-    const bool pass = measured <= bound;
-    std::printf("  expect %-28s measured %8.4f  bound %8.4f  %s\n", key.c_str(), measured, bound, pass ? "ok" : "FAILED");
+    for (const nlohmann::json& j : metrics) sum += MetricValue(m, j);
+    const double measured = sum / metrics.size();
+    const bool pass = measured <= bound;  // false for NaN
+    if (std::isnan(measured)) {
+      std::printf("  expect %-28s measured %8s  bound %8.4f  FAILED (a run has no value)\n", key.c_str(), "none", bound);
+    } else {
+      std::printf("  expect %-28s measured %8.4f  bound %8.4f  %s\n", key.c_str(), measured, bound, pass ? "ok" : "FAILED");
+    }
     ok = ok && pass;
   }
   return ok;
@@ -340,11 +355,12 @@ void RunScenarioInto(const std::string& scenario_file, const std::vector<std::st
 int RunPipelineCommand(const RunArgs& args) {
   const sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
   const PipelineOptions options = ReadPipelineOptions(scenario);
+  const ExpectSpec expect = ReadExpect(scenario);  // a bad bound is an error before the run, with or without --check
   const RunResult r = RunOnce(scenario, options, args.dataset);  // throws before anything is written
   WriteRunOutputs(args.output_dir, r);
   if (!args.quiet) PrintSummary(r);
   if (!args.check) return 0;
-  const int seeds = static_cast<int>(scenario.expect.count("seeds") ? scenario.expect.at("seeds") : 1);
+  const int seeds = expect.seeds;
   std::vector<RunResult> runs = {r};
   for (int k = 1; k < seeds && args.dataset.empty(); ++k) {
     std::vector<std::string> o = args.overrides;
@@ -353,7 +369,7 @@ int RunPipelineCommand(const RunArgs& args) {
     runs.push_back(RunOnce(sk, ReadPipelineOptions(sk), ""));
   }
   std::printf("semloc run --check: %s over %zu seed(s)\n", scenario.name.c_str(), runs.size());
-  return CheckExpect(scenario, runs) ? 0 : 3;
+  return CheckExpect(expect, runs) ? 0 : 3;
 }
 
 namespace {

@@ -1,5 +1,6 @@
 #include "bench/harness/evaluator.h"
 
+#include <Eigen/LU>
 #include <cmath>
 #include <numeric>
 
@@ -44,12 +45,19 @@ ErrorStats Stats(const std::vector<double>& v) {
 }
 
 Evaluation Evaluate(const std::vector<GroundTruthPose>& truth, const std::vector<Eigen::Vector3d>& est,
-                    const std::vector<KidnapEvent>& kidnaps) {
+                    const std::vector<KidnapEvent>& kidnaps, const std::vector<Eigen::Matrix3d>& covariances) {
   Evaluation e;
+  const bool with_covariance = !covariances.empty();
   for (size_t i = 0; i < truth.size() && i < est.size(); ++i) {
     e.t.push_back(truth[i].t);
-    e.position_error.push_back(std::hypot(est[i].x() - truth[i].position.x(), est[i].y() - truth[i].position.y()));
+    const Eigen::Vector2d d(est[i].x() - truth[i].position.x(), est[i].y() - truth[i].position.y());
+    e.position_error.push_back(d.norm());
     e.orientation_error.push_back(std::abs(AngleDiff(est[i].z(), truth[i].yaw)));
+    if (!with_covariance || i >= covariances.size()) continue;
+    const Eigen::Matrix2d p = covariances[i].topLeftCorner<2, 2>();
+    e.position_sigma.push_back(std::sqrt(std::max(0.0, p.trace())));
+    const double det = p.determinant();
+    e.position_nees.push_back(det > 1e-300 && std::isfinite(det) ? d.dot(p.inverse() * d) : NAN);
   }
   if (e.t.empty()) return e;
   std::vector<char> counted(e.t.size(), 0);
@@ -66,11 +74,17 @@ Evaluation Evaluate(const std::vector<GroundTruthPose>& truth, const std::vector
     const size_t until = r ? *r : e.t.size();
     for (size_t i = from; i < until; ++i) counted[i] = 0;
   }
-  std::vector<double> p, o;
-  for (size_t i = 0; i < e.t.size(); ++i)
-    if (counted[i]) p.push_back(e.position_error[i]), o.push_back(e.orientation_error[i]);
+  std::vector<double> p, o, sigma, nees;
+  for (size_t i = 0; i < e.t.size(); ++i) {
+    if (!counted[i]) continue;
+    p.push_back(e.position_error[i]), o.push_back(e.orientation_error[i]);
+    if (i < e.position_sigma.size()) sigma.push_back(e.position_sigma[i]);
+    if (i < e.position_nees.size() && std::isfinite(e.position_nees[i])) nees.push_back(e.position_nees[i]);
+  }
   e.position = Stats(p);
   e.orientation = Stats(o);
+  e.position_sigma_stats = Stats(sigma);
+  e.position_nees_stats = Stats(nees);
   e.position_all = Stats(e.position_error);
   e.orientation_all = Stats(e.orientation_error);
   return e;

@@ -1,5 +1,7 @@
 #include "bench/harness/sweep.h"
 
+#include "bench/harness/metrics.h"
+
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -26,19 +28,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The figures a cell contributes: deterministic for a seed (timings stay in the cell's
-// metrics.json), so a merged sweep equals a single run byte for byte.
+// The figures a cell contributes: the metrics table's (bench/harness/metrics.h), all
+// deterministic for a seed (timings stay in the cell's metrics.json), so a merged sweep
+// equals a single run byte for byte.
 const std::vector<std::string>& MetricNames() {
-  static const std::vector<std::string> k = {"converged",
-                                             "convergence_time_s",
-                                             "position_error_mean_m",
-                                             "position_error_rmse_m",
-                                             "position_error_p95_m",
-                                             "orientation_error_mean_rad",
-                                             "whole_run_position_error_mean_m",
-                                             "whole_run_orientation_error_mean_rad",
-                                             "kidnaps_recovered",
-                                             "kidnap_recovery_s"};
+  static const std::vector<std::string> k = [] {
+    std::vector<std::string> names;
+    for (const Metric& m : Metrics()) names.push_back(m.name);
+    return names;
+  }();
   return k;
 }
 
@@ -252,28 +250,9 @@ nlohmann::json ReadJson(const fs::path& p) {
 
 // The cell's figures from its metrics.json; NaN where it has none (never converged).
 std::vector<double> CellMetrics(const nlohmann::json& m) {
-  auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
-  const bool converged = m.at("convergence_time_s").is_number();
-  // Kidnaps: the fraction recovered and their mean recovery time (NaN without kidnaps).
-  double recovered_fraction = NAN, recovery_s = NAN;
-  if (const auto& k = m.at("kidnap_recovery_s"); !k.empty()) {
-    int recovered = 0;
-    double sum = 0;
-    for (const auto& v : k)
-      if (v.is_number()) ++recovered, sum += v.get<double>();
-    recovered_fraction = static_cast<double>(recovered) / k.size();
-    if (recovered > 0) recovery_s = sum / recovered;
-  }
-  return {converged ? 1.0 : 0.0,
-          num(m.at("convergence_time_s")),
-          converged ? num(m.at("position_error_m").at("mean")) : NAN,
-          converged ? num(m.at("position_error_m").at("rmse")) : NAN,
-          converged ? num(m.at("position_error_m").at("p95")) : NAN,
-          converged ? num(m.at("orientation_error_rad").at("mean")) : NAN,
-          num(m.at("whole_run").at("position_error_m").at("mean")),
-          num(m.at("whole_run").at("orientation_error_rad").at("mean")),
-          recovered_fraction,
-          recovery_s};
+  std::vector<double> v;
+  for (const Metric& metric : Metrics()) v.push_back(MetricValue(metric, m));
+  return v;
 }
 
 // Two-sided 95 % Student t quantiles for 1..30 degrees of freedom; 1.96 beyond.

@@ -330,15 +330,8 @@ Scenario ParseDocument(YAML::Node root, const std::string& file,
   if (s.localization && !s.localization.IsNull() && !s.localization.IsMap()) {
     top.Fail("localization", "expected a map of pipeline options");
   }
-  YamlSection expect = top.Child("expect");
-  for (const std::string& key : ExpectKeys()) {
-    if (expect.Has(key)) {
-      double v = 0;
-      expect.GetNonNegative(key, &v);
-      s.expect[key] = v;
-    }
-  }
-  expect.Finish();
+  s.expect = top.Take("expect");
+  if (s.expect && !s.expect.IsNull() && !s.expect.IsMap()) top.Fail("expect", "expected a map of metric bounds");
   top.Finish();
   return s;
 }
@@ -357,13 +350,6 @@ int ResumeWaypoint(const TrajectorySpec& t, const KidnapSpec& k) {
 
 const std::vector<std::string>& BuiltinClasses() {
   static const std::vector<std::string> k = {"door", "window", "board", "table", "chair"};
-  return k;
-}
-
-const std::vector<std::string>& ExpectKeys() {
-  static const std::vector<std::string> k = {
-      "position_error_mean_m", "position_error_p95_m",      "position_error_rmse_m",
-      "orientation_error_mean_rad", "convergence_time_s",   "seeds"};
   return k;
 }
 

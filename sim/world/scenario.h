@@ -159,7 +159,7 @@ struct Scenario {
   TrajectorySpec trajectory;
   SensorSpecs sensors;
   YAML::Node localization;  // validated by the harness against the pipeline's options
-  std::map<std::string, double> expect;
+  YAML::Node expect;  // regression bounds: validated by the harness against its metrics table
   std::shared_ptr<const std::set<std::string>> overridden;
 };
 
@@ -169,9 +169,6 @@ int ResumeWaypoint(const TrajectorySpec& trajectory, const KidnapSpec& kidnap);
 // The built-in object classes; a scenario may use any other name too.
 const std::vector<std::string>& BuiltinClasses();
 
-// Keys the `expect:` block may bound: "<metric>_max" style names are listed in
-// docs/scenario-format.md.
-const std::vector<std::string>& ExpectKeys();
 
 // Loads and validates. overrides are "key.path=value" strings (--set). Throws
 // InputError naming file, line and key.
