@@ -7,6 +7,7 @@ add_library(semloc_localization
   laser/laser_mcl.cc
   laser/mode_verifier.cc
   laser/grid_mapping.cc
+  laser/relocalizer.cc
   mcl/particle_cloud.cc
   mcl/particles.cc
   mcl/semantic_mcl.cc

@@ -1,23 +1,35 @@
 #include "localization/pipeline.h"
 
+#include <stdexcept>
 #include <unordered_map>
 
 namespace semloc {
 
+Pipeline::Pipeline(const OccupancyGrid& grid, const PipelineOptions& options)
+    : options_(options), ransac_rng_(options.filter.seed, "ransac") {
+  if (options_.method != LocalizationMethod::kLaser) throw std::invalid_argument("Pipeline: a grid needs method kLaser");
+  StartLaser(grid);
+}
+
+void Pipeline::StartLaser(const OccupancyGrid& grid) {
+  laser_mcl_ = std::make_unique<LaserMcl>(grid, options_.filter, options_.laser);
+  if (options_.laser_verifier.enabled) verifier_ = std::make_unique<ModeVerifier>(*laser_mcl_, options_.laser_verifier);
+  if (options_.relocalizer_predictor) {  // a prior needs no start-up round
+    relocalizer_ = std::make_unique<Relocalizer>(options_.relocalizer_predictor, options_.relocalizer,
+                                                 /*start_round=*/options_.global_init);
+  }
+  if (options_.global_init) {
+    laser_mcl_->InitializeUniform();
+  } else {
+    laser_mcl_->InitializeAround(options_.prior_x, options_.prior_y, options_.prior_theta, options_.prior_sigma_xy,
+                                 options_.prior_sigma_theta);
+  }
+}
+
 Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
     : options_(options), ransac_rng_(options.filter.seed, "ransac") {
   if (options_.method == LocalizationMethod::kLaser) {
-    const OccupancyGrid grid = RasterizeFloorPlan(map, options_.laser_grid_resolution_m, options_.laser_height_m);
-    laser_mcl_ = std::make_unique<LaserMcl>(grid, options_.filter, options_.laser);
-    if (options_.laser_verifier.enabled) verifier_ = std::make_unique<ModeVerifier>(*laser_mcl_, options_.laser_verifier);
-    scan_fit_ = AugmentedMcl(options_.relocalizer.alpha_slow, options_.relocalizer.alpha_fast);
-    relocalized_once_ = !options_.global_init;  // a prior needs no start-up relocalization
-    if (options_.global_init) {
-      laser_mcl_->InitializeUniform();
-    } else {
-      laser_mcl_->InitializeAround(options_.prior_x, options_.prior_y, options_.prior_theta, options_.prior_sigma_xy,
-                                   options_.prior_sigma_theta);
-    }
+    StartLaser(RasterizeFloorPlan(map, options_.laser_grid_resolution_m, options_.laser_height_m));
     return;
   }
   mcl_.emplace(map, options_.filter, options_.semantic);
@@ -98,40 +110,28 @@ FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
         ScopedStageTimer timer(&times_, "laser_verify");
         if (verifier_->Observe(*frame.scan, *last_odom_, laser_mcl_.get())) last_pose_.reset();
       }
-      if (options_.relocalizer.guess) {
-        recent_scans_.push_back(*frame.scan);
-        while (static_cast<int>(recent_scans_.size()) > options_.relocalizer.scans) recent_scans_.pop_front();
-        scan_fit_.Observe(laser_mcl_->mean_beam_likelihood());
-        MaybeRelocalize(&est);
+      if (relocalizer_ && last_odom_) {
+        std::optional<Relocalizer::Round> round;
+        {
+          ScopedStageTimer timer(&times_, "laser_relocalize");
+          round = relocalizer_->Observe(*frame.scan, *last_odom_, laser_mcl_->mean_beam_likelihood());
+        }
+        if (round) {
+          if (!round->modes.empty()) {
+            const RelocalizerOptions& r = options_.relocalizer;
+            laser_mcl_->InitializeAround(round->modes, r.radius_m, r.half_angle_rad, round->first ? 1.0 : r.lost_fraction);
+            last_pose_.reset();  // the new guess may be the heavier mode: no hysteresis against it
+            if (verifier_) verifier_->Reset();
+            est.relocalized = true;
+          }
+          last_round_ = std::move(round);
+        }
       }
     }
   }
   est.pose = last_pose_ ? laser_mcl_->EstimateNear(*last_pose_) : laser_mcl_->Estimate();
   last_pose_ = est.pose;
   return est;
-}
-
-void Pipeline::MaybeRelocalize(FrameEstimate* est) {
-  const RelocalizerOptions& r = options_.relocalizer;
-  ++scans_since_relocalization_;
-  if (static_cast<int>(recent_scans_.size()) < r.scans) return;
-  const bool start = !relocalized_once_;
-  const bool lost = relocalized_once_ && scans_since_relocalization_ > r.cooldown_scans &&
-                    scan_fit_.InjectionProbability() > r.trigger;
-  if (!start && !lost) return;
-  ScopedStageTimer timer(&times_, "laser_relocalize");
-  std::vector<const LaserScan*> scans;
-  for (const LaserScan& s : recent_scans_) scans.push_back(&s);
-  relocalized_once_ = true;
-  scans_since_relocalization_ = 0;
-  const std::vector<PoseHypothesis> hypotheses = r.guess(scans);
-  if (!hypotheses.empty()) {
-    laser_mcl_->InitializeAround(hypotheses, r.radius_m, r.half_angle_rad, start ? 1.0 : r.lost_fraction);
-    last_pose_.reset();  // the new guess may be the heavier mode: no hysteresis against it
-    if (verifier_) verifier_->Reset();
-    scan_fit_.Reset();
-    est->relocalized = true;
-  }
 }
 
 FrameEstimate Pipeline::Process(const SensorFrame& frame) {

@@ -24,30 +24,12 @@
 #include "localization/frontend/spherical_ransac.h"
 #include "localization/laser/laser_mcl.h"
 #include "localization/laser/mode_verifier.h"
+#include "localization/laser/relocalizer.h"
 #include "localization/mcl/semantic_mcl.h"
 
 namespace semloc {
 
 enum class LocalizationMethod { kSemantic, kLaser };
-
-// Global relocalization for the laser method (seed 2): pose hypotheses (one guess, or
-// the weighted modes of a multi-modal one) from the newest scans, oldest first -- the
-// harness plugs Relocation-Net in, so this library never links torch. Called once at the start (global initialisation) and whenever the scans stop
-// fitting the map: AMCL's short- against long-term average of the per-beam likelihood,
-// w_fast < (1 - trigger) w_slow. At the start every particle is then seeded within
-// radius_m and +-half_angle_rad of the hypotheses (LaserMcl::InitializeAround); later
-// only lost_fraction of them, so that a wrong guess (or a false alarm) costs the filter
-// part of its particles, not the pose.
-struct RelocalizerOptions {
-  // Returns no hypothesis when it has no guess; the function itself empty: no relocalizer.
-  std::function<std::vector<PoseHypothesis>(const std::vector<const LaserScan*>&)> guess;
-  int scans = 3;
-  double radius_m = 2.0, half_angle_rad = 0.5;
-  double trigger = 0.5;
-  double alpha_slow = 0.05, alpha_fast = 0.5;
-  int cooldown_scans = 30;  // no second relocalization sooner
-  double lost_fraction = 0.5;
-};
 
 struct PipelineOptions {
   LocalizationMethod method = LocalizationMethod::kSemantic;
@@ -65,6 +47,9 @@ struct PipelineOptions {
   ModeVerifierOptions laser_verifier;  // kLaser: off unless enabled
   double laser_height_m = 0.3;         // kLaser: the scan plane the floor plan is cut at
   double laser_grid_resolution_m = 0.05;  // kLaser: cells of the rasterised floor plan
+  // kLaser: global relocalization (localization/laser/relocalizer.h); none without a
+  // predictor. The harness plugs Relocation-Net in, so this library never links torch.
+  Relocalizer::Predictor relocalizer_predictor;
   RelocalizerOptions relocalizer;
   TrackerOptions tracker;
   RansacOptions ransac;
@@ -83,23 +68,27 @@ struct FrameEstimate {
 class Pipeline {
  public:
   Pipeline(const FloorPlan& map, const PipelineOptions& options);
+  // kLaser on a given occupancy grid (instead of the map rasterised at laser_height_m).
+  Pipeline(const OccupancyGrid& grid, const PipelineOptions& options);
   FrameEstimate Process(const SensorFrame& frame);
   LocalizationMethod method() const { return options_.method; }
   const StageTimes& times() const { return times_; }
+  // kLaser: the filter (nullptr for kSemantic).
+  const LaserMcl* laser_filter() const { return laser_mcl_.get(); }
+  // kLaser with a relocalizer: the round of queries finished last.
+  const std::optional<Relocalizer::Round>& last_relocalization() const { return last_round_; }
 
  private:
   std::vector<std::optional<Eigen::Vector2d>> FeatureVelocities(const CameraFrame& cam, double dt, FrameEstimate* est);
   FrameEstimate ProcessLaser(const SensorFrame& frame);
+  void StartLaser(const OccupancyGrid& grid);
 
   PipelineOptions options_;
   std::optional<SemanticMcl> mcl_;  // kSemantic
   std::unique_ptr<LaserMcl> laser_mcl_;  // kLaser
   std::unique_ptr<ModeVerifier> verifier_;  // kLaser, when laser_verifier.enabled
-  void MaybeRelocalize(FrameEstimate* est);
-  std::deque<LaserScan> recent_scans_;  // for the relocalizer
-  AugmentedMcl scan_fit_{0.05, 0.5};    // kidnap detector: slow / fast beam-likelihood averages
-  bool relocalized_once_ = false;
-  int scans_since_relocalization_ = 0;
+  std::unique_ptr<Relocalizer> relocalizer_;  // kLaser, with a predictor
+  std::optional<Relocalizer::Round> last_round_;
   std::optional<PoseEstimate> last_pose_;  // reported last (the filters' EstimateNear)
   std::optional<BoxTracker> tracker_;
   std::unique_ptr<ImageFeatureTracker> image_tracker_;

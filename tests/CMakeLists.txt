@@ -34,9 +34,10 @@ semloc_test(localization LIBRARIES semloc_localization semloc_sim SOURCES
   localization/mcl_index_test.cc
   localization/mode_verifier_test.cc
   localization/particle_cloud_test.cc
+  localization/relocalizer_test.cc
   localization/semantic_mcl_test.cc
   localization/spherical_ransac_test.cc)
-semloc_test(reloc LIBRARIES semloc_harness semloc_reloc SOURCES
+semloc_test(reloc LIBRARIES semloc_harness semloc_reloc nlohmann_json::nlohmann_json SOURCES
   reloc/reloc_test.cc)
 # The harness's commands run the semloc binary itself.
 semloc_test(bench LIBRARIES semloc_harness ZLIB::ZLIB SOURCES

@@ -1,5 +1,7 @@
 #include "bench/harness/options.h"
 
+#include <algorithm>
+#include <cmath>
 #include <initializer_list>
 #include <memory>
 #include <string>
@@ -11,6 +13,20 @@
 #include "sim/world/yaml_section.h"
 
 namespace semloc::harness {
+
+Relocalizer::Predictor RelocationNetPredictor(const RelocationNet& net) {
+  return [&net](const std::vector<const LaserScan*>& scans) {
+    double rotation = 0;
+    const std::vector<float> image = LaserImage(scans, net.image_options(), &rotation);
+    return net.Predict(image, rotation);
+  };
+}
+
+Relocalizer::Predictor RelocationNetPredictor(std::shared_ptr<const RelocationNet> net) {
+  return [net, predict = RelocationNetPredictor(*net)](const std::vector<const LaserScan*>& scans) {
+    return predict(scans);
+  };
+}
 
 PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   PipelineOptions o;
@@ -74,10 +90,13 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   lm.Finish();
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");
-  double min_mode_weight = 0.05;  // mixture models: the modes given particles
-  rl.GetProbability("min_mode_weight", &min_mode_weight);
+  RelocalizerOptions& reloc = o.relocalizer;
+  rl.GetProbability("min_mode_weight", &reloc.min_mode_weight);
+  rl.Get("queries", &reloc.queries, 1);
+  double query_interval_s = 1.0;
+  rl.Get("query_interval", &query_interval_s, 0.0);
   if (rl.Has("model")) {
-    if (o.method != LocalizationMethod::kLaser) rl.Fail("model", "relocalization needs method: laser");
+    if (!laser) rl.Fail("model", "relocalization needs method: laser");
     std::string model;
     rl.Get("model", &model);
     std::shared_ptr<const RelocationNet> net;
@@ -90,25 +109,24 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
     for (size_t i = 0; i < net->scenes().size(); ++i)
       if (net->scenes()[i].name == s.name) scene = static_cast<int>(i);
     if (scene < 0) rl.Fail("model", "the model was not trained on scene '" + s.name + "'");
-    o.relocalizer.scans = ScansForChannels(net->image_options().channels);
-    // A guess in another scene is no guess.
-    o.relocalizer.guess = [net, scene, min_mode_weight](const std::vector<const LaserScan*>& scans) {
-      double rotation = 0;
-      const std::vector<float> image = LaserImage(scans, net->image_options(), &rotation);
-      const RelocPrediction p = net->Predict(image, rotation);
-      if (p.scene != scene) return std::vector<PoseHypothesis>();
-      return SeedingModes(p, min_mode_weight);
-    };
+    reloc.scene = scene;
+    reloc.scans = ScansForChannels(net->image_options().channels);
+    reloc.query_every_scans = std::max(1, static_cast<int>(std::lround(query_interval_s * s.sensors.laser.rate_hz)));
+    o.relocalizer_predictor = RelocationNetPredictor(net);
   } else {
     rl.Take("model");
   }
-  rl.Get("radius", &o.relocalizer.radius_m, 0.0);
-  rl.Get("half_angle", &o.relocalizer.half_angle_rad, 0.0);
-  rl.GetProbability("trigger", &o.relocalizer.trigger);
-  rl.Get("cooldown_scans", &o.relocalizer.cooldown_scans, 0);
-  rl.GetProbability("lost_fraction", &o.relocalizer.lost_fraction);
+  rl.Get("radius", &reloc.radius_m, 0.0);
+  rl.Get("half_angle", &reloc.half_angle_rad, 0.0);
+  rl.GetProbability("trigger", &reloc.trigger);
+  rl.Get("cooldown_scans", &reloc.cooldown_scans, 0);
+  rl.GetProbability("lost_fraction", &reloc.lost_fraction);
+  if (std::string error; !reloc.IsValid(&error)) {
+    rl.Fail(error.find("lost_fraction") != std::string::npos ? "lost_fraction" : "model", error);
+  }
   rl.Finish();
   l.Get("particles", &o.filter.particles, 1);
+  l.Get("initial_particles", &o.filter.initial_particles, 0);
   l.Get("threads", &o.filter.threads, 1);
   l.Get("feature_points", &o.feature_points);
   if (laser && o.feature_points) l.Fail("feature_points", "not with method: laser");
@@ -190,10 +208,10 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   a.GetProbability("alpha_fast", &o.filter.alpha_fast);
   a.Finish();
   // Each struct's own IsValid, reported at the key that set the violated field.
-  auto key_of = [](const std::string& error, std::initializer_list<std::pair<const char*, const char*>> fields,
+  auto key_of = [](const std::string& violated, std::initializer_list<std::pair<const char*, const char*>> fields,
                    const char* fallback) {
     for (const auto& [field, key] : fields)
-      if (error.find(field) != std::string::npos) return std::string(key);
+      if (violated.find(field) != std::string::npos) return std::string(key);
     return std::string(fallback);
   };
   std::string error;

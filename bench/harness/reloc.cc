@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 
 #include <Eigen/Geometry>
 
@@ -19,6 +20,7 @@
 #include "core/rng.h"
 #include "localization/laser/laser_mcl.h"
 #include "localization/laser/mode_verifier.h"
+#include "localization/pipeline.h"
 #include "localization/reloc/relocation_net.h"
 #include "sim/sensors/laser_model.h"
 #include "sim/sensors/odometry_model.h"
@@ -44,12 +46,9 @@ struct Scene {
   std::unique_ptr<LikelihoodField> field;
   SceneBounds bounds;
   std::vector<int> cells;  // free cells with kSampleClearanceM clearance
-  // The scenario's localization settings, as semloc run reads them: the filter
-  // (odometry noise, resampling, augmented MCL's rates, threads, modes), the laser model
-  // (beams, likelihood field) and localization.laser.verify.
-  FilterOptions filter;
-  LaserMclOptions laser;
-  ModeVerifierOptions verifier;
+  // The scenario's localization settings, as semloc run reads them (the filter, the
+  // laser model, localization.laser.verify): every trial runs this pipeline.
+  PipelineOptions pipeline;
 };
 
 std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& files,
@@ -63,9 +62,8 @@ std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& f
       throw InputError(f, 0, "relocation needs a laser (sensors.laser)");
     }
     const PipelineOptions pipeline = ReadPipelineOptions(s->scenario);
-    s->filter = pipeline.filter;
-    s->laser = pipeline.laser;
-    s->verifier = pipeline.laser_verifier;
+    s->pipeline = pipeline;
+    if (s->pipeline.method != LocalizationMethod::kLaser) throw InputError(f, 0, "relocation needs localization.method: laser");
     s->grid = RasterizeFloorPlan(s->scenario.world, pipeline.laser_grid_resolution_m, pipeline.laser_height_m);
     s->world = std::make_unique<sim::CollisionWorld>(s->scenario.world);
     LikelihoodFieldOptions lf;
@@ -296,40 +294,6 @@ double TruthAdvantage(const LaserMcl& mcl, const std::vector<LaserScan>& scans,
          BestFitNear(mcl, beams, truth, start, Eigen::Vector3d(end.x, end.y, end.theta));
 }
 
-// Runs one filter over a trial's scans; the filter starts at scan `start` (already
-// initialised by the caller) and, when it holds more than `keep` particles, keeps `keep`
-// of them after its first scan. Success: within 0.5 m and 10 degrees for the last second.
-// A verifier, when given, checks the cloud's modes after every scan (ModeVerifier).
-TrialOutcome RunFilter(LaserMcl* mcl, ModeVerifier* verifier, const std::vector<LaserScan>& scans,
-                       const std::vector<OdomSample>& odom, const std::vector<Eigen::Vector3d>& truth, size_t start,
-                       double rate_hz, int keep) {
-  TrialOutcome out;
-  const size_t hold = static_cast<size_t>(std::ceil(rate_hz));
-  std::vector<char> ok(scans.size(), 0);
-  for (size_t k = start; k < scans.size(); ++k) {
-    if (k > start) mcl->PredictOdometry(odom[k - 1], odom[k]);
-    mcl->Update(scans[k]);
-    if (mcl->size() > keep) {
-      mcl->ResampleTo(keep);
-    } else {
-      mcl->ResampleIfNeeded();
-    }
-    if (verifier) verifier->Observe(scans[k], odom[k], mcl);
-    ok[k] = Within(mcl->Estimate(), truth[k]);
-  }
-  size_t first_good = scans.size();
-  for (size_t k = scans.size(); k-- > start && ok[k];) first_good = k;
-  out.success = scans.size() - first_good >= hold;
-  out.last = mcl->Estimate();
-  if (first_good < scans.size()) out.converged_s = first_good / rate_hz;
-  if (!out.success) {
-    out.ended_within = ok.back();
-    if (!out.ended_within) out.truth_advantage = TruthAdvantage(*mcl, scans, truth, start, out.last);
-  }
-  return out;
-}
-
-
 struct TrialInput {
   const std::vector<LaserScan>& scans;
   const std::vector<OdomSample>& odom;
@@ -337,9 +301,38 @@ struct TrialInput {
   double rate_hz;
 };
 
+// Runs the laser pipeline (the one `semloc run` runs) over a trial's scans from scan
+// `start`. Success: within 0.5 m and 10 degrees for the last second.
+TrialOutcome RunTrial(Pipeline* pipeline, const TrialInput& in, size_t start) {
+  TrialOutcome out;
+  const size_t n = in.scans.size();
+  const size_t hold = static_cast<size_t>(std::ceil(in.rate_hz));
+  std::vector<char> ok(n, 0);
+  for (size_t k = start; k < n; ++k) {
+    SensorFrame frame;
+    frame.index = static_cast<int64_t>(k);
+    frame.t = k / in.rate_hz;
+    frame.odom = {in.odom[k]};
+    frame.scan = in.scans[k];
+    out.last = pipeline->Process(frame).pose;
+    ok[k] = Within(out.last, in.truth[k]);
+  }
+  size_t first_good = n;
+  for (size_t k = n; k-- > start && ok[k];) first_good = k;
+  out.success = n - first_good >= hold;
+  if (first_good < n) out.converged_s = first_good / in.rate_hz;
+  if (!out.success) {
+    out.ended_within = ok.back();
+    if (!out.ended_within) {
+      out.truth_advantage = TruthAdvantage(*pipeline->laser_filter(), in.scans, in.truth, start, out.last);
+    }
+  }
+  return out;
+}
+
 struct MethodSettings {
   int particles;
-  int initial_particles;  // at the first scan (>= particles)
+  int initial_particles;  // at the first scan after each initialisation (0: particles)
   double radius_m, half_angle_rad;
   double min_mode_weight;
   int queries;  // CNN queries, 1 s apart
@@ -357,90 +350,87 @@ struct CnnStats {
   int modes_seeded = 0;
 };
 
-// One trial of one method; the filter sees the scans, odometry and nothing else (truth
-// only scores it).
+// One trial of one method; the pipeline sees the scans, odometry and nothing else
+// (truth only scores it).
 TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialInput& in, const RelocationNet& net,
                        const MethodSettings& ms, const std::string& stream, CnnStats* cnn) {
-  FilterOptions f = sc.filter;
-  f.particles = std::max(ms.particles, ms.initial_particles);
-  f.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
+  PipelineOptions o = sc.pipeline;
+  o.filter.particles = ms.particles;
+  o.filter.initial_particles = ms.initial_particles;
+  o.filter.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
   // The protocol's methods differ in augmented MCL only: the scenario's rates
   // (localization.augmented, default 0.001 / 0.1) for that method, none for the others.
-  if (m != kAugmented) f.alpha_slow = f.alpha_fast = 0;
-  LaserMcl mcl(sc.grid, f, sc.laser);
-  std::optional<ModeVerifier> verifier;
-  if (sc.verifier.enabled) verifier.emplace(mcl, sc.verifier);
-  ModeVerifier* v = verifier ? &*verifier : nullptr;
-  const LaserImageOptions& image = net.image_options();
-  const size_t need = static_cast<size_t>(ScansForChannels(image.channels));
-  if (m == kReloNet) {
-    // The CNN is asked at `queries` scans 1 s apart, the first as soon as it has its
-    // scans; the filter starts at the last of them, in the scene the queries favour
-    // together (FusedScene), seeded around the modes of every query of that scene carried
-    // to that scan by the odometry, each query's weights divided by their number. One
-    // query is the seed's protocol.
-    const size_t step = static_cast<size_t>(std::max(1L, std::lround(in.rate_hz)));
-    const size_t last = need - 1 + static_cast<size_t>(ms.queries - 1) * step;
-    if (last >= in.scans.size()) throw InputError("<command line>", 0, "--queries: more than the trial's scans hold");
-    std::vector<RelocPrediction> predictions;
-    for (int q = 0; q < ms.queries; ++q) {
-      const size_t end = need - 1 + static_cast<size_t>(q) * step;  // the query's newest scan
-      std::vector<const LaserScan*> ptr;
-      for (size_t i = end + 1 - need; i <= end; ++i) ptr.push_back(&in.scans[i]);
-      const auto t0 = std::chrono::steady_clock::now();
-      double rotation = 0;
-      const std::vector<float> input = LaserImage(ptr, image, &rotation);
-      predictions.push_back(net.Predict(input, rotation));
-      const RelocPrediction& p = predictions.back();
-      if (q > 0) continue;
-      cnn->inference_ms.push_back(1000 * Seconds(t0));
-      ++cnn->scene_total;
-      if (p.scene != scene_index) continue;
-      ++cnn->scene_right;
-      const Eigen::Vector3d& at = in.truth[end];
-      cnn->position_m.push_back(std::hypot(p.x - at.x(), p.y - at.y()));
-      cnn->heading_rad.push_back(std::abs(AngleDiff(p.theta, at.z())));
-    }
-    const int scene = FusedScene(predictions);
-    if (scene != scene_index) {  // the wrong map: a failed trial, and the method's own
-      TrialOutcome wrong;
-      wrong.wrong_scene = true;
-      return wrong;
-    }
-    ++cnn->seeded;
-    std::vector<PoseHypothesis> modes;
-    for (int q = 0; q < ms.queries; ++q) {
-      if (predictions[q].scene != scene) continue;  // its modes are places in another map
-      const size_t end = need - 1 + static_cast<size_t>(q) * step;
-      for (PoseHypothesis h : SeedingModes(predictions[q], ms.min_mode_weight)) {
-        h = ApplyOdometry(h, in.odom[end], in.odom[last]);
-        h.weight /= ms.queries;
-        modes.push_back(h);
-      }
-    }
-    const Eigen::Vector3d& at = in.truth[last];
-    auto covers = [&](const PoseHypothesis& h) {
-      return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m &&
-             std::abs(AngleDiff(h.theta, at.z())) <= ms.half_angle_rad;
-    };
-    cnn->strongest_covers += covers(modes[0]);
-    cnn->some_covers += std::any_of(modes.begin(), modes.end(), covers);
-    cnn->some_covers_position += std::any_of(modes.begin(), modes.end(), [&](const PoseHypothesis& h) {
-      return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m;
-    });
-    cnn->modes_seeded += static_cast<int>(modes.size());
-    mcl.InitializeAround(modes, ms.radius_m, ms.half_angle_rad);
-    return RunFilter(&mcl, v, in.scans, in.odom, in.truth, last, in.rate_hz, ms.particles);
-  }
+  if (m != kAugmented) o.filter.alpha_slow = o.filter.alpha_fast = 0;
+  o.relocalizer_predictor = nullptr;
+  o.global_init = true;
+  const size_t need = static_cast<size_t>(ScansForChannels(net.image_options().channels));
   if (m == kOracle) {
     // What the particle filter makes of a perfect prediction: seeded the same way around
-    // the true pose.
+    // the true pose, at the scan a first query would have.
     const Eigen::Vector3d& at = in.truth[need - 1];
-    mcl.InitializeAround(at.x(), at.y(), at.z(), ms.radius_m, ms.half_angle_rad);
-    return RunFilter(&mcl, v, in.scans, in.odom, in.truth, need - 1, in.rate_hz, ms.particles);
+    o.global_init = false;
+    o.prior_x = at.x(), o.prior_y = at.y(), o.prior_theta = at.z();
+    o.prior_sigma_xy = ms.radius_m, o.prior_sigma_theta = ms.half_angle_rad;
+    Pipeline pipeline(sc.grid, o);
+    return RunTrial(&pipeline, in, need - 1);
   }
-  mcl.InitializeUniform();
-  return RunFilter(&mcl, v, in.scans, in.odom, in.truth, 0, in.rate_hz, ms.particles);
+  if (m != kReloNet) {
+    Pipeline pipeline(sc.grid, o);
+    return RunTrial(&pipeline, in, 0);
+  }
+  // Relo-Net: the pipeline's relocalizer asks the CNN at `queries` scans 1 s apart;
+  // one round per trial (the kidnap is the trial's start).
+  RelocalizerOptions& r = o.relocalizer;
+  r.scans = static_cast<int>(need);
+  r.queries = ms.queries;
+  r.query_every_scans = std::max(1, static_cast<int>(std::lround(in.rate_hz)));
+  r.scene = scene_index;
+  r.min_mode_weight = ms.min_mode_weight;
+  r.radius_m = ms.radius_m, r.half_angle_rad = ms.half_angle_rad;
+  r.trigger = 1;  // w_fast < 0 never holds: no second round within a trial
+  const size_t last = need - 1 + static_cast<size_t>(ms.queries - 1) * r.query_every_scans;
+  if (last >= in.scans.size()) throw InputError("<command line>", 0, "--queries: more than the trial's scans hold");
+  std::vector<double> inference_ms;
+  const Relocalizer::Predictor cnn_predictor = RelocationNetPredictor(net);
+  o.relocalizer_predictor = [&](const std::vector<const LaserScan*>& scans) {
+    const auto t0 = std::chrono::steady_clock::now();
+    RelocPrediction p = cnn_predictor(scans);
+    inference_ms.push_back(1000 * Seconds(t0));
+    return p;
+  };
+  Pipeline pipeline(sc.grid, o);
+  TrialOutcome out = RunTrial(&pipeline, in, 0);
+  const std::optional<Relocalizer::Round>& round = pipeline.last_relocalization();
+  if (!round) throw std::logic_error("RunMethod: the trial ended before its relocalization round");
+  // The CNN alone at the first query.
+  const RelocPrediction& first = round->predictions.front();
+  cnn->inference_ms.push_back(inference_ms.front());
+  ++cnn->scene_total;
+  if (first.scene == scene_index) {
+    ++cnn->scene_right;
+    const Eigen::Vector3d& at = in.truth[round->query_scans.front()];
+    cnn->position_m.push_back(std::hypot(first.x - at.x(), first.y - at.y()));
+    cnn->heading_rad.push_back(std::abs(AngleDiff(first.theta, at.z())));
+  }
+  if (!round->in_map) {  // the wrong map: a failed trial, and the method's own
+    TrialOutcome wrong;
+    wrong.wrong_scene = true;
+    return wrong;
+  }
+  ++cnn->seeded;
+  const std::vector<PoseHypothesis>& modes = round->modes;
+  const Eigen::Vector3d& at = in.truth[round->query_scans.back()];
+  auto covers = [&](const PoseHypothesis& h) {
+    return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m &&
+           std::abs(AngleDiff(h.theta, at.z())) <= ms.half_angle_rad;
+  };
+  cnn->strongest_covers += covers(modes[0]);
+  cnn->some_covers += std::any_of(modes.begin(), modes.end(), covers);
+  cnn->some_covers_position += std::any_of(modes.begin(), modes.end(), [&](const PoseHypothesis& h) {
+    return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m;
+  });
+  cnn->modes_seeded += static_cast<int>(modes.size());
+  return out;
 }
 
 // A failed trial by what its scans say: [0] late, [1] at a look-alike, [2] ruled out.
@@ -464,9 +454,9 @@ void AppendFailures(std::string* t, const std::vector<std::array<int, 3>>& faile
 
 // The verifier, when the scene's scenario enables it.
 void AppendVerifier(std::string* t, const Scene& sc) {
-  if (!sc.verifier.enabled) return;
+  if (!sc.pipeline.laser_verifier.enabled) return;
   AppendF(t, "Every filter's modes are verified by scan matching in a sigma_hit %.2f m field (localization.laser.verify, "
-             "ModeVerifier).\n\n", sc.verifier.sigma_hit_m);
+             "ModeVerifier).\n\n", sc.pipeline.laser_verifier.sigma_hit_m);
 }
 
 // The options beyond the seed's protocol, when they are used.
@@ -581,7 +571,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
           a.model.c_str(), image.channels, net.modes());
   AppendProtocol(&t, a.queries, a.particles, a.initial_particles);
   CnnStats cnn;
-  const MethodSettings settings{a.particles, std::max(a.particles, a.initial_particles), a.seed_radius_m,
+  const MethodSettings settings{a.particles, a.initial_particles, a.seed_radius_m,
                                 a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
   for (size_t si = 0; si < scenes.size(); ++si) {
     const Scene& sc = *scenes[si];
@@ -703,7 +693,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
   AppendProtocol(&t, a.queries, a.particles, a.initial_particles);
   AppendVerifier(&t, sc);
   CnnStats cnn;
-  const MethodSettings settings{a.particles, std::max(a.particles, a.initial_particles), a.seed_radius_m,
+  const MethodSettings settings{a.particles, a.initial_particles, a.seed_radius_m,
                                 a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
   std::vector<int> success(kMethods, 0);
   std::vector<std::vector<double>> converged(kMethods);

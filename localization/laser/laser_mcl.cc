@@ -118,6 +118,7 @@ void LaserMcl::InitializeAround(const std::vector<PoseHypothesis>& hypotheses, d
   double total = 0;
   for (const PoseHypothesis& h : hypotheses) cdf.push_back(total += std::max(0.0, h.weight));
   if (!(total > 0)) throw std::invalid_argument("LaserMcl::InitializeAround: weights sum to zero");
+  if (fraction >= 1) cloud_.Resize(cloud_.initial_size());  // every particle: a fresh cloud
   Rng& rng = *cloud_.rng();
   for (int i = 0; i < size(); ++i) {
     if (fraction < 1 && !(rng.Uniform() < fraction)) continue;  // this particle stays

@@ -61,7 +61,8 @@ class LaserMcl {
 
   void InitializeUniform();
   // Uniform within radius_m and +-half_angle_rad of (x, y, theta); with fraction < 1,
-  // only that share of the particles (drawn at random) moves there. Weights uniform.
+  // only that share of the particles (drawn at random) moves there. Weights uniform. With
+  // fraction 1 the cloud is a fresh one (filter.initial_particles).
   void InitializeAround(double x, double y, double theta, double radius_m, double half_angle_rad,
                         double fraction = 1.0);
   // The same around several hypotheses: each moved particle goes to hypothesis k with

@@ -14,6 +14,7 @@ bool FilterOptions::IsValid(std::string* error) const {
     return false;
   };
   if (particles < 1) return fail("particles >= 1");
+  if (initial_particles < 0) return fail("initial_particles >= 0");
   if (!(resample_ess_fraction >= 0) || !std::isfinite(resample_ess_fraction)) return fail("resample_ess_fraction >= 0");
   for (const double a : {odometry.alpha1, odometry.alpha2, odometry.alpha3, odometry.alpha4})
     if (!(a >= 0) || !std::isfinite(a)) return fail("odometry.alpha1..alpha4 >= 0");
@@ -41,7 +42,10 @@ ParticleCloud::ParticleCloud(const FilterOptions& options, bool velocity, const 
       velocity_(velocity),
       rng_(options.seed, stream),
       augmented_(options.alpha_slow, options.alpha_fast) {
-  const int n = options.particles;
+  Resize(options.particles);
+}
+
+void ParticleCloud::Resize(int n) {
   x.resize(n), y.resize(n), theta.resize(n), w.assign(n, 1.0 / n);
   if (velocity_) vx.resize(n), vy.resize(n);
 }
@@ -52,6 +56,7 @@ void ParticleCloud::ResetWeights() {
 }
 
 void ParticleCloud::Initialize(const StateSampler& sample) {
+  Resize(std::max(options_.particles, options_.initial_particles));
   for (int i = 0; i < size(); ++i) sample(i);
   ResetWeights();
 }
@@ -84,6 +89,10 @@ void ParticleCloud::AddLogWeights(const std::vector<double>& ll, double mean_lik
 }
 
 bool ParticleCloud::ResampleIfNeeded(const StateSampler& random_state) {
+  if (size() > options_.particles) {
+    ResampleTo(options_.particles);
+    return true;
+  }
   if (EffectiveSampleSize() >= options_.resample_ess_fraction * size()) return false;
   const double inject = augmented_.InjectionProbability();
   ResampleTo(size());

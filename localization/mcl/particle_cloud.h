@@ -18,6 +18,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -33,6 +34,11 @@ namespace semloc {
 // AMCL's (resampling, odometry noise, augmented MCL's rates) where it has one.
 struct FilterOptions {
   int particles = 2000;
+  // The first measurement after every (re-)initialisation of all particles is taken with
+  // this many, then `particles` of them are kept (ResampleIfNeeded); 0: `particles`.
+  // A large first cloud covers a global or multi-modal prior densely at the cost of
+  // one large update.
+  int initial_particles = 0;
   double resample_ess_fraction = 0.5;  // resample when ESS < this * particles; > 1: every update
   OdometryNoise odometry;              // Probabilistic Robotics Table 5.6
   // Augmented MCL's short- and long-term likelihood averages; alpha_fast = 0: no injection.
@@ -61,18 +67,26 @@ class ParticleCloud {
   // stream (Rng(options.seed, stream)).
   ParticleCloud(const FilterOptions& options, bool velocity, const std::string& stream);
 
-  // Every particle from `sample`, uniform weights, augmented MCL's averages reset.
+  // The cloud resized to initial_particles (particles when 0), every particle from
+  // `sample`, uniform weights, augmented MCL's averages reset.
   void Initialize(const StateSampler& sample);
   // Weights uniform and augmented MCL reset, the states as the caller left them.
   void ResetWeights();
+  // n particles (new ones' states unspecified until the caller samples them), weights
+  // uniform.
+  void Resize(int n);
+  // The size a full (re-)initialisation gives: max(particles, initial_particles).
+  int initial_size() const { return std::max(options_.particles, options_.initial_particles); }
   // w_i *= exp(log_likelihood_i - max), then normalised (uniform when every weight
   // vanishes); mean_likelihood feeds augmented MCL.
   void MultiplyWeights(const std::vector<double>& log_likelihood, double mean_likelihood);
   // w_i = normalised exp(log w_i + log_likelihood_i) (max-shifted; uniform when all are
   // -inf), the same product in log space; mean_likelihood feeds augmented MCL.
   void AddLogWeights(const std::vector<double>& log_likelihood, double mean_likelihood);
-  // The resampling policy: systematic when ESS < resample_ess_fraction * N, then
-  // augmented MCL's injection of states from `random_state`. True when it resampled.
+  // The resampling policy: a cloud larger than `particles` (the first update after
+  // Initialize with initial_particles) keeps `particles` of them; otherwise systematic
+  // when ESS < resample_ess_fraction * N, then augmented MCL's injection of states from
+  // `random_state`. True when it resampled.
   bool ResampleIfNeeded(const StateSampler& random_state);
   // Systematic resampling to n particles whatever the ESS (a filter can take its first
   // measurement with many particles and keep n).

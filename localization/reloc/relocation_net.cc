@@ -96,37 +96,6 @@ torch::Tensor ModesLoss(const Modes& m, const torch::Tensor& pose, double beta, 
 
 }  // namespace
 
-std::vector<PoseHypothesis> SeedingModes(const RelocPrediction& p, double min_weight) {
-  std::vector<PoseHypothesis> out;
-  double total = 0;
-  for (size_t k = 0; k < p.modes.size(); ++k) {
-    if (k > 0 && p.modes[k].weight < min_weight) continue;
-    out.push_back(p.modes[k]);
-    total += p.modes[k].weight;
-  }
-  if (out.empty()) return {PoseHypothesis{p.x, p.y, p.theta, 1.0}};
-  for (PoseHypothesis& h : out) h.weight = total > 0 ? h.weight / total : 1.0 / out.size();
-  return out;
-}
-
-int FusedScene(const std::vector<RelocPrediction>& predictions) {
-  const auto log_p = [&](int scene) {
-    double sum = 0;
-    for (const RelocPrediction& p : predictions) {
-      const double q = scene < static_cast<int>(p.scene_probabilities.size()) ? p.scene_probabilities[scene] : 0.0;
-      sum += std::log(std::max(q, 1e-300));
-    }
-    return sum;
-  };
-  int best = predictions.at(0).scene;
-  double best_log_p = log_p(best);
-  for (const RelocPrediction& p : predictions) {
-    const double l = log_p(p.scene);
-    if (l > best_log_p) best = p.scene, best_log_p = l;
-  }
-  return best;
-}
-
 struct RelocationNet::Impl {
   LaserImageOptions image;
   std::vector<SceneBounds> scenes;

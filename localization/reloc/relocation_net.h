@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "localization/mcl/particles.h"
+#include "localization/laser/relocalizer.h"
 #include "localization/reloc/laser_image.h"
 
 namespace semloc {
@@ -44,21 +44,7 @@ struct RelocSample {
   int scene = 0;
 };
 
-struct RelocPrediction {
-  double x = 0, y = 0, theta = 0;  // the strongest mode
-  int scene = 0;                            // the most probable scene
-  std::vector<double> scene_probabilities;  // of every scene, in the model's order
-  std::vector<PoseHypothesis> modes;  // strongest first, weights summing to 1 (one for K = 1)
-};
-
-// The modes worth seeding a filter around: those of weight >= min_weight (the strongest
-// always), weights renormalised to sum to 1.
-std::vector<PoseHypothesis> SeedingModes(const RelocPrediction& p, double min_weight);
-
-// The scene that several predictions favour together: the largest sum of the logs of
-// their class probabilities, among the scenes some prediction classified (a prediction's
-// modes are places in its own scene). `predictions` must not be empty.
-int FusedScene(const std::vector<RelocPrediction>& predictions);
+// RelocPrediction, SeedingModes and FusedScene: localization/laser/relocalizer.h.
 
 struct RelocTrainOptions {
   int epochs = 10;

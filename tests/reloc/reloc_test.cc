@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -399,6 +401,20 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   const size_t at = m.find("\"relocalizations_s\": [");
   ASSERT_NE(at, std::string::npos);
   EXPECT_EQ(m.find_first_not_of(" \n", at + 22), m.find("0.", at + 22)) << m.substr(at, 80);  // first at t = 0
+  // The README's protocol live: three queries 1 s apart seed the filter at the third,
+  // through the same Relocalizer as reloc eval's trials.
+  run.overrides = {"duration=20", "localization.reloc.model=" + train.output, "localization.reloc.queries=3",
+                   "localization.laser.verify.enabled=true"};
+  run.output_dir = (dir / "run3").string();
+  ASSERT_EQ(harness::RunPipelineCommand(run), 0);
+  {
+    std::ifstream j(dir / "run3" / "metrics.json");
+    const nlohmann::json m3 = nlohmann::json::parse(j);
+    ASSERT_FALSE(m3.at("relocalizations_s").empty());
+    const double first = m3.at("relocalizations_s").at(0).get<double>();
+    EXPECT_GE(first, 2.0);  // after the first query's scans and two 1 s intervals
+    EXPECT_LT(first, 3.0);
+  }
   run.scenario = corridor;
   try {
     harness::RunPipelineCommand(run);
@@ -470,8 +486,12 @@ TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
     sim::Simulator simulator(s);
     Eigen::Vector3d truth = Eigen::Vector3d::Zero();
     if (relocalize) {
-      o.relocalizer.guess = [&truth](const std::vector<const LaserScan*>&) {
-        return std::vector<PoseHypothesis>{{truth.x() + 0.3, truth.y() - 0.2, truth.z() + 0.05, 1.0}};
+      o.relocalizer_predictor = [&truth](const std::vector<const LaserScan*>&) {
+        RelocPrediction p;
+        p.scene_probabilities = {1.0};
+        p.modes = {{truth.x() + 0.3, truth.y() - 0.2, truth.z() + 0.05, 1.0}};
+        p.x = p.modes[0].x, p.y = p.modes[0].y, p.theta = p.modes[0].theta;
+        return p;
       };
     }
     Pipeline pipeline(s.world, o);
