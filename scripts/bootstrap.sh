@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake ccache pkg-config
           libeigen3-dev libopencv-dev libbullet-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
           libtorch-dev zlib1g-dev
-          libgtest-dev libbenchmark-dev)
+          libgtest-dev libbenchmark-dev python3)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
