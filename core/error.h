@@ -24,4 +24,15 @@ class InputError : public std::runtime_error {
   int line_;
 };
 
+// Options structs validate themselves (`bool IsValid(std::string* error) const`, Ceres'
+// pattern); a class that takes one passes it through this, which throws
+// std::invalid_argument("Violated constraint: ...") when it is invalid, however the
+// struct was made. Readers of user input check IsValid first and report an InputError.
+template <class Options>
+const Options& CheckedOptions(const Options& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  return options;
+}
+
 }  // namespace semloc

@@ -1,12 +1,22 @@
 // Shared fixtures: a small, fully specified scenario text to edit per test.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <string>
 
 namespace semloc::testing {
+
+// `text` with the first `from` replaced by `to`; a test failure when `from` is absent
+// (the fixture changed under the test).
+inline std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
 
 // An empty directory of its own under the system temp dir: named with the process id,
 // since ctest runs tests in parallel processes.

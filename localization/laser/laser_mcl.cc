@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/angles.h"
+#include "core/error.h"
 
 namespace semloc {
 
@@ -70,19 +71,9 @@ bool LaserMclOptions::IsValid(std::string* error) const {
   return true;
 }
 
-namespace {
-
-const LaserMclOptions& Checked(const LaserMclOptions& o) {
-  std::string error;
-  if (!o.IsValid(&error)) throw std::invalid_argument(error);
-  return o;
-}
-
-}  // namespace
-
 LaserMcl::LaserMcl(const OccupancyGrid& grid, const FilterOptions& filter, const LaserMclOptions& options)
     : grid_(grid),
-      options_(Checked(options)),
+      options_(CheckedOptions(options)),
       field_(grid, options.field),
       cloud_(filter, /*velocity=*/false, "laser_mcl") {
   for (int i = 0; i < grid.width * grid.height; ++i)

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/error.h"
+
 namespace semloc {
 
 std::vector<PoseHypothesis> SeedingModes(const RelocPrediction& p, double min_weight) {
@@ -56,19 +58,9 @@ bool RelocalizerOptions::IsValid(std::string* error) const {
   return true;
 }
 
-namespace {
-
-const RelocalizerOptions& Checked(const RelocalizerOptions& o) {
-  std::string error;
-  if (!o.IsValid(&error)) throw std::invalid_argument(error);
-  return o;
-}
-
-}  // namespace
-
 Relocalizer::Relocalizer(Predictor predictor, const RelocalizerOptions& options, bool start_round)
     : predictor_(std::move(predictor)),
-      options_(Checked(options)),
+      options_(CheckedOptions(options)),
       fit_(options.alpha_slow, options.alpha_fast),
       in_round_(start_round),
       started_(!start_round) {

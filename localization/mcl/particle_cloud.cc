@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/angles.h"
+#include "core/error.h"
 
 namespace semloc {
 
@@ -27,18 +28,8 @@ bool FilterOptions::IsValid(std::string* error) const {
   return true;
 }
 
-namespace {
-
-const FilterOptions& Checked(const FilterOptions& o) {
-  std::string error;
-  if (!o.IsValid(&error)) throw std::invalid_argument(error);
-  return o;
-}
-
-}  // namespace
-
 ParticleCloud::ParticleCloud(const FilterOptions& options, bool velocity, const std::string& stream)
-    : options_(Checked(options)),
+    : options_(CheckedOptions(options)),
       velocity_(velocity),
       rng_(options.seed, stream),
       augmented_(options.alpha_slow, options.alpha_fast) {

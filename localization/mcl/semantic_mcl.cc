@@ -7,6 +7,7 @@
 
 #include "core/angles.h"
 #include "core/geometry2d.h"
+#include "core/error.h"
 
 namespace semloc {
 
@@ -25,18 +26,8 @@ bool SemanticMclOptions::IsValid(std::string* error) const {
   return true;
 }
 
-namespace {
-
-const SemanticMclOptions& Checked(const SemanticMclOptions& o) {
-  std::string error;
-  if (!o.IsValid(&error)) throw std::invalid_argument(error);
-  return o;
-}
-
-}  // namespace
-
 SemanticMcl::SemanticMcl(const FloorPlan& map, const FilterOptions& filter, const SemanticMclOptions& options)
-    : map_(map), options_(Checked(options)), cloud_(filter, /*velocity=*/true, "mcl") {
+    : map_(map), options_(CheckedOptions(options)), cloud_(filter, /*velocity=*/true, "mcl") {
   for (const MapObject& o : map_.objects) {
     auto it = std::find(class_names_.begin(), class_names_.end(), o.class_name);
     size_t c = it - class_names_.begin();

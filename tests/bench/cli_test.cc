@@ -14,12 +14,7 @@
 namespace semloc {
 namespace {
 
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  if (pos != std::string::npos) text.replace(pos, from.size(), to);
-  return text;
-}
+using testing::Replace;
 
 TEST(SimCommand, BadScenarioExitsTwoAndWritesNothing) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "semloc_bad_input_test";

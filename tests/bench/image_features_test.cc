@@ -21,12 +21,6 @@
 namespace semloc {
 namespace {
 
-void Replace(std::string* text, const std::string& from, const std::string& to) {
-  const size_t at = text->find(from);
-  ASSERT_NE(at, std::string::npos) << from;
-  text->replace(at, from.size(), to);
-}
-
 class ImageFeaturesTest : public ::testing::Test {
  protected:
   sim::Scenario classroom_ = sim::LoadScenario(std::string(SEMLOC_SOURCE_DIR) + "/scenarios/classroom.yaml");
@@ -139,8 +133,8 @@ TEST_F(ImageFeaturesTest, FeaturesInAWallObjectsBoxBelongToIt) {
 
 TEST(ImagePipeline, SameSeedSameEstimatesAndOptionsAreChecked) {
   std::string yaml = semloc::testing::RoomScenarioYaml();
-  Replace(&yaml, "  features: {}", "  images: {width: 256, height: 128}");
-  Replace(&yaml, "localization: {}", "localization: {features: orb}");
+  yaml = testing::Replace(yaml, "  features: {}", "  images: {width: 256, height: 128}");
+  yaml = testing::Replace(yaml, "localization: {}", "localization: {features: orb}");
   const sim::Scenario s = sim::ParseScenario(yaml, "room.yaml");
   const PipelineOptions options = harness::ReadPipelineOptions(s);
   EXPECT_TRUE(options.feature_points);
@@ -175,11 +169,11 @@ TEST(ImagePipeline, SameSeedSameEstimatesAndOptionsAreChecked) {
     return std::string();
   };
   std::string no_images = semloc::testing::RoomScenarioYaml();
-  Replace(&no_images, "localization: {}", "localization: {features: akaze}");
+  no_images = testing::Replace(no_images, "localization: {}", "localization: {features: akaze}");
   EXPECT_NE(error_of(no_images).find("localization.features"), std::string::npos) << error_of(no_images);
   EXPECT_NE(error_of(no_images).find("sensors.images"), std::string::npos);
   std::string unknown = yaml;
-  Replace(&unknown, "features: orb", "features: sift");
+  unknown = testing::Replace(unknown, "features: orb", "features: sift");
   EXPECT_NE(error_of(unknown).find("expected 'akaze', 'orb' or 'synthetic'"), std::string::npos) << error_of(unknown);
 }
 

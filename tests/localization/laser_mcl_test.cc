@@ -9,19 +9,13 @@
 #include "sim/sensors/laser_model.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"
+#include "filter_test_util.h"
 #include "test_util.h"
 
 namespace semloc {
 namespace {
 
-// The filter of these tests: plain MCL (no random particles), as LaserMcl's callers
-// that want augmented MCL ask for it.
-FilterOptions PlainFilter(int particles) {
-  FilterOptions f;
-  f.particles = particles;
-  f.alpha_slow = f.alpha_fast = 0;
-  return f;
-}
+using testing::PlainFilter;
 
 // A laser with the default spec, its scan plane at 0.3 m (that of the rasterised grids).
 sim::LaserModel ScanPlaneLaser(uint64_t seed) {

@@ -10,19 +10,13 @@
 #include "sim/sensors/laser_model.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"
+#include "filter_test_util.h"
 #include "test_util.h"
 
 namespace semloc {
 namespace {
 
-// The filter of these tests: plain MCL (no random particles), as LaserMcl's callers
-// that want augmented MCL ask for it.
-FilterOptions PlainFilter(int particles) {
-  FilterOptions f;
-  f.particles = particles;
-  f.alpha_slow = f.alpha_fast = 0;
-  return f;
-}
+using testing::PlainFilter;
 
 // Two 6 x 5 m rooms side by side, each with a 0.3 m chair; the east room's stands 15 cm
 // further north. A place in one room and the same place in the other score nearly alike

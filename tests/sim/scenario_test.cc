@@ -15,12 +15,7 @@
 namespace semloc::sim {
 namespace {
 
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  if (pos != std::string::npos) text.replace(pos, from.size(), to);
-  return text;
-}
+using testing::Replace;
 
 // Parses text and returns the error message (fails the test when it loads).
 std::string ErrorOf(const std::string& text, const std::vector<std::string>& overrides = {}) {
