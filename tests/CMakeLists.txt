@@ -19,14 +19,16 @@ function(semloc_test name)
 endfunction()
 
 semloc_test(core LIBRARIES semloc_core SOURCES
-  core/equirect_test.cc)
+  core/equirect_test.cc
+  core/geometry2d_test.cc)
 semloc_test(sim LIBRARIES semloc_sim SOURCES
   sim/camera_model_test.cc
   sim/imu_model_test.cc
   sim/laser_model_test.cc
   sim/renderer_test.cc
   sim/scenario_test.cc
-  sim/trajectory_test.cc)
+  sim/trajectory_test.cc
+  sim/yaml_section_test.cc)
 # The filters are exercised on the simulator's sensors: sim stands in for a recording.
 semloc_test(localization LIBRARIES semloc_localization semloc_sim SOURCES
   localization/box_tracker_test.cc

@@ -1,0 +1,95 @@
+// The thin YAML layer: values, ranges, required keys, and every unused key an error
+// naming file, line and the full key path; a command-line override names the command line.
+#include "sim/world/yaml_section.h"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <set>
+#include <string>
+
+#include "core/error.h"
+
+namespace semloc::sim {
+namespace {
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(YamlSection, ReadsValuesAndKeepsDefaultsOfAbsentKeys) {
+  const YAML::Node n = YAML::Load("a: 2.5\nb: 3\nc: true\nd: text\ne: [1, 2, 3]\nf: {g: 7}\n");
+  YamlSection s(n, "top", "x.yaml");
+  double a = 0, absent = 9;
+  int b = 0;
+  bool c = false;
+  std::string d;
+  Eigen::Vector3d e;
+  s.Get("a", &a);
+  s.Get("absent", &absent);
+  s.Get("b", &b, 1);
+  s.Get("c", &c);
+  s.Get("d", &d);
+  s.Get("e", &e);
+  YamlSection f = s.Child("f");
+  int g = 0;
+  f.Get("g", &g);
+  f.Finish();
+  s.Finish();
+  EXPECT_EQ(a, 2.5);
+  EXPECT_EQ(absent, 9);
+  EXPECT_EQ(b, 3);
+  EXPECT_TRUE(c);
+  EXPECT_EQ(d, "text");
+  EXPECT_EQ(e, Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(g, 7);
+  EXPECT_TRUE(s.Has("a"));
+  EXPECT_FALSE(s.Has("absent"));
+}
+
+TEST(YamlSection, ErrorsNameFileLineAndKeyPath) {
+  const YAML::Node n = YAML::Load("rate: 15\nsub:\n  p: 1.5\n  q: fast\nextra: 1\n");
+  EXPECT_EQ(ErrorOf([&] {
+              YamlSection s(n, "sensors", "x.yaml");
+              YamlSection sub = s.Child("sub");
+              double p = 0;
+              sub.GetProbability("p", &p);
+            }),
+            "x.yaml:3: key 'sensors.sub.p': expected a probability in [0, 1], found 1.5");
+  EXPECT_NE(ErrorOf([&] {
+              YamlSection s(n, "sensors", "x.yaml");
+              double q = 0;
+              s.Child("sub").Get("q", &q);
+            }).find("x.yaml:4: key 'sensors.sub.q': expected a number, found 'fast'"),
+            std::string::npos);
+  // A key nobody read: Finish names it.
+  EXPECT_NE(ErrorOf([&] {
+              YamlSection s(n, "sensors", "x.yaml");
+              double rate = 0;
+              s.Get("rate", &rate, 0.0);
+              s.Take("sub");
+              s.Finish();
+            }).find("x.yaml:5: key 'sensors.extra'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              YamlSection s(n, "sensors", "x.yaml");
+              s.RequireString("missing");
+            }).find("key 'sensors.missing'"),
+            std::string::npos);
+  // Set from the command line: the error says so instead of a file line.
+  auto overridden = std::make_shared<const std::set<std::string>>(std::set<std::string>{"sensors.rate"});
+  EXPECT_EQ(ErrorOf([&] {
+              YamlSection s(n, "sensors", "x.yaml", overridden);
+              int rate = 0;
+              s.Get("rate", &rate, 20);
+            }).substr(0, 22),
+            "<command line --set>: ");
+}
+
+}  // namespace
+}  // namespace semloc::sim
