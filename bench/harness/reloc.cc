@@ -461,12 +461,13 @@ void AppendVerifier(std::string* t, const Scene& sc) {
 
 // The options beyond the seed's protocol, when they are used.
 void AppendProtocol(std::string* t, int queries, int particles, int initial) {
-  if (queries > 1) {
-    AppendF(t, "The CNN is asked at %d scans 1 s apart; the filter starts at the last, seeded around the modes of all of "
-               "them carried there by the odometry.\n\n", queries);
-  }
+  AppendF(t, "Every trial runs semloc run's laser pipeline on the trial's scans and odometry, with the scenario's "
+             "localization options. Relo-Net + PF: the pipeline's relocalizer asks the CNN at %d scan(s) 1 s apart, "
+             "and at the last the filter is seeded anew around the modes of all of them carried there by the "
+             "odometry (Relocalizer).\n\n", queries);
   if (initial > particles) {
-    AppendF(t, "Every filter takes its first scan with %d particles and keeps %d of them.\n\n", initial, particles);
+    AppendF(t, "Every filter takes its first scan after each seeding with %d particles and keeps %d of them.\n\n",
+            initial, particles);
   }
 }
 

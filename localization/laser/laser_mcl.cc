@@ -204,19 +204,19 @@ bool LaserMcl::Update(const LaserScan& scan) {
   if (n == 0) return false;
   const double scale = std::min(1.0, options_.independent_beams / n);
   mean_terms_.resize(size());
-  log_likelihood_.resize(size());
+  log_weights_.resize(size());
   const std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta, &w = cloud_.w;
   ParallelBlocks(size(), filter_options().threads, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
       const double ll = field_.LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n);
       mean_terms_[i] = w[i] * std::exp(ll / n);
-      log_likelihood_[i] = scale * ll;
+      log_weights_[i] = std::log(w[i]) + scale * ll;
     }
   });
   double mean_like = 0;  // summed in particle order: the same for any thread count
   for (int i = 0; i < size(); ++i) mean_like += mean_terms_[i];
   mean_beam_likelihood_ = mean_like;
-  cloud_.AddLogWeights(log_likelihood_, mean_like);
+  cloud_.SetLogWeights(log_weights_, mean_like);
   return true;
 }
 

@@ -125,7 +125,7 @@ class LaserMcl {
   ParticleCloud cloud_;
   std::vector<int> free_cells_;
   std::vector<float> ex_, ey_;
-  std::vector<double> mean_terms_, log_likelihood_;  // scratch of Update()
+  std::vector<double> mean_terms_, log_weights_;  // scratch of Update()
   std::vector<int> valid_beams_;
   double mean_beam_likelihood_ = 0;
 };

@@ -69,14 +69,9 @@ void ParticleCloud::MultiplyWeights(const std::vector<double>& lw, double mean_l
   augmented_.Observe(mean_likelihood);
 }
 
-void ParticleCloud::AddLogWeights(const std::vector<double>& ll, double mean_likelihood) {
-  const int n = size();
-  log_w_.resize(n);
-  ParallelBlocks(n, options_.threads, [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) log_w_[i] = std::log(w[i]) + ll[i];
-  });
+void ParticleCloud::SetLogWeights(const std::vector<double>& log_weights, double mean_likelihood) {
   augmented_.Observe(mean_likelihood);
-  NormalizeFromLog(log_w_, &w, options_.threads);
+  NormalizeFromLog(log_weights, &w, options_.threads);
 }
 
 bool ParticleCloud::ResampleIfNeeded(const StateSampler& random_state) {
@@ -95,15 +90,24 @@ bool ParticleCloud::ResampleIfNeeded(const StateSampler& random_state) {
 void ParticleCloud::ResampleTo(int n) {
   if (n < 1) throw std::invalid_argument("ParticleCloud::ResampleTo: expected n >= 1");
   SystematicResample(w, &rng_, &resample_index_, n);
-  std::array<std::vector<double>*, 5> columns = {&x, &y, &theta, &vx, &vy};
-  const int kept = velocity_ ? 5 : 3;
-  for (int c = 0; c < kept; ++c) {  // into the scratch column, then swapped
-    std::vector<double>& from = *columns[c];
-    std::vector<double>& to = scratch_[c];
-    to.resize(n);
-    for (int i = 0; i < n; ++i) to[i] = from[resample_index_[i]];
-    from.swap(to);
+  // Into the scratch columns, then swapped (no allocation once they have grown); one
+  // pass over the indices for all columns.
+  std::vector<double>&sx = scratch_[0], &sy = scratch_[1], &st = scratch_[2], &svx = scratch_[3], &svy = scratch_[4];
+  sx.resize(n), sy.resize(n), st.resize(n);
+  if (velocity_) {
+    svx.resize(n), svy.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const int j = resample_index_[i];
+      sx[i] = x[j], sy[i] = y[j], st[i] = theta[j], svx[i] = vx[j], svy[i] = vy[j];
+    }
+    vx.swap(svx), vy.swap(svy);
+  } else {
+    for (int i = 0; i < n; ++i) {
+      const int j = resample_index_[i];
+      sx[i] = x[j], sy[i] = y[j], st[i] = theta[j];
+    }
   }
+  x.swap(sx), y.swap(sy), theta.swap(st);
   w.assign(n, 1.0 / n);
 }
 

@@ -80,9 +80,10 @@ class ParticleCloud {
   // w_i *= exp(log_likelihood_i - max), then normalised (uniform when every weight
   // vanishes); mean_likelihood feeds augmented MCL.
   void MultiplyWeights(const std::vector<double>& log_likelihood, double mean_likelihood);
-  // w_i = normalised exp(log w_i + log_likelihood_i) (max-shifted; uniform when all are
-  // -inf), the same product in log space; mean_likelihood feeds augmented MCL.
-  void AddLogWeights(const std::vector<double>& log_likelihood, double mean_likelihood);
+  // The same product in log space, for a filter that computes log w_i + log p_i in its
+  // own (parallel) loop: w = normalised exp(log_weights) (max-shifted; uniform when all
+  // are -inf); mean_likelihood feeds augmented MCL.
+  void SetLogWeights(const std::vector<double>& log_weights, double mean_likelihood);
   // The resampling policy: a cloud larger than `particles` (the first update after
   // Initialize with initial_particles) keeps `particles` of them; otherwise systematic
   // when ESS < resample_ess_fraction * N, then augmented MCL's injection of states from
@@ -129,7 +130,6 @@ class ParticleCloud {
   AugmentedMcl augmented_;
   std::vector<int> resample_index_;             // scratch of resampling
   std::array<std::vector<double>, 5> scratch_;  // of resampling: no allocation once grown
-  std::vector<double> log_w_;                   // scratch of AddLogWeights
 };
 
 }  // namespace semloc

@@ -168,15 +168,23 @@ TEST(ParticleCloud, ResamplesOnlyBelowTheEssThreshold) {
   }
 }
 
-TEST(ParticleCloud, AddLogWeightsIsMultiplyWeightsInLogSpace) {
+TEST(ParticleCloud, SetLogWeightsIsMultiplyWeightsInLogSpace) {
   FilterOptions o;
   o.particles = 1000;
   ParticleCloud a(o, false, "a"), b(o, false, "a");
   Rng rng(3, "ll");
-  std::vector<double> ll(o.particles);
+  std::vector<double> ll(o.particles), prior(o.particles);
   for (double& l : ll) l = rng.Normal(5);
+  for (double& p : prior) p = rng.Uniform(0.1, 1.0);
+  const std::vector<double> zero(o.particles, 0.0);
+  for (ParticleCloud* c : {&a, &b}) {  // the same non-uniform prior weights in both
+    c->w = prior;
+    c->MultiplyWeights(zero, 1.0);
+  }
   a.MultiplyWeights(ll, 1.0);
-  b.AddLogWeights(ll, 1.0);
+  std::vector<double> log_w(o.particles);
+  for (int i = 0; i < o.particles; ++i) log_w[i] = std::log(b.w[i]) + ll[i];
+  b.SetLogWeights(log_w, 1.0);
   for (int i = 0; i < o.particles; ++i) EXPECT_NEAR(a.w[i], b.w[i], 1e-12 * (1 + a.w[i]));
 }
 

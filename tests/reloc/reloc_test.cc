@@ -351,7 +351,7 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   {
     std::ifstream q(eval.output);
     const std::string t((std::istreambuf_iterator<char>(q)), {});
-    EXPECT_NE(t.find("asked at 3 scans 1 s apart"), std::string::npos) << t;
+    EXPECT_NE(t.find("asks the CNN at 3 scan(s) 1 s apart"), std::string::npos) << t;
   }
   eval.queries = 7;  // the 7th would be at 6 s: past the 6 s trial
   EXPECT_THROW(harness::RunRelocEval(eval), InputError);
