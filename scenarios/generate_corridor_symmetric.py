@@ -21,7 +21,7 @@ table_dy = [0.0, 0.6, -0.4, 0.3, -0.6, 0.2, 0.5, -0.2, -0.6, -0.5]
 cabinet = [None, (1, 2.2), None, (-1, 1.0), (1, 0.8), None, (-1, 2.4), None, (1, 1.5), (-1, 3.0)]
 for i, c in enumerate(centres):
     # Every door stands open, swung 90 degrees into its room on hinges at the doorway's
-    # east jamb, as the robot that drives through them needs. (Until session 7 each leaf
+    # east jamb, as the robot that drives through them needs. (Until e7a1099 each leaf
     # stood closed in its doorway: the robot drove through shut doors, and the corridor was
     # a sealed box exactly point-symmetric about (15, 6), its scans the same at every
     # place and its mirror image.)
