@@ -129,10 +129,6 @@ double EffectiveSampleSize(const std::vector<double>& w) {
   return s > 0 ? 1.0 / s : 0.0;
 }
 
-void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices) {
-  SystematicResample(w, rng, indices, static_cast<int>(w.size()));
-}
-
 void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices, int count) {
   const int n = static_cast<int>(w.size());
   indices->resize(count);

@@ -1,6 +1,6 @@
-// Pieces every 2D particle filter here shares (semantic MCL, laser MCL): the odometry
-// motion model, systematic resampling, the augmented-MCL injection rate, the weighted
-// pose estimate. Particles are structure-of-arrays x, y, theta with weights w.
+// The free functions under ParticleCloud (particle_cloud.h): the odometry motion model,
+// systematic resampling, normalisation of log-weights, the augmented-MCL injection rate,
+// the weighted pose, and the thread pool of the measurement updates.
 #pragma once
 
 #include <Eigen/Core>
@@ -47,9 +47,7 @@ double EffectiveSampleSize(const std::vector<double>& w);
 // independent: the result is the same for any thread count.
 void ParallelBlocks(int n, int threads, const std::function<void(int, int)>& body);
 
-// Systematic (low-variance) resampling: indices of the particles to keep, n of them
-// (count of them with the second form).
-void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices);
+// Systematic (low-variance) resampling: indices of the `count` particles to keep.
 void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices, int count);
 
 // Normalises w from log-weights (max-shifted); uniform when they are all -inf or NaN.
