@@ -28,6 +28,12 @@ class InputError : public std::runtime_error {
 // pattern); a class that takes one passes it through this, which throws
 // std::invalid_argument("Violated constraint: ...") when it is invalid, however the
 // struct was made. Readers of user input check IsValid first and report an InputError.
+// For IsValid: *error (when given) = "Violated constraint: <scope>.<constraint>"; false.
+inline bool ViolatedConstraint(std::string* error, const std::string& scope, const std::string& constraint) {
+  if (error) *error = "Violated constraint: " + scope + "." + constraint;
+  return false;
+}
+
 template <class Options>
 const Options& CheckedOptions(const Options& options) {
   std::string error;

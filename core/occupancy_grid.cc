@@ -8,6 +8,21 @@
 
 namespace semloc {
 
+std::vector<float> ObstacleDistanceCells(const OccupancyGrid& grid) {
+  if (grid.width < 1 || grid.height < 1) return {};
+  // distanceTransform measures to the nearest zero pixel: occupied cells are the zeros.
+  cv::Mat src(grid.height, grid.width, CV_8U);
+  for (int cy = 0; cy < grid.height; ++cy)
+    for (int cx = 0; cx < grid.width; ++cx)
+      src.at<uint8_t>(cy, cx) = grid.at(cx, cy) == OccupancyGrid::kOccupied ? 0 : 255;
+  cv::Mat dist;
+  cv::distanceTransform(src, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  std::vector<float> out(static_cast<size_t>(grid.width) * grid.height);
+  for (int cy = 0; cy < grid.height; ++cy)
+    for (int cx = 0; cx < grid.width; ++cx) out[static_cast<size_t>(cy) * grid.width + cx] = dist.at<float>(cy, cx);
+  return out;
+}
+
 Eigen::Vector2d OccupancyGrid::ToGrid(double x, double y) const {
   const double dx = x - origin_x, dy = y - origin_y;
   const double c = std::cos(origin_yaw), s = std::sin(origin_yaw);

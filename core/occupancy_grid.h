@@ -31,6 +31,12 @@ struct OccupancyGrid {
   Eigen::Vector2d CellCentre(int cx, int cy) const;  // world
 };
 
+// Each cell's Euclidean distance, in cells, to the centre of the nearest occupied cell
+// (cv::distanceTransform, DIST_MASK_PRECISE), row-major as `cells`; unknown cells are not
+// obstacles. Multiply by resolution_m for metres. The likelihood field and the
+// clearance of sampled poses both read it.
+std::vector<float> ObstacleDistanceCells(const OccupancyGrid& grid);
+
 // Walls, and the footprints of objects that the scan plane at scan_height_m cuts, as
 // occupied cells (lines and polygons drawn with OpenCV, sub-pixel exact); cells inside
 // the world (geometry2d InsideWorld) otherwise free; the rest unknown. The grid covers

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
+
 namespace semloc {
 
 double WrapPixels(double d, int width) {
@@ -16,8 +18,22 @@ bool InsideBox(const Detection& box, double u, double v, int width) {
   return std::abs(WrapPixels(u - box.u, width)) <= box.w / 2 && std::abs(v - box.v) <= box.h / 2;
 }
 
+bool TrackerOptions::IsValid(std::string* error) const {
+  auto positive = [](double v) { return v > 0 && std::isfinite(v); };
+  if (!positive(max_center_distance_px)) return ViolatedConstraint(error, "tracker", "max_center_distance_px > 0");
+  if (!(max_size_ratio >= 1) || !std::isfinite(max_size_ratio)) {
+    return ViolatedConstraint(error, "tracker", "max_size_ratio >= 1");
+  }
+  if (max_missed_frames < 0) return ViolatedConstraint(error, "tracker", "max_missed_frames >= 0");
+  if (min_track_length < 1) return ViolatedConstraint(error, "tracker", "min_track_length >= 1");
+  if (!positive(center_sigma_px)) return ViolatedConstraint(error, "tracker", "center_sigma_px > 0");
+  if (!positive(velocity_sigma_px_s)) return ViolatedConstraint(error, "tracker", "velocity_sigma_px_s > 0");
+  if (!positive(accel_sigma_px_s2)) return ViolatedConstraint(error, "tracker", "accel_sigma_px_s2 > 0");
+  return true;
+}
+
 BoxTracker::BoxTracker(const EquirectCamera& camera, const TrackerOptions& options)
-    : camera_(camera), options_(options) {}
+    : camera_(camera), options_(CheckedOptions(options)) {}
 
 void BoxTracker::Predict(Track* tr, double dt) const {
   Eigen::Matrix4d F = Eigen::Matrix4d::Identity();

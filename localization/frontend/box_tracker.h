@@ -26,6 +26,8 @@ struct TrackerOptions {
   double center_sigma_px = 20;         // box-centre measurement noise
   double velocity_sigma_px_s = 10;     // feature-velocity measurement noise
   double accel_sigma_px_s2 = 400;      // white-acceleration process noise
+
+  bool IsValid(std::string* error) const;  // Ceres' pattern (core/error.h)
 };
 
 // Bearing of a box centre, radians, counter-clockwise (core/equirect.h).

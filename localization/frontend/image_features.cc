@@ -4,6 +4,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
 
 namespace semloc {
 
@@ -24,8 +27,19 @@ const char* FeatureMethodName(FeatureMethod method) {
   return "?";
 }
 
+bool ImageFeatureOptions::IsValid(std::string* error) const {
+  if (max_features < 8) return ViolatedConstraint(error, "image_features", "max_features >= 8");
+  if (!(ratio > 0 && ratio <= 1)) return ViolatedConstraint(error, "image_features", "ratio in (0, 1]");
+  if (max_hamming < 1) return ViolatedConstraint(error, "image_features", "max_hamming >= 1");
+  if (!(akaze_threshold > 0) || !std::isfinite(akaze_threshold)) {
+    return ViolatedConstraint(error, "image_features", "akaze_threshold > 0");
+  }
+  if (orb_fast_threshold < 1) return ViolatedConstraint(error, "image_features", "orb_fast_threshold >= 1");
+  return true;
+}
+
 ImageFeatureTracker::ImageFeatureTracker(FeatureMethod method, const ImageFeatureOptions& options)
-    : options_(options) {
+    : options_(CheckedOptions(options)) {
   if (method == FeatureMethod::kAkaze) {
     detector_ = cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, static_cast<float>(options.akaze_threshold));
   } else {

@@ -45,6 +45,8 @@ struct ImageFeatureOptions {
   double akaze_threshold = 0.001; // AKAZE detector response threshold (OpenCV default)
   int orb_fast_threshold = 20;    // ORB's FAST threshold (OpenCV default)
   bool fused = false;             // one detectAndCompute call (see above)
+
+  bool IsValid(std::string* error) const;  // Ceres' pattern (core/error.h)
 };
 
 class ImageFeatureTracker {

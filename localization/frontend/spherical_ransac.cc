@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
+
 namespace semloc {
 
 double GeodesicEpipolarError(const Eigen::Matrix3d& E, const Eigen::Vector3d& f1, const Eigen::Vector3d& f2) {
@@ -65,8 +67,17 @@ RelativePose DecomposeEssential(const Eigen::Matrix3d& E, const std::vector<Eige
   return best;
 }
 
+bool RansacOptions::IsValid(std::string* error) const {
+  if (iterations < 1) return ViolatedConstraint(error, "ransac", "iterations >= 1");
+  if (!(confidence > 0 && confidence < 1)) return ViolatedConstraint(error, "ransac", "confidence in (0, 1)");
+  if (!(threshold_rad > 0) || !std::isfinite(threshold_rad)) return ViolatedConstraint(error, "ransac", "threshold_rad > 0");
+  if (min_correspondences < 8) return ViolatedConstraint(error, "ransac", "min_correspondences >= 8");
+  return true;
+}
+
 RansacResult SphericalRansac(const std::vector<Eigen::Vector3d>& f1, const std::vector<Eigen::Vector3d>& f2,
                              const RansacOptions& options, Rng* rng) {
+  CheckedOptions(options);
   RansacResult best;
   const int n = static_cast<int>(f1.size());
   best.inlier.assign(n, 0);

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "core/rng.h"
@@ -20,6 +21,8 @@ struct RansacOptions {
   double confidence = 0.99;
   double threshold_rad = 0.01;  // ~0.6 deg; synthetic pixel noise 0.5 px at 1920 px is 0.0016 rad
   int min_correspondences = 8;
+
+  bool IsValid(std::string* error) const;  // Ceres' pattern (core/error.h)
 };
 
 struct RansacResult {

@@ -1,7 +1,5 @@
 #include "localization/laser/laser_mcl.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -14,12 +12,7 @@ namespace semloc {
 LikelihoodField::LikelihoodField(const OccupancyGrid& grid, const LikelihoodFieldOptions& o)
     : frame_(grid), width_(grid.width), height_(grid.height), inv_resolution_(static_cast<float>(1 / grid.resolution_m)) {
   frame_.cells.clear();
-  // distanceTransform measures to the nearest zero pixel: occupied cells are the zeros.
-  cv::Mat src(height_, width_, CV_8U);
-  for (int cy = 0; cy < height_; ++cy)
-    for (int cx = 0; cx < width_; ++cx) src.at<uint8_t>(cy, cx) = grid.at(cx, cy) == OccupancyGrid::kOccupied ? 0 : 255;
-  cv::Mat dist;
-  cv::distanceTransform(src, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  const std::vector<float> cells = ObstacleDistanceCells(grid);
   const double uniform = o.z_rand / o.range_max_m;
   const double norm = 1.0 / (std::sqrt(2 * kPi) * o.sigma_hit_m);
   distance_.resize(static_cast<size_t>(width_) * height_);
@@ -27,7 +20,7 @@ LikelihoodField::LikelihoodField(const OccupancyGrid& grid, const LikelihoodFiel
   for (int cy = 0; cy < height_; ++cy) {
     for (int cx = 0; cx < width_; ++cx) {
       const size_t i = static_cast<size_t>(cy) * width_ + cx;
-      const double d = dist.at<float>(cy, cx) * grid.resolution_m;
+      const double d = cells[i] * grid.resolution_m;
       distance_[i] = static_cast<float>(d);
       log_p_[i] = static_cast<float>(
           std::log(o.z_hit * norm * std::exp(-d * d / (2 * o.sigma_hit_m * o.sigma_hit_m)) + uniform));
@@ -58,10 +51,7 @@ double LikelihoodField::LogLikelihood(double x, double y, double theta, const fl
 }
 
 bool LaserMclOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& constraint) {
-    if (error) *error = "Violated constraint: laser." + constraint;
-    return false;
-  };
+  auto fail = [error](const char* constraint) { return ViolatedConstraint(error, "laser", constraint); };
   if (max_beams < 1) return fail("max_beams >= 1");
   if (!(independent_beams > 0)) return fail("independent_beams > 0");
   if (!(field.sigma_hit_m > 0)) return fail("field.sigma_hit_m > 0");
@@ -136,16 +126,10 @@ void LaserMcl::SampleAround(int i, const PoseHypothesis& h, double radius_m, dou
   cloud_.theta[i] = WrapAngle(h.theta + rng.Uniform(-half_angle_rad, half_angle_rad));
 }
 
-int LaserMcl::MoveMode(double x, double y, const PoseHypothesis& to, double radius_m, double half_angle_rad) {
-  const double r2 = filter_options().mode_radius_m * filter_options().mode_radius_m;
-  int moved = 0;
-  for (int i = 0; i < size(); ++i) {
-    const double dx = cloud_.x[i] - x, dy = cloud_.y[i] - y;
-    if (dx * dx + dy * dy > r2) continue;
-    SampleAround(i, to, radius_m, half_angle_rad);
-    ++moved;
-  }
-  return moved;
+int LaserMcl::MoveHeaviestMode(const PoseHypothesis& to, double radius_m, double half_angle_rad) {
+  const std::vector<int> members = cloud_.HeaviestCluster();
+  for (const int i : members) SampleAround(i, to, radius_m, half_angle_rad);
+  return static_cast<int>(members.size());
 }
 
 void LaserMcl::PredictOdometry(const OdomSample& previous, const OdomSample& current) {

@@ -24,8 +24,8 @@ struct LikelihoodFieldOptions {
   double range_max_m = 30;
 };
 
-// Per-cell log p(endpoint) from a distance transform of the occupied cells
-// (cv::distanceTransform, exact Euclidean); endpoints off the grid score z_rand only.
+// Per-cell log p(endpoint) from the distance to the nearest occupied cell
+// (ObstacleDistanceCells); endpoints off the grid score z_rand only.
 class LikelihoodField {
  public:
   LikelihoodField(const OccupancyGrid& grid, const LikelihoodFieldOptions& options);
@@ -69,10 +69,10 @@ class LaserMcl {
   // probability weight_k / sum of weights (one hypothesis: exactly the call above).
   void InitializeAround(const std::vector<PoseHypothesis>& hypotheses, double radius_m, double half_angle_rad,
                         double fraction = 1.0);
-  // Moves the particles within mode_radius_m of (x, y) to within radius_m and
+  // Moves the particles of the cluster Estimate() reports to within radius_m and
   // +-half_angle_rad of `to`, keeping their weights (the mode's weight goes to `to`, the
   // other modes stay); returns how many moved.
-  int MoveMode(double x, double y, const PoseHypothesis& to, double radius_m, double half_angle_rad);
+  int MoveHeaviestMode(const PoseHypothesis& to, double radius_m, double half_angle_rad);
   void PredictOdometry(const OdomSample& previous, const OdomSample& current);
   // Weights from one scan; false (nothing changed) when it has no valid beam.
   bool Update(const LaserScan& scan);
@@ -87,8 +87,8 @@ class LaserMcl {
   // filter.mode_switch_ratio times its weight, so that two look-alike modes of nearly
   // equal weight do not make the reported pose jump between them.
   PoseEstimate EstimateNear(const PoseEstimate& previous) const { return cloud_.EstimateNear(previous); }
-  // The cloud's modes of at least min_mass, heaviest first (weight = mass): around
-  // particles picked systematically by weight, the weighted mean within mode_radius_m.
+  // The cloud's clusters of at least min_mass, heaviest first (weight = mass, pose =
+  // weighted mean; ParticleCloud::Modes).
   std::vector<PoseHypothesis> Modes(double min_mass) const { return cloud_.Modes(min_mass); }
   // The scan's log-likelihood at a pose as Update weighs it (the same beams, scaled to
   // independent_beams); NaN when the scan has no valid beam. To score one scan at many

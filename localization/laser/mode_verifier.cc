@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/angles.h"
+#include "core/error.h"
 
 namespace semloc {
 namespace {
@@ -15,9 +16,27 @@ LikelihoodFieldOptions SharpField(const LaserMclOptions& mcl, double sigma_hit_m
 
 }  // namespace
 
+bool ModeVerifierOptions::IsValid(std::string* error) const {
+  auto fail = [error](const char* constraint) { return ViolatedConstraint(error, "verify", constraint); };
+  auto positive = [](double v) { return v > 0 && std::isfinite(v); };
+  if (!positive(sigma_hit_m)) return fail("sigma_hit_m > 0");
+  if (max_beams < 0) return fail("max_beams >= 0");
+  if (!(independent_beams >= 0) || !std::isfinite(independent_beams)) return fail("independent_beams >= 0");
+  if (window_scans < 1) return fail("window_scans >= 1");
+  if (!(min_mass >= 0 && min_mass <= 1)) return fail("min_mass in [0, 1]");
+  if (burn_in_scans < 0) return fail("burn_in_scans >= 0");
+  if (min_shared_scans < 1) return fail("min_shared_scans >= 1");
+  if (!(decide_nats >= 0) || !std::isfinite(decide_nats)) return fail("decide_nats >= 0");
+  if (!(drop_nats >= decide_nats) || !std::isfinite(drop_nats)) return fail("drop_nats >= decide_nats");
+  if (max_hypotheses < 1) return fail("max_hypotheses >= 1");
+  if (!positive(separation_m)) return fail("separation_m > 0");
+  if (!positive(reseed_radius_m)) return fail("reseed_radius_m > 0");
+  if (!(reseed_half_angle_rad >= 0) || !std::isfinite(reseed_half_angle_rad)) return fail("reseed_half_angle_rad >= 0");
+  return true;
+}
+
 ModeVerifier::ModeVerifier(const LaserMcl& mcl, const ModeVerifierOptions& options)
-    : options_(options),
-      separation_m_(mcl.filter_options().mode_radius_m),
+    : options_(CheckedOptions(options)),
       max_beams_(options.max_beams > 0 ? options.max_beams : mcl.options().max_beams),
       independent_beams_(options.independent_beams > 0 ? options.independent_beams : mcl.options().independent_beams),
       sharp_(mcl.grid(), SharpField(mcl.options(), options.sigma_hit_m)) {}
@@ -69,7 +88,7 @@ double ModeVerifier::Lead(const Hypothesis& a, const Hypothesis& b, int* shared)
 
 int ModeVerifier::Nearest(const PoseHypothesis& p) const {
   int best = -1;
-  double best_d = separation_m_;
+  double best_d = options_.separation_m;
   for (size_t i = 0; i < hypotheses_.size(); ++i) {
     const PoseHypothesis& h = hypotheses_[i].pose;
     const double d = std::hypot(h.x - p.x, h.y - p.y);
@@ -135,7 +154,7 @@ bool ModeVerifier::Observe(const LaserScan& scan, const OdomSample& odom, LaserM
     if (shared >= options_.min_shared_scans && lead > best_lead) best = static_cast<int>(i), best_lead = lead;
   }
   if (best < 0) return false;
-  mcl->MoveMode(e.x, e.y, hypotheses_[best].pose, options_.reseed_radius_m, options_.reseed_half_angle_rad);
+  mcl->MoveHeaviestMode(hypotheses_[best].pose, options_.reseed_radius_m, options_.reseed_half_angle_rad);
   return true;
 }
 

@@ -8,7 +8,8 @@
 // few scans (carried by the odometry) in a sharp field, and which sums the sharp field's
 // log-likelihood of every scan at its refined pose. When a hypothesis leads the one the
 // cloud reports by more than `decide_nats` over the scans both have seen, the cloud is
-// moved to it (LaserMcl::MoveMode: that mode's particles go there, the other modes stay).
+// moved to it (LaserMcl::MoveHeaviestMode: that cluster's particles go there, the other
+// modes stay).
 // The verifier keeps a hypothesis after the cloud has dropped it, which is what lets it
 // overrule resampling.
 #pragma once
@@ -16,6 +17,7 @@
 #include <cmath>
 #include <deque>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/messages.h"
@@ -41,7 +43,12 @@ struct ModeVerifierOptions {
   double decide_nats = 3 * std::log(99.0);
   double drop_nats = 4 * std::log(99.0);  // a hypothesis this far behind another is dropped
   int max_hypotheses = 8;
+  double separation_m = 1.0;  // a cloud mode nearer than this to a hypothesis is that hypothesis
   double reseed_radius_m = 0.2, reseed_half_angle_rad = 0.05;  // the cloud moved to a hypothesis
+
+  // Ceres' pattern: false, and *error says which constraint, when an option is out of
+  // its domain.
+  bool IsValid(std::string* error) const;
 };
 
 class ModeVerifier {
@@ -52,7 +59,8 @@ class ModeVerifier {
     long born = 0;               // index of its first scan
   };
 
-  // For `mcl`'s grid, beams and mode radius (the filter itself is passed to Observe).
+  // For `mcl`'s grid and beams (the filter itself is passed to Observe). Throws
+  // std::invalid_argument when !options.IsValid().
   ModeVerifier(const LaserMcl& mcl, const ModeVerifierOptions& options);
   // Forgets every hypothesis and scan (at every (re)initialisation of the cloud).
   void Reset();
@@ -79,7 +87,6 @@ class ModeVerifier {
   int Nearest(const PoseHypothesis& p) const;  // hypothesis within separation, or -1
 
   ModeVerifierOptions options_;
-  double separation_m_;
   int max_beams_;              // options' or the filter's
   double independent_beams_;
   LikelihoodField sharp_;

@@ -40,10 +40,7 @@ int FusedScene(const std::vector<RelocPrediction>& predictions) {
 }
 
 bool RelocalizerOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& constraint) {
-    if (error) *error = "Violated constraint: reloc." + constraint;
-    return false;
-  };
+  auto fail = [error](const char* constraint) { return ViolatedConstraint(error, "reloc", constraint); };
   if (scans < 1) return fail("scans >= 1");
   if (queries < 1) return fail("queries >= 1");
   if (query_every_scans < 1) return fail("query_every_scans >= 1");

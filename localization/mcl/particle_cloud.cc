@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "core/angles.h"
 #include "core/error.h"
@@ -10,10 +11,7 @@
 namespace semloc {
 
 bool FilterOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& constraint) {
-    if (error) *error = "Violated constraint: filter." + constraint;
-    return false;
-  };
+  auto fail = [error](const char* constraint) { return ViolatedConstraint(error, "filter", constraint); };
   if (particles < 1) return fail("particles >= 1");
   if (initial_particles < 0) return fail("initial_particles >= 0");
   if (!(resample_ess_fraction >= 0) || !std::isfinite(resample_ess_fraction)) return fail("resample_ess_fraction >= 0");
@@ -22,7 +20,10 @@ bool FilterOptions::IsValid(std::string* error) const {
   if (!(alpha_slow >= 0 && alpha_slow <= 1)) return fail("alpha_slow in [0, 1]");
   if (!(alpha_fast >= 0 && alpha_fast <= 1)) return fail("alpha_fast in [0, 1]");
   if (alpha_fast > 0 && !(alpha_fast > alpha_slow)) return fail("alpha_fast > alpha_slow (or alpha_fast = 0)");
-  if (!(mode_radius_m > 0) || !std::isfinite(mode_radius_m)) return fail("mode_radius_m > 0");
+  if (!(cluster_cell_xy_m > 0) || !std::isfinite(cluster_cell_xy_m)) return fail("cluster_cell_xy_m > 0");
+  if (!(cluster_cell_theta_rad > 0) || !(cluster_cell_theta_rad <= kTwoPi)) {
+    return fail("cluster_cell_theta_rad in (0, 2 pi]");
+  }
   if (!(mode_switch_ratio >= 1) || !std::isfinite(mode_switch_ratio)) return fail("mode_switch_ratio >= 1");
   if (threads < 1) return fail("threads >= 1");
   return true;
@@ -111,133 +112,147 @@ void ParticleCloud::ResampleTo(int n) {
   w.assign(n, 1.0 / n);
 }
 
-PoseEstimate ParticleCloud::Neighbourhood(double cx, double cy, double* mass) const {
-  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
-  double m = 0, sx = 0, sy = 0, sc = 0, ss = 0;
-  for (int i = 0; i < size(); ++i) {
-    const double dx = x[i] - cx, dy = y[i] - cy;
-    if (dx * dx + dy * dy > r2) continue;
-    m += w[i];
-    sx += w[i] * x[i], sy += w[i] * y[i];
-    sc += w[i] * std::cos(theta[i]), ss += w[i] * std::sin(theta[i]);
-  }
-  *mass = m;
-  PoseEstimate e;
-  if (m > 0) {
-    e.x = sx / m;
-    e.y = sy / m;
-    e.theta = sc == 0 && ss == 0 ? 0.0 : std::atan2(ss, sc);
-  }
-  return e;
+std::array<int64_t, 3> ParticleCloud::CellOf(double px, double py, double ptheta) const {
+  // Clamped so that a far-away (or non-finite) state cannot overflow a key.
+  auto key = [](double v, double cell) {
+    const double k = std::floor(v / cell);
+    return static_cast<int64_t>(std::isfinite(k) ? std::clamp(k, -1e15, 1e15) : 0.0);
+  };
+  const int64_t bins = ThetaBins();
+  const double t = WrapAngle(ptheta) + kPi;  // [0, 2 pi]
+  return {key(px, options_.cluster_cell_xy_m), key(py, options_.cluster_cell_xy_m),
+          std::min<int64_t>(bins - 1, std::max<int64_t>(0, key(t, kTwoPi / bins)))};
 }
 
-std::vector<int> ParticleCloud::SystematicPicks(int count) const {
-  std::vector<int> picks;
-  double cumulative = 0;
-  int i = 0;
-  for (int c = 0; c < count && size() > 0; ++c) {
-    const double u = (c + 0.5) / count;
-    while (i < size() - 1 && cumulative + w[i] < u) cumulative += w[i++];
-    picks.push_back(i);
-  }
-  return picks;
+int64_t ParticleCloud::ThetaBins() const {
+  return std::max<int64_t>(1, std::llround(kTwoPi / options_.cluster_cell_theta_rad));
 }
 
-std::vector<PoseHypothesis> ParticleCloud::Clusters(const std::vector<int>& candidates,
-                                                    std::vector<int>* grown_around) const {
-  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
-  std::vector<PoseHypothesis> clusters;
-  std::vector<int> local;
-  std::vector<int>& centres = grown_around ? *grown_around : local;  // the particles the clusters were grown around
-  centres.clear();
-  for (const int i : candidates) {
-    const bool known = std::any_of(centres.begin(), centres.end(), [&](int j) {
-      const double dx = x[i] - x[j], dy = y[i] - y[j];
-      return dx * dx + dy * dy <= r2;
-    });
-    if (known) continue;
-    centres.push_back(i);
-    double mass;
-    const PoseEstimate e = Neighbourhood(x[i], y[i], &mass);
-    clusters.push_back({e.x, e.y, e.theta, mass});
-  }
-  return clusters;
-}
-
-PoseEstimate ParticleCloud::StrongestMode(double* best_mass, Eigen::Vector2d* centre) const {
-  // Neighbourhoods around the heaviest few particles and around particles picked
-  // systematically by weight (a mode of mass m gets about 16 m of those picks); the
-  // estimate is the heaviest. The heaviest particles alone can all sit in a light mode
-  // that fits a little better than a heavy one.
+ParticleCloud::Clustering ParticleCloud::Cluster() const {
+  // AMCL's pf_kdtree_cluster on a hash of the occupied cells: cells are numbered in the
+  // order their first particle appears, joined with every occupied neighbour (keys within
+  // 1; theta modulo its bins) by union-find, and clusters numbered in the order of their
+  // first cell. Deterministic for a given cloud.
+  struct KeyHash {
+    size_t operator()(const std::array<int64_t, 3>& k) const {
+      uint64_t h = 1469598103934665603ull;
+      for (const int64_t v : k) h = (h ^ static_cast<uint64_t>(v)) * 1099511628211ull;
+      return static_cast<size_t>(h);
+    }
+  };
   const int n = size();
-  std::vector<int> order(n);
-  for (int i = 0; i < n; ++i) order[i] = i;
-  const int heaviest = std::min(n, 8);
-  std::partial_sort(order.begin(), order.begin() + heaviest, order.end(), [&](int a, int b) { return w[a] > w[b]; });
-  order.resize(heaviest);
-  for (const int i : SystematicPicks(16)) order.push_back(i);
-  *best_mass = 0;
-  PoseEstimate best;
-  std::vector<int> centres;
-  const std::vector<PoseHypothesis> clusters = Clusters(order, &centres);
-  for (size_t k = 0; k < clusters.size(); ++k) {
-    const PoseHypothesis& c = clusters[k];
-    if (c.weight <= *best_mass) continue;
-    *best_mass = c.weight;
-    best.x = c.x, best.y = c.y, best.theta = c.theta;
-    if (centre) *centre = Eigen::Vector2d(x[centres[k]], y[centres[k]]);
+  const int64_t bins = ThetaBins();
+  std::unordered_map<std::array<int64_t, 3>, int, KeyHash> cell_index;
+  cell_index.reserve(static_cast<size_t>(n));
+  std::vector<std::array<int64_t, 3>> cells;
+  std::vector<int> cell_of(n);
+  for (int i = 0; i < n; ++i) {
+    const auto key = CellOf(x[i], y[i], theta[i]);
+    const auto [it, inserted] = cell_index.try_emplace(key, static_cast<int>(cells.size()));
+    if (inserted) cells.push_back(key);
+    cell_of[i] = it->second;
   }
-  return best;
+  std::vector<int> parent(cells.size());
+  for (size_t c = 0; c < cells.size(); ++c) parent[c] = static_cast<int>(c);
+  auto find = [&](int c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  for (size_t c = 0; c < cells.size(); ++c) {
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dt = -1; dt <= 1; ++dt) {
+          if (dx == 0 && dy == 0 && dt == 0) continue;
+          const std::array<int64_t, 3> k = {cells[c][0] + dx, cells[c][1] + dy, ((cells[c][2] + dt) % bins + bins) % bins};
+          const auto it = cell_index.find(k);
+          if (it == cell_index.end()) continue;
+          const int a = find(static_cast<int>(c)), b = find(it->second);
+          if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        }
+  }
+  Clustering result;
+  std::vector<int> cluster_of_root(cells.size(), -1);
+  std::vector<std::array<double, 5>> sums;  // mass, x, y, cos, sin
+  result.label.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const int root = find(cell_of[i]);
+    if (cluster_of_root[root] < 0) {
+      cluster_of_root[root] = static_cast<int>(sums.size());
+      sums.push_back({0, 0, 0, 0, 0});
+    }
+    const int k = result.label[i] = cluster_of_root[root];
+    std::array<double, 5>& s = sums[k];
+    s[0] += w[i], s[1] += w[i] * x[i], s[2] += w[i] * y[i];
+    s[3] += w[i] * std::cos(theta[i]), s[4] += w[i] * std::sin(theta[i]);
+  }
+  double best = -1;
+  for (size_t k = 0; k < sums.size(); ++k) {
+    const auto& s = sums[k];
+    PoseHypothesis h;
+    h.weight = s[0];
+    if (s[0] > 0) h.x = s[1] / s[0], h.y = s[2] / s[0];
+    h.theta = s[3] == 0 && s[4] == 0 ? 0.0 : std::atan2(s[4], s[3]);
+    result.clusters.push_back(h);
+    if (s[0] > best) best = s[0], result.heaviest = static_cast<int>(k);
+  }
+  return result;
 }
 
-Eigen::Matrix3d ParticleCloud::Covariance(const Eigen::Vector2d& centre, const PoseEstimate& mean) const {
-  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
-  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
-  double m = 0;
+PoseEstimate ParticleCloud::ClusterEstimate(const Clustering& c, int k) const {
+  PoseEstimate e;
+  e.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
+  if (k < 0) return e;
+  const PoseHypothesis& h = c.clusters[k];
+  e.x = h.x, e.y = h.y, e.theta = h.theta;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (int i = 0; i < size(); ++i) {
-    const double dx = x[i] - centre.x(), dy = y[i] - centre.y();
-    if (dx * dx + dy * dy > r2) continue;
-    const Eigen::Vector3d d(x[i] - mean.x, y[i] - mean.y, AngleDiff(theta[i], mean.theta));
-    c += w[i] * d * d.transpose();
-    m += w[i];
+    if (c.label[i] != k) continue;
+    const Eigen::Vector3d d(x[i] - e.x, y[i] - e.y, AngleDiff(theta[i], e.theta));
+    cov += w[i] * d * d.transpose();
   }
-  if (m > 0) c /= m;
-  return 0.5 * (c + c.transpose());  // exactly symmetric (the sums' rounding is not)
+  if (h.weight > 0) cov /= h.weight;
+  e.covariance = 0.5 * (cov + cov.transpose());  // exactly symmetric (the sums' rounding is not)
+  return e;
 }
 
 std::vector<PoseHypothesis> ParticleCloud::Modes(double min_mass) const {
   std::vector<PoseHypothesis> modes;
-  for (const PoseHypothesis& c : Clusters(SystematicPicks(64)))  // a mode of mass m gets about 64 m picks
+  for (const PoseHypothesis& c : Cluster().clusters)
     if (c.weight >= min_mass) modes.push_back(c);
   std::stable_sort(modes.begin(), modes.end(),
                    [](const PoseHypothesis& a, const PoseHypothesis& b) { return a.weight > b.weight; });
   return modes;
 }
 
+std::vector<int> ParticleCloud::HeaviestCluster() const {
+  const Clustering c = Cluster();
+  std::vector<int> members;
+  for (int i = 0; i < size(); ++i)
+    if (c.label[i] == c.heaviest) members.push_back(i);
+  return members;
+}
+
 PoseEstimate ParticleCloud::Estimate() const {
-  double mass;
-  Eigen::Vector2d centre;
-  PoseEstimate best = StrongestMode(&mass, &centre);
-  best.covariance = Covariance(centre, best);
-  best.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
-  return best;
+  const Clustering c = Cluster();
+  return ClusterEstimate(c, c.heaviest);
 }
 
 PoseEstimate ParticleCloud::EstimateNear(const PoseEstimate& previous) const {
-  double best_mass;
-  Eigen::Vector2d centre;
-  PoseEstimate e = StrongestMode(&best_mass, &centre);
-  if (options_.mode_switch_ratio > 1) {
-    double near_mass;
-    const PoseEstimate near = Neighbourhood(previous.x, previous.y, &near_mass);
-    if (near_mass > 0 && best_mass <= options_.mode_switch_ratio * near_mass) {
-      e = near;
-      centre = Eigen::Vector2d(previous.x, previous.y);
+  const Clustering c = Cluster();
+  int k = c.heaviest;
+  if (options_.mode_switch_ratio > 1 && k >= 0) {
+    // The heaviest cluster with a particle in or next to the previous position's cell.
+    const auto at = CellOf(previous.x, previous.y, 0);
+    int near = -1;
+    for (int i = 0; i < size(); ++i) {
+      const int label = c.label[i];
+      if (near >= 0 && c.clusters[label].weight <= c.clusters[near].weight) continue;
+      const double kx = std::floor(x[i] / options_.cluster_cell_xy_m), ky = std::floor(y[i] / options_.cluster_cell_xy_m);
+      if (std::abs(kx - static_cast<double>(at[0])) <= 1 && std::abs(ky - static_cast<double>(at[1])) <= 1) near = label;
     }
+    if (near >= 0 && c.clusters[k].weight <= options_.mode_switch_ratio * c.clusters[near].weight) k = near;
   }
-  e.covariance = Covariance(centre, e);
-  e.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
-  return e;
+  return ClusterEstimate(c, k);
 }
 
 }  // namespace semloc

@@ -6,9 +6,9 @@
 //   injection   augmented MCL (Probabilistic Robotics Table 8.3): after resampling,
 //               each particle is replaced with probability max(0, 1 - w_fast / w_slow)
 //               by a state from the filter's random-state sampler (its map's free space);
-//   estimate    the weighted mean and covariance of the heaviest mode: neighbourhoods of
-//               mode_radius_m around the heaviest particles and particles picked
-//               systematically by weight, so that a multi-modal cloud reports its
+//   estimate    the weighted mean and covariance of the heaviest cluster (AMCL's
+//               pf_kdtree clusters: particles binned into cells of 0.5 m x 0.5 m x 10
+//               degrees, touching cells joined), so that a multi-modal cloud reports its
 //               strongest mode rather than the average of all; with hysteresis
 //               (EstimateNear) so that look-alike modes of nearly equal weight do not
 //               make the reported pose jump.
@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "core/angles.h"
 #include "core/rng.h"
 #include "localization/mcl/particles.h"
 
@@ -43,7 +44,12 @@ struct FilterOptions {
   OdometryNoise odometry;              // Probabilistic Robotics Table 5.6
   // Augmented MCL's short- and long-term likelihood averages; alpha_fast = 0: no injection.
   double alpha_slow = 0.001, alpha_fast = 0.1;
-  double mode_radius_m = 1.0;  // the estimate: the heaviest mode's particles within this
+  // The estimate's clusters (AMCL's pf_kdtree cell sizes): particles are binned into
+  // cells of cluster_cell_xy_m x cluster_cell_xy_m x cluster_cell_theta_rad, and cells
+  // that touch (keys within 1 in x, y and theta, theta around the circle; AMCL does not
+  // wrap it) form one cluster.
+  double cluster_cell_xy_m = 0.5;
+  double cluster_cell_theta_rad = 10 * kPi / 180;
   // EstimateNear: the estimate leaves the mode reported last only when another holds
   // more than this many times its weight (1: always the heaviest).
   double mode_switch_ratio = 1.0;
@@ -93,13 +99,16 @@ class ParticleCloud {
   // measurement with many particles and keep n).
   void ResampleTo(int n);
 
+  // The heaviest cluster's weighted mean and covariance.
   PoseEstimate Estimate() const;
+  // The cluster reported last (the heaviest of those with a particle in or next to the
+  // cell of `previous`'s position) unless another holds more than mode_switch_ratio
+  // times its weight.
   PoseEstimate EstimateNear(const PoseEstimate& previous) const;
-  // The cloud's modes of at least min_mass, heaviest first (weight = mass).
+  // The clusters of at least min_mass, heaviest first (weight = mass, pose = mean).
   std::vector<PoseHypothesis> Modes(double min_mass) const;
-  // The weighted mean pose, its covariance and mass of the particles within
-  // mode_radius_m of (cx, cy).
-  PoseEstimate Neighbourhood(double cx, double cy, double* mass) const;
+  // The particles of the cluster Estimate() reports.
+  std::vector<int> HeaviestCluster() const;
 
   double EffectiveSampleSize() const { return semloc::EffectiveSampleSize(w); }
   double InjectionProbability() const { return augmented_.InjectionProbability(); }
@@ -113,16 +122,18 @@ class ParticleCloud {
   std::vector<double> x, y, theta, vx, vy, w;
 
  private:
-  // The heaviest mode's mean; *centre: the point its neighbourhood is around.
-  PoseEstimate StrongestMode(double* best_mass, Eigen::Vector2d* centre) const;
-  // Weighted covariance of (x, y, theta) about `mean` of the particles within
-  // mode_radius_m of centre (theta deviations wrapped to (-pi, pi]).
-  Eigen::Matrix3d Covariance(const Eigen::Vector2d& centre, const PoseEstimate& mean) const;
-  // `count` particles picked systematically by weight (midpoints of the weight CDF).
-  std::vector<int> SystematicPicks(int count) const;
-  // Neighbourhood() of each candidate particle that no earlier candidate's covers
-  // (weight = its mass), in the candidates' order; *grown_around: those candidates.
-  std::vector<PoseHypothesis> Clusters(const std::vector<int>& candidates, std::vector<int>* grown_around = nullptr) const;
+  struct Clustering {
+    std::vector<int> label;                // per particle: its cluster
+    std::vector<PoseHypothesis> clusters;  // per cluster: weighted mean, weight = mass
+    int heaviest = -1;                     // the first cluster of the largest mass
+  };
+  // The cell key of a position (x, y) and heading.
+  std::array<int64_t, 3> CellOf(double px, double py, double ptheta) const;
+  int64_t ThetaBins() const;  // theta cells around the circle
+  Clustering Cluster() const;
+  // Cluster k's mean and weighted covariance of (x, y, theta) (theta deviations wrapped
+  // to (-pi, pi]).
+  PoseEstimate ClusterEstimate(const Clustering& c, int k) const;
 
   FilterOptions options_;
   bool velocity_;

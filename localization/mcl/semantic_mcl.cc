@@ -12,10 +12,7 @@
 namespace semloc {
 
 bool SemanticMclOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& constraint) {
-    if (error) *error = "Violated constraint: semantic." + constraint;
-    return false;
-  };
+  auto fail = [error](const char* constraint) { return ViolatedConstraint(error, "semantic", constraint); };
   if (!(bearing_sigma_rad > 0) || !std::isfinite(bearing_sigma_rad)) return fail("bearing_sigma_rad > 0");
   if (!(outlier_prob > 0 && outlier_prob < 1)) return fail("outlier_prob in (0, 1)");
   if (!(max_range_m > 0) || !std::isfinite(max_range_m)) return fail("max_range_m > 0");

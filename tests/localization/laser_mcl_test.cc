@@ -266,12 +266,12 @@ TEST_F(LaserMclTest, ScanLogLikelihoodIsWhatUpdateWeighsParticlesBy) {
   EXPECT_TRUE(std::isnan(mcl.ScanLogLikelihood(empty, 6.0, 5.0, 0.7)));
 }
 
-TEST_F(LaserMclTest, MoveModeMovesOneModesParticlesAndKeepsTheWeights) {
+TEST_F(LaserMclTest, MoveHeaviestModeMovesThatClustersParticlesAndKeepsTheWeights) {
   FilterOptions options = PlainFilter(2000);
   LaserMcl mcl(grid_, options, {});
   mcl.InitializeAround({PoseHypothesis{3.0, 6.0, 0.5, 0.6}, PoseHypothesis{8.0, 2.0, -1.0, 0.4}}, 0.2, 0.05);
   const std::vector<double> before_x = mcl.x(), before_w = mcl.weights();
-  const int moved = mcl.MoveMode(3.0, 6.0, {6.0, 4.0, 2.0, 1}, 0.1, 0.02);
+  const int moved = mcl.MoveHeaviestMode({6.0, 4.0, 2.0, 1}, 0.1, 0.02);
   int near_first = 0;
   for (int i = 0; i < mcl.size(); ++i) {
     EXPECT_EQ(mcl.weights()[i], before_w[i]);

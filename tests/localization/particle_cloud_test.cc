@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -214,6 +215,32 @@ TEST(ParticleCloud, EstimateIsTheHeavierModesMeanAndCovariance) {
   EXPECT_NEAR(modes[1].x, 0.0, 0.01);
   EXPECT_NEAR(modes[1].theta, 0.5, 0.01);
   EXPECT_NEAR(modes[1].weight, 0.3, 1e-9);
+}
+
+TEST(ParticleCloud, ClustersAreTouchingCellsWithThetaAroundTheCircle) {
+  // Point groups (no spread) of equal weight: cells of 0.5 m x 0.5 m x 10 degrees touch
+  // when their keys differ by at most 1 in each dimension.
+  auto modes_of = [](const std::vector<std::array<double, 3>>& poses) {
+    FilterOptions o;
+    o.particles = static_cast<int>(poses.size());
+    ParticleCloud cloud(o, false, "clusters");
+    cloud.Initialize([&](int i) { cloud.x[i] = poses[i][0], cloud.y[i] = poses[i][1], cloud.theta[i] = poses[i][2]; });
+    return cloud.Modes(0.0);
+  };
+  // Cells 0 and 1 in x touch; cells 0 and 3 do not.
+  EXPECT_EQ(modes_of({{0.1, 0.1, 0}, {0.6, 0.1, 0}}).size(), 1u);
+  EXPECT_EQ(modes_of({{0.1, 0.1, 0}, {1.6, 0.1, 0}}).size(), 2u);
+  // A chain of touching cells is one cluster, whatever its length.
+  EXPECT_EQ(modes_of({{0.1, 0.1, 0}, {0.6, 0.1, 0}, {1.1, 0.1, 0}, {1.6, 0.1, 0}}).size(), 1u);
+  // Headings 20 degrees apart are two cells apart: two clusters at one place.
+  EXPECT_EQ(modes_of({{0.1, 0.1, 0.01}, {0.1, 0.1, 0.01 + 25 * kPi / 180}}).size(), 2u);
+  // Headings either side of +-pi are neighbours; the mean heading is pi, not 0.
+  const std::vector<PoseHypothesis> seam = modes_of({{0.1, 0.1, kPi - 0.01}, {0.1, 0.1, -kPi + 0.01}});
+  ASSERT_EQ(seam.size(), 1u);
+  EXPECT_NEAR(std::abs(seam[0].theta), kPi, 1e-9);
+  EXPECT_NEAR(seam[0].weight, 1.0, 1e-12);
+  // Far away or non-finite states do not overflow a key.
+  EXPECT_EQ(modes_of({{1e300, 0, 0}, {-1e300, 0, 0}, {0, 0, 0}}).size(), 3u);
 }
 
 TEST(ParticleCloud, HysteresisKeepsTheReportedModeUntilAnotherIsClearlyHeavier) {
