@@ -63,7 +63,7 @@ sensors:
   imu: {{rate: 200}}
   odometry: {{rate: 20}}
   laser: {{rate: 10, height: 0.3}}
-localization: {{particles: 10000}}
+localization: {{filter: {{particles: 10000}}}}
 expect: {{position_error_mean_m: 2.0, orientation_error_mean_rad: 0.5, convergence_time_s: 90, seeds: 3}}
 """
 import os; open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "corridor_symmetric.yaml"), "w").write(out)

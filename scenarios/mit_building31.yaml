@@ -23,10 +23,9 @@ sensors:
 # augmented MCL's injected particles made one seed jump to a look-alike room
 # (docs/results.md).
 localization:
-  particles: 5000
   init: prior
   prior: [-17.25, -4.3, 1.5708]
   prior_sigma_xy: 0.5
   prior_sigma_theta: 0.2
-  augmented: {alpha_slow: 0, alpha_fast: 0}
+  filter: {particles: 5000, augmented: {alpha_slow: 0, alpha_fast: 0}}
 expect: {position_error_mean_m: 0.08, orientation_error_mean_rad: 0.03, convergence_time_s: 5, seeds: 3}

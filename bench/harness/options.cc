@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <initializer_list>
 #include <memory>
 #include <string>
 #include <utility>
@@ -28,6 +27,131 @@ Relocalizer::Predictor RelocationNetPredictor(std::shared_ptr<const RelocationNe
   };
 }
 
+namespace {
+
+// Keys of the flat layout the filter: block replaced, and where each went (an old
+// scenario file gets an error saying so, not a silent no-op).
+struct MovedKey {
+  const char* old_key;
+  const char* new_key;
+};
+constexpr MovedKey kMovedKeys[] = {
+    {"particles", "filter.particles"},
+    {"initial_particles", "filter.initial_particles"},
+    {"threads", "filter.threads"},
+    {"resample_ess", "filter.resample_ess"},
+    {"augmented", "filter.augmented"},
+    {"motion", "filter.odometry (odom_alphaN: alphaN) or filter.semantic.imu (gyro_noise, ...)"},
+    {"laser", "filter.laser (mode_switch_ratio: filter.mode_switch_ratio; mode_radius: filter.cluster_cell_xy)"},
+    {"fusion", "filter.semantic.fusion"},
+    {"smoothing_lambda", "filter.semantic.smoothing_lambda"},
+    {"bearing_sigma", "filter.semantic.bearing_sigma"},
+    {"outlier_prob", "filter.semantic.outlier_prob"},
+    {"max_range", "filter.semantic.max_range"},
+    {"use_odometry", "filter.semantic.use_odometry"},
+};
+
+// localization.filter.laser: LaserMclOptions and its ModeVerifier.
+void ReadLaserModel(sim::YamlSection lm, LaserMclOptions* laser, ModeVerifierOptions* v) {
+  lm.Get("max_beams", &laser->max_beams, 1);
+  lm.Get("independent_beams", &laser->independent_beams, 0.0);
+  lm.Get("sigma_hit", &laser->field.sigma_hit_m, 0.0);
+  lm.GetProbability("z_hit", &laser->field.z_hit);
+  laser->field.z_rand = 1 - laser->field.z_hit;
+  sim::YamlSection vf = lm.Child("verify");
+  vf.Get("enabled", &v->enabled);
+  vf.Get("sigma_hit", &v->sigma_hit_m, 0.0);
+  vf.Get("max_beams", &v->max_beams, 1);
+  vf.Get("independent_beams", &v->independent_beams, 0.0);
+  vf.Get("window_scans", &v->window_scans, 1);
+  vf.GetProbability("min_mass", &v->min_mass);
+  vf.Get("burn_in_scans", &v->burn_in_scans, 0);
+  vf.Get("min_shared_scans", &v->min_shared_scans, 1);
+  vf.Get("decide_nats", &v->decide_nats, 0.0);
+  vf.Get("drop_nats", &v->drop_nats, 0.0);
+  if (v->drop_nats < v->decide_nats) vf.Fail("drop_nats", "expected >= decide_nats");
+  vf.Get("max_hypotheses", &v->max_hypotheses, 1);
+  vf.Get("separation", &v->separation_m, 0.0);
+  if (std::string error; !v->IsValid(&error)) vf.Fail("enabled", error);
+  vf.Finish();
+  if (std::string error; !laser->IsValid(&error)) {
+    for (const char* key : {"max_beams", "independent_beams", "sigma_hit", "z_hit"})
+      if (error.find(key) != std::string::npos) lm.Fail(key, error);
+    lm.Fail("max_beams", error);
+  }
+  lm.Finish();
+}
+
+// localization.filter.semantic: SemanticMclOptions (bearing likelihood, IMU motion model).
+void ReadSemanticModel(sim::YamlSection sm, SemanticMclOptions* o, bool* use_odometry) {
+  std::string fusion = "product";
+  sm.Get("fusion", &fusion);
+  if (fusion == "product") o->fusion = Fusion::kProduct;
+  else if (fusion == "geometric") o->fusion = Fusion::kGeometricMean;
+  else sm.Fail("fusion", "expected 'product' (seed Eq. 2) or 'geometric' (Eq. 3), found '" + fusion + "'");
+  sm.Get("smoothing_lambda", &o->smoothing_lambda, 0.0);
+  sm.Get("bearing_sigma", &o->bearing_sigma_rad, 0.0);
+  sm.GetProbability("outlier_prob", &o->outlier_prob);
+  sm.Get("max_range", &o->max_range_m, 0.0);
+  sm.Get("use_odometry", use_odometry);
+  sim::YamlSection imu = sm.Child("imu");
+  imu.GetNonNegative("gyro_noise", &o->gyro_noise_rad_sqrt_s);
+  imu.GetNonNegative("velocity_noise", &o->velocity_noise_m_s_sqrt_s);
+  imu.GetNonNegative("position_noise", &o->position_noise_m_sqrt_s);
+  imu.Finish();
+  if (std::string error; !o->IsValid(&error)) {
+    for (const char* key : {"bearing_sigma", "outlier_prob", "max_range", "smoothing_lambda"})
+      if (error.find(key) != std::string::npos) sm.Fail(key, error);
+    sm.Fail("imu", error);
+  }
+  sm.Finish();
+}
+
+// localization.filter: FilterOptions, then the chosen method's sensor model nested under
+// it. A method's block is an error under the other method.
+void ReadFilter(sim::YamlSection f, bool laser, PipelineOptions* o) {
+  FilterOptions& filter = o->filter;
+  f.Get("particles", &filter.particles, 1);
+  f.Get("initial_particles", &filter.initial_particles, 0);
+  f.Get("threads", &filter.threads, 1);
+  f.GetProbability("resample_ess", &filter.resample_ess_fraction);
+  f.Get("cluster_cell_xy", &filter.cluster_cell_xy_m, 0.0);
+  f.Get("cluster_cell_theta", &filter.cluster_cell_theta_rad, 0.0);
+  f.Get("mode_switch_ratio", &filter.mode_switch_ratio, 0.0);
+  if (filter.mode_switch_ratio < 1) f.Fail("mode_switch_ratio", "expected >= 1 (1: always the heaviest cluster)");
+  sim::YamlSection od = f.Child("odometry");
+  od.GetNonNegative("alpha1", &filter.odometry.alpha1);
+  od.GetNonNegative("alpha2", &filter.odometry.alpha2);
+  od.GetNonNegative("alpha3", &filter.odometry.alpha3);
+  od.GetNonNegative("alpha4", &filter.odometry.alpha4);
+  od.Finish();
+  sim::YamlSection a = f.Child("augmented");
+  a.GetProbability("alpha_slow", &filter.alpha_slow);
+  a.GetProbability("alpha_fast", &filter.alpha_fast);
+  a.Finish();
+  if (std::string error; !filter.IsValid(&error)) {
+    const bool augmented = error.find("alpha_") != std::string::npos;
+    const bool theta = error.find("cluster_cell_theta") != std::string::npos;
+    f.Fail(augmented ? "augmented" : theta ? "cluster_cell_theta" : "cluster_cell_xy", error);
+  }
+  auto unused = [&](const char* key, const char* why) {
+    const YAML::Node v = f.node()[key];
+    f.Fail(v.IsMap() && v.size() > 0 ? std::string(key) + "." + v.begin()->first.as<std::string>() : key, why);
+  };
+  if (laser) {
+    if (f.Has("semantic")) unused("semantic", "only with method: semantic (this scenario runs method: laser)");
+    ReadLaserModel(f.Child("laser"), &o->laser, &o->laser_verifier);
+    f.Take("semantic");
+  } else {
+    if (f.Has("laser")) unused("laser", "only with method: laser (this scenario runs method: semantic)");
+    ReadSemanticModel(f.Child("semantic"), &o->semantic, &o->use_odometry);
+    f.Take("laser");
+  }
+  f.Finish();
+}
+
+}  // namespace
+
 PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   PipelineOptions o;
   o.filter.seed = s.seed;
@@ -36,6 +160,8 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   o.features = images ? FeatureMethod::kAkaze : FeatureMethod::kSynthetic;
   YAML::Node node = s.localization && s.localization.IsMap() ? s.localization : YAML::Node(YAML::NodeType::Map);
   sim::YamlSection l(node, "localization", s.file, s.overridden);
+  for (const MovedKey& m : kMovedKeys)
+    if (l.Has(m.old_key)) l.Fail(m.old_key, std::string("moved to localization.") + m.new_key + " (docs/scenario-format.md)");
   // Laser MCL when the scenario has a laser and no camera; semantic MCL otherwise.
   std::string method = !s.sensors.camera.enabled && s.sensors.laser.enabled ? "laser" : "semantic";
   l.Get("method", &method);
@@ -58,36 +184,10 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
     const YAML::Node v = node[key];
     l.Fail(v.IsMap() && v.size() > 0 ? key + "." + v.begin()->first.as<std::string>() : key, what);
   };
-  for (const char* key : {"laser", "reloc"})
-    if (!laser && l.Has(key)) fail_unused(key, "only with method: laser (this scenario runs method: semantic)");
-  for (const char* key : {"fusion", "smoothing_lambda", "bearing_sigma", "outlier_prob", "max_range", "use_odometry",
-                          "features", "image_features", "tracker", "ransac"})
+  if (!laser && l.Has("reloc")) fail_unused("reloc", "only with method: laser (this scenario runs method: semantic)");
+  for (const char* key : {"features", "image_features", "tracker", "ransac"})
     if (laser && l.Has(key)) fail_unused(key, "only with method: semantic (this scenario runs method: laser)");
-  sim::YamlSection lm = l.Child("laser");
-  lm.Get("max_beams", &o.laser.max_beams, 1);
-  lm.Get("independent_beams", &o.laser.independent_beams, 0.0);
-  lm.Get("sigma_hit", &o.laser.field.sigma_hit_m, 0.0);
-  lm.GetProbability("z_hit", &o.laser.field.z_hit);
-  o.laser.field.z_rand = 1 - o.laser.field.z_hit;
-  lm.Get("mode_radius", &o.filter.mode_radius_m, 0.0);
-  lm.Get("mode_switch_ratio", &o.filter.mode_switch_ratio, 0.0);
-  if (o.filter.mode_switch_ratio < 1) lm.Fail("mode_switch_ratio", "expected >= 1 (1: always the heaviest mode)");
-  sim::YamlSection vf = lm.Child("verify");  // ModeVerifier
-  ModeVerifierOptions& v = o.laser_verifier;
-  vf.Get("enabled", &v.enabled);
-  vf.Get("sigma_hit", &v.sigma_hit_m, 0.0);
-  vf.Get("max_beams", &v.max_beams, 1);
-  vf.Get("independent_beams", &v.independent_beams, 0.0);
-  vf.Get("window_scans", &v.window_scans, 1);
-  vf.GetProbability("min_mass", &v.min_mass);
-  vf.Get("burn_in_scans", &v.burn_in_scans, 0);
-  vf.Get("min_shared_scans", &v.min_shared_scans, 1);
-  vf.Get("decide_nats", &v.decide_nats, 0.0);
-  vf.Get("drop_nats", &v.drop_nats, 0.0);
-  if (v.drop_nats < v.decide_nats) vf.Fail("drop_nats", "expected >= decide_nats");
-  vf.Get("max_hypotheses", &v.max_hypotheses, 1);
-  vf.Finish();
-  lm.Finish();
+  ReadFilter(l.Child("filter"), laser, &o);
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");
   RelocalizerOptions& reloc = o.relocalizer;
@@ -125,9 +225,6 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
     rl.Fail(error.find("lost_fraction") != std::string::npos ? "lost_fraction" : "model", error);
   }
   rl.Finish();
-  l.Get("particles", &o.filter.particles, 1);
-  l.Get("initial_particles", &o.filter.initial_particles, 0);
-  l.Get("threads", &o.filter.threads, 1);
   l.Get("feature_points", &o.feature_points);
   if (laser && o.feature_points) l.Fail("feature_points", "not with method: laser");
   if (l.Has("features")) {
@@ -148,24 +245,13 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   sim::YamlSection f = l.Child("image_features");
   f.Get("max_features", &o.image_features.max_features, 8);
   f.Get("ratio", &o.image_features.ratio, 0.0);
-  if (o.image_features.ratio > 1) f.Fail("ratio", "expected a ratio in (0, 1]");
   f.Get("cross_check", &o.image_features.cross_check);
   f.Get("max_hamming", &o.image_features.max_hamming, 1);
   f.Get("akaze_threshold", &o.image_features.akaze_threshold, 0.0);
   f.Get("orb_fast_threshold", &o.image_features.orb_fast_threshold, 1);
   f.Get("fused", &o.image_features.fused);
+  if (std::string error; !o.image_features.IsValid(&error)) f.Fail("ratio", error);
   f.Finish();
-  std::string fusion = "product";
-  l.Get("fusion", &fusion);
-  if (fusion == "product") o.semantic.fusion = Fusion::kProduct;
-  else if (fusion == "geometric") o.semantic.fusion = Fusion::kGeometricMean;
-  else l.Fail("fusion", "expected 'product' (seed Eq. 2) or 'geometric' (Eq. 3), found '" + fusion + "'");
-  l.Get("smoothing_lambda", &o.semantic.smoothing_lambda, 0.0);
-  l.Get("bearing_sigma", &o.semantic.bearing_sigma_rad, 0.0);
-  l.GetProbability("outlier_prob", &o.semantic.outlier_prob);
-  l.Get("max_range", &o.semantic.max_range_m, 0.0);
-  l.GetProbability("resample_ess", &o.filter.resample_ess_fraction);
-  l.Get("use_odometry", &o.use_odometry);
   std::string init = "global";
   l.Get("init", &init);
   if (init != "global" && init != "prior") l.Fail("init", "expected 'global' or 'prior', found '" + init + "'");
@@ -187,51 +273,13 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   t.Get("center_sigma_px", &o.tracker.center_sigma_px, 0.0);
   t.Get("velocity_sigma_px_s", &o.tracker.velocity_sigma_px_s, 0.0);
   t.Get("accel_sigma_px_s2", &o.tracker.accel_sigma_px_s2, 0.0);
+  if (std::string error; !o.tracker.IsValid(&error)) t.Fail("max_center_distance_px", error);
   t.Finish();
   sim::YamlSection r = l.Child("ransac");
   r.Get("iterations", &o.ransac.iterations, 1);
   r.Get("threshold_rad", &o.ransac.threshold_rad, 0.0);
+  if (std::string error; !o.ransac.IsValid(&error)) r.Fail("iterations", error);
   r.Finish();
-  sim::YamlSection m = l.Child("motion");
-  for (const char* key : {"gyro_noise", "velocity_noise", "position_noise"})
-    if (laser && m.Has(key)) m.Fail(key, "the IMU motion model's; method: laser runs on odometry");
-  m.GetNonNegative("gyro_noise", &o.semantic.gyro_noise_rad_sqrt_s);
-  m.GetNonNegative("velocity_noise", &o.semantic.velocity_noise_m_s_sqrt_s);
-  m.GetNonNegative("position_noise", &o.semantic.position_noise_m_sqrt_s);
-  m.GetNonNegative("odom_alpha1", &o.filter.odometry.alpha1);
-  m.GetNonNegative("odom_alpha2", &o.filter.odometry.alpha2);
-  m.GetNonNegative("odom_alpha3", &o.filter.odometry.alpha3);
-  m.GetNonNegative("odom_alpha4", &o.filter.odometry.alpha4);
-  m.Finish();
-  sim::YamlSection a = l.Child("augmented");
-  a.GetProbability("alpha_slow", &o.filter.alpha_slow);
-  a.GetProbability("alpha_fast", &o.filter.alpha_fast);
-  a.Finish();
-  // Each struct's own IsValid, reported at the key that set the violated field.
-  auto key_of = [](const std::string& violated, std::initializer_list<std::pair<const char*, const char*>> fields,
-                   const char* fallback) {
-    for (const auto& [field, key] : fields)
-      if (violated.find(field) != std::string::npos) return std::string(key);
-    return std::string(fallback);
-  };
-  std::string error;
-  if (!o.filter.IsValid(&error)) {
-    l.Fail(key_of(error, {{"alpha_", "augmented"}, {"mode_radius", "laser.mode_radius"}, {"odometry", "motion"}},
-                  "particles"),
-           error);
-  }
-  if (!o.semantic.IsValid(&error)) {
-    l.Fail(key_of(error, {{"bearing_sigma", "bearing_sigma"}, {"outlier_prob", "outlier_prob"},
-                          {"max_range", "max_range"}, {"smoothing_lambda", "smoothing_lambda"}},
-                  "motion"),
-           error);
-  }
-  if (!o.laser.IsValid(&error)) {
-    l.Fail(key_of(error, {{"max_beams", "laser.max_beams"}, {"independent_beams", "laser.independent_beams"},
-                          {"sigma_hit", "laser.sigma_hit"}, {"z_hit", "laser.z_hit"}},
-                  "laser"),
-           error);
-  }
   l.Finish();
   return o;
 }

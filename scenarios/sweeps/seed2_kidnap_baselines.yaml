@@ -7,5 +7,5 @@ name: seed2_kidnap_baselines
 scenarios: [../corridor_symmetric.yaml, ../hall_symmetric.yaml]
 seeds: 5
 configurations:
-  - {localization.augmented.alpha_slow: 0, localization.augmented.alpha_fast: 0}
-  - {localization.augmented.alpha_slow: 0.001, localization.augmented.alpha_fast: 0.1}
+  - {localization.filter.augmented.alpha_slow: 0, localization.filter.augmented.alpha_fast: 0}
+  - {localization.filter.augmented.alpha_slow: 0.001, localization.filter.augmented.alpha_fast: 0.1}

@@ -6,7 +6,7 @@ scenarios: [../mit_stata_basement.yaml, ../freiburg_079.yaml]
 seeds: 3
 set: {localization.init: global}
 grid:
-  localization.particles: [1000, 3000, 10000]
+  localization.filter.particles: [1000, 3000, 10000]
 plots:
-  - {x: localization.particles, metric: convergence_time_s}
-  - {x: localization.particles, metric: position_error_mean_m}
+  - {x: localization.filter.particles, metric: convergence_time_s}
+  - {x: localization.filter.particles, metric: position_error_mean_m}

@@ -208,7 +208,7 @@ TEST(RunCommand, DeterministicAndReplaysARecordedDataset) {
   fs::create_directories(root);
   std::ofstream(root / "room.yaml") << testing::RoomScenarioYaml();
   const std::string scenario = (root / "room.yaml").string();
-  const std::vector<std::string> set = {"localization.particles=500"};
+  const std::vector<std::string> set = {"localization.filter.particles=500"};
   ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "a").string(), set, "", false, true}), 0);
   ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "b").string(), set, "", false, true}), 0);
   for (const char* f : {"estimate.tum", "groundtruth.tum", "errors.csv", "trajectory.png", "errors.png"}) {

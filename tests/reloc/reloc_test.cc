@@ -404,7 +404,7 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   // The README's protocol live: three queries 1 s apart seed the filter at the third,
   // through the same Relocalizer as reloc eval's trials.
   run.overrides = {"duration=20", "localization.reloc.model=" + train.output, "localization.reloc.queries=3",
-                   "localization.laser.verify.enabled=true"};
+                   "localization.filter.laser.verify.enabled=true"};
   run.output_dir = (dir / "run3").string();
   ASSERT_EQ(harness::RunPipelineCommand(run), 0);
   {
@@ -442,34 +442,46 @@ TEST(LaserMethod, OptionErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(error_of({"localization.reloc.model=none.pt"}).find("localization.reloc.model"), std::string::npos);
   // A key that does nothing for the method is an error naming it, both ways.
-  EXPECT_NE(error_of({"localization.laser.max_beams=30"}).find("localization.laser.max_beams': only with method: laser"),
+  EXPECT_NE(error_of({"localization.filter.laser.max_beams=30"}).find("localization.filter.laser.max_beams': only with method: laser"),
             std::string::npos);
-  EXPECT_NE(error_of({"localization.method=laser", "localization.bearing_sigma=0.1"})
-                .find("localization.bearing_sigma': only with method: semantic"),
+  EXPECT_NE(error_of({"localization.method=laser", "localization.filter.semantic.bearing_sigma=0.1"})
+                .find("localization.filter.semantic.bearing_sigma': only with method: semantic"),
             std::string::npos);
-  EXPECT_NE(error_of({"localization.method=laser", "localization.motion.gyro_noise=0.1"})
-                .find("localization.motion.gyro_noise': the IMU motion model's"),
+  EXPECT_NE(error_of({"localization.method=laser", "localization.filter.semantic.imu.gyro_noise=0.1"})
+                .find("localization.filter.semantic.imu': only with method: semantic"),
             std::string::npos);
-  EXPECT_EQ(error_of({"localization.method=laser", "localization.motion.odom_alpha1=0.1"}), "");
+  // A key of the flat layout the filter: block replaced says where it went.
+  EXPECT_NE(error_of({"localization.particles=500"})
+                .find("localization.particles': moved to localization.filter.particles"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.motion.odom_alpha1=0.1"}).find("moved to localization.filter.odometry"),
+            std::string::npos);
+  // Every struct's IsValid, also of the front end's options.
+  EXPECT_NE(error_of({"localization.tracker.min_track_length=0"}).find("localization.tracker.min_track_length"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.filter.cluster_cell_theta=7"})
+                .find("Violated constraint: filter.cluster_cell_theta_rad in (0, 2 pi]"),
+            std::string::npos);
+  EXPECT_EQ(error_of({"localization.method=laser", "localization.filter.odometry.alpha1=0.1"}), "");
   // The structs' own IsValid, at the key that set the field.
-  EXPECT_NE(error_of({"localization.augmented.alpha_slow=0.5", "localization.augmented.alpha_fast=0.1"})
+  EXPECT_NE(error_of({"localization.filter.augmented.alpha_slow=0.5", "localization.filter.augmented.alpha_fast=0.1"})
                 .find("Violated constraint: filter.alpha_fast > alpha_slow"),
             std::string::npos);
   EXPECT_NE(error_of({"localization.method=laser", "localization.reloc.model=/nonexistent.pt"}).find("no such model"),
             std::string::npos);
-  EXPECT_EQ(error_of({"localization.method=laser", "localization.laser.mode_switch_ratio=2"}), "");
-  EXPECT_NE(error_of({"localization.method=laser", "localization.laser.mode_switch_ratio=0.5"})
-                .find("localization.laser.mode_switch_ratio"),
+  EXPECT_EQ(error_of({"localization.method=laser", "localization.filter.mode_switch_ratio=2"}), "");
+  EXPECT_NE(error_of({"localization.method=laser", "localization.filter.mode_switch_ratio=0.5"})
+                .find("localization.filter.mode_switch_ratio"),
             std::string::npos);
-  EXPECT_EQ(error_of({"localization.method=laser", "localization.laser.verify.enabled=true"}), "");
-  EXPECT_NE(error_of({"localization.method=laser", "localization.laser.verify.sigma_hit=0"})
-                .find("localization.laser.verify.sigma_hit"),
+  EXPECT_EQ(error_of({"localization.method=laser", "localization.filter.laser.verify.enabled=true"}), "");
+  EXPECT_NE(error_of({"localization.method=laser", "localization.filter.laser.verify.sigma_hit=0"})
+                .find("localization.filter.laser.verify.sigma_hit"),
             std::string::npos);
-  EXPECT_NE(error_of({"localization.method=laser", "localization.laser.verify.drop_nats=1"})
-                .find("localization.laser.verify.drop_nats"),
+  EXPECT_NE(error_of({"localization.method=laser", "localization.filter.laser.verify.drop_nats=1"})
+                .find("localization.filter.laser.verify.drop_nats"),
             std::string::npos);
-  EXPECT_NE(error_of({"localization.method=laser", "localization.laser.verify.window=10"})
-                .find("localization.laser.verify.window"),
+  EXPECT_NE(error_of({"localization.method=laser", "localization.filter.laser.verify.window=10"})
+                .find("localization.filter.laser.verify.window"),
             std::string::npos);  // an unknown key
 }
 
@@ -479,8 +491,8 @@ TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
   // the filter does not find the kidnapped robot; with it, it does within seconds.
   const sim::Scenario s = sim::ParseScenario(
       semloc::testing::RoomScenarioYaml(), "room.yaml",
-      {"duration=16", "localization.method=laser", "localization.particles=1000",
-       "localization.augmented.alpha_fast=0", "trajectory.kidnaps=[{t: 8.0, to: [8.0, 6.0, 0.0], resume: 2}]"});
+      {"duration=16", "localization.method=laser", "localization.filter.particles=1000",
+       "localization.filter.augmented.alpha_fast=0", "trajectory.kidnaps=[{t: 8.0, to: [8.0, 6.0, 0.0], resume: 2}]"});
   auto run = [&](bool relocalize, std::vector<double>* error_after, int* relocalizations) {
     PipelineOptions o = harness::ReadPipelineOptions(s);
     sim::Simulator simulator(s);
