@@ -8,7 +8,12 @@ add_library(semloc_harness
   harness/maps.cc
   harness/metrics.cc
   harness/options.cc
-  harness/reloc.cc
+  harness/reloc_eval.cc
+  harness/reloc_replay.cc
+  harness/reloc_scene.cc
+  harness/reloc_table.cc
+  harness/reloc_train.cc
+  harness/reloc_trial.cc
   harness/sweep.cc
 )
 semloc_public_folder(semloc_harness bench)

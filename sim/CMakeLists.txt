@@ -11,6 +11,7 @@ add_library(semloc_sim
   sensors/laser_model.cc
   sensors/odometry_model.cc
   sensors/renderer.cc
+  relocation_data.cc
   simulator.cc
 )
 add_library(semloc::sim ALIAS semloc_sim)

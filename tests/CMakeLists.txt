@@ -40,7 +40,8 @@ semloc_test(localization LIBRARIES semloc_localization semloc_sim SOURCES
   localization/semantic_mcl_test.cc
   localization/spherical_ransac_test.cc)
 semloc_test(reloc LIBRARIES semloc_harness semloc_reloc nlohmann_json::nlohmann_json SOURCES
-  reloc/reloc_test.cc)
+  reloc/reloc_test.cc
+  reloc/trial_test.cc)
 # The harness's commands run the semloc binary itself.
 semloc_test(bench LIBRARIES semloc_harness ZLIB::ZLIB SOURCES
   bench/carmen_test.cc

@@ -1,8 +1,9 @@
-// `semloc reloc train | eval | channels`: the seed-2 workflow (Relocation-Net). The
-// harness makes the training data itself (poses sampled over each scene's free space,
-// scans simulated with the scenario's laser noise), trains the CNN, and evaluates the
-// seed's Table II/III (relocation trials at sites, rotating in place) and Table IV/V
-// (CNN error against input channels) analogs.
+// `semloc reloc train | eval | replay | channels`: the seed-2 workflow (Relocation-Net).
+// sim/relocation_data.h simulates the data (poses over each scene's free space with the
+// scans ending there; trials rotating in place at sites, with the scenario's laser and
+// odometry noise); the harness turns it into CNN inputs (reloc_train.cc), runs every
+// trial through semloc run's pipeline (reloc_trial.h; reloc_eval.cc, reloc_replay.cc) and
+// prints the seed's Table II/III and Table IV/V analogs (reloc_table.h).
 #pragma once
 
 #include <string>

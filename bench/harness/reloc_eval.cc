@@ -1,0 +1,93 @@
+#include <algorithm>
+#include <array>
+#include <cstdio>
+
+#include "bench/harness/plot.h"
+#include "core/csv.h"
+#include "bench/harness/reloc.h"
+#include "bench/harness/reloc_scene.h"
+#include "bench/harness/reloc_table.h"
+#include "bench/harness/reloc_trial.h"
+#include "core/angles.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "localization/reloc/relocation_net.h"
+#include "sim/relocation_data.h"
+#include "sim/sensors/laser_model.h"
+#include "sim/sensors/odometry_model.h"
+
+namespace semloc::harness {
+
+int RunRelocEval(const RelocEvalArgs& a) {
+  if (a.sites < 1 || a.trials < 1 || a.trial_s <= 0 || a.particles < 1 || a.queries < 1) {
+    throw InputError("<command line>", 0, "--sites, --trials, --trial-s, --particles and --queries: expected > 0");
+  }
+  const RelocationNet net = RelocationNet::Load(a.model);
+  SetTorchThreads(a.threads);
+  const auto scenes = ScenesOfModel(a.scenarios, a.overrides, net, a.model);
+  const LaserImageOptions& image = net.image_options();
+  std::string t;
+  AppendF(&t, "Relocation trials (Table II/III analog): %d sites per scene, %d trials each, rotating in place at "
+              "0.5 rad/s for %.0f s; %d particles per filter; success = within 0.5 m and 10 deg over the last second. "
+              "Relo-Net seeds within %.1f m and +-%.2f rad of its prediction%s. Model %s (%d channels, %d mode(s)).\n\n",
+          a.sites, a.trials, a.trial_s, a.particles, a.seed_radius_m, a.seed_half_angle_rad,
+          net.modes() > 1 || a.queries > 1
+              ? " (of each mode of weight >= min-mode-weight, particles in proportion to the weights)" : "",
+          a.model.c_str(), image.channels, net.modes());
+  AppendProtocol(&t, a.queries, a.particles, a.initial_particles);
+  CnnStats cnn;
+  const MethodSettings settings{a.particles, a.initial_particles, a.seed_radius_m,
+                                a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
+  for (size_t si = 0; si < scenes.size(); ++si) {
+    const Scene& sc = *scenes[si];
+    const double rate = sc.scenario.sensors.laser.rate_hz;
+    const auto sites = Sites(sc, a.sites);
+    std::vector<std::vector<int>> success(kMethods, std::vector<int>(sites.size(), 0));
+    std::vector<std::vector<double>> converged(kMethods);
+    std::vector<std::array<int, 3>> failed(kMethods, {0, 0, 0});  // late, undecidable, ruled out
+    for (size_t k = 0; k < sites.size(); ++k) {
+      for (int j = 0; j < a.trials; ++j) {
+        const std::string stream = "reloc.trial." + sc.scenario.name + "." + std::to_string(k) + "." + std::to_string(j);
+        const sim::ScanSequence q = SiteTrial(sc, sites[k], j, a.seed, stream, a.trial_s);
+        const std::vector<LaserScan>& scans = q.scans;
+        const std::vector<Eigen::Vector3d>& truth = q.truth;
+        const std::vector<OdomSample>& odom = q.odom;
+        for (int m = 0; m < kMethods; ++m) {
+          const TrialOutcome r = RunMethod(static_cast<Method>(m), sc, static_cast<int>(si), {scans, odom, truth, rate},
+                                           net, settings, stream, &cnn);
+          success[m][k] += r.success;
+          if (r.success) converged[m].push_back(r.converged_s);
+          CountFailure(r, &failed[m]);
+          if (a.verbose && !r.success) {
+            std::fprintf(stderr, "    %s trial %d, %s: truth (%.2f, %.2f, %.2f), ",
+                         SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), j, kMethodNames[m],
+                         truth.back().x(), truth.back().y(), truth.back().z());
+            if (r.wrong_scene) {
+              std::fprintf(stderr, "the CNN classified its scans as another scene's\n");
+              continue;
+            }
+            std::fprintf(stderr, "ended at (%.2f, %.2f, %.2f)", r.last.x, r.last.y, r.last.theta);
+            if (r.ended_within) {
+              std::fprintf(stderr, ", not held for the last second\n");
+            } else {
+              std::fprintf(stderr, ", truth's advantage %.1f\n", r.truth_advantage);
+            }
+          }
+        }
+      }
+      std::fprintf(stderr, "  %s %s: global %d/%d, augmented %d/%d, Relo-Net %d/%d, true-pose seed %d/%d\n",
+                   sc.scenario.name.c_str(), SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(),
+                   success[0][k], a.trials, success[1][k], a.trials, success[2][k], a.trials, success[3][k], a.trials);
+    }
+    AppendF(&t, "Scene %zu: %s\n\n", si + 1, sc.scenario.name.c_str());
+    AppendVerifier(&t, sc);
+    AppendSceneTable(&t, static_cast<int>(si), success, converged, static_cast<int>(sites.size()), a.trials);
+    t += "\n";
+    AppendFailures(&t, failed);
+  }
+  AppendCnnSummary(&t, &cnn, a.threads, settings);
+  PrintAndWrite(t, a.output);
+  return 0;
+}
+
+}  // namespace semloc::harness

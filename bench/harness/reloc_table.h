@@ -1,0 +1,29 @@
+// The text of `semloc reloc eval | replay | channels` (internal to the harness):
+// markdown tables and the paper's figures beside them.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "bench/harness/reloc_trial.h"
+
+namespace semloc::harness {
+
+// The failed trials of a scene by what their scans say.
+void AppendFailures(std::string* t, const std::vector<std::array<int, 3>>& failed);
+// The verifier, when the scene's scenario enables it.
+void AppendVerifier(std::string* t, const Scene& sc);
+// The options beyond the seed's protocol, when they are used.
+void AppendProtocol(std::string* t, int queries, int particles, int initial);
+void AppendCnnSummary(std::string* t, CnnStats* c, int threads, const MethodSettings& ms);
+// One scene's Table II/III: success per method and site, the paper's figure, mean time.
+void AppendSceneTable(std::string* t, int scene_index, const std::vector<std::vector<int>>& success,
+                      const std::vector<std::vector<double>>& converged, int sites, int trials);
+// The text to stdout, and to `output` (atomically) when one is named.
+void PrintAndWrite(const std::string& t, const std::string& output);
+// Table IV/V's header row, and the seed's figures under it.
+extern const char kChannelsHeader[];
+extern const char kChannelsSeedFigures[];
+
+}  // namespace semloc::harness

@@ -1,0 +1,217 @@
+#include "bench/harness/reloc_trial.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <optional>
+#include <stdexcept>
+
+#include "bench/harness/options.h"
+#include "core/angles.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "localization/laser/laser_mcl.h"
+#include "sim/sensors/laser_model.h"
+#include "sim/sensors/odometry_model.h"
+
+namespace semloc::harness {
+namespace {
+
+// ln 99: against one look-alike of equal prior, a Bayesian decision on the scans puts
+// less than 99 % on the truth when the truth's advantage is below this.
+const double kUndecidable = std::log(99.0);
+
+bool Within(const PoseEstimate& e, const Eigen::Vector3d& truth) {
+  return std::hypot(e.x - truth.x(), e.y - truth.y()) <= 0.5 && std::abs(AngleDiff(e.theta, truth.z())) <= 10 * kPi / 180;
+}
+
+// The filter's own scan log-likelihood (LaserMcl::LogLikelihood of each scan's beams)
+// summed over the scans from `start`, along the true trajectory moved rigidly so that its
+// last pose becomes `end`.
+double TrajectoryLogLikelihood(const LaserMcl& mcl, const std::vector<LaserMcl::ScanBeams>& beams,
+                               const std::vector<Eigen::Vector3d>& truth, size_t start, const Eigen::Vector3d& end) {
+  const Eigen::Vector3d& t_end = truth.back();
+  const double turn = AngleDiff(end.z(), t_end.z());
+  const Eigen::Rotation2Dd rotate(turn);
+  double sum = 0;
+  for (size_t k = start; k < beams.size(); ++k) {
+    const Eigen::Vector2d p = end.head<2>() + rotate * (truth[k].head<2>() - t_end.head<2>());
+    const double ll = mcl.LogLikelihood(beams[k], p.x(), p.y(), WrapAngle(truth[k].z() + turn));
+    if (std::isfinite(ll)) sum += ll;
+  }
+  return sum;
+}
+
+// The best TrajectoryLogLikelihood near `end` (pattern search from 5 cm and 0.02 rad
+// steps down to 5 mm): the fit of a place, not of one pose on the map's raster.
+double BestFitNear(const LaserMcl& mcl, const std::vector<LaserMcl::ScanBeams>& beams,
+                   const std::vector<Eigen::Vector3d>& truth, size_t start, Eigen::Vector3d end) {
+  double best = TrajectoryLogLikelihood(mcl, beams, truth, start, end);
+  Eigen::Vector3d step(0.05, 0.05, 0.02);
+  while (step.x() >= 0.005) {
+    bool moved = false;
+    for (int d = 0; d < 3; ++d) {
+      for (double sign : {-1.0, 1.0}) {
+        Eigen::Vector3d trial = end;
+        trial[d] += sign * step[d];
+        const double ll = TrajectoryLogLikelihood(mcl, beams, truth, start, trial);
+        if (ll > best) best = ll, end = trial, moved = true;
+      }
+    }
+    if (!moved) step /= 2;
+  }
+  return best;
+}
+
+// How much better the truth's place explains a trial's scans than the place a filter
+// ended at, each at its best fit nearby (BestFitNear), in the filter's own likelihood:
+// near 0, that likelihood cannot tell the two places apart. Scoring only: it reads the
+// truth. Each scan's beams are selected once, not once per pose scored.
+double TruthAdvantage(const LaserMcl& mcl, const std::vector<LaserScan>& scans,
+                      const std::vector<Eigen::Vector3d>& truth, size_t start, const PoseEstimate& end) {
+  std::vector<LaserMcl::ScanBeams> beams(scans.size());
+  for (size_t k = start; k < scans.size(); ++k) beams[k] = mcl.Beams(scans[k]);
+  return BestFitNear(mcl, beams, truth, start, truth.back()) -
+         BestFitNear(mcl, beams, truth, start, Eigen::Vector3d(end.x, end.y, end.theta));
+}
+
+}  // namespace
+
+sim::ScanSequence SiteTrial(const Scene& sc, const Eigen::Vector2d& site, int trial, uint64_t seed,
+                            const std::string& stream, double trial_s) {
+  Rng rng(seed, stream);
+  const double theta0 = rng.Uniform(-kPi, kPi);
+  const double omega = (trial % 2 ? -0.5 : 0.5);
+  sim::LaserModel laser(sc.scenario.sensors.laser, rng.Bits());
+  sim::OdometryModel odometry(sc.scenario.sensors.odometry, rng.Bits());
+  const double rate = sc.scenario.sensors.laser.rate_hz;
+  const int n = static_cast<int>(std::lround(trial_s * rate));
+  return sim::RotateInPlace(*sc.world, &laser, &odometry, site, theta0, omega, n, rate);
+}
+
+TrialOutcome RunTrial(Pipeline* pipeline, const TrialInput& in, size_t start) {
+  TrialOutcome out;
+  const size_t n = in.scans.size();
+  const size_t hold = static_cast<size_t>(std::ceil(in.rate_hz));
+  std::vector<char> ok(n, 0);
+  for (size_t k = start; k < n; ++k) {
+    SensorFrame frame;
+    frame.index = static_cast<int64_t>(k);
+    frame.t = k / in.rate_hz;
+    frame.odom = {in.odom[k]};
+    frame.scan = in.scans[k];
+    out.last = pipeline->Process(frame).pose;
+    ok[k] = Within(out.last, in.truth[k]);
+  }
+  size_t first_good = n;
+  for (size_t k = n; k-- > start && ok[k];) first_good = k;
+  out.success = n - first_good >= hold;
+  if (first_good < n) out.converged_s = first_good / in.rate_hz;
+  if (!out.success) {
+    out.ended_within = ok.back();
+    if (!out.ended_within) {
+      out.truth_advantage = TruthAdvantage(*pipeline->laser_filter(), in.scans, in.truth, start, out.last);
+    }
+  }
+  return out;
+}
+
+// One trial of one method; the pipeline sees the scans, odometry and nothing else
+// (truth only scores it).
+PipelineOptions MethodOptions(Method m, const Scene& sc, int scene_index, const TrialInput& in,
+                              const RelocationNet& net, const MethodSettings& ms, const std::string& stream) {
+  PipelineOptions o = sc.pipeline;
+  o.filter.particles = ms.particles;
+  o.filter.initial_particles = ms.initial_particles;
+  o.filter.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
+  // The protocol's methods differ in augmented MCL only: the scenario's rates
+  // (localization.filter.augmented, default 0.001 / 0.1) for that method, none for the others.
+  if (m != kAugmented) o.filter.alpha_slow = o.filter.alpha_fast = 0;
+  o.relocalizer_predictor = nullptr;
+  o.global_init = true;
+  const size_t need = static_cast<size_t>(ScansForChannels(net.image_options().channels));
+  if (m == kOracle) {
+    // What the particle filter makes of a perfect prediction: seeded the same way around
+    // the true pose, at the scan a first query would have.
+    const Eigen::Vector3d& at = in.truth[need - 1];
+    o.global_init = false;
+    o.prior_x = at.x(), o.prior_y = at.y(), o.prior_theta = at.z();
+    o.prior_sigma_xy = ms.radius_m, o.prior_sigma_theta = ms.half_angle_rad;
+  }
+  if (m != kReloNet) return o;
+  // Relo-Net: the pipeline's relocalizer asks the CNN at `queries` scans 1 s apart;
+  // one round per trial (the kidnap is the trial's start).
+  RelocalizerOptions& r = o.relocalizer;
+  r.scans = static_cast<int>(need);
+  r.queries = ms.queries;
+  r.query_every_scans = std::max(1, static_cast<int>(std::lround(in.rate_hz)));
+  r.scene = scene_index;
+  r.min_mode_weight = ms.min_mode_weight;
+  r.radius_m = ms.radius_m, r.half_angle_rad = ms.half_angle_rad;
+  r.trigger = 1;  // w_fast < 0 never holds: no second round within a trial
+  const size_t last = need - 1 + static_cast<size_t>(ms.queries - 1) * r.query_every_scans;
+  if (last >= in.scans.size()) throw InputError("<command line>", 0, "--queries: more than the trial's scans hold");
+  o.relocalizer_predictor = RelocationNetPredictor(net);
+  return o;
+}
+
+TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialInput& in, const RelocationNet& net,
+                       const MethodSettings& ms, const std::string& stream, CnnStats* cnn) {
+  PipelineOptions o = MethodOptions(m, sc, scene_index, in, net, ms, stream);
+  if (m == kOracle) {
+    Pipeline pipeline(sc.grid, o);
+    return RunTrial(&pipeline, in, static_cast<size_t>(ScansForChannels(net.image_options().channels)) - 1);
+  }
+  if (m != kReloNet) {
+    Pipeline pipeline(sc.grid, o);
+    return RunTrial(&pipeline, in, 0);
+  }
+  std::vector<double> inference_ms;
+  o.relocalizer_predictor = [&inference_ms, cnn_predictor = o.relocalizer_predictor](
+                                const std::vector<const LaserScan*>& scans) {
+    const auto t0 = std::chrono::steady_clock::now();
+    RelocPrediction p = cnn_predictor(scans);
+    inference_ms.push_back(1000 * Seconds(t0));
+    return p;
+  };
+  Pipeline pipeline(sc.grid, o);
+  TrialOutcome out = RunTrial(&pipeline, in, 0);
+  const std::optional<Relocalizer::Round>& round = pipeline.last_relocalization();
+  if (!round) throw std::logic_error("RunMethod: the trial ended before its relocalization round");
+  // The CNN alone at the first query.
+  const RelocPrediction& first = round->predictions.front();
+  cnn->inference_ms.push_back(inference_ms.front());
+  ++cnn->scene_total;
+  if (first.scene == scene_index) {
+    ++cnn->scene_right;
+    const Eigen::Vector3d& at = in.truth[round->query_scans.front()];
+    cnn->position_m.push_back(std::hypot(first.x - at.x(), first.y - at.y()));
+    cnn->heading_rad.push_back(std::abs(AngleDiff(first.theta, at.z())));
+  }
+  if (!round->in_map) {  // the wrong map: a failed trial, and the method's own
+    TrialOutcome wrong;
+    wrong.wrong_scene = true;
+    return wrong;
+  }
+  ++cnn->seeded;
+  const std::vector<PoseHypothesis>& modes = round->modes;
+  const Eigen::Vector3d& at = in.truth[round->query_scans.back()];
+  auto covers = [&](const PoseHypothesis& h) {
+    return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m &&
+           std::abs(AngleDiff(h.theta, at.z())) <= ms.half_angle_rad;
+  };
+  cnn->strongest_covers += covers(modes[0]);
+  cnn->some_covers += std::any_of(modes.begin(), modes.end(), covers);
+  cnn->some_covers_position += std::any_of(modes.begin(), modes.end(), [&](const PoseHypothesis& h) {
+    return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m;
+  });
+  cnn->modes_seeded += static_cast<int>(modes.size());
+  return out;
+}
+
+void CountFailure(const TrialOutcome& r, std::array<int, 3>* failed) {
+  if (!r.success) ++(*failed)[r.ended_within ? 0 : r.wrong_scene || r.truth_advantage >= kUndecidable ? 2 : 1];
+}
+
+
+}  // namespace semloc::harness
