@@ -26,7 +26,10 @@ class FreeSpace {
   FreeSpace(const OccupancyGrid& grid, double clearance_m);
   const OccupancyGrid& grid() const { return grid_; }
   const std::vector<int>& cells() const { return cells_; }  // index cy * width + cx
-  double DistanceM(int cx, int cy) const { return distance_[static_cast<size_t>(cy) * grid_.width + cx] * grid_.resolution_m; }
+  // Metres, rounded to float (as the likelihood field stores it).
+  float DistanceM(int cx, int cy) const {
+    return static_cast<float>(distance_[static_cast<size_t>(cy) * grid_.width + cx] * grid_.resolution_m);
+  }
   // (x, y) in a free cell at least clearance_m from an obstacle.
   bool Clear(double x, double y, double clearance_m) const;
 
