@@ -42,7 +42,7 @@ constexpr MovedKey kMovedKeys[] = {
     {"resample_ess", "filter.resample_ess"},
     {"augmented", "filter.augmented"},
     {"motion", "filter.odometry (odom_alphaN: alphaN) or filter.semantic.imu (gyro_noise, ...)"},
-    {"laser", "filter.laser (mode_switch_ratio: filter.mode_switch_ratio; mode_radius: filter.cluster_cell_xy)"},
+    {"laser", "filter.laser (mode_switch_ratio, mode_radius: filter.mode_switch_ratio, filter.mode_radius)"},
     {"fusion", "filter.semantic.fusion"},
     {"smoothing_lambda", "filter.semantic.smoothing_lambda"},
     {"bearing_sigma", "filter.semantic.bearing_sigma"},
@@ -115,6 +115,18 @@ void ReadFilter(sim::YamlSection f, bool laser, PipelineOptions* o) {
   f.Get("initial_particles", &filter.initial_particles, 0);
   f.Get("threads", &filter.threads, 1);
   f.GetProbability("resample_ess", &filter.resample_ess_fraction);
+  std::string estimate = "neighbourhood";
+  f.Get("estimate", &estimate);
+  if (estimate == "clusters") {
+    filter.estimator = ModeEstimator::kClusters;
+  } else if (estimate != "neighbourhood") {
+    f.Fail("estimate", "expected 'neighbourhood' or 'clusters' (AMCL's), found '" + estimate + "'");
+  }
+  const bool clusters = filter.estimator == ModeEstimator::kClusters;
+  for (const char* key : {"cluster_cell_xy", "cluster_cell_theta"})
+    if (!clusters && f.Has(key)) f.Fail(key, "only with estimate: clusters");
+  if (clusters && f.Has("mode_radius")) f.Fail("mode_radius", "only with estimate: neighbourhood (the default)");
+  f.Get("mode_radius", &filter.mode_radius_m, 0.0);
   f.Get("cluster_cell_xy", &filter.cluster_cell_xy_m, 0.0);
   f.Get("cluster_cell_theta", &filter.cluster_cell_theta_rad, 0.0);
   f.Get("mode_switch_ratio", &filter.mode_switch_ratio, 0.0);
@@ -132,7 +144,8 @@ void ReadFilter(sim::YamlSection f, bool laser, PipelineOptions* o) {
   if (std::string error; !filter.IsValid(&error)) {
     const bool augmented = error.find("alpha_") != std::string::npos;
     const bool theta = error.find("cluster_cell_theta") != std::string::npos;
-    f.Fail(augmented ? "augmented" : theta ? "cluster_cell_theta" : "cluster_cell_xy", error);
+    const bool radius = error.find("mode_radius") != std::string::npos;
+    f.Fail(augmented ? "augmented" : theta ? "cluster_cell_theta" : radius ? "mode_radius" : "cluster_cell_xy", error);
   }
   auto unused = [&](const char* key, const char* why) {
     const YAML::Node v = f.node()[key];

@@ -127,7 +127,7 @@ void LaserMcl::SampleAround(int i, const PoseHypothesis& h, double radius_m, dou
 }
 
 int LaserMcl::MoveHeaviestMode(const PoseHypothesis& to, double radius_m, double half_angle_rad) {
-  const std::vector<int> members = cloud_.HeaviestCluster();
+  const std::vector<int> members = cloud_.HeaviestMode();
   for (const int i : members) SampleAround(i, to, radius_m, half_angle_rad);
   return static_cast<int>(members.size());
 }

@@ -69,8 +69,8 @@ class LaserMcl {
   // probability weight_k / sum of weights (one hypothesis: exactly the call above).
   void InitializeAround(const std::vector<PoseHypothesis>& hypotheses, double radius_m, double half_angle_rad,
                         double fraction = 1.0);
-  // Moves the particles of the cluster Estimate() reports to within radius_m and
-  // +-half_angle_rad of `to`, keeping their weights (the mode's weight goes to `to`, the
+  // Moves the particles of the mode Estimate() reports (ParticleCloud::HeaviestMode)
+  // to within radius_m and +-half_angle_rad of `to`, keeping their weights (the mode's weight goes to `to`, the
   // other modes stay); returns how many moved.
   int MoveHeaviestMode(const PoseHypothesis& to, double radius_m, double half_angle_rad);
   void PredictOdometry(const OdomSample& previous, const OdomSample& current);
@@ -87,7 +87,7 @@ class LaserMcl {
   // filter.mode_switch_ratio times its weight, so that two look-alike modes of nearly
   // equal weight do not make the reported pose jump between them.
   PoseEstimate EstimateNear(const PoseEstimate& previous) const { return cloud_.EstimateNear(previous); }
-  // The cloud's clusters of at least min_mass, heaviest first (weight = mass, pose =
+  // The cloud's modes of at least min_mass, heaviest first (weight = mass, pose =
   // weighted mean; ParticleCloud::Modes).
   std::vector<PoseHypothesis> Modes(double min_mass) const { return cloud_.Modes(min_mass); }
   // The scan's log-likelihood at a pose as Update weighs it (the same beams, scaled to

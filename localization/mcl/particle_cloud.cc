@@ -20,6 +20,7 @@ bool FilterOptions::IsValid(std::string* error) const {
   if (!(alpha_slow >= 0 && alpha_slow <= 1)) return fail("alpha_slow in [0, 1]");
   if (!(alpha_fast >= 0 && alpha_fast <= 1)) return fail("alpha_fast in [0, 1]");
   if (alpha_fast > 0 && !(alpha_fast > alpha_slow)) return fail("alpha_fast > alpha_slow (or alpha_fast = 0)");
+  if (!(mode_radius_m > 0) || !std::isfinite(mode_radius_m)) return fail("mode_radius_m > 0");
   if (!(cluster_cell_xy_m > 0) || !std::isfinite(cluster_cell_xy_m)) return fail("cluster_cell_xy_m > 0");
   if (!(cluster_cell_theta_rad > 0) || !(cluster_cell_theta_rad <= kTwoPi)) {
     return fail("cluster_cell_theta_rad in (0, 2 pi]");
@@ -215,29 +216,159 @@ PoseEstimate ParticleCloud::ClusterEstimate(const Clustering& c, int k) const {
   return e;
 }
 
+PoseEstimate ParticleCloud::Neighbourhood(double cx, double cy, double* mass) const {
+  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  double m = 0, sx = 0, sy = 0, sc = 0, ss = 0;
+  for (int i = 0; i < size(); ++i) {
+    const double dx = x[i] - cx, dy = y[i] - cy;
+    if (dx * dx + dy * dy > r2) continue;
+    m += w[i];
+    sx += w[i] * x[i], sy += w[i] * y[i];
+    sc += w[i] * std::cos(theta[i]), ss += w[i] * std::sin(theta[i]);
+  }
+  *mass = m;
+  PoseEstimate e;
+  if (m > 0) {
+    e.x = sx / m;
+    e.y = sy / m;
+    e.theta = sc == 0 && ss == 0 ? 0.0 : std::atan2(ss, sc);
+  }
+  return e;
+}
+
+std::vector<int> ParticleCloud::SystematicPicks(int count) const {
+  std::vector<int> picks;
+  double cumulative = 0;
+  int i = 0;
+  for (int c = 0; c < count && size() > 0; ++c) {
+    const double u = (c + 0.5) / count;
+    while (i < size() - 1 && cumulative + w[i] < u) cumulative += w[i++];
+    picks.push_back(i);
+  }
+  return picks;
+}
+
+std::vector<PoseHypothesis> ParticleCloud::NeighbourhoodModes(const std::vector<int>& candidates,
+                                                    std::vector<int>* grown_around) const {
+  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  std::vector<PoseHypothesis> clusters;
+  std::vector<int> local;
+  std::vector<int>& centres = grown_around ? *grown_around : local;  // the particles the clusters were grown around
+  centres.clear();
+  for (const int i : candidates) {
+    const bool known = std::any_of(centres.begin(), centres.end(), [&](int j) {
+      const double dx = x[i] - x[j], dy = y[i] - y[j];
+      return dx * dx + dy * dy <= r2;
+    });
+    if (known) continue;
+    centres.push_back(i);
+    double mass;
+    const PoseEstimate e = Neighbourhood(x[i], y[i], &mass);
+    clusters.push_back({e.x, e.y, e.theta, mass});
+  }
+  return clusters;
+}
+
+PoseEstimate ParticleCloud::StrongestMode(double* best_mass, Eigen::Vector2d* centre) const {
+  // Neighbourhoods around the heaviest few particles and around particles picked
+  // systematically by weight (a mode of mass m gets about 16 m of those picks); the
+  // estimate is the heaviest. The heaviest particles alone can all sit in a light mode
+  // that fits a little better than a heavy one.
+  const int n = size();
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  const int heaviest = std::min(n, 8);
+  std::partial_sort(order.begin(), order.begin() + heaviest, order.end(), [&](int a, int b) { return w[a] > w[b]; });
+  order.resize(heaviest);
+  for (const int i : SystematicPicks(16)) order.push_back(i);
+  *best_mass = 0;
+  PoseEstimate best;
+  std::vector<int> centres;
+  const std::vector<PoseHypothesis> clusters = NeighbourhoodModes(order, &centres);
+  for (size_t k = 0; k < clusters.size(); ++k) {
+    const PoseHypothesis& c = clusters[k];
+    if (c.weight <= *best_mass) continue;
+    *best_mass = c.weight;
+    best.x = c.x, best.y = c.y, best.theta = c.theta;
+    if (centre) *centre = Eigen::Vector2d(x[centres[k]], y[centres[k]]);
+  }
+  return best;
+}
+
+Eigen::Matrix3d ParticleCloud::Covariance(const Eigen::Vector2d& centre, const PoseEstimate& mean) const {
+  const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+  double m = 0;
+  for (int i = 0; i < size(); ++i) {
+    const double dx = x[i] - centre.x(), dy = y[i] - centre.y();
+    if (dx * dx + dy * dy > r2) continue;
+    const Eigen::Vector3d d(x[i] - mean.x, y[i] - mean.y, AngleDiff(theta[i], mean.theta));
+    c += w[i] * d * d.transpose();
+    m += w[i];
+  }
+  if (m > 0) c /= m;
+  return 0.5 * (c + c.transpose());  // exactly symmetric (the sums' rounding is not)
+}
+
 std::vector<PoseHypothesis> ParticleCloud::Modes(double min_mass) const {
   std::vector<PoseHypothesis> modes;
-  for (const PoseHypothesis& c : Cluster().clusters)
+  const std::vector<PoseHypothesis> all = options_.estimator == ModeEstimator::kNeighbourhood
+                                              ? NeighbourhoodModes(SystematicPicks(64))  // ~64 m picks in a mode of mass m
+                                              : Cluster().clusters;
+  for (const PoseHypothesis& c : all)
     if (c.weight >= min_mass) modes.push_back(c);
   std::stable_sort(modes.begin(), modes.end(),
                    [](const PoseHypothesis& a, const PoseHypothesis& b) { return a.weight > b.weight; });
   return modes;
 }
 
-std::vector<int> ParticleCloud::HeaviestCluster() const {
-  const Clustering c = Cluster();
+std::vector<int> ParticleCloud::HeaviestMode() const {
   std::vector<int> members;
+  if (options_.estimator == ModeEstimator::kNeighbourhood) {
+    const PoseEstimate e = Estimate();
+    const double r2 = options_.mode_radius_m * options_.mode_radius_m;
+    for (int i = 0; i < size(); ++i) {
+      const double dx = x[i] - e.x, dy = y[i] - e.y;
+      if (dx * dx + dy * dy <= r2) members.push_back(i);
+    }
+    return members;
+  }
+  const Clustering c = Cluster();
   for (int i = 0; i < size(); ++i)
     if (c.label[i] == c.heaviest) members.push_back(i);
   return members;
 }
 
 PoseEstimate ParticleCloud::Estimate() const {
+  if (options_.estimator == ModeEstimator::kNeighbourhood) {
+    double mass;
+    Eigen::Vector2d centre;
+    PoseEstimate best = StrongestMode(&mass, &centre);
+    best.covariance = Covariance(centre, best);
+    best.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
+    return best;
+  }
   const Clustering c = Cluster();
   return ClusterEstimate(c, c.heaviest);
 }
 
 PoseEstimate ParticleCloud::EstimateNear(const PoseEstimate& previous) const {
+  if (options_.estimator == ModeEstimator::kNeighbourhood) {
+    double best_mass;
+    Eigen::Vector2d centre;
+    PoseEstimate e = StrongestMode(&best_mass, &centre);
+    if (options_.mode_switch_ratio > 1) {
+      double near_mass;
+      const PoseEstimate near = Neighbourhood(previous.x, previous.y, &near_mass);
+      if (near_mass > 0 && best_mass <= options_.mode_switch_ratio * near_mass) {
+        e = near;
+        centre = Eigen::Vector2d(previous.x, previous.y);
+      }
+    }
+    e.covariance = Covariance(centre, e);
+    e.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
+    return e;
+  }
   const Clustering c = Cluster();
   int k = c.heaviest;
   if (options_.mode_switch_ratio > 1 && k >= 0) {

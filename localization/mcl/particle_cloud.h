@@ -6,12 +6,12 @@
 //   injection   augmented MCL (Probabilistic Robotics Table 8.3): after resampling,
 //               each particle is replaced with probability max(0, 1 - w_fast / w_slow)
 //               by a state from the filter's random-state sampler (its map's free space);
-//   estimate    the weighted mean and covariance of the heaviest cluster (AMCL's
-//               pf_kdtree clusters: particles binned into cells of 0.5 m x 0.5 m x 10
-//               degrees, touching cells joined), so that a multi-modal cloud reports its
-//               strongest mode rather than the average of all; with hysteresis
-//               (EstimateNear) so that look-alike modes of nearly equal weight do not
-//               make the reported pose jump.
+//   estimate    the weighted mean and covariance of the heaviest mode, so that a
+//               multi-modal cloud reports its strongest mode rather than the average of
+//               all; with hysteresis (EstimateNear) so that look-alike modes of nearly
+//               equal weight do not make the reported pose jump. A mode is either a
+//               neighbourhood of mode_radius_m (the default) or one of AMCL's pf_kdtree
+//               clusters (FilterOptions::estimator).
 // The sensor models (SemanticMcl's bearing likelihood, LaserMcl's likelihood field) and
 // the motion models live in the filters that own a cloud; they write the states and the
 // log-likelihoods, the cloud does the rest.
@@ -31,6 +31,19 @@
 
 namespace semloc {
 
+// What the estimate's modes are.
+enum class ModeEstimator {
+  // The particles within mode_radius_m of a centre; centres: the heaviest particles and
+  // particles picked systematically by weight, each not within mode_radius_m of an
+  // earlier one. The default: on corridors it measured 5-6x lower errors than kClusters.
+  kNeighbourhood,
+  // AMCL's pf_kdtree clusters: cells of cluster_cell_xy_m x cluster_cell_xy_m x
+  // cluster_cell_theta_rad, touching cells (keys within 1; theta around the circle,
+  // which AMCL does not wrap) joined. A cloud stretched along a corridor is one chain of
+  // cells, and its mean lies off the peak (docs/results.md).
+  kClusters,
+};
+
 // Options every particle filter here shares, whatever its sensor model. Defaults are
 // AMCL's (resampling, odometry noise, augmented MCL's rates) where it has one.
 struct FilterOptions {
@@ -44,10 +57,9 @@ struct FilterOptions {
   OdometryNoise odometry;              // Probabilistic Robotics Table 5.6
   // Augmented MCL's short- and long-term likelihood averages; alpha_fast = 0: no injection.
   double alpha_slow = 0.001, alpha_fast = 0.1;
-  // The estimate's clusters (AMCL's pf_kdtree cell sizes): particles are binned into
-  // cells of cluster_cell_xy_m x cluster_cell_xy_m x cluster_cell_theta_rad, and cells
-  // that touch (keys within 1 in x, y and theta, theta around the circle; AMCL does not
-  // wrap it) form one cluster.
+  ModeEstimator estimator = ModeEstimator::kNeighbourhood;
+  double mode_radius_m = 1.0;  // kNeighbourhood: a mode's particles are within this of its centre
+  // kClusters: AMCL's pf_kdtree cell sizes.
   double cluster_cell_xy_m = 0.5;
   double cluster_cell_theta_rad = 10 * kPi / 180;
   // EstimateNear: the estimate leaves the mode reported last only when another holds
@@ -99,16 +111,17 @@ class ParticleCloud {
   // measurement with many particles and keep n).
   void ResampleTo(int n);
 
-  // The heaviest cluster's weighted mean and covariance.
+  // The heaviest mode's weighted mean and covariance.
   PoseEstimate Estimate() const;
-  // The cluster reported last (the heaviest of those with a particle in or next to the
-  // cell of `previous`'s position) unless another holds more than mode_switch_ratio
-  // times its weight.
+  // The mode reported last (kNeighbourhood: around `previous`; kClusters: the heaviest
+  // cluster with a particle in or next to the cell of `previous`'s position) unless
+  // another holds more than mode_switch_ratio times its weight.
   PoseEstimate EstimateNear(const PoseEstimate& previous) const;
-  // The clusters of at least min_mass, heaviest first (weight = mass, pose = mean).
+  // The modes of at least min_mass, heaviest first (weight = mass, pose = mean).
   std::vector<PoseHypothesis> Modes(double min_mass) const;
-  // The particles of the cluster Estimate() reports.
-  std::vector<int> HeaviestCluster() const;
+  // The particles of the mode Estimate() reports (kNeighbourhood: within mode_radius_m
+  // of the estimate).
+  std::vector<int> HeaviestMode() const;
 
   double EffectiveSampleSize() const { return semloc::EffectiveSampleSize(w); }
   double InjectionProbability() const { return augmented_.InjectionProbability(); }
@@ -122,6 +135,22 @@ class ParticleCloud {
   std::vector<double> x, y, theta, vx, vy, w;
 
  private:
+  // kNeighbourhood. The weighted mean pose and mass of the particles within
+  // mode_radius_m of (cx, cy).
+  PoseEstimate Neighbourhood(double cx, double cy, double* mass) const;
+  // The heaviest mode's mean; *centre: the point its neighbourhood is around.
+  PoseEstimate StrongestMode(double* best_mass, Eigen::Vector2d* centre) const;
+  // Weighted covariance of (x, y, theta) about `mean` of the particles within
+  // mode_radius_m of centre (theta deviations wrapped to (-pi, pi]).
+  Eigen::Matrix3d Covariance(const Eigen::Vector2d& centre, const PoseEstimate& mean) const;
+  // `count` particles picked systematically by weight (midpoints of the weight CDF).
+  std::vector<int> SystematicPicks(int count) const;
+  // Neighbourhood() of each candidate particle that no earlier candidate's covers
+  // (weight = its mass), in the candidates' order; *grown_around: those candidates.
+  std::vector<PoseHypothesis> NeighbourhoodModes(const std::vector<int>& candidates,
+                                                 std::vector<int>* grown_around = nullptr) const;
+
+  // kClusters.
   struct Clustering {
     std::vector<int> label;                // per particle: its cluster
     std::vector<PoseHypothesis> clusters;  // per cluster: weighted mean, weight = mass

@@ -266,7 +266,7 @@ TEST_F(LaserMclTest, ScanLogLikelihoodIsWhatUpdateWeighsParticlesBy) {
   EXPECT_TRUE(std::isnan(mcl.ScanLogLikelihood(empty, 6.0, 5.0, 0.7)));
 }
 
-TEST_F(LaserMclTest, MoveHeaviestModeMovesThatClustersParticlesAndKeepsTheWeights) {
+TEST_F(LaserMclTest, MoveHeaviestModeMovesThatModesParticlesAndKeepsTheWeights) {
   FilterOptions options = PlainFilter(2000);
   LaserMcl mcl(grid_, options, {});
   mcl.InitializeAround({PoseHypothesis{3.0, 6.0, 0.5, 0.6}, PoseHypothesis{8.0, 2.0, -1.0, 0.4}}, 0.2, 0.05);

@@ -189,11 +189,17 @@ TEST(ParticleCloud, SetLogWeightsIsMultiplyWeightsInLogSpace) {
   for (int i = 0; i < o.particles; ++i) EXPECT_NEAR(a.w[i], b.w[i], 1e-12 * (1 + a.w[i]));
 }
 
+constexpr ModeEstimator kEstimators[] = {ModeEstimator::kNeighbourhood, ModeEstimator::kClusters};
+
 TEST(ParticleCloud, EstimateIsTheHeavierModesMeanAndCovariance) {
   // 70 % of the particles at (10, 0, -1): the weighted mean of all (at x = 7) is in
-  // neither mode; the estimate is the heavy mode's mean.
+  // neither mode; the estimate is the heavy mode's mean, for either kind of mode.
+  for (const ModeEstimator estimator : kEstimators) {
+  SCOPED_TRACE(estimator == ModeEstimator::kClusters ? "clusters" : "neighbourhood");
+  FilterOptions o;
+  o.estimator = estimator;
   const double sigma = 0.1;
-  const ParticleCloud cloud = TwoModes(20000, 0.3, sigma);
+  const ParticleCloud cloud = TwoModes(20000, 0.3, sigma, o);
   const PoseEstimate e = cloud.Estimate();
   EXPECT_NEAR(e.x, 10.0, 0.01);
   EXPECT_NEAR(e.y, 0.0, 0.01);
@@ -215,6 +221,31 @@ TEST(ParticleCloud, EstimateIsTheHeavierModesMeanAndCovariance) {
   EXPECT_NEAR(modes[1].x, 0.0, 0.01);
   EXPECT_NEAR(modes[1].theta, 0.5, 0.01);
   EXPECT_NEAR(modes[1].weight, 0.3, 1e-9);
+  // The particles of the reported mode: the heavy one's.
+  EXPECT_EQ(cloud.HeaviestMode().size(), 14000u);
+  }
+}
+
+TEST(ParticleCloud, ACloudStretchedAlongACorridorIsOneClusterWhoseMeanMissesThePeak) {
+  // 60 % of the particles within 0.1 m of (0, 0), 40 % spread evenly along 20 m of
+  // corridor (x in [0, 20]): the neighbourhood estimate is the peak; AMCL's clusters
+  // chain the corridor's cells into one cluster whose mean is 4 m down the corridor.
+  FilterOptions o;
+  o.particles = 20000;
+  auto estimate = [&](ModeEstimator estimator) {
+    o.estimator = estimator;
+    ParticleCloud cloud(o, false, "corridor");
+    Rng rng(5, "corridor");
+    cloud.Initialize([&](int i) {
+      const bool peak = i < 12000;
+      cloud.x[i] = peak ? rng.Normal(0.1) : rng.Uniform(0.0, 20.0);
+      cloud.y[i] = rng.Normal(0.1);
+      cloud.theta[i] = rng.Normal(0.05);
+    });
+    return cloud.Estimate();
+  };
+  EXPECT_NEAR(estimate(ModeEstimator::kNeighbourhood).x, 0.0, 0.05);
+  EXPECT_NEAR(estimate(ModeEstimator::kClusters).x, 0.4 * 10.0, 0.2);
 }
 
 TEST(ParticleCloud, ClustersAreTouchingCellsWithThetaAroundTheCircle) {
@@ -222,6 +253,7 @@ TEST(ParticleCloud, ClustersAreTouchingCellsWithThetaAroundTheCircle) {
   // when their keys differ by at most 1 in each dimension.
   auto modes_of = [](const std::vector<std::array<double, 3>>& poses) {
     FilterOptions o;
+    o.estimator = ModeEstimator::kClusters;
     o.particles = static_cast<int>(poses.size());
     ParticleCloud cloud(o, false, "clusters");
     cloud.Initialize([&](int i) { cloud.x[i] = poses[i][0], cloud.y[i] = poses[i][1], cloud.theta[i] = poses[i][2]; });
@@ -244,7 +276,10 @@ TEST(ParticleCloud, ClustersAreTouchingCellsWithThetaAroundTheCircle) {
 }
 
 TEST(ParticleCloud, HysteresisKeepsTheReportedModeUntilAnotherIsClearlyHeavier) {
+  for (const ModeEstimator estimator : kEstimators) {
+  SCOPED_TRACE(estimator == ModeEstimator::kClusters ? "clusters" : "neighbourhood");
   FilterOptions o;
+  o.estimator = estimator;
   o.mode_switch_ratio = 3;
   // 45 / 55: the reported mode at x = 0 stays; without a previous pose the heavier wins.
   const ParticleCloud close = TwoModes(10000, 0.45, 0.1, o);
@@ -255,8 +290,10 @@ TEST(ParticleCloud, HysteresisKeepsTheReportedModeUntilAnotherIsClearlyHeavier) 
   const ParticleCloud clear = TwoModes(10000, 0.2, 0.1, o);
   EXPECT_NEAR(clear.EstimateNear(previous).x, 10.0, 0.02);
   // Ratio 1 (the default): always the heaviest.
-  const ParticleCloud plain = TwoModes(10000, 0.45, 0.1);
+  o.mode_switch_ratio = 1;
+  const ParticleCloud plain = TwoModes(10000, 0.45, 0.1, o);
   EXPECT_NEAR(plain.EstimateNear(previous).x, 10.0, 0.02);
+  }
 }
 
 TEST(FilterOptions, IsValidNamesTheViolatedConstraint) {
