@@ -1,12 +1,38 @@
 #include "localization/pipeline.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <unordered_map>
 
+#include "core/error.h"
+
 namespace semloc {
 
+bool PipelineOptions::IsValid(std::string* error) const {
+  if (!filter.IsValid(error)) return false;
+  if (method == LocalizationMethod::kLaser) {
+    if (!laser.IsValid(error) || !laser_verifier.IsValid(error) || !relocalizer.IsValid(error)) return false;
+    if (!(laser_height_m >= 0) || !std::isfinite(laser_height_m)) {
+      return ViolatedConstraint(error, "pipeline", "laser_height_m >= 0");
+    }
+    if (!(laser_grid_resolution_m > 0) || !std::isfinite(laser_grid_resolution_m)) {
+      return ViolatedConstraint(error, "pipeline", "laser_grid_resolution_m > 0");
+    }
+  } else {
+    if (!semantic.IsValid(error) || !tracker.IsValid(error) || !ransac.IsValid(error)) return false;
+    if (feature_points && features != FeatureMethod::kSynthetic && !image_features.IsValid(error)) return false;
+  }
+  for (const double v : {prior_x, prior_y, prior_theta})
+    if (!std::isfinite(v)) return ViolatedConstraint(error, "pipeline", "prior_x, prior_y, prior_theta finite");
+  if (!(prior_sigma_xy > 0) || !std::isfinite(prior_sigma_xy)) return ViolatedConstraint(error, "pipeline", "prior_sigma_xy > 0");
+  if (!(prior_sigma_theta >= 0) || !std::isfinite(prior_sigma_theta)) {
+    return ViolatedConstraint(error, "pipeline", "prior_sigma_theta >= 0");
+  }
+  return true;
+}
+
 Pipeline::Pipeline(const OccupancyGrid& grid, const PipelineOptions& options)
-    : options_(options), ransac_rng_(options.filter.seed, "ransac") {
+    : options_(CheckedOptions(options)), ransac_rng_(options.filter.seed, "ransac") {
   if (options_.method != LocalizationMethod::kLaser) throw std::invalid_argument("Pipeline: a grid needs method kLaser");
   StartLaser(grid);
 }
@@ -27,7 +53,7 @@ void Pipeline::StartLaser(const OccupancyGrid& grid) {
 }
 
 Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
-    : options_(options), ransac_rng_(options.filter.seed, "ransac") {
+    : options_(CheckedOptions(options)), ransac_rng_(options.filter.seed, "ransac") {
   if (options_.method == LocalizationMethod::kLaser) {
     StartLaser(RasterizeFloorPlan(map, options_.laser_grid_resolution_m, options_.laser_height_m));
     return;

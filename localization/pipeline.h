@@ -53,6 +53,9 @@ struct PipelineOptions {
   RelocalizerOptions relocalizer;
   TrackerOptions tracker;
   RansacOptions ransac;
+
+  // Every part's own IsValid (the method's), then the pipeline's own fields.
+  bool IsValid(std::string* error) const;
 };
 
 struct FrameEstimate {

@@ -35,6 +35,7 @@ semloc_test(localization LIBRARIES semloc_localization semloc_sim SOURCES
   localization/laser_mcl_test.cc
   localization/mcl_index_test.cc
   localization/mode_verifier_test.cc
+  localization/options_test.cc
   localization/particle_cloud_test.cc
   localization/relocalizer_test.cc
   localization/semantic_mcl_test.cc

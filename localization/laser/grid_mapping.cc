@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/error.h"
+
 namespace semloc {
 namespace {
 
@@ -15,8 +17,23 @@ bool UsableReturn(const LaserScan& s, float r, double max_range) {
 
 }  // namespace
 
+bool GridMappingOptions::IsValid(std::string* error) const {
+  auto positive = [](double v) { return v > 0 && std::isfinite(v); };
+  if (!positive(resolution_m)) return ViolatedConstraint(error, "mapping", "resolution_m > 0");
+  if (!positive(log_odds_occupied)) return ViolatedConstraint(error, "mapping", "log_odds_occupied > 0");
+  if (!(log_odds_free < 0) || !std::isfinite(log_odds_free)) return ViolatedConstraint(error, "mapping", "log_odds_free < 0");
+  if (!positive(log_odds_clamp)) return ViolatedConstraint(error, "mapping", "log_odds_clamp > 0");
+  if (!positive(max_range_m)) return ViolatedConstraint(error, "mapping", "max_range_m > 0");
+  if (!(margin_m >= 0) || !std::isfinite(margin_m)) return ViolatedConstraint(error, "mapping", "margin_m >= 0");
+  if (!(free_p > 0 && free_p < occupied_p && occupied_p < 1)) {
+    return ViolatedConstraint(error, "mapping", "0 < free_p < occupied_p < 1");
+  }
+  return true;
+}
+
 OccupancyGrid BuildOccupancyGrid(const std::vector<LaserScan>& scans, const std::vector<Eigen::Vector3d>& poses,
                                  const GridMappingOptions& o) {
+  CheckedOptions(o);
   if (scans.size() != poses.size()) throw std::invalid_argument("BuildOccupancyGrid: one pose per scan");
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
   auto endpoint = [](const Eigen::Vector3d& p, const LaserScan& s, size_t i, float r) {

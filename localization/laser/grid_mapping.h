@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "core/messages.h"
@@ -22,6 +23,8 @@ struct GridMappingOptions {
   double max_range_m = 30;          // returns beyond this are not used
   double margin_m = 1.0;            // around every pose and endpoint
   double occupied_p = 0.65, free_p = 0.196;
+
+  bool IsValid(std::string* error) const;  // Ceres' pattern (core/error.h)
 };
 
 // poses[k]: the laser's pose (x, y, theta) in the world when scans[k] was taken.

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/error.h"
+
 namespace semloc {
 
 bool ValidLaserImageChannels(int channels) {
@@ -82,9 +84,16 @@ double CanonicalRotation(const LaserScan& scan) {
   return std::atan2(s, c) / 4;
 }
 
+bool LaserImageOptions::IsValid(std::string* error) const {
+  if (!ValidLaserImageChannels(channels)) return ViolatedConstraint(error, "image", "channels in {3, 6, 12, 18}");
+  if (size_px < 4 || size_px > 1024) return ViolatedConstraint(error, "image", "size_px in [4, 1024]");
+  if (!(m_per_px > 0) || !std::isfinite(m_per_px)) return ViolatedConstraint(error, "image", "m_per_px > 0");
+  return true;
+}
+
 std::vector<float> LaserImage(const std::vector<const LaserScan*>& scans, const LaserImageOptions& o,
                               double* rotation_out) {
-  if (!ValidLaserImageChannels(o.channels)) throw std::invalid_argument("laser image: channels must be 3, 6, 12 or 18");
+  CheckedOptions(o);
   const int need = ScansForChannels(o.channels);
   if (static_cast<int>(scans.size()) != need) throw std::invalid_argument("laser image: wrong number of scans");
   const size_t plane = static_cast<size_t>(o.size_px) * o.size_px;

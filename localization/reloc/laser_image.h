@@ -12,6 +12,7 @@
 // 12 = six each of the two newest, 18 = of the three newest (oldest first).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "core/messages.h"
@@ -28,6 +29,8 @@ struct LaserImageOptions {
   // orientations instead of every heading, and the network regresses the heading of
   // that frame, theta + phi.
   bool canonical = false;
+
+  bool IsValid(std::string* error) const;  // Ceres' pattern (core/error.h)
 };
 
 // The dominant direction of a scan's surfaces modulo 90 degrees, in (-pi/4, pi/4]:

@@ -148,15 +148,23 @@ struct RelocationNet::Impl {
 
 RelocationNet::RelocationNet(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
+bool RelocTrainOptions::IsValid(std::string* error) const {
+  if (epochs < 1) return ViolatedConstraint(error, "train", "epochs >= 1");
+  if (batch_size < 1) return ViolatedConstraint(error, "train", "batch_size >= 1");
+  if (!(learning_rate > 0) || !std::isfinite(learning_rate)) return ViolatedConstraint(error, "train", "learning_rate > 0");
+  if (!(beta >= 0) || !std::isfinite(beta)) return ViolatedConstraint(error, "train", "beta >= 0");
+  if (!(gamma >= 0) || !std::isfinite(gamma)) return ViolatedConstraint(error, "train", "gamma >= 0");
+  if (threads < 1) return ViolatedConstraint(error, "train", "threads >= 1");
+  return true;
+}
+
 RelocationNet::RelocationNet(const LaserImageOptions& image, std::vector<SceneBounds> scenes, uint64_t seed,
                              int modes)
     : impl_(std::make_unique<Impl>()) {
   if (modes < 1 || modes > kMaxModes) {
     throw InputError("<relocation net>", 0, "modes: expected 1 to " + std::to_string(kMaxModes));
   }
-  if (!ValidLaserImageChannels(image.channels)) {
-    throw InputError("<relocation net>", 0, "channels: expected 3, 6, 12 or 18");
-  }
+  if (std::string error; !image.IsValid(&error)) throw InputError("<relocation net>", 0, error);
   if (scenes.empty()) throw InputError("<relocation net>", 0, "expected at least one scene");
   torch::manual_seed(seed);
   impl_->image = image;
@@ -262,6 +270,7 @@ std::vector<RelocEpoch> RelocationNet::Train(std::vector<RelocSample> train,
                                              const RelocTrainOptions& o,
                                              const std::function<void(int, int, int, double)>& progress,
                                              const std::function<void(int, std::vector<RelocSample>*)>& refresh) {
+  CheckedOptions(o);
   SetTorchThreads(o.threads);
   torch::manual_seed(o.seed);
   Net& net = *impl_->net;

@@ -54,6 +54,8 @@ struct RelocTrainOptions {
   double gamma = 0.1;  // weight of the scene cross-entropy (and, K > 1, of the winning mode's)
   int threads = 2;
   uint64_t seed = 1;
+
+  bool IsValid(std::string* error) const;  // Ceres' pattern (core/error.h)
 };
 
 struct RelocEpoch {
