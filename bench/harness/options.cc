@@ -51,6 +51,13 @@ constexpr MovedKey kMovedKeys[] = {
     {"use_odometry", "filter.semantic.use_odometry"},
 };
 
+// A key that does nothing for the chosen method is an error, not a silent no-op; for a
+// section, the error names its first key.
+[[noreturn]] void FailUnused(const sim::YamlSection& section, const std::string& key, const std::string& why) {
+  const YAML::Node v = section.node()[key];
+  section.Fail(v.IsMap() && v.size() > 0 ? key + "." + v.begin()->first.as<std::string>() : key, why);
+}
+
 // localization.filter.laser: LaserMclOptions and its ModeVerifier.
 void ReadLaserModel(sim::YamlSection lm, LaserMclOptions* laser, ModeVerifierOptions* v) {
   lm.Get("max_beams", &laser->max_beams, 1);
@@ -130,7 +137,7 @@ void ReadFilter(sim::YamlSection f, bool laser, PipelineOptions* o) {
   f.Get("cluster_cell_xy", &filter.cluster_cell_xy_m, 0.0);
   f.Get("cluster_cell_theta", &filter.cluster_cell_theta_rad, 0.0);
   f.Get("mode_switch_ratio", &filter.mode_switch_ratio, 0.0);
-  if (filter.mode_switch_ratio < 1) f.Fail("mode_switch_ratio", "expected >= 1 (1: always the heaviest cluster)");
+  if (filter.mode_switch_ratio < 1) f.Fail("mode_switch_ratio", "expected >= 1 (1: always the heaviest mode)");
   sim::YamlSection od = f.Child("odometry");
   od.GetNonNegative("alpha1", &filter.odometry.alpha1);
   od.GetNonNegative("alpha2", &filter.odometry.alpha2);
@@ -147,16 +154,12 @@ void ReadFilter(sim::YamlSection f, bool laser, PipelineOptions* o) {
     const bool radius = error.find("mode_radius") != std::string::npos;
     f.Fail(augmented ? "augmented" : theta ? "cluster_cell_theta" : radius ? "mode_radius" : "cluster_cell_xy", error);
   }
-  auto unused = [&](const char* key, const char* why) {
-    const YAML::Node v = f.node()[key];
-    f.Fail(v.IsMap() && v.size() > 0 ? std::string(key) + "." + v.begin()->first.as<std::string>() : key, why);
-  };
   if (laser) {
-    if (f.Has("semantic")) unused("semantic", "only with method: semantic (this scenario runs method: laser)");
+    if (f.Has("semantic")) FailUnused(f, "semantic", "only with method: semantic (this scenario runs method: laser)");
     ReadLaserModel(f.Child("laser"), &o->laser, &o->laser_verifier);
     f.Take("semantic");
   } else {
-    if (f.Has("laser")) unused("laser", "only with method: laser (this scenario runs method: semantic)");
+    if (f.Has("laser")) FailUnused(f, "laser", "only with method: laser (this scenario runs method: semantic)");
     ReadSemanticModel(f.Child("semantic"), &o->semantic, &o->use_odometry);
     f.Take("laser");
   }
@@ -191,15 +194,9 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
     l.Fail("method", "expected 'semantic' or 'laser', found '" + method + "'");
   }
   const bool laser = o.method == LocalizationMethod::kLaser;
-  // A key that does nothing for the chosen method is an error, not a silent no-op. For a
-  // section, the error names its first key.
-  auto fail_unused = [&](const std::string& key, const std::string& what) {
-    const YAML::Node v = node[key];
-    l.Fail(v.IsMap() && v.size() > 0 ? key + "." + v.begin()->first.as<std::string>() : key, what);
-  };
-  if (!laser && l.Has("reloc")) fail_unused("reloc", "only with method: laser (this scenario runs method: semantic)");
+  if (!laser && l.Has("reloc")) FailUnused(l, "reloc", "only with method: laser (this scenario runs method: semantic)");
   for (const char* key : {"features", "image_features", "tracker", "ransac"})
-    if (laser && l.Has(key)) fail_unused(key, "only with method: semantic (this scenario runs method: laser)");
+    if (laser && l.Has(key)) FailUnused(l, key, "only with method: semantic (this scenario runs method: laser)");
   ReadFilter(l.Child("filter"), laser, &o);
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");
