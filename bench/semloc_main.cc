@@ -171,8 +171,15 @@ int main(int argc, char** argv) {
   CLI::App* carmen_cmd = import_cmd->add_subcommand("carmen", "a CARMEN log (FLASER, ODOM, PARAM; plain or .gz)");
   carmen_cmd->add_option("log", carmen.log, "LOG or LOG.gz")->required();
   carmen_cmd->add_option("-o,--output", carmen.output, "dataset directory to write")->required();
-  carmen_cmd->add_option("--angle-min", carmen.angle_min_deg, "first beam's angle, deg");
-  carmen_cmd->add_option("--angle-increment", carmen.angle_increment_deg, "between beams, deg");
+  carmen_cmd->add_option("--angle-min", carmen.angle_min_deg, "first beam's angle, deg (default: decided from the log)");
+  carmen_cmd->add_option("--angle-increment", carmen.angle_increment_deg,
+                         "between beams, deg (default: ROBOTLASER1, PARAM laser_front_laser_fov/_resolution, else "
+                         "180 deg over the n beams)");
+  carmen_cmd->add_flag("--estimate-geometry", carmen.estimate_geometry,
+                       "use the increment and first beam whose map is sharpest; print each candidate's score");
+  carmen_cmd->add_option("--rate", carmen.rate_hz,
+                         "scans per second, for timestamps synthesised when the log's do not increase")
+      ->capture_default_str();
   carmen_cmd->add_option("--range-max", carmen.range_max_m,
                          "no-return at or beyond this, m (default: PARAM robot_front_laser_max, else 80)");
   carmen_cmd->add_option("--seed", carmen.seed, "seed of simulated odometry");

@@ -83,12 +83,117 @@ int RunMapBuild(const MapBuildArgs& a) {
   return 0;
 }
 
+std::vector<GeometryScore> ScoreCarmenGeometries(const CarmenLog& log, int max_scans) {
+  const int n = log.beams;
+  std::vector<double> increments_deg = {0.25, 0.5, 1.0, 180.0 / n};
+  if (n > 1) increments_deg.push_back(180.0 / (n - 1));
+  std::sort(increments_deg.begin(), increments_deg.end());
+  increments_deg.erase(std::unique(increments_deg.begin(), increments_deg.end(),
+                                   [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+                       increments_deg.end());
+  const size_t total = log.scans.size();
+  const size_t use = std::min<size_t>(total, static_cast<size_t>(std::max(1, max_scans)));
+  std::vector<Eigen::Vector3d> poses;
+  for (size_t i = 0; i < use; ++i) {
+    const CarmenScan& c = log.scans[i * total / use];
+    poses.emplace_back(c.x, c.y, c.theta);
+  }
+  GridMappingOptions mapping;
+  mapping.max_range_m = std::min(log.range_max, 30.0);
+  std::vector<std::pair<double, double>> candidates;  // (first, increment)
+  for (const double inc_deg : increments_deg) {
+    const double inc = inc_deg * kPi / 180;
+    for (const double first : {-kPi / 2, -inc * (n - 1) / 2}) candidates.emplace_back(first, inc);
+  }
+  candidates.emplace_back(log.angle_min, log.angle_increment);  // the decided one, always
+  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
+    return a.second != b.second ? a.second < b.second : a.first < b.first;
+  });
+  std::vector<GeometryScore> scores;
+  for (const auto& [first, inc] : candidates) {
+    const bool seen = std::any_of(scores.begin(), scores.end(), [&, f = first, i = inc](const GeometryScore& g) {
+      return std::abs(g.angle_min - f) < 1e-6 && std::abs(g.angle_increment - i) < 1e-9;
+    });
+    if (seen) continue;  // e.g. n odd and 180 / (n - 1): the centred fan starts at -90 too
+    std::vector<LaserScan> scans;
+    for (size_t i = 0; i < use; ++i) {
+      const CarmenScan& c = log.scans[i * total / use];
+      LaserScan s;
+      s.angle_min = first, s.angle_increment = inc, s.range_min = 0, s.range_max = log.range_max;
+      s.ranges = c.ranges;
+      scans.push_back(std::move(s));
+    }
+    const OccupancyGrid g = BuildOccupancyGrid(scans, poses, mapping);
+    // Held out: the map of the even scans, and how far the odd scans' endpoints fall
+    // from its nearest occupied cell (truncated at 0.5 m).
+    std::vector<LaserScan> even_scans;
+    std::vector<Eigen::Vector3d> even_poses;
+    for (size_t i = 0; i < scans.size(); i += 2) even_scans.push_back(scans[i]), even_poses.push_back(poses[i]);
+    const OccupancyGrid e = BuildOccupancyGrid(even_scans, even_poses, mapping);
+    const std::vector<float> dist = ObstacleDistanceCells(e);
+    double sum = 0;
+    long count = 0;
+    for (size_t i = 1; i < scans.size(); i += 2) {
+      const LaserScan& sc = scans[i];
+      for (size_t b = 0; b < sc.ranges.size(); ++b) {
+        const double r = sc.ranges[b];
+        if (!(r > 0) || r >= mapping.max_range_m) continue;
+        const double a = poses[i].z() + sc.angle_min + b * sc.angle_increment;
+        int cx, cy;
+        double d = 0.5;
+        if (e.CellOf(poses[i].x() + r * std::cos(a), poses[i].y() + r * std::sin(a), &cx, &cy)) {
+          d = std::min(0.5, dist[static_cast<size_t>(cy) * e.width + cx] * e.resolution_m);
+        }
+        sum += d, ++count;
+      }
+    }
+    scores.push_back({first, inc, count ? sum / count : 0.5, Count(g, OccupancyGrid::kOccupied)});
+  }
+  return scores;
+}
+
 int RunImportCarmen(const ImportCarmenArgs& a) {
   CarmenOptions co;
   co.angle_min_deg = a.angle_min_deg;
   co.angle_increment_deg = a.angle_increment_deg;
   co.range_max_m = a.range_max_m;
-  const CarmenLog log = ReadCarmenLog(a.log, co);
+  co.rate_hz = a.rate_hz;
+  CarmenLog log = ReadCarmenLog(a.log, co);
+  if (a.estimate_geometry) {
+    const std::vector<GeometryScore> scores = ScoreCarmenGeometries(log);
+    const auto best = std::min_element(scores.begin(), scores.end(), [](const GeometryScore& x, const GeometryScore& y) {
+      return x.held_out_m < y.held_out_m;
+    });
+    auto decided = [&](const GeometryScore& g) {
+      return std::abs(g.angle_increment - log.angle_increment) < 1e-9 && std::abs(g.angle_min - log.angle_min) < 1e-6;
+    };
+    const auto mine = std::find_if(scores.begin(), scores.end(), decided);
+    if (!a.quiet) {
+      std::printf("semloc import carmen --estimate-geometry: mean distance of every other scan's endpoints from the map "
+                  "of the rest (up to 400 scans along the logged poses; smaller: the scans agree)\n");
+      for (const GeometryScore& g : scores) {
+        std::printf("  increment %.4f deg, first beam %8.3f deg: %.4f m (%ld occupied cells)%s%s\n",
+                    g.angle_increment * 180 / kPi, g.angle_min * 180 / kPi, g.held_out_m, g.occupied,
+                    &g == &*best ? "  <- best" : "", decided(g) ? "  (decided)" : "");
+      }
+    }
+    // The decided geometry stands unless another agrees clearly better (by 5 %).
+    if (mine == scores.end() || mine->held_out_m > 1.05 * best->held_out_m) {
+      std::fprintf(stderr, "warning: %s: the scans agree best with increment %.4f deg, first beam %.3f deg (%.4f m), not "
+                   "with the geometry the log's rule decided (%s: increment %.4f deg, first beam %.3f deg%s); using the "
+                   "best\n",
+                   a.log.c_str(), best->angle_increment * 180 / kPi, best->angle_min * 180 / kPi, best->held_out_m,
+                   log.geometry_rule.c_str(), log.angle_increment * 180 / kPi, log.angle_min * 180 / kPi,
+                   mine == scores.end() ? "" : (", " + std::to_string(mine->held_out_m) + " m").c_str());
+      log.angle_increment = best->angle_increment, log.angle_min = best->angle_min;
+      log.geometry_rule = "--estimate-geometry: the scans agree best";
+    } else if (!a.quiet) {
+      std::printf("  the decided geometry is within 5 %% of the best: kept\n");
+    }
+  }
+  if (log.time_synthesised) {
+    std::fprintf(stderr, "warning: %s: timestamps %s\n", a.log.c_str(), log.time_rule.c_str());
+  }
   DatasetMeta meta;
   meta.scenario = "carmen:" + std::filesystem::path(a.log).filename().string();
   meta.seed = a.seed;
@@ -140,10 +245,12 @@ int RunImportCarmen(const ImportCarmenArgs& a) {
   writer.Write(a.output);
   if (!a.quiet) {
     std::printf("semloc import carmen: %s -> %s\n", a.log.c_str(), a.output.c_str());
-    std::printf("  %zu FLASER scans of %d beams (angle_min %.2f deg, increment %.3f deg, max range %.2f m), "
+    std::printf("  %zu FLASER scans of %d beams (angle_min %.2f deg, increment %.4f deg, max range %.2f m), "
                 "%.1f s, %zu ODOM lines kept, %zu PARAM, %ld comments\n",
                 log.scans.size(), log.beams, log.angle_min * 180 / kPi, log.angle_increment * 180 / kPi,
                 log.range_max, meta.duration_s, log.odom.size(), log.params.size(), log.comments);
+    std::printf("  beam geometry: %s\n", log.geometry_rule.c_str());
+    std::printf("  timestamps: %s\n", log.time_rule.c_str());
     std::printf("  ranges: %ld returns (min %.2f, mean %.2f, max %.2f m), %ld no-returns (>= max range)\n", returns,
                 min_r, returns ? sum_r / returns : 0.0, max_r, no_return);
     for (const auto& [what, n] : log.skipped) std::printf("  skipped: %s: %ld\n", what.c_str(), n);

@@ -5,7 +5,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <utility>
+#include <vector>
 
 #include "bench/harness/commands.h"
 #include "bench/harness/maps.h"
@@ -45,32 +48,160 @@ TEST(Carmen, ParsesEveryLineTypeAndAppliesThePolicies) {
   const CarmenLog log = ReadCarmenLog(Write(d / "a.log", kLog));
   EXPECT_EQ(log.comments, 1);
   EXPECT_EQ(log.params.at("robot_front_laser_max"), "80.99");
-  ASSERT_EQ(log.scans.size(), 2u);  // the second FLASER repeats t = 1.0: dropped
-  EXPECT_EQ(log.skipped.at("FLASER: timestamp not increasing"), 1);
+  // Every scan is kept; the second repeats t = 1.0 in both timestamps, so the times are
+  // synthesised at the default 1 Hz from the order.
+  ASSERT_EQ(log.scans.size(), 3u);
+  EXPECT_TRUE(log.time_synthesised);
+  EXPECT_EQ(log.times_not_increasing, 1);
+  EXPECT_NE(log.time_rule.find("SYNTHESISED at 1 Hz"), std::string::npos) << log.time_rule;
+  EXPECT_EQ(log.skipped.count("FLASER: timestamp not increasing"), 0u);
   EXPECT_EQ(log.skipped.at("NEFF lines"), 1);
   EXPECT_EQ(log.skipped.at("RLASER lines"), 1);
   EXPECT_EQ(log.skipped.at("ODOM: timestamp not increasing"), 1);  // t = 0 after t = 0.5
   ASSERT_EQ(log.odom.size(), 1u);
   EXPECT_EQ(log.beams, 3);
   EXPECT_DOUBLE_EQ(log.range_max, 80.99);  // from PARAM
+  // Three beams, no geometry in the log: 180 deg from -90, n odd: 180 / (n - 1).
   EXPECT_NEAR(log.angle_min, -M_PI / 2, 1e-12);
-  EXPECT_NEAR(log.angle_increment, 0.5 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(log.angle_increment, 90 * M_PI / 180, 1e-12);
+  EXPECT_NE(log.geometry_rule.find("convention"), std::string::npos) << log.geometry_rule;
   const CarmenScan& s = log.scans[0];
   EXPECT_EQ(s.line, 4);
   EXPECT_FLOAT_EQ(s.ranges[0], 1.5f);
   EXPECT_FLOAT_EQ(s.ranges[2], 2.25f);
   EXPECT_DOUBLE_EQ(s.x, 1.0);
   EXPECT_DOUBLE_EQ(s.theta, 0.5);
-  EXPECT_DOUBLE_EQ(s.t, 1.0);
-  EXPECT_DOUBLE_EQ(log.scans[1].t, 1.5);
+  EXPECT_DOUBLE_EQ(s.ipc_t, 1.0);
+  EXPECT_DOUBLE_EQ(log.scans[2].ipc_t, 1.5);
+  EXPECT_DOUBLE_EQ(s.t, 0.0);
+  EXPECT_DOUBLE_EQ(log.scans[2].t, 2.0);
   EXPECT_FALSE(log.has_raw_odometry);  // pose fields == odometry fields
   CarmenOptions o;
   o.range_max_m = 50;
   o.angle_min_deg = -45;
   o.angle_increment_deg = 1;
+  o.rate_hz = 4;
   const CarmenLog l2 = ReadCarmenLog((d / "a.log").string(), o);
   EXPECT_DOUBLE_EQ(l2.range_max, 50);
   EXPECT_NEAR(l2.angle_min, -M_PI / 4, 1e-12);
+  EXPECT_NEAR(l2.angle_increment, M_PI / 180, 1e-12);
+  EXPECT_NE(l2.geometry_rule.find("--angle-increment"), std::string::npos);
+  EXPECT_DOUBLE_EQ(l2.scans[2].t, 0.5);  // 4 Hz
+}
+
+// n beams of range r in a FLASER line at pose (x, 0, 0), timestamps ipc and logger.
+std::string Flaser(int n, double x, const std::string& ipc, const std::string& logger) {
+  std::string line = "FLASER " + std::to_string(n);
+  for (int i = 0; i < n; ++i) line += " 2.0";
+  const std::string p = std::to_string(x) + " 0 0 ";
+  return line + " " + p + p + ipc + " host " + logger + "\n";
+}
+
+TEST(Carmen, TheBeamGeometryComesFromTheLogAndSaysWhichRuleDecided) {
+  const fs::path d = Temp("geometry");
+  auto read = [&](const std::string& text) { return ReadCarmenLog(Write(d / "g.log", text)); };
+  // The convention: 180 deg over n beams, both ends included for odd n.
+  for (const auto& [n, inc] : std::vector<std::pair<int, double>>{{180, 1.0}, {181, 1.0}, {360, 0.5}, {361, 0.5}}) {
+    const CarmenLog log = read(Flaser(n, 0, "1", "1"));
+    EXPECT_NEAR(log.angle_increment * 180 / M_PI, inc, 1e-12) << n;
+    EXPECT_NEAR(log.angle_min, -M_PI / 2, 1e-12) << n;
+  }
+  // PARAM fov (radians, as CSAIL's log writes it) and resolution (degrees).
+  const std::string param = "PARAM laser_front_laser_fov 3.14159 1 h 1\nPARAM laser_front_laser_resolution 0.5 1 h 1\n";
+  const CarmenLog p = read(param + Flaser(361, 0, "1", "1"));
+  EXPECT_NEAR(p.angle_increment * 180 / M_PI, 0.5, 1e-12);
+  EXPECT_NEAR(p.angle_min * 180 / M_PI, -90, 1e-3);
+  EXPECT_NE(p.geometry_rule.find("PARAM laser_front_laser_fov"), std::string::npos) << p.geometry_rule;
+  // A PARAM geometry that does not fit the beam count falls back to the convention, and says so.
+  const CarmenLog misfit = read(param + Flaser(180, 0, "1", "1"));
+  EXPECT_NEAR(misfit.angle_increment * 180 / M_PI, 1.0, 1e-12);
+  EXPECT_NE(misfit.geometry_rule.find("do not fit n"), std::string::npos) << misfit.geometry_rule;
+  // ROBOTLASER1 carries the angles (radians): a 100 deg fan of 101 beams from -50 deg.
+  const std::string robot = "ROBOTLASER1 0 -0.872664626 1.745329252 0.01745329252 30 0.01 0 101\n";
+  const CarmenLog r = read(robot + param + Flaser(101, 0, "1", "1"));
+  EXPECT_NEAR(r.angle_min * 180 / M_PI, -50, 1e-6);
+  EXPECT_NEAR(r.angle_increment * 180 / M_PI, 1, 1e-6);
+  EXPECT_NE(r.geometry_rule.find("ROBOTLASER1 (line 1)"), std::string::npos) << r.geometry_rule;
+}
+
+TEST(Carmen, TimestampsThatDoNotIncreaseAreReplacedAndCounted) {
+  const fs::path d = Temp("times");
+  auto read = [&](const std::string& text) { return ReadCarmenLog(Write(d / "t.log", text)); };
+  // Increasing ipc_timestamps are the times.
+  const CarmenLog ok = read(Flaser(1, 0, "5.0", "9") + Flaser(1, 1, "5.5", "9"));
+  EXPECT_EQ(ok.time_rule, "ipc_timestamp");
+  EXPECT_DOUBLE_EQ(ok.scans[1].t, 5.5);
+  // Quantised ipc_timestamps (printed with 6 digits), increasing logger_timestamps.
+  const CarmenLog logger = read(Flaser(1, 0, "1.13486e+09", "1134860000.25") + Flaser(1, 1, "1.13486e+09", "1134860000.75"));
+  EXPECT_EQ(logger.scans.size(), 2u);
+  EXPECT_NE(logger.time_rule.find("logger_timestamp (1 of 2 scans"), std::string::npos) << logger.time_rule;
+  EXPECT_DOUBLE_EQ(logger.scans[1].t, 1134860000.75);
+  // Every timestamp 0 (the Orebro log), or NaN: synthesised, nothing dropped.
+  const CarmenLog zero = read(Flaser(1, 0, "0", "0") + Flaser(1, 1, "0", "0") + Flaser(1, 2, "nan", "nan"));
+  ASSERT_EQ(zero.scans.size(), 3u);
+  EXPECT_TRUE(zero.time_synthesised);
+  EXPECT_EQ(zero.times_not_increasing, 2);
+  EXPECT_DOUBLE_EQ(zero.scans[2].t, 2.0);
+  // A subnormal ODOM timestamp is a number (Orebro: 5.45506e-312).
+  EXPECT_NO_THROW(read(Flaser(1, 0, "1", "1") + "ODOM 0 0 0 0 0 0 5.45506e-312 h 5.45506e-312\n"));
+  // An overflowing one is not, nor a pose that is not finite.
+  try {
+    read(Flaser(1, 0, "1", "1") + "ODOM 0 0 0 0 0 0 1e999 h 1\n");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.log:2: ODOM: field 7 '1e999' is not a number"), std::string::npos) << e.what();
+  }
+  try {
+    read("FLASER 1 2.0 nan 0 0 0 0 0 1 h 1\n");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.log:1: FLASER: a pose field is not finite"), std::string::npos) << e.what();
+  }
+}
+
+// Every shipped log imports all of its scans, with the geometry and time rule its
+// quirks call for, and its scans agree with each other best (within 5 %) at the decided
+// geometry; every other increment is far worse -- for ACES the 0.5 deg an import
+// assumed before, where its 180 beams cover 90 deg.
+TEST(Carmen, EveryShippedLogImportsAndItsDecidedGeometryGivesTheSharpestMap) {
+  struct Expect {
+    const char* file;
+    size_t scans;
+    int beams;
+    double increment_deg;
+    const char* rule;
+    const char* time;
+  };
+  const Expect logs[] = {
+      {"aces-corrected.log.gz", 440, 180, 1.0, "convention", "ipc_timestamp"},
+      {"csail-corrected.log.gz", 406, 361, 0.5, "PARAM laser_front_laser_fov", "SYNTHESISED"},
+      {"orebro-corrected.log.gz", 237, 181, 1.0, "convention", "SYNTHESISED"},
+      {"seattle-corrected.log.gz", 241, 361, 0.5, "convention", "ipc_timestamp"},
+  };
+  for (const Expect& e : logs) {
+    SCOPED_TRACE(e.file);
+    const CarmenLog log = ReadCarmenLog(std::string(SEMLOC_SOURCE_DIR) + "/data/laser/" + e.file);
+    EXPECT_EQ(log.scans.size(), e.scans);
+    EXPECT_EQ(log.beams, e.beams);
+    EXPECT_NEAR(log.angle_increment * 180 / M_PI, e.increment_deg, 1e-9);
+    EXPECT_NE(log.geometry_rule.find(e.rule), std::string::npos) << log.geometry_rule;
+    EXPECT_EQ(log.time_rule.rfind(e.time, 0), 0u) << log.time_rule;
+    const std::vector<harness::GeometryScore> scores = harness::ScoreCarmenGeometries(log);
+    const auto best = std::min_element(scores.begin(), scores.end(), [](const auto& a, const auto& b) {
+      return a.held_out_m < b.held_out_m;
+    });
+    const auto decided = std::find_if(scores.begin(), scores.end(), [&](const auto& g) {
+      return std::abs(g.angle_increment - log.angle_increment) < 1e-9 && std::abs(g.angle_min - log.angle_min) < 1e-6;
+    });
+    ASSERT_NE(decided, scores.end());
+    EXPECT_LE(decided->held_out_m, 1.05 * best->held_out_m);
+    EXPECT_LT(decided->held_out_m, 0.07);  // m: the scans draw the same walls
+    for (const harness::GeometryScore& g : scores) {
+      if (std::abs(g.angle_increment - log.angle_increment) * 180 / M_PI > 0.1) {
+        EXPECT_GT(g.held_out_m, 3 * decided->held_out_m) << g.angle_increment * 180 / M_PI << " deg";
+      }
+    }
+  }
 }
 
 TEST(Carmen, MalformedLinesNameTheirLine) {
