@@ -242,7 +242,7 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r) {
   const fs::path d(dir);
   std::string est_tum, truth_tum, errors = "t,position_error_m,orientation_error_rad,observations,spread_m\n";
   // estimate.tum's companion: the estimate's covariance (its mode's particles), frame by frame.
-  std::string covariance = "t,xx_m2,xy_m2,xtheta_m_rad,yy_m2,ytheta_m_rad,thetatheta_rad2\n";
+  std::string covariance = "t,xx_m2,xy_m2,xtheta_m_rad,yy_m2,ytheta_m_rad,thetatheta_rad2,mode_mass\n";
   Track truth{"ground truth", {}, {0, 90, 200}}, estimate{"estimate (MCL)", {}, {220, 40, 40}};
   for (size_t i = 0; i < r.estimates.size(); ++i) {
     const FrameEstimate& e = r.estimates[i];
@@ -251,8 +251,8 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r) {
     AppendF(&errors, "%.6f,%.6f,%.6f,%d,%.6f\n", e.t, r.eval.position_error[i], r.eval.orientation_error[i],
             e.observations, e.pose.position_spread_m);
     const Eigen::Matrix3d& c = e.pose.covariance;
-    AppendF(&covariance, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", e.t, c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2),
-            c(2, 2));
+    AppendF(&covariance, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6f\n", e.t, c(0, 0), c(0, 1), c(0, 2), c(1, 1),
+            c(1, 2), c(2, 2), e.pose.mode_mass);
     truth.xy.push_back(r.truth[i].position.head<2>());
     estimate.xy.emplace_back(e.pose.x, e.pose.y);
   }

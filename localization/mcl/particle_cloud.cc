@@ -213,6 +213,7 @@ PoseEstimate ParticleCloud::ClusterEstimate(const Clustering& c, int k) const {
   }
   if (h.weight > 0) cov /= h.weight;
   e.covariance = 0.5 * (cov + cov.transpose());  // exactly symmetric (the sums' rounding is not)
+  e.mode_mass = h.weight;
   return e;
 }
 
@@ -345,6 +346,7 @@ PoseEstimate ParticleCloud::Estimate() const {
     Eigen::Vector2d centre;
     PoseEstimate best = StrongestMode(&mass, &centre);
     best.covariance = Covariance(centre, best);
+    best.mode_mass = mass;
     best.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
     return best;
   }
@@ -357,15 +359,18 @@ PoseEstimate ParticleCloud::EstimateNear(const PoseEstimate& previous) const {
     double best_mass;
     Eigen::Vector2d centre;
     PoseEstimate e = StrongestMode(&best_mass, &centre);
+    double mass = best_mass;
     if (options_.mode_switch_ratio > 1) {
       double near_mass;
       const PoseEstimate near = Neighbourhood(previous.x, previous.y, &near_mass);
       if (near_mass > 0 && best_mass <= options_.mode_switch_ratio * near_mass) {
         e = near;
         centre = Eigen::Vector2d(previous.x, previous.y);
+        mass = near_mass;
       }
     }
     e.covariance = Covariance(centre, e);
+    e.mode_mass = mass;
     e.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
     return e;
   }

@@ -18,6 +18,9 @@ struct PoseEstimate {
   // Of (x, y, theta) in the estimate's mode (ParticleCloud::Estimate); zero where the
   // estimate is not a filter's.
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  // The share of the cloud's weight in the estimate's mode (1: one mode holds it all);
+  // 0 where the estimate is not a filter's.
+  double mode_mass = 0;
 };
 
 // One guess of where the robot is (a relocalizer's mode), with its share of the

@@ -204,6 +204,7 @@ TEST(ParticleCloud, EstimateIsTheHeavierModesMeanAndCovariance) {
   EXPECT_NEAR(e.x, 10.0, 0.01);
   EXPECT_NEAR(e.y, 0.0, 0.01);
   EXPECT_NEAR(e.theta, -1.0, 0.01);
+  EXPECT_NEAR(e.mode_mass, 0.7, 1e-9);  // the share of the weight it stands for
   // Its covariance: sigma^2 on x and y, 0.05^2 on theta, uncorrelated (3 sd of the
   // sample variances at 14 000 particles: 3.6 %).
   EXPECT_NEAR(e.covariance(0, 0), sigma * sigma, 0.04 * sigma * sigma);
@@ -285,6 +286,7 @@ TEST(ParticleCloud, HysteresisKeepsTheReportedModeUntilAnotherIsClearlyHeavier) 
   const ParticleCloud close = TwoModes(10000, 0.45, 0.1, o);
   PoseEstimate previous;
   EXPECT_NEAR(close.EstimateNear(previous).x, 0.0, 0.02);
+  EXPECT_NEAR(close.EstimateNear(previous).mode_mass, 0.45, 1e-9);
   EXPECT_NEAR(close.Estimate().x, 10.0, 0.02);
   // 20 / 80: more than 3 times heavier, so the estimate moves.
   const ParticleCloud clear = TwoModes(10000, 0.2, 0.1, o);
