@@ -65,6 +65,7 @@ void ReadLaserModel(sim::YamlSection lm, LaserMclOptions* laser, ModeVerifierOpt
   lm.Get("sigma_hit", &laser->field.sigma_hit_m, 0.0);
   lm.GetProbability("z_hit", &laser->field.z_hit);
   laser->field.z_rand = 1 - laser->field.z_hit;
+  lm.Get("unknown_space", &laser->field.unknown_space);
   sim::YamlSection vf = lm.Child("verify");
   vf.Get("enabled", &v->enabled);
   vf.Get("sigma_hit", &v->sigma_hit_m, 0.0);

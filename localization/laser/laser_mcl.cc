@@ -23,7 +23,9 @@ LikelihoodField::LikelihoodField(const OccupancyGrid& grid, const LikelihoodFiel
       const double d = cells[i] * grid.resolution_m;
       distance_[i] = static_cast<float>(d);
       log_p_[i] = static_cast<float>(
-          std::log(o.z_hit * norm * std::exp(-d * d / (2 * o.sigma_hit_m * o.sigma_hit_m)) + uniform));
+          o.unknown_space && grid.at(cx, cy) == OccupancyGrid::kUnknown
+              ? -std::log(o.range_max_m)
+              : std::log(o.z_hit * norm * std::exp(-d * d / (2 * o.sigma_hit_m * o.sigma_hit_m)) + uniform));
     }
   }
   log_p_outside_ = static_cast<float>(std::log(uniform));

@@ -22,10 +22,16 @@ struct LikelihoodFieldOptions {
   double sigma_hit_m = 0.2;  // AMCL's laser_sigma_hit default
   double z_hit = 0.95, z_rand = 0.05;
   double range_max_m = 30;
+  // An endpoint in an unknown cell is neither a hit nor a miss: p = 1 / range_max_m
+  // (Probabilistic Robotics 6.4: "unexplored space"). False: unknown cells are scored as
+  // free ones, by their distance to the nearest occupied cell (AMCL's likelihood_field).
+  bool unknown_space = false;
 };
 
-// Per-cell log p(endpoint) from the distance to the nearest occupied cell
-// (ObstacleDistanceCells); endpoints off the grid score z_rand only.
+// Per-cell log p(endpoint) = log(z_hit N(d; 0, sigma_hit) + z_rand / range_max) of the
+// distance d to the nearest occupied cell (ObstacleDistanceCells); endpoints off the
+// grid score z_rand / range_max; with unknown_space, endpoints in unknown cells score
+// 1 / range_max.
 class LikelihoodField {
  public:
   LikelihoodField(const OccupancyGrid& grid, const LikelihoodFieldOptions& options);

@@ -59,6 +59,35 @@ TEST_F(LaserMclTest, RasterisedGridHasWallsFreeSpaceAndCutObjects) {
   EXPECT_EQ(cy, 23);
 }
 
+TEST(LikelihoodField, UnknownSpaceIsNeitherAHitNorAMiss) {
+  // A 10 x 1 grid of 1 m cells: occupied at x = 0, free at 1-4, unknown at 5-9. One
+  // endpoint at a cell centre, the robot at the origin.
+  OccupancyGrid g;
+  g.resolution_m = 1.0;
+  g.width = 10, g.height = 1;
+  g.cells.assign(10, OccupancyGrid::kUnknown);
+  g.cells[0] = OccupancyGrid::kOccupied;
+  for (int i = 1; i < 5; ++i) g.cells[i] = OccupancyGrid::kFree;
+  LikelihoodFieldOptions o;
+  o.sigma_hit_m = 2.0, o.z_hit = 0.9, o.z_rand = 0.1, o.range_max_m = 20;
+  auto log_p = [](const LikelihoodField& f, float x) {
+    const float y = 0.5f;
+    return f.LogLikelihood(0, 0, 0, &x, &y, 1);
+  };
+  // p = z_hit N(d; 0, sigma) + z_rand / range_max, d to the occupied cell's centre.
+  auto hit = [&](double d) {
+    return std::log(0.9 * std::exp(-d * d / 8) / (std::sqrt(2 * kPi) * 2.0) + 0.1 / 20);
+  };
+  const LikelihoodField plain(g, o);
+  EXPECT_NEAR(log_p(plain, 3.5f), hit(3.0), 1e-6);  // free
+  EXPECT_NEAR(log_p(plain, 6.5f), hit(6.0), 1e-6);  // unknown, scored as free
+  o.unknown_space = true;
+  const LikelihoodField unknown(g, o);
+  EXPECT_NEAR(log_p(unknown, 3.5f), hit(3.0), 1e-6);        // free: unchanged
+  EXPECT_NEAR(log_p(unknown, 6.5f), std::log(1.0 / 20), 1e-6);  // unknown: 1 / range_max
+  EXPECT_NEAR(log_p(unknown, 12.5f), std::log(0.1 / 20), 1e-6);  // off the grid: z_rand / range_max
+}
+
 TEST_F(LaserMclTest, LikelihoodFieldDistancesAndScoresFollowTheGeometry) {
   const LikelihoodField field(grid_, {});
   int cx, cy;
