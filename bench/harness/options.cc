@@ -123,6 +123,15 @@ void ReadFilter(sim::YamlSection f, bool laser, PipelineOptions* o) {
   f.Get("initial_particles", &filter.initial_particles, 0);
   f.Get("threads", &filter.threads, 1);
   f.GetProbability("resample_ess", &filter.resample_ess_fraction);
+  sim::YamlSection kld = f.Child("kld");
+  kld.Get("enabled", &filter.kld);
+  kld.Get("min_particles", &filter.kld_min_particles, 1);
+  kld.Get("epsilon", &filter.kld_epsilon, 0.0);
+  kld.Get("z", &filter.kld_z);
+  if (filter.kld && filter.kld_min_particles > filter.particles) {
+    kld.Fail("min_particles", "expected <= filter.particles (the most a resampling keeps)");
+  }
+  kld.Finish();
   std::string estimate = "neighbourhood";
   f.Get("estimate", &estimate);
   if (estimate == "clusters") {
@@ -132,7 +141,7 @@ void ReadFilter(sim::YamlSection f, bool laser, PipelineOptions* o) {
   }
   const bool clusters = filter.estimator == ModeEstimator::kClusters;
   for (const char* key : {"cluster_cell_xy", "cluster_cell_theta"})
-    if (!clusters && f.Has(key)) f.Fail(key, "only with estimate: clusters");
+    if (!clusters && !filter.kld && f.Has(key)) f.Fail(key, "only with estimate: clusters or kld.enabled");
   if (clusters && f.Has("mode_radius")) f.Fail("mode_radius", "only with estimate: neighbourhood (the default)");
   f.Get("mode_radius", &filter.mode_radius_m, 0.0);
   f.Get("cluster_cell_xy", &filter.cluster_cell_xy_m, 0.0);

@@ -4,11 +4,24 @@
 #include <cmath>
 #include <stdexcept>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "core/angles.h"
 #include "core/error.h"
 
 namespace semloc {
+namespace {
+
+// FNV-1a over a cell's three keys.
+struct CellHash {
+  size_t operator()(const std::array<int64_t, 3>& k) const {
+    uint64_t h = 1469598103934665603ull;
+    for (const int64_t v : k) h = (h ^ static_cast<uint64_t>(v)) * 1099511628211ull;
+    return static_cast<size_t>(h);
+  }
+};
+
+}  // namespace
 
 bool FilterOptions::IsValid(std::string* error) const {
   auto fail = [error](const char* constraint) { return ViolatedConstraint(error, "filter", constraint); };
@@ -27,7 +40,20 @@ bool FilterOptions::IsValid(std::string* error) const {
   }
   if (!(mode_switch_ratio >= 1) || !std::isfinite(mode_switch_ratio)) return fail("mode_switch_ratio >= 1");
   if (threads < 1) return fail("threads >= 1");
+  if (kld && !(kld_min_particles >= 1 && kld_min_particles <= particles)) {
+    return fail("kld_min_particles in [1, particles]");
+  }
+  if (!(kld_epsilon > 0) || !std::isfinite(kld_epsilon)) return fail("kld_epsilon > 0");
+  if (!std::isfinite(kld_z)) return fail("kld_z finite");
   return true;
+}
+
+int KldParticles(int k, double epsilon, double z) {
+  if (k <= 1) return 0;
+  const double b = 2.0 / (9.0 * (k - 1));
+  const double x = 1 - b + std::sqrt(b) * z;
+  const double n = std::ceil((k - 1) / (2 * epsilon) * x * x * x);
+  return n >= 1e9 ? 1000000000 : static_cast<int>(n);
 }
 
 ParticleCloud::ParticleCloud(const FilterOptions& options, bool velocity, const std::string& stream)
@@ -83,10 +109,23 @@ bool ParticleCloud::ResampleIfNeeded(const StateSampler& random_state) {
   }
   if (EffectiveSampleSize() >= options_.resample_ess_fraction * size()) return false;
   const double inject = augmented_.InjectionProbability();
-  ResampleTo(size());
+  ResampleTo(options_.kld ? KldSize() : size());
   for (int i = 0; i < size(); ++i)
     if (inject > 0 && rng_.Uniform() < inject) random_state(i);
   return true;
+}
+
+int ParticleCloud::KldSize() const {
+  if (!options_.kld) return options_.particles;
+  // The cells a systematic resample of `particles` would occupy.
+  std::vector<int> picks;
+  Rng rng = rng_;  // a copy: sizing draws nothing from the cloud's stream
+  SystematicResample(w, &rng, &picks, options_.particles);
+  std::unordered_set<std::array<int64_t, 3>, CellHash> cells;
+  cells.reserve(picks.size());
+  for (const int i : picks) cells.insert(CellOf(x[i], y[i], theta[i]));
+  const int n = KldParticles(static_cast<int>(cells.size()), options_.kld_epsilon, options_.kld_z);
+  return std::clamp(n, options_.kld_min_particles, options_.particles);
 }
 
 void ParticleCloud::ResampleTo(int n) {
@@ -134,16 +173,9 @@ ParticleCloud::Clustering ParticleCloud::Cluster() const {
   // order their first particle appears, joined with every occupied neighbour (keys within
   // 1; theta modulo its bins) by union-find, and clusters numbered in the order of their
   // first cell. Deterministic for a given cloud.
-  struct KeyHash {
-    size_t operator()(const std::array<int64_t, 3>& k) const {
-      uint64_t h = 1469598103934665603ull;
-      for (const int64_t v : k) h = (h ^ static_cast<uint64_t>(v)) * 1099511628211ull;
-      return static_cast<size_t>(h);
-    }
-  };
   const int n = size();
   const int64_t bins = ThetaBins();
-  std::unordered_map<std::array<int64_t, 3>, int, KeyHash> cell_index;
+  std::unordered_map<std::array<int64_t, 3>, int, CellHash> cell_index;
   cell_index.reserve(static_cast<size_t>(n));
   std::vector<std::array<int64_t, 3>> cells;
   std::vector<int> cell_of(n);

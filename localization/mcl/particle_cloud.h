@@ -3,6 +3,9 @@
 //               columns vx, vy (the IMU motion model's state);
 //   resampling  systematic (low-variance) when ESS < resample_ess_fraction * N
 //               (Probabilistic Robotics Table 4.4; Doucet et al.'s ESS criterion);
+//   size        fixed, or KLD-adaptive (Fox, IJRR 2003; AMCL's min/max_particles,
+//               kld_err, kld_z): each resampling keeps as many particles as the bins the
+//               posterior occupies call for;
 //   injection   augmented MCL (Probabilistic Robotics Table 8.3): after resampling,
 //               each particle is replaced with probability max(0, 1 - w_fast / w_slow)
 //               by a state from the filter's random-state sampler (its map's free space);
@@ -65,6 +68,14 @@ struct FilterOptions {
   // EstimateNear: the estimate leaves the mode reported last only when another holds
   // more than this many times its weight (1: always the heaviest).
   double mode_switch_ratio = 1.0;
+  // KLD-adaptive size: each resampling keeps n = KldParticles(k) particles, within
+  // [kld_min_particles, particles], k the cells (cluster_cell_xy_m x cluster_cell_xy_m x
+  // cluster_cell_theta_rad) a systematic resample of `particles` occupies. Off: always
+  // `particles`. Defaults: AMCL's (min_particles 500, kld_err 0.01, kld_z 0.99 -- AMCL
+  // passes 0.99 as the normal quantile itself, where Fox's delta = 0.01 would be 2.326).
+  bool kld = false;
+  int kld_min_particles = 500;
+  double kld_epsilon = 0.01, kld_z = 0.99;
   uint64_t seed = 1;
   // Threads of the measurement updates (particles in contiguous blocks; every particle's
   // value is computed the same way and sums run in particle order: results do not
@@ -75,6 +86,12 @@ struct FilterOptions {
   // when an option is out of its domain.
   bool IsValid(std::string* error) const;
 };
+
+// Fox's bound: the samples that keep the KL divergence between the sample-based and the
+// true posterior below epsilon with probability given by the normal quantile z, for a
+// posterior over k bins: (k - 1) / (2 epsilon) (1 - 2 / (9 (k - 1)) + sqrt(2 / (9 (k -
+// 1))) z)^3, rounded up; 0 for k <= 1.
+int KldParticles(int k, double epsilon, double z);
 
 class ParticleCloud {
  public:
@@ -104,14 +121,16 @@ class ParticleCloud {
   void SetLogWeights(const std::vector<double>& log_weights, double mean_likelihood);
   // The resampling policy: a cloud larger than `particles` (the first update after
   // Initialize with initial_particles) keeps `particles` of them; otherwise systematic
-  // when ESS < resample_ess_fraction * N, then augmented MCL's injection of states from
-  // `random_state`. True when it resampled.
+  // when ESS < resample_ess_fraction * N, to N particles (with kld, to KldSize()), then
+  // augmented MCL's injection of states from `random_state`. True when it resampled.
   bool ResampleIfNeeded(const StateSampler& random_state);
   // Systematic resampling to n particles whatever the ESS (a filter can take its first
   // measurement with many particles and keep n).
   void ResampleTo(int n);
 
   // The heaviest mode's weighted mean and covariance.
+  // With kld: the size a resampling now keeps; else `particles`.
+  int KldSize() const;
   PoseEstimate Estimate() const;
   // The mode reported last (kNeighbourhood: around `previous`; kClusters: the heaviest
   // cluster with a particle in or next to the cell of `previous`'s position) unless

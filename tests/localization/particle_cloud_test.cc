@@ -298,6 +298,53 @@ TEST(ParticleCloud, HysteresisKeepsTheReportedModeUntilAnotherIsClearlyHeavier) 
   }
 }
 
+TEST(Kld, FoxsBoundByHand) {
+  // (k - 1) / (2 eps) (1 - 2 / (9 (k - 1)) + sqrt(2 / (9 (k - 1))) z)^3, eps 0.01, z 0.99
+  // (AMCL's defaults), worked out by hand: k = 2: 50 * 1.24446^3 = 96.37 -> 97.
+  EXPECT_EQ(KldParticles(1, 0.01, 0.99), 0);
+  EXPECT_EQ(KldParticles(2, 0.01, 0.99), 97);
+  EXPECT_EQ(KldParticles(10, 0.01, 0.99), 651);
+  EXPECT_EQ(KldParticles(100, 0.01, 0.99), 5644);
+  EXPECT_EQ(KldParticles(1000, 0.01, 0.99), 52162);
+  EXPECT_LT(KldParticles(100, 0.05, 0.99), KldParticles(100, 0.01, 0.99));  // a looser bound needs fewer
+}
+
+TEST(Kld, AConvergedCloudShrinksToTheMinimumAndASpreadOneKeepsTheMaximum) {
+  FilterOptions o;
+  o.particles = 20000;
+  o.kld = true;
+  o.kld_min_particles = 300;
+  o.resample_ess_fraction = 2;  // resample at every call
+  o.alpha_fast = 0;
+  const auto never = [](int) { FAIL() << "no injection"; };
+  // Every particle within 2 cm and 1 degree: one or a few cells -> the minimum.
+  ParticleCloud tight(o, false, "kld");
+  Rng rng(2, "kld");
+  tight.Initialize([&](int i) { tight.x[i] = 0.25 + rng.Normal(0.02), tight.y[i] = 0.25 + rng.Normal(0.02), tight.theta[i] = rng.Normal(0.01); });
+  EXPECT_EQ(tight.KldSize(), 300);
+  ASSERT_TRUE(tight.ResampleIfNeeded(never));
+  EXPECT_EQ(tight.size(), 300);
+  // Uniform over 50 m x 50 m and every heading: thousands of cells -> the maximum.
+  ParticleCloud wide(o, false, "kld");
+  wide.Initialize([&](int i) { wide.x[i] = rng.Uniform(0, 50), wide.y[i] = rng.Uniform(0, 50), wide.theta[i] = rng.Uniform(-kPi, kPi); });
+  EXPECT_EQ(wide.KldSize(), 20000);
+  // In between: a 2 m x 2 m square, headings within 30 degrees, is 4 x 4 x 3 cells (plus
+  // their edges): Fox's bound for that many.
+  ParticleCloud mid(o, false, "kld");
+  mid.Initialize([&](int i) { mid.x[i] = rng.Uniform(0, 2), mid.y[i] = rng.Uniform(0, 2), mid.theta[i] = rng.Uniform(0.01, 0.5); });
+  const int n = mid.KldSize();
+  EXPECT_GE(n, KldParticles(4 * 4 * 3, 0.01, 0.99));
+  EXPECT_LE(n, KldParticles(5 * 5 * 4, 0.01, 0.99));
+  // Sizing draws nothing from the cloud's random stream: with kld off, the same resample.
+  FilterOptions off = o;
+  off.kld = false;
+  ParticleCloud a(o, false, "same"), b(off, false, "same");
+  for (ParticleCloud* c : {&a, &b}) c->Initialize([&, c](int i) { c->x[i] = i % 7, c->y[i] = 0, c->theta[i] = 0; });
+  a.KldSize();
+  a.ResampleTo(500), b.ResampleTo(500);
+  EXPECT_EQ(a.x, b.x);
+}
+
 TEST(FilterOptions, IsValidNamesTheViolatedConstraint) {
   std::string error;
   EXPECT_TRUE(FilterOptions{}.IsValid(&error));

@@ -459,7 +459,7 @@ TEST(LaserMethod, OptionErrorsNameTheKey) {
   // Every struct's IsValid, also of the front end's options.
   EXPECT_NE(error_of({"localization.tracker.min_track_length=0"}).find("localization.tracker.min_track_length"),
             std::string::npos);
-  EXPECT_NE(error_of({"localization.filter.cluster_cell_theta=0.2"}).find("only with estimate: clusters"),
+  EXPECT_NE(error_of({"localization.filter.cluster_cell_theta=0.2"}).find("only with estimate: clusters or kld.enabled"),
             std::string::npos);
   EXPECT_NE(error_of({"localization.filter.estimate=clusters", "localization.filter.cluster_cell_theta=7"})
                 .find("Violated constraint: filter.cluster_cell_theta_rad in (0, 2 pi]"),
