@@ -66,6 +66,19 @@ void ReadLaserModel(sim::YamlSection lm, LaserMclOptions* laser, ModeVerifierOpt
   lm.GetProbability("z_hit", &laser->field.z_hit);
   laser->field.z_rand = 1 - laser->field.z_hit;
   lm.Get("unknown_space", &laser->field.unknown_space);
+  std::string model = "likelihood_field";
+  lm.Get("model", &model);
+  if (model == "beam") {
+    laser->model = LaserSensorModel::kBeam;
+  } else if (model != "likelihood_field") {
+    lm.Fail("model", "expected 'likelihood_field' or 'beam', found '" + model + "'");
+  }
+  const bool beam = laser->model == LaserSensorModel::kBeam;
+  for (const char* key : {"z_short", "lambda_short"})
+    if (!beam && lm.Has(key)) lm.Fail(key, "only with model: beam");
+  if (beam && lm.Has("unknown_space")) lm.Fail("unknown_space", "only with model: likelihood_field");
+  lm.GetNonNegative("z_short", &laser->z_short);
+  lm.Get("lambda_short", &laser->lambda_short, 0.0);
   sim::YamlSection vf = lm.Child("verify");
   vf.Get("enabled", &v->enabled);
   vf.Get("sigma_hit", &v->sigma_hit_m, 0.0);

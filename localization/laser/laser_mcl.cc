@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "core/angles.h"
@@ -52,6 +53,49 @@ double LikelihoodField::LogLikelihood(double x, double y, double theta, const fl
   return sum;
 }
 
+BeamModel::BeamModel(const OccupancyGrid& grid, const BeamModelOptions& options)
+    : grid_(grid), options_(options), log_norm_(-std::log(std::sqrt(2 * kPi) * options.sigma_hit_m)) {}
+
+double BeamModel::RayCast(double x, double y, double angle) const {
+  // Amanatides & Woo in cell units of the grid frame.
+  const Eigen::Vector2d g = grid_.ToGrid(x, y) / grid_.resolution_m;
+  const double a = angle - grid_.origin_yaw, dx = std::cos(a), dy = std::sin(a);
+  const double max_cells = options_.range_max_m / grid_.resolution_m;
+  int cx = static_cast<int>(std::floor(g.x())), cy = static_cast<int>(std::floor(g.y()));
+  const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double t_dx = dx != 0 ? std::abs(1 / dx) : inf, t_dy = dy != 0 ? std::abs(1 / dy) : inf;
+  double t_x = dx != 0 ? ((dx > 0 ? cx + 1 - g.x() : g.x() - cx) * t_dx) : inf;
+  double t_y = dy != 0 ? ((dy > 0 ? cy + 1 - g.y() : g.y() - cy) * t_dy) : inf;
+  double t = 0;
+  while (t <= max_cells) {
+    if (grid_.Contains(cx, cy) && grid_.at(cx, cy) == OccupancyGrid::kOccupied) {
+      return std::min(t, max_cells) * grid_.resolution_m;
+    }
+    if (t_x < t_y) {
+      t = t_x, t_x += t_dx, cx += step_x;
+    } else {
+      t = t_y, t_y += t_dy, cy += step_y;
+    }
+  }
+  return options_.range_max_m;
+}
+
+double BeamModel::LogLikelihood(double x, double y, double theta, const float* ex, const float* ey, int n) const {
+  const BeamModelOptions& o = options_;
+  const double inv_var = 1 / (o.sigma_hit_m * o.sigma_hit_m), uniform = o.z_rand / o.range_max_m;
+  double sum = 0;
+  for (int k = 0; k < n; ++k) {
+    const double r = std::hypot(ex[k], ey[k]);
+    const double expected = RayCast(x, y, theta + std::atan2(ey[k], ex[k]));
+    const double d = r - expected;
+    double p = o.z_hit * std::exp(log_norm_ - 0.5 * d * d * inv_var) + uniform;
+    if (r < expected) p += o.z_short * o.lambda_short * std::exp(-o.lambda_short * r);
+    sum += std::log(p);
+  }
+  return sum;
+}
+
 bool LaserMclOptions::IsValid(std::string* error) const {
   auto fail = [error](const char* constraint) { return ViolatedConstraint(error, "laser", constraint); };
   if (max_beams < 1) return fail("max_beams >= 1");
@@ -60,6 +104,8 @@ bool LaserMclOptions::IsValid(std::string* error) const {
   if (!(field.z_hit >= 0 && field.z_rand >= 0 && field.z_hit + field.z_rand > 0))
     return fail("field.z_hit, z_rand >= 0 with a positive sum");
   if (!(field.range_max_m > 0)) return fail("field.range_max_m > 0");
+  if (!(z_short >= 0) || !std::isfinite(z_short)) return fail("z_short >= 0");
+  if (!(lambda_short > 0) || !std::isfinite(lambda_short)) return fail("lambda_short > 0");
   return true;
 }
 
@@ -68,6 +114,10 @@ LaserMcl::LaserMcl(const OccupancyGrid& grid, const FilterOptions& filter, const
       options_(CheckedOptions(options)),
       field_(grid, options.field),
       cloud_(filter, /*velocity=*/false, "laser_mcl") {
+  if (options.model == LaserSensorModel::kBeam) {
+    beam_.emplace(grid, BeamModelOptions{options.field.z_hit, options.z_short, options.field.z_rand,
+                                         options.field.sigma_hit_m, options.lambda_short, options.field.range_max_m});
+  }
   for (int i = 0; i < grid.width * grid.height; ++i)
     if (grid.cells[i] == OccupancyGrid::kFree) free_cells_.push_back(i);
 }
@@ -178,7 +228,9 @@ LaserMcl::ScanBeams LaserMcl::Beams(const LaserScan& scan) const {
 
 double LaserMcl::LogLikelihood(const ScanBeams& b, double x, double y, double theta) const {
   if (b.ex.empty()) return NAN;
-  return b.scale * field_.LogLikelihood(x, y, theta, b.ex.data(), b.ey.data(), static_cast<int>(b.ex.size()));
+  const int n = static_cast<int>(b.ex.size());
+  return b.scale * (beam_ ? beam_->LogLikelihood(x, y, theta, b.ex.data(), b.ey.data(), n)
+                          : field_.LogLikelihood(x, y, theta, b.ex.data(), b.ey.data(), n));
 }
 
 double LaserMcl::ScanLogLikelihood(const LaserScan& scan, double x, double y, double theta) const {
@@ -194,7 +246,8 @@ bool LaserMcl::Update(const LaserScan& scan) {
   const std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta, &w = cloud_.w;
   ParallelBlocks(size(), filter_options().threads, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
-      const double ll = field_.LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n);
+      const double ll = beam_ ? beam_->LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n)
+                              : field_.LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n);
       mean_terms_[i] = w[i] * std::exp(ll / n);
       log_weights_[i] = std::log(w[i]) + scale * ll;
     }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,9 +50,42 @@ class LikelihoodField {
   float log_p_outside_ = 0;
 };
 
+// The beam (ray-cast) model, Probabilistic Robotics Table 6.1 with AMCL's defaults
+// (laser_model_type beam): each beam of range r against the range r* ray-cast from the
+// pose on the grid to the first occupied cell (unknown cells do not stop a ray; r* =
+// range_max when nothing is hit), p = z_hit N(r; r*, sigma_hit) + z_short lambda e^(-lambda
+// r) [r < r*] + z_rand / range_max. Beams at or beyond range_max are not scored (as the
+// likelihood field's). Per pose it walks the grid cell by cell (Amanatides & Woo), so it
+// costs range / resolution steps per beam -- far more than the field's one lookup.
+struct BeamModelOptions {
+  double z_hit = 0.95, z_short = 0.1, z_rand = 0.05;
+  double sigma_hit_m = 0.2, lambda_short = 0.1;  // 1/m
+  double range_max_m = 30;
+};
+
+class BeamModel {
+ public:
+  BeamModel(const OccupancyGrid& grid, const BeamModelOptions& options);
+  // Sum of log p over the n beams whose endpoints (ex, ey) are in the robot frame.
+  double LogLikelihood(double x, double y, double theta, const float* ex, const float* ey, int n) const;
+  // The range from (x, y) along world heading `angle` to the first occupied cell's
+  // boundary; range_max_m when none is within it.
+  double RayCast(double x, double y, double angle) const;
+
+ private:
+  OccupancyGrid grid_;
+  BeamModelOptions options_;
+  double log_norm_ = 0;  // log(1 / (sqrt(2 pi) sigma_hit))
+};
+
+enum class LaserSensorModel { kLikelihoodField, kBeam };
+
 // The laser sensor model's options (the filter's are FilterOptions).
 struct LaserMclOptions {
+  LaserSensorModel model = LaserSensorModel::kLikelihoodField;
   LikelihoodFieldOptions field;
+  // kBeam: z_short and lambda_short; z_hit, z_rand, sigma_hit and range_max are field's.
+  double z_short = 0.1, lambda_short = 0.1;
   int max_beams = 60;  // evenly spaced valid beams per scan (AMCL: laser_max_beams)
   // Beams are not independent (map and pose errors correlate them): the scan's
   // log-likelihood is scaled to count as this many independent beams.
@@ -128,6 +162,7 @@ class LaserMcl {
   OccupancyGrid grid_;
   LaserMclOptions options_;
   LikelihoodField field_;
+  std::optional<BeamModel> beam_;  // kBeam
   ParticleCloud cloud_;
   std::vector<int> free_cells_;
   std::vector<float> ex_, ey_;

@@ -59,6 +59,54 @@ TEST_F(LaserMclTest, RasterisedGridHasWallsFreeSpaceAndCutObjects) {
   EXPECT_EQ(cy, 23);
 }
 
+TEST(BeamModel, RayCastAndMixtureByHand) {
+  // A 10 x 10 grid of 1 m cells, its origin at (-2, -2): a wall (occupied) at grid
+  // column 7, unknown at column 5 (it does not stop a ray), the rest free.
+  OccupancyGrid g;
+  g.resolution_m = 1.0;
+  g.origin_x = g.origin_y = -2;
+  g.width = g.height = 10;
+  g.cells.assign(100, OccupancyGrid::kFree);
+  for (int cy = 0; cy < 10; ++cy) g.cells[cy * 10 + 7] = OccupancyGrid::kOccupied, g.cells[cy * 10 + 5] = OccupancyGrid::kUnknown;
+  BeamModelOptions o;
+  o.z_hit = 0.8, o.z_short = 0.1, o.z_rand = 0.1, o.sigma_hit_m = 0.5, o.lambda_short = 0.2, o.range_max_m = 20;
+  const BeamModel model(g, o);
+  // From (0.5, 0.5) (grid 2.5, 2.5) along +x the wall's face is at grid x = 7: 4.5 m.
+  EXPECT_NEAR(model.RayCast(0.5, 0.5, 0), 4.5, 1e-9);
+  // At 45 degrees: the face x = 7 is reached at y = 2.5 + 4.5 = 7, range 4.5 sqrt(2).
+  EXPECT_NEAR(model.RayCast(0.5, 0.5, kPi / 4), 4.5 * std::sqrt(2.0), 1e-9);
+  // Backwards (-x) nothing is hit before the grid ends: range_max.
+  EXPECT_NEAR(model.RayCast(0.5, 0.5, kPi), 20, 1e-9);
+  // The mixture for one beam: at r = r* = 4.5 (no short term), and at r = 2 < r*.
+  auto log_p = [&](float r) {
+    const float ex = r, ey = 0;
+    return model.LogLikelihood(0.5, 0.5, 0, &ex, &ey, 1);
+  };
+  const double norm = 0.8 / (std::sqrt(2 * kPi) * 0.5), rand = 0.1 / 20;
+  EXPECT_NEAR(log_p(4.5f), std::log(norm + rand), 1e-6);
+  EXPECT_NEAR(log_p(2.0f), std::log(norm * std::exp(-2.5 * 2.5 / (2 * 0.25)) + 0.1 * 0.2 * std::exp(-0.2 * 2) + rand), 1e-6);
+  // Past the wall (r > r*): no short term.
+  EXPECT_NEAR(log_p(5.0f), std::log(norm * std::exp(-0.25 / 0.5) + rand), 1e-6);
+}
+
+TEST_F(LaserMclTest, TheBeamModelAlsoPrefersTheTruePose) {
+  // The same scan scored by both sensor models: each is best at the truth.
+  const sim::CollisionWorld world(room_.world);
+  sim::LaserSpec spec;
+  spec.height_m = 0.3;
+  sim::LaserModel laser(spec, 3);
+  const Eigen::Vector3d pose(6.0, 5.0, 0.7);
+  const LaserScan scan = laser.Scan(world, pose, 0.0);
+  for (const LaserSensorModel m : {LaserSensorModel::kLikelihoodField, LaserSensorModel::kBeam}) {
+    LaserMclOptions o;
+    o.model = m;
+    const LaserMcl mcl(grid_, PlainFilter(10), o);
+    const double at_truth = mcl.ScanLogLikelihood(scan, pose.x(), pose.y(), pose.z());
+    for (const Eigen::Vector3d& d : {Eigen::Vector3d(0.3, 0, 0), Eigen::Vector3d(0, -0.3, 0), Eigen::Vector3d(0, 0, 0.1)})
+      EXPECT_GT(at_truth, mcl.ScanLogLikelihood(scan, pose.x() + d.x(), pose.y() + d.y(), pose.z() + d.z()) + 1);
+  }
+}
+
 TEST(LikelihoodField, UnknownSpaceIsNeitherAHitNorAMiss) {
   // A 10 x 1 grid of 1 m cells: occupied at x = 0, free at 1-4, unknown at 5-9. One
   // endpoint at a cell centre, the robot at the origin.
