@@ -158,6 +158,13 @@ int RunImportCarmen(const ImportCarmenArgs& a) {
   co.angle_increment_deg = a.angle_increment_deg;
   co.range_max_m = a.range_max_m;
   co.rate_hz = a.rate_hz;
+  if (std::string error; !co.IsValid(&error)) {
+    const char* option = error.find("range_max") != std::string::npos       ? "--range-max"
+                         : error.find("angle_min") != std::string::npos     ? "--angle-min"
+                         : error.find("angle_increment") != std::string::npos ? "--angle-increment"
+                                                                               : "--rate";
+    throw InputError("<command line>", 0, std::string(option) + ": " + error);
+  }
   CarmenLog log = ReadCarmenLog(a.log, co);
   if (a.estimate_geometry) {
     const std::vector<GeometryScore> scores = ScoreCarmenGeometries(log);

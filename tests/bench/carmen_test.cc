@@ -275,6 +275,24 @@ TEST(Carmen, FreiburgLogImportsWithItsScanCountAndRanges) {
   EXPECT_NEAR(t0, 0.23, 0.01);
   EXPECT_NEAR(t1, 1061.5, 0.1);
 
+  // Options out of their domain are command-line errors naming the option; nothing is written.
+  {
+    harness::ImportCarmenArgs bad;
+    bad.log = log_path;
+    bad.output = (Temp("freiburg_bad") / "ds").string();
+    bad.rate_hz = 0;
+    try {
+      harness::RunImportCarmen(bad);
+      FAIL() << "--rate 0 must be refused";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("<command line>: --rate: Violated constraint: carmen.rate_hz > 0"),
+                std::string::npos) << e.what();
+    }
+    bad.rate_hz = 1, bad.range_max_m = NAN;
+    EXPECT_THROW(harness::RunImportCarmen(bad), InputError);
+    EXPECT_FALSE(fs::exists(bad.output));
+  }
+
   // The import writes a dataset that replays: one laser frame per scan, odometry simulated.
   const fs::path d = Temp("freiburg");
   harness::ImportCarmenArgs a;
