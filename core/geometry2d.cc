@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <utility>
 
 #include "core/occupancy_grid.h"
@@ -67,11 +68,15 @@ bool InsideWorld(const FloorPlan& world, const Eigen::Vector2d& p, double tolera
     const OccupancyGrid& g = *world.grid;
     int cx, cy;
     g.CellOf(p.x(), p.y(), &cx, &cy);
-    const int r = static_cast<int>(std::ceil(tolerance_m / g.resolution_m));
-    for (int dy = -r; dy <= r; ++dy)
-      for (int dx = -r; dx <= r; ++dx)
-        if (g.Contains(cx + dx, cy + dy) && g.at(cx + dx, cy + dy) == OccupancyGrid::kFree &&
-            std::hypot(dx, dy) * g.resolution_m <= tolerance_m + 1e-12)
+    // The cells within tolerance_m, clipped to the grid: at most the grid's cells, in
+    // 64 bits (a far point or a tiny resolution overflows no index).
+    const int64_t r = static_cast<int64_t>(std::min(std::ceil(tolerance_m / g.resolution_m), 4e9));
+    const int64_t x0 = std::max<int64_t>(0, cx - r), x1 = std::min<int64_t>(g.width - 1, int64_t{cx} + r);
+    const int64_t y0 = std::max<int64_t>(0, cy - r), y1 = std::min<int64_t>(g.height - 1, int64_t{cy} + r);
+    for (int64_t y = y0; y <= y1; ++y)
+      for (int64_t x = x0; x <= x1; ++x)
+        if (g.at(static_cast<int>(x), static_cast<int>(y)) == OccupancyGrid::kFree &&
+            std::hypot(static_cast<double>(x - cx), static_cast<double>(y - cy)) * g.resolution_m <= tolerance_m + 1e-12)
           return true;
     return false;
   }

@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/geometry2d.h"
@@ -31,8 +32,14 @@ Eigen::Vector2d OccupancyGrid::ToGrid(double x, double y) const {
 
 bool OccupancyGrid::CellOf(double x, double y, int* cx, int* cy) const {
   const Eigen::Vector2d g = ToGrid(x, y);
-  *cx = static_cast<int>(std::floor(g.x() / resolution_m));
-  *cy = static_cast<int>(std::floor(g.y() / resolution_m));
+  // Clamped before the cast: a far-away or non-finite point is a cell far off the grid,
+  // never an out-of-range conversion (and a caller's cx + dx cannot overflow).
+  auto cell = [](double v) {
+    const double f = std::floor(v);
+    return std::isfinite(f) ? static_cast<int>(std::clamp(f, -1e9, 1e9)) : -1000000000;
+  };
+  *cx = cell(g.x() / resolution_m);
+  *cy = cell(g.y() / resolution_m);
   return Contains(*cx, *cy);
 }
 

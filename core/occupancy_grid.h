@@ -26,7 +26,8 @@ struct OccupancyGrid {
   bool Contains(int cx, int cy) const { return cx >= 0 && cy >= 0 && cx < width && cy < height; }
   // World point -> grid-frame metres (relative to the origin, rotated by -yaw).
   Eigen::Vector2d ToGrid(double x, double y) const;
-  // World point -> cell; false when outside the grid.
+  // World point -> cell; false when outside the grid (then the cell is clamped to
+  // [-1e9, 1e9], -1e9 for a non-finite point).
   bool CellOf(double x, double y, int* cx, int* cy) const;
   Eigen::Vector2d CellCentre(int cx, int cy) const;  // world
 };

@@ -84,6 +84,19 @@ TEST(Geometry2d, InsideWorldOfWallsAndOfAGrid) {
   EXPECT_FALSE(InsideWorld(map, {1.75, 0.75}, 0.0));   // unknown
   EXPECT_TRUE(InsideWorld(map, {1.25, 0.25}, 0.5));    // a free cell 0.5 m away
   EXPECT_FALSE(InsideWorld(map, {-3.0, 0.25}, 0.5));   // off the grid
+  // Far away or not finite: off the grid, with no out-of-range cell index (UBSan found
+  // a signed overflow here for x = 2147483648).
+  EXPECT_FALSE(InsideWorld(map, {2147483648.0, 0.3}, 0.5));
+  EXPECT_FALSE(InsideWorld(map, {-1e300, 0.3}, 0.5));
+  EXPECT_FALSE(InsideWorld(map, {NAN, 0.3}, 0.5));
+  int cx, cy;
+  EXPECT_FALSE(grid->CellOf(1e300, 0.25, &cx, &cy));
+  EXPECT_EQ(cx, 1000000000);
+  EXPECT_EQ(cy, 0);
+  EXPECT_FALSE(grid->CellOf(NAN, 0.25, &cx, &cy));
+  EXPECT_EQ(cx, -1000000000);
+  // A tolerance far larger than the grid visits the grid's cells only.
+  EXPECT_TRUE(InsideWorld(map, {1e6, 0.25}, 2e6));
 }
 
 }  // namespace
