@@ -49,6 +49,7 @@ semloc_test(bench LIBRARIES semloc_harness ZLIB::ZLIB SOURCES
   bench/dataset_test.cc
   bench/image_features_test.cc
   bench/map_io_test.cc
+  bench/evaluator_test.cc
   bench/metrics_test.cc
   bench/cli_test.cc
   bench/sweep_test.cc)

@@ -171,11 +171,13 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   }
   std::vector<Eigen::Vector3d> est;
   std::vector<Eigen::Matrix3d> covariances;
+  std::vector<bool> localized;
   for (const FrameEstimate& e : r.estimates) {
     est.emplace_back(e.pose.x, e.pose.y, e.pose.theta);
     covariances.push_back(e.pose.covariance);
+    localized.push_back(e.pose.localized);
   }
-  r.eval = Evaluate(r.truth, est, r.kidnaps, covariances);
+  r.eval = Evaluate(r.truth, est, r.kidnaps, covariances, localized);
   r.times = pipeline.times();
   r.duration_s = r.truth.empty() ? 0 : r.truth.back().t - r.truth.front().t;
   r.pipeline_s = pipeline_s;
@@ -193,7 +195,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
 nlohmann::json StatsJson(const ErrorStats& s, bool p95) {
   auto v = [&](double x) { return s.count > 0 ? nlohmann::json(x) : nlohmann::json(); };
   nlohmann::json j = {{"mean", v(s.mean)}, {"std", v(s.std)}, {"rmse", v(s.rmse)}, {"frames", s.count}};
-  if (p95) j["p95"] = v(s.p95);
+  if (p95) j["p95"] = v(s.p95), j["max"] = v(s.max);
   return j;
 }
 
@@ -210,6 +212,9 @@ nlohmann::json MetricsJson(const RunResult& r) {
   j["whole_run"] = {{"position_error_m", StatsJson(r.eval.position_all, true)},
                     {"orientation_error_rad", StatsJson(r.eval.orientation_all, true)}};
   j["convergence_time_s"] = r.eval.convergence_time_s ? nlohmann::json(*r.eval.convergence_time_s) : nlohmann::json();
+  j["lost_frames"] = r.eval.lost_frames;
+  j["frames_over_1m"] = r.eval.frames_over_1m;
+  j["whole_run"]["lost_frames"] = r.eval.lost_frames_all;
   j["position_sigma_m"] = StatsJson(r.eval.position_sigma_stats, false);
   j["position_nees"] = StatsJson(r.eval.position_nees_stats, false);
   nlohmann::json rec = nlohmann::json::array();
@@ -240,7 +245,7 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r) {
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir, 0, "cannot create output directory: " + ec.message());
   const fs::path d(dir);
-  std::string est_tum, truth_tum, errors = "t,position_error_m,orientation_error_rad,observations,spread_m\n";
+  std::string est_tum, truth_tum, errors = "t,position_error_m,orientation_error_rad,observations,spread_m,localized\n";
   // estimate.tum's companion: the estimate's covariance (its mode's particles), frame by frame.
   std::string covariance = "t,xx_m2,xy_m2,xtheta_m_rad,yy_m2,ytheta_m_rad,thetatheta_rad2,mode_mass\n";
   Track truth{"ground truth", {}, {0, 90, 200}}, estimate{"estimate (MCL)", {}, {220, 40, 40}};
@@ -248,8 +253,8 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r) {
     const FrameEstimate& e = r.estimates[i];
     AppendTumLine(&est_tum, e.t, {e.pose.x, e.pose.y, r.truth[i].position.z()}, e.pose.theta);
     AppendTumLine(&truth_tum, r.truth[i].t, r.truth[i].position, r.truth[i].yaw);
-    AppendF(&errors, "%.6f,%.6f,%.6f,%d,%.6f\n", e.t, r.eval.position_error[i], r.eval.orientation_error[i],
-            e.observations, e.pose.position_spread_m);
+    AppendF(&errors, "%.6f,%.6f,%.6f,%d,%.6f,%d\n", e.t, r.eval.position_error[i], r.eval.orientation_error[i],
+            e.observations, e.pose.position_spread_m, e.pose.localized ? 1 : 0);
     const Eigen::Matrix3d& c = e.pose.covariance;
     AppendF(&covariance, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6f\n", e.t, c(0, 0), c(0, 1), c(0, 2), c(1, 1),
             c(1, 2), c(2, 2), e.pose.mode_mass);
@@ -287,16 +292,18 @@ void PrintSummary(const RunResult& r) {
                 r.keypoints_per_frame, r.correspondences_per_frame, r.inlier_ratio);
   }
   if (e.convergence_time_s) {
-    std::printf("  converged after %.1f s (error < 1 m and 0.3 rad for 10 s)\n", *e.convergence_time_s);
+    std::printf("  converged after %.1f s (localized, error < 1 m and 0.3 rad, for 10 s)\n", *e.convergence_time_s);
   } else {
-    std::printf("  did NOT converge (error < 1 m and 0.3 rad for 10 s never held)\n");
+    std::printf("  did NOT converge (localized, error < 1 m and 0.3 rad, for 10 s never held)\n");
   }
-  std::printf("  after convergence  position m:  mean %.3f  std %.3f  rmse %.3f  p95 %.3f  (%zu frames)\n",
-              e.position.mean, e.position.std, e.position.rmse, e.position.p95, e.position.count);
+  std::printf("  after convergence  position m:  mean %.3f  std %.3f  rmse %.3f  p95 %.3f  max %.3f  (%zu frames)\n",
+              e.position.mean, e.position.std, e.position.rmse, e.position.p95, e.position.max, e.position.count);
   std::printf("                     orient rad:  mean %.3f  std %.3f  rmse %.3f  p95 %.3f\n", e.orientation.mean,
               e.orientation.std, e.orientation.rmse, e.orientation.p95);
-  std::printf("  whole run          position m:  mean %.3f   orient rad: mean %.3f\n", e.position_all.mean,
-              e.orientation_all.mean);
+  std::printf("                     lost %zu frames (not localized), %zu localized frames > 1 m off\n",
+              e.lost_frames, e.frames_over_1m);
+  std::printf("  whole run          position m:  mean %.3f   orient rad: mean %.3f   lost %zu of %zu frames\n",
+              e.position_all.mean, e.orientation_all.mean, e.lost_frames_all, e.t.size());
   for (size_t k = 0; k < e.kidnap_recovery_s.size(); ++k) {
     if (e.kidnap_recovery_s[k]) std::printf("  kidnap %zu at %.1f s: recovered after %.1f s\n", k, r.kidnaps[k].t, *e.kidnap_recovery_s[k]);
     else std::printf("  kidnap %zu at %.1f s: NOT recovered\n", k, r.kidnaps[k].t);

@@ -1,6 +1,7 @@
 #include "bench/harness/evaluator.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -18,7 +19,8 @@ std::optional<size_t> Converged(const Evaluation& e, size_t from) {
   size_t start = from;
   bool run = false;
   for (size_t i = from; i < n; ++i) {
-    const bool ok = e.position_error[i] < kConvergedPositionM && e.orientation_error[i] < kConvergedOrientationRad;
+    const bool ok = e.localized[i] && e.position_error[i] < kConvergedPositionM &&
+                    e.orientation_error[i] < kConvergedOrientationRad;
     if (!ok) {
       run = false;
       continue;
@@ -41,11 +43,13 @@ ErrorStats Stats(const std::vector<double>& v) {
   s.std = v.size() > 1 ? std::sqrt(ss / (v.size() - 1)) : 0.0;
   s.rmse = std::sqrt(sq / v.size());
   s.p95 = Percentile(v, 0.95);
+  s.max = *std::max_element(v.begin(), v.end());
   return s;
 }
 
 Evaluation Evaluate(const std::vector<GroundTruthPose>& truth, const std::vector<Eigen::Vector3d>& est,
-                    const std::vector<KidnapEvent>& kidnaps, const std::vector<Eigen::Matrix3d>& covariances) {
+                    const std::vector<KidnapEvent>& kidnaps, const std::vector<Eigen::Matrix3d>& covariances,
+                    const std::vector<bool>& localized) {
   Evaluation e;
   const bool with_covariance = !covariances.empty();
   for (size_t i = 0; i < truth.size() && i < est.size(); ++i) {
@@ -53,6 +57,8 @@ Evaluation Evaluate(const std::vector<GroundTruthPose>& truth, const std::vector
     const Eigen::Vector2d d(est[i].x() - truth[i].position.x(), est[i].y() - truth[i].position.y());
     e.position_error.push_back(d.norm());
     e.orientation_error.push_back(std::abs(AngleDiff(est[i].z(), truth[i].yaw)));
+    e.localized.push_back(localized.empty() || (i < localized.size() && localized[i]));
+    if (!e.localized.back()) ++e.lost_frames_all;
     if (!with_covariance || i >= covariances.size()) continue;
     const Eigen::Matrix2d p = covariances[i].topLeftCorner<2, 2>();
     e.position_sigma.push_back(std::sqrt(std::max(0.0, p.trace())));
@@ -77,6 +83,11 @@ Evaluation Evaluate(const std::vector<GroundTruthPose>& truth, const std::vector
   std::vector<double> p, o, sigma, nees;
   for (size_t i = 0; i < e.t.size(); ++i) {
     if (!counted[i]) continue;
+    if (!e.localized[i]) {
+      ++e.lost_frames;
+      continue;
+    }
+    if (e.position_error[i] > kConvergedPositionM) ++e.frames_over_1m;
     p.push_back(e.position_error[i]), o.push_back(e.orientation_error[i]);
     if (i < e.position_sigma.size()) sigma.push_back(e.position_sigma[i]);
     if (i < e.position_nees.size() && std::isfinite(e.position_nees[i])) nees.push_back(e.position_nees[i]);

@@ -10,7 +10,8 @@ namespace semloc::harness {
 const std::vector<Metric>& Metrics() {
   // Order: the columns of a sweep's results.csv and summary.
   static const std::vector<Metric> k = {
-      {"converged", "1", "1 when the run converged (position error < 1 m and orientation error < 0.3 rad for 10 s), else 0",
+      {"converged", "1",
+       "1 when the run converged (localized, position error < 1 m and orientation error < 0.3 rad, for 10 s), else 0",
        "", false},
       {"convergence_time_s", "s", "time from the first frame to convergence; none when the run never converged",
        "/convergence_time_s", true},
@@ -19,6 +20,14 @@ const std::vector<Metric>& Metrics() {
       {"position_error_rmse_m", "m", "RMS position error after convergence", "/position_error_m/rmse", true},
       {"position_error_p95_m", "m", "95th percentile of the position error after convergence",
        "/position_error_m/p95", true},
+      {"position_error_max_m", "m", "largest position error of a localized frame after convergence",
+       "/position_error_m/max", true},
+      {"lost_frames", "1",
+       "frames after convergence (kidnap recoveries excluded) in which the filter was not localized: no mode held "
+       "filter.localized_mass of the weight",
+       "/lost_frames", true},
+      {"frames_over_1m", "1", "localized frames after convergence with a position error above 1 m", "/frames_over_1m",
+       true},
       {"orientation_error_mean_rad", "rad", "mean absolute orientation error after convergence",
        "/orientation_error_rad/mean", true},
       {"whole_run_position_error_mean_m", "m", "mean position error over every frame, before convergence too",

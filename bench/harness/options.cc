@@ -155,12 +155,13 @@ void ReadFilter(sim::YamlSection f, bool laser, PipelineOptions* o) {
   const bool clusters = filter.estimator == ModeEstimator::kClusters;
   for (const char* key : {"cluster_cell_xy", "cluster_cell_theta"})
     if (!clusters && !filter.kld && f.Has(key)) f.Fail(key, "only with estimate: clusters or kld.enabled");
-  if (clusters && f.Has("mode_radius")) f.Fail("mode_radius", "only with estimate: neighbourhood (the default)");
   f.Get("mode_radius", &filter.mode_radius_m, 0.0);
   f.Get("cluster_cell_xy", &filter.cluster_cell_xy_m, 0.0);
   f.Get("cluster_cell_theta", &filter.cluster_cell_theta_rad, 0.0);
   f.Get("mode_switch_ratio", &filter.mode_switch_ratio, 0.0);
   if (filter.mode_switch_ratio < 1) f.Fail("mode_switch_ratio", "expected >= 1 (1: always the heaviest mode)");
+  f.Get("localized_mass", &filter.localized_mass, 0.0);
+  if (filter.localized_mass > 1) f.Fail("localized_mass", "expected a share of the weight in (0, 1]");
   sim::YamlSection od = f.Child("odometry");
   od.GetNonNegative("alpha1", &filter.odometry.alpha1);
   od.GetNonNegative("alpha2", &filter.odometry.alpha2);

@@ -39,6 +39,7 @@ bool FilterOptions::IsValid(std::string* error) const {
     return fail("cluster_cell_theta_rad in (0, 2 pi]");
   }
   if (!(mode_switch_ratio >= 1) || !std::isfinite(mode_switch_ratio)) return fail("mode_switch_ratio >= 1");
+  if (!(localized_mass > 0 && localized_mass <= 1)) return fail("localized_mass in (0, 1]");
   if (threads < 1) return fail("threads >= 1");
   if (kld && !(kld_min_particles >= 1 && kld_min_particles <= particles)) {
     return fail("kld_min_particles in [1, particles]");
@@ -65,11 +66,13 @@ ParticleCloud::ParticleCloud(const FilterOptions& options, bool velocity, const 
 }
 
 void ParticleCloud::Resize(int n) {
+  injected_ = false;
   x.resize(n), y.resize(n), theta.resize(n), w.assign(n, 1.0 / n);
   if (velocity_) vx.resize(n), vy.resize(n);
 }
 
 void ParticleCloud::ResetWeights() {
+  injected_ = false;
   std::fill(w.begin(), w.end(), 1.0 / size());
   augmented_.Reset();
 }
@@ -81,6 +84,7 @@ void ParticleCloud::Initialize(const StateSampler& sample) {
 }
 
 void ParticleCloud::MultiplyWeights(const std::vector<double>& lw, double mean_likelihood) {
+  injected_ = false;
   const int n = size();
   double max_lw = -INFINITY;
   for (int i = 0; i < n; ++i) max_lw = std::max(max_lw, lw[i]);
@@ -98,6 +102,7 @@ void ParticleCloud::MultiplyWeights(const std::vector<double>& lw, double mean_l
 }
 
 void ParticleCloud::SetLogWeights(const std::vector<double>& log_weights, double mean_likelihood) {
+  injected_ = false;
   augmented_.Observe(mean_likelihood);
   NormalizeFromLog(log_weights, &w, options_.threads);
 }
@@ -110,8 +115,21 @@ bool ParticleCloud::ResampleIfNeeded(const StateSampler& random_state) {
   if (EffectiveSampleSize() >= options_.resample_ess_fraction * size()) return false;
   const double inject = augmented_.InjectionProbability();
   ResampleTo(options_.kld ? KldSize() : size());
-  for (int i = 0; i < size(); ++i)
-    if (inject > 0 && rng_.Uniform() < inject) random_state(i);
+  if (!(inject > 0)) return true;
+  // The estimate's weights: the resampled particles', without the injected ones (all of
+  // them when every particle was replaced).
+  weighed_w_.assign(size(), 0.0);
+  int kept = 0;
+  for (int i = 0; i < size(); ++i) {
+    if (rng_.Uniform() < inject) {
+      random_state(i);
+    } else {
+      weighed_w_[i] = 1, ++kept;
+    }
+  }
+  injected_ = kept > 0 && kept < size();
+  if (injected_)
+    for (double& v : weighed_w_) v /= kept;
   return true;
 }
 
@@ -150,6 +168,7 @@ void ParticleCloud::ResampleTo(int n) {
   }
   x.swap(sx), y.swap(sy), theta.swap(st);
   w.assign(n, 1.0 / n);
+  injected_ = false;
 }
 
 std::array<int64_t, 3> ParticleCloud::CellOf(double px, double py, double ptheta) const {
@@ -169,6 +188,7 @@ int64_t ParticleCloud::ThetaBins() const {
 }
 
 ParticleCloud::Clustering ParticleCloud::Cluster() const {
+  const std::vector<double>& ew = EstimateWeights();
   // AMCL's pf_kdtree_cluster on a hash of the occupied cells: cells are numbered in the
   // order their first particle appears, joined with every occupied neighbour (keys within
   // 1; theta modulo its bins) by union-find, and clusters numbered in the order of their
@@ -215,8 +235,8 @@ ParticleCloud::Clustering ParticleCloud::Cluster() const {
     }
     const int k = result.label[i] = cluster_of_root[root];
     std::array<double, 5>& s = sums[k];
-    s[0] += w[i], s[1] += w[i] * x[i], s[2] += w[i] * y[i];
-    s[3] += w[i] * std::cos(theta[i]), s[4] += w[i] * std::sin(theta[i]);
+    s[0] += ew[i], s[1] += ew[i] * x[i], s[2] += ew[i] * y[i];
+    s[3] += ew[i] * std::cos(theta[i]), s[4] += ew[i] * std::sin(theta[i]);
   }
   double best = -1;
   for (size_t k = 0; k < sums.size(); ++k) {
@@ -232,8 +252,9 @@ ParticleCloud::Clustering ParticleCloud::Cluster() const {
 }
 
 PoseEstimate ParticleCloud::ClusterEstimate(const Clustering& c, int k) const {
+  const std::vector<double>& ew = EstimateWeights();
   PoseEstimate e;
-  e.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
+  e.position_spread_m = WeightedPose(x, y, theta, ew).position_spread_m;
   if (k < 0) return e;
   const PoseHypothesis& h = c.clusters[k];
   e.x = h.x, e.y = h.y, e.theta = h.theta;
@@ -241,23 +262,25 @@ PoseEstimate ParticleCloud::ClusterEstimate(const Clustering& c, int k) const {
   for (int i = 0; i < size(); ++i) {
     if (c.label[i] != k) continue;
     const Eigen::Vector3d d(x[i] - e.x, y[i] - e.y, AngleDiff(theta[i], e.theta));
-    cov += w[i] * d * d.transpose();
+    cov += ew[i] * d * d.transpose();
   }
   if (h.weight > 0) cov /= h.weight;
   e.covariance = 0.5 * (cov + cov.transpose());  // exactly symmetric (the sums' rounding is not)
   e.mode_mass = h.weight;
+  e.localized = Localized(e);
   return e;
 }
 
 PoseEstimate ParticleCloud::Neighbourhood(double cx, double cy, double* mass) const {
+  const std::vector<double>& ew = EstimateWeights();
   const double r2 = options_.mode_radius_m * options_.mode_radius_m;
   double m = 0, sx = 0, sy = 0, sc = 0, ss = 0;
   for (int i = 0; i < size(); ++i) {
     const double dx = x[i] - cx, dy = y[i] - cy;
     if (dx * dx + dy * dy > r2) continue;
-    m += w[i];
-    sx += w[i] * x[i], sy += w[i] * y[i];
-    sc += w[i] * std::cos(theta[i]), ss += w[i] * std::sin(theta[i]);
+    m += ew[i];
+    sx += ew[i] * x[i], sy += ew[i] * y[i];
+    sc += ew[i] * std::cos(theta[i]), ss += ew[i] * std::sin(theta[i]);
   }
   *mass = m;
   PoseEstimate e;
@@ -270,12 +293,13 @@ PoseEstimate ParticleCloud::Neighbourhood(double cx, double cy, double* mass) co
 }
 
 std::vector<int> ParticleCloud::SystematicPicks(int count) const {
+  const std::vector<double>& ew = EstimateWeights();
   std::vector<int> picks;
   double cumulative = 0;
   int i = 0;
   for (int c = 0; c < count && size() > 0; ++c) {
     const double u = (c + 0.5) / count;
-    while (i < size() - 1 && cumulative + w[i] < u) cumulative += w[i++];
+    while (i < size() - 1 && cumulative + ew[i] < u) cumulative += ew[i++];
     picks.push_back(i);
   }
   return picks;
@@ -303,6 +327,7 @@ std::vector<PoseHypothesis> ParticleCloud::NeighbourhoodModes(const std::vector<
 }
 
 PoseEstimate ParticleCloud::StrongestMode(double* best_mass, Eigen::Vector2d* centre) const {
+  const std::vector<double>& ew = EstimateWeights();
   // Neighbourhoods around the heaviest few particles and around particles picked
   // systematically by weight (a mode of mass m gets about 16 m of those picks); the
   // estimate is the heaviest. The heaviest particles alone can all sit in a light mode
@@ -311,7 +336,7 @@ PoseEstimate ParticleCloud::StrongestMode(double* best_mass, Eigen::Vector2d* ce
   std::vector<int> order(n);
   for (int i = 0; i < n; ++i) order[i] = i;
   const int heaviest = std::min(n, 8);
-  std::partial_sort(order.begin(), order.begin() + heaviest, order.end(), [&](int a, int b) { return w[a] > w[b]; });
+  std::partial_sort(order.begin(), order.begin() + heaviest, order.end(), [&](int a, int b) { return ew[a] > ew[b]; });
   order.resize(heaviest);
   for (const int i : SystematicPicks(16)) order.push_back(i);
   *best_mass = 0;
@@ -329,6 +354,7 @@ PoseEstimate ParticleCloud::StrongestMode(double* best_mass, Eigen::Vector2d* ce
 }
 
 Eigen::Matrix3d ParticleCloud::Covariance(const Eigen::Vector2d& centre, const PoseEstimate& mean) const {
+  const std::vector<double>& ew = EstimateWeights();
   const double r2 = options_.mode_radius_m * options_.mode_radius_m;
   Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
   double m = 0;
@@ -336,8 +362,8 @@ Eigen::Matrix3d ParticleCloud::Covariance(const Eigen::Vector2d& centre, const P
     const double dx = x[i] - centre.x(), dy = y[i] - centre.y();
     if (dx * dx + dy * dy > r2) continue;
     const Eigen::Vector3d d(x[i] - mean.x, y[i] - mean.y, AngleDiff(theta[i], mean.theta));
-    c += w[i] * d * d.transpose();
-    m += w[i];
+    c += ew[i] * d * d.transpose();
+    m += ew[i];
   }
   if (m > 0) c /= m;
   return 0.5 * (c + c.transpose());  // exactly symmetric (the sums' rounding is not)
@@ -373,20 +399,28 @@ std::vector<int> ParticleCloud::HeaviestMode() const {
 }
 
 PoseEstimate ParticleCloud::Estimate() const {
+  const std::vector<double>& ew = EstimateWeights();
   if (options_.estimator == ModeEstimator::kNeighbourhood) {
     double mass;
     Eigen::Vector2d centre;
     PoseEstimate best = StrongestMode(&mass, &centre);
     best.covariance = Covariance(centre, best);
     best.mode_mass = mass;
-    best.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
+    best.position_spread_m = WeightedPose(x, y, theta, ew).position_spread_m;
+    best.localized = Localized(best);
     return best;
   }
   const Clustering c = Cluster();
   return ClusterEstimate(c, c.heaviest);
 }
 
+bool ParticleCloud::Localized(const PoseEstimate& e) const {
+  return e.mode_mass >= options_.localized_mass &&
+         std::sqrt(e.covariance(0, 0) + e.covariance(1, 1)) <= options_.mode_radius_m;
+}
+
 PoseEstimate ParticleCloud::EstimateNear(const PoseEstimate& previous) const {
+  const std::vector<double>& ew = EstimateWeights();
   if (options_.estimator == ModeEstimator::kNeighbourhood) {
     double best_mass;
     Eigen::Vector2d centre;
@@ -403,7 +437,8 @@ PoseEstimate ParticleCloud::EstimateNear(const PoseEstimate& previous) const {
     }
     e.covariance = Covariance(centre, e);
     e.mode_mass = mass;
-    e.position_spread_m = WeightedPose(x, y, theta, w).position_spread_m;
+    e.localized = Localized(e);
+    e.position_spread_m = WeightedPose(x, y, theta, ew).position_spread_m;
     return e;
   }
   const Clustering c = Cluster();

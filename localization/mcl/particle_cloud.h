@@ -9,7 +9,11 @@
 //   injection   augmented MCL (Probabilistic Robotics Table 8.3): after resampling,
 //               each particle is replaced with probability max(0, 1 - w_fast / w_slow)
 //               by a state from the filter's random-state sampler (its map's free space);
-//   estimate    the weighted mean and covariance of the heaviest mode, so that a
+//   estimate    of the posterior: the particles a measurement has weighed (augmented
+//               MCL's injected states join it once the next measurement weighs them,
+//               so that they cannot become the estimate on their own, nor make a
+//               converged cloud look spread): the weighted mean and covariance of the
+//               heaviest mode, so that a
 //               multi-modal cloud reports its strongest mode rather than the average of
 //               all; with hysteresis (EstimateNear) so that look-alike modes of nearly
 //               equal weight do not make the reported pose jump. A mode is either a
@@ -61,13 +65,21 @@ struct FilterOptions {
   // Augmented MCL's short- and long-term likelihood averages; alpha_fast = 0: no injection.
   double alpha_slow = 0.001, alpha_fast = 0.1;
   ModeEstimator estimator = ModeEstimator::kNeighbourhood;
-  double mode_radius_m = 1.0;  // kNeighbourhood: a mode's particles are within this of its centre
+  // kNeighbourhood: a mode's particles are within this of its centre; either kind: a
+  // localized mode's position standard deviation is at most this.
+  double mode_radius_m = 1.0;
   // kClusters: AMCL's pf_kdtree cell sizes.
   double cluster_cell_xy_m = 0.5;
   double cluster_cell_theta_rad = 10 * kPi / 180;
   // EstimateNear: the estimate leaves the mode reported last only when another holds
   // more than this many times its weight (1: always the heaviest).
   double mode_switch_ratio = 1.0;
+  // The estimate is localized (PoseEstimate::localized) when its mode holds at least
+  // this share of the weight, a majority, so that two look-alike places of equal weight
+  // are reported lost instead of as one far pose, and its position's standard deviation
+  // sqrt(var_x + var_y) is at most mode_radius_m, so that a kClusters chain of cells
+  // spread along a corridor (or over a whole building) is no single place either.
+  double localized_mass = 0.5;
   // KLD-adaptive size: each resampling keeps n = KldParticles(k) particles, within
   // [kld_min_particles, particles], k the cells (cluster_cell_xy_m x cluster_cell_xy_m x
   // cluster_cell_theta_rad) a systematic resample of `particles` occupies. Off: always
@@ -169,6 +181,12 @@ class ParticleCloud {
   std::vector<PoseHypothesis> NeighbourhoodModes(const std::vector<int>& candidates,
                                                  std::vector<int>* grown_around = nullptr) const;
 
+  // The estimate's mode holds localized_mass and its position std is <= mode_radius_m.
+  bool Localized(const PoseEstimate& e) const;
+  // The weights the estimate uses: w, or, right after an injection, the resampled
+  // particles' uniform weights with the injected ones at zero.
+  const std::vector<double>& EstimateWeights() const { return injected_ ? weighed_w_ : w; }
+
   // kClusters.
   struct Clustering {
     std::vector<int> label;                // per particle: its cluster
@@ -187,6 +205,8 @@ class ParticleCloud {
   bool velocity_;
   Rng rng_;
   AugmentedMcl augmented_;
+  bool injected_ = false;           // the last resampling injected states no measurement has weighed
+  std::vector<double> weighed_w_;   // then: EstimateWeights()
   std::vector<int> resample_index_;             // scratch of resampling
   std::array<std::vector<double>, 5> scratch_;  // of resampling: no allocation once grown
 };

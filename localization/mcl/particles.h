@@ -14,13 +14,19 @@ namespace semloc {
 
 struct PoseEstimate {
   double x = 0, y = 0, theta = 0;
-  double position_spread_m = 0;  // weighted std of every particle's position
+  double position_spread_m = 0;  // weighted std of the position of every particle the estimate weighs
   // Of (x, y, theta) in the estimate's mode (ParticleCloud::Estimate); zero where the
   // estimate is not a filter's.
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   // The share of the cloud's weight in the estimate's mode (1: one mode holds it all);
   // 0 where the estimate is not a filter's.
   double mode_mass = 0;
+  // The filter is localized: its estimate's mode holds at least
+  // FilterOptions::localized_mass of the weight. False: the cloud is spread over several
+  // places (or none), the pose is no more than its heaviest guess and the frame is
+  // "lost" (the evaluator counts it apart from the errors); false where the estimate is
+  // not a filter's.
+  bool localized = false;
 };
 
 // One guess of where the robot is (a relocalizer's mode), with its share of the

@@ -120,6 +120,8 @@ ParticleCloud TwoModes(int n, double first, double sigma, const FilterOptions& b
   return cloud;
 }
 
+constexpr ModeEstimator kEstimators[] = {ModeEstimator::kNeighbourhood, ModeEstimator::kClusters};
+
 TEST(ParticleCloud, InjectionReplacesTheStatedShareOfParticles) {
   FilterOptions o;
   o.particles = 20000;
@@ -144,6 +146,66 @@ TEST(ParticleCloud, InjectionReplacesTheStatedShareOfParticles) {
   // Re-initialising resets augmented MCL: nothing is injected after it.
   cloud.Initialize([&](int i) { cloud.x[i] = 0; });
   EXPECT_EQ(cloud.InjectionProbability(), 0.0);
+}
+
+TEST(ParticleCloud, InjectedStatesJoinTheEstimateOnceAMeasurementWeighsThem) {
+  // A cloud at the origin whose likelihood collapses: augmented MCL replaces 88 % of it
+  // with states at x = 100. Until a measurement weighs them they are not the posterior:
+  // the estimate stays at the origin, localized, with the kept particles' whole mass.
+  for (const ModeEstimator estimator : kEstimators) {
+  SCOPED_TRACE(estimator == ModeEstimator::kClusters ? "clusters" : "neighbourhood");
+  FilterOptions o;
+  o.estimator = estimator;
+  o.particles = 10000;
+  o.alpha_slow = 0.1, o.alpha_fast = 0.9;
+  o.resample_ess_fraction = 2;  // resample at every call
+  ParticleCloud cloud(o, false, "inject");
+  cloud.Initialize([&](int i) { cloud.x[i] = cloud.y[i] = cloud.theta[i] = 0; });
+  const std::vector<double> zero(o.particles, 0.0);
+  cloud.MultiplyWeights(zero, 1.0);
+  cloud.MultiplyWeights(zero, 0.01);  // w_slow 0.901, w_fast 0.109
+  ASSERT_NEAR(cloud.InjectionProbability(), 1 - 0.109 / 0.901, 1e-12);
+  ASSERT_TRUE(cloud.ResampleIfNeeded([&](int i) { cloud.x[i] = 100; }));
+  const double injected = std::count(cloud.x.begin(), cloud.x.end(), 100.0) / static_cast<double>(o.particles);
+  ASSERT_NEAR(injected, 0.879, 0.02);
+  PoseEstimate e = cloud.Estimate();
+  EXPECT_EQ(e.x, 0.0);
+  EXPECT_NEAR(e.mode_mass, 1.0, 1e-9);
+  EXPECT_TRUE(e.localized);
+  EXPECT_EQ(e.position_spread_m, 0.0);  // of the weighed particles
+  EXPECT_EQ(cloud.EstimateNear(e).x, 0.0);
+  // A measurement that finds both places equally likely weighs them all: the injected
+  // states are now the heavier mode.
+  cloud.MultiplyWeights(zero, 1.0);
+  e = cloud.Estimate();
+  EXPECT_NEAR(e.x, 100.0, 1e-9);
+  EXPECT_NEAR(e.mode_mass, injected, 1e-9);
+  }
+}
+
+TEST(ParticleCloud, LocalizedWhenTheModeHoldsLocalizedMass) {
+  for (const ModeEstimator estimator : kEstimators) {
+  SCOPED_TRACE(estimator == ModeEstimator::kClusters ? "clusters" : "neighbourhood");
+  FilterOptions o;
+  o.estimator = estimator;
+  EXPECT_TRUE(TwoModes(10000, 0.3, 0.1, o).Estimate().localized);  // 70 %
+  EXPECT_TRUE(TwoModes(10000, 0.45, 0.1, o).Estimate().localized);  // 55 %
+  o.localized_mass = 0.75;
+  EXPECT_FALSE(TwoModes(10000, 0.3, 0.1, o).Estimate().localized);
+  // A cloud spread evenly over 20 m x 20 m: no 1 m neighbourhood holds half of it, and
+  // AMCL's clusters join its touching cells into one cluster as wide as the cloud.
+  o.localized_mass = 0.5;
+  o.particles = 10000;
+  ParticleCloud spread(o, false, "spread");
+  Rng rng(2, "spread");
+  spread.Initialize([&](int i) {
+    spread.x[i] = rng.Uniform(0.0, 20.0), spread.y[i] = rng.Uniform(0.0, 20.0), spread.theta[i] = rng.Uniform(-kPi, kPi);
+  });
+  const PoseEstimate e = spread.Estimate();
+  EXPECT_FALSE(e.localized);
+  if (estimator == ModeEstimator::kNeighbourhood) EXPECT_LT(e.mode_mass, 0.05);
+  else EXPECT_GT(std::sqrt(e.covariance(0, 0) + e.covariance(1, 1)), 5.0);
+  }
 }
 
 TEST(ParticleCloud, ResamplesOnlyBelowTheEssThreshold) {
@@ -189,8 +251,6 @@ TEST(ParticleCloud, SetLogWeightsIsMultiplyWeightsInLogSpace) {
   for (int i = 0; i < o.particles; ++i) EXPECT_NEAR(a.w[i], b.w[i], 1e-12 * (1 + a.w[i]));
 }
 
-constexpr ModeEstimator kEstimators[] = {ModeEstimator::kNeighbourhood, ModeEstimator::kClusters};
-
 TEST(ParticleCloud, EstimateIsTheHeavierModesMeanAndCovariance) {
   // 70 % of the particles at (10, 0, -1): the weighted mean of all (at x = 7) is in
   // neither mode; the estimate is the heavy mode's mean, for either kind of mode.
@@ -205,6 +265,7 @@ TEST(ParticleCloud, EstimateIsTheHeavierModesMeanAndCovariance) {
   EXPECT_NEAR(e.y, 0.0, 0.01);
   EXPECT_NEAR(e.theta, -1.0, 0.01);
   EXPECT_NEAR(e.mode_mass, 0.7, 1e-9);  // the share of the weight it stands for
+  EXPECT_TRUE(e.localized);             // a majority
   // Its covariance: sigma^2 on x and y, 0.05^2 on theta, uncorrelated (3 sd of the
   // sample variances at 14 000 particles: 3.6 %).
   EXPECT_NEAR(e.covariance(0, 0), sigma * sigma, 0.04 * sigma * sigma);
@@ -365,6 +426,9 @@ TEST(FilterOptions, IsValidNamesTheViolatedConstraint) {
   o = {};
   o.mode_switch_ratio = 0.5;
   EXPECT_EQ(error_of(o), "Violated constraint: filter.mode_switch_ratio >= 1");
+  o = {};
+  o.localized_mass = 0;
+  EXPECT_EQ(error_of(o), "Violated constraint: filter.localized_mass in (0, 1]");
   o = {};
   o.threads = 0;
   EXPECT_EQ(error_of(o), "Violated constraint: filter.threads >= 1");
