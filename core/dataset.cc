@@ -50,7 +50,8 @@ json MetaToJson(const DatasetMeta& m) {
                               {"angle_increment", m.laser->angle_increment},
                               {"range_min", m.laser->range_min},
                               {"range_max", m.laser->range_max},
-                              {"beams", m.laser->beams}}
+                              {"beams", m.laser->beams},
+                              {"mount", {m.laser->mount_x, m.laser->mount_y, m.laser->mount_yaw}}}
                        : json();
   j["imu"] = m.imu;
   j["odometry"] = m.odometry;
@@ -90,6 +91,13 @@ DatasetMeta MetaFromJson(const std::string& path) {
                           l.at("range_min").get<double>(), l.at("range_max").get<double>(),
                           l.at("beams").get<int>()};
       if (m.laser->beams <= 0) throw InputError(path, 0, "key 'laser.beams': expected > 0");
+      if (l.contains("mount")) {  // absent in datasets written before it: a laser at the robot's origin
+        const auto mount = l["mount"].get<std::vector<double>>();
+        if (mount.size() != 3 || !std::all_of(mount.begin(), mount.end(), [](double v) { return std::isfinite(v); })) {
+          throw InputError(path, 0, "key 'laser.mount': expected [x, y, yaw], finite");
+        }
+        m.laser->mount_x = mount[0], m.laser->mount_y = mount[1], m.laser->mount_yaw = mount[2];
+      }
     }
     m.imu = j.at("imu").get<bool>();
     m.odometry = j.at("odometry").get<bool>();
@@ -411,6 +419,7 @@ void DatasetReader::ReadLaser(const std::string& dir) {
     scan.angle_increment = info.angle_increment;
     scan.range_min = info.range_min;
     scan.range_max = info.range_max;
+    scan.mount_x = info.mount_x, scan.mount_y = info.mount_y, scan.mount_yaw = info.mount_yaw;
     scan.ranges.resize(info.beams);
     for (int i = 0; i < info.beams; ++i) {
       double r = csv.Double(2 + i);

@@ -18,6 +18,7 @@ namespace semloc {
 struct LaserInfo {
   double angle_min = 0, angle_increment = 0, range_min = 0, range_max = 0;
   int beams = 0;
+  double mount_x = 0, mount_y = 0, mount_yaw = 0;  // LaserScan's mounting (meta.json "mount": [x, y, yaw])
 };
 
 struct DatasetMeta {

@@ -53,12 +53,15 @@ struct CameraFrame {
   cv::Mat image;
 };
 
-// A planar laser scan; beam i points at angle_min + i * angle_increment in the robot
-// frame. A range >= range_max (or < range_min) is "no return".
+// A planar laser scan; beam i points at angle_min + i * angle_increment in the laser's
+// frame, which is mounted at (mount_x, mount_y) facing mount_yaw in the robot frame (ROS:
+// the tf transform from the robot's base frame to the scan's frame). A range >=
+// range_max (or < range_min) is "no return".
 struct LaserScan {
   double t = 0;
   double angle_min = 0, angle_increment = 0;
   double range_min = 0, range_max = 0;
+  double mount_x = 0, mount_y = 0, mount_yaw = 0;
   std::vector<float> ranges;
 };
 

@@ -81,13 +81,16 @@ double BeamModel::RayCast(double x, double y, double angle) const {
   return options_.range_max_m;
 }
 
-double BeamModel::LogLikelihood(double x, double y, double theta, const float* ex, const float* ey, int n) const {
+double BeamModel::LogLikelihood(double x, double y, double theta, const float* ex, const float* ey, int n, double ox,
+                                double oy) const {
   const BeamModelOptions& o = options_;
   const double inv_var = 1 / (o.sigma_hit_m * o.sigma_hit_m), uniform = o.z_rand / o.range_max_m;
+  const double c = std::cos(theta), s = std::sin(theta);
+  const double lx = x + c * ox - s * oy, ly = y + s * ox + c * oy;  // the laser in the world
   double sum = 0;
   for (int k = 0; k < n; ++k) {
-    const double r = std::hypot(ex[k], ey[k]);
-    const double expected = RayCast(x, y, theta + std::atan2(ey[k], ex[k]));
+    const double r = std::hypot(ex[k] - ox, ey[k] - oy);
+    const double expected = RayCast(lx, ly, theta + std::atan2(ey[k] - oy, ex[k] - ox));
     const double d = r - expected;
     double p = o.z_hit * std::exp(log_norm_ - 0.5 * d * d * inv_var) + uniform;
     if (r < expected) p += o.z_short * o.lambda_short * std::exp(-o.lambda_short * r);
@@ -190,8 +193,8 @@ void LaserMcl::PredictOdometry(const OdomSample& previous, const OdomSample& cur
 
 namespace {
 
-// Up to max_beams evenly spaced valid beams of the scan as endpoints in the robot frame;
-// returns their count (0: no valid beam).
+// Up to max_beams evenly spaced valid beams of the scan as endpoints in the robot frame
+// (through the laser's mounting); returns their count (0: no valid beam).
 int ScanEndpoints(const LaserScan& scan, int max_beams, std::vector<int>* valid, std::vector<float>* ex,
                   std::vector<float>* ey) {
   valid->clear();
@@ -205,9 +208,9 @@ int ScanEndpoints(const LaserScan& scan, int max_beams, std::vector<int>* valid,
   ey->resize(n);
   for (int j = 0; j < n; ++j) {
     const int k = (*valid)[static_cast<size_t>(j) * valid->size() / n];
-    const double a = scan.angle_min + k * scan.angle_increment;
-    (*ex)[j] = static_cast<float>(scan.ranges[k] * std::cos(a));
-    (*ey)[j] = static_cast<float>(scan.ranges[k] * std::sin(a));
+    const double a = scan.mount_yaw + scan.angle_min + k * scan.angle_increment;
+    (*ex)[j] = static_cast<float>(scan.mount_x + scan.ranges[k] * std::cos(a));
+    (*ey)[j] = static_cast<float>(scan.mount_y + scan.ranges[k] * std::sin(a));
   }
   return n;
 }
@@ -219,6 +222,7 @@ LaserMcl::ScanBeams LaserMcl::Beams(const LaserScan& scan, int max_beams, double
   std::vector<int> valid;
   const int n = ScanEndpoints(scan, max_beams, &valid, &b.ex, &b.ey);
   if (n > 0) b.scale = std::min(1.0, independent_beams / n);
+  b.ox = scan.mount_x, b.oy = scan.mount_y;
   return b;
 }
 
@@ -229,7 +233,7 @@ LaserMcl::ScanBeams LaserMcl::Beams(const LaserScan& scan) const {
 double LaserMcl::LogLikelihood(const ScanBeams& b, double x, double y, double theta) const {
   if (b.ex.empty()) return NAN;
   const int n = static_cast<int>(b.ex.size());
-  return b.scale * (beam_ ? beam_->LogLikelihood(x, y, theta, b.ex.data(), b.ey.data(), n)
+  return b.scale * (beam_ ? beam_->LogLikelihood(x, y, theta, b.ex.data(), b.ey.data(), n, b.ox, b.oy)
                           : field_.LogLikelihood(x, y, theta, b.ex.data(), b.ey.data(), n));
 }
 
@@ -246,7 +250,8 @@ bool LaserMcl::Update(const LaserScan& scan) {
   const std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta, &w = cloud_.w;
   ParallelBlocks(size(), filter_options().threads, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
-      const double ll = beam_ ? beam_->LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n)
+      const double ll = beam_ ? beam_->LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n, scan.mount_x,
+                                                     scan.mount_y)
                               : field_.LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n);
       mean_terms_[i] = w[i] * std::exp(ll / n);
       log_weights_[i] = std::log(w[i]) + scale * ll;

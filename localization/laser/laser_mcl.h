@@ -66,8 +66,10 @@ struct BeamModelOptions {
 class BeamModel {
  public:
   BeamModel(const OccupancyGrid& grid, const BeamModelOptions& options);
-  // Sum of log p over the n beams whose endpoints (ex, ey) are in the robot frame.
-  double LogLikelihood(double x, double y, double theta, const float* ex, const float* ey, int n) const;
+  // Sum of log p over the n beams whose endpoints (ex, ey) are in the robot frame, cast
+  // from the laser's origin (ox, oy) in the robot frame (LaserScan's mounting).
+  double LogLikelihood(double x, double y, double theta, const float* ex, const float* ey, int n, double ox,
+                       double oy) const;
   // The range from (x, y) along world heading `angle` to the first occupied cell's
   // boundary; range_max_m when none is within it.
   double RayCast(double x, double y, double angle) const;
@@ -136,6 +138,7 @@ class LaserMcl {
   double ScanLogLikelihood(const LaserScan& scan, double x, double y, double theta) const;
   struct ScanBeams {
     std::vector<float> ex, ey;  // endpoints in the robot frame; empty: no valid beam
+    double ox = 0, oy = 0;      // the laser's origin in the robot frame (its mounting)
     double scale = 0;           // of the summed log-likelihood (independent_beams / beams)
   };
   ScanBeams Beams(const LaserScan& scan) const;

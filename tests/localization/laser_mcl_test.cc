@@ -80,7 +80,7 @@ TEST(BeamModel, RayCastAndMixtureByHand) {
   // The mixture for one beam: at r = r* = 4.5 (no short term), and at r = 2 < r*.
   auto log_p = [&](float r) {
     const float ex = r, ey = 0;
-    return model.LogLikelihood(0.5, 0.5, 0, &ex, &ey, 1);
+    return model.LogLikelihood(0.5, 0.5, 0, &ex, &ey, 1, 0, 0);
   };
   const double norm = 0.8 / (std::sqrt(2 * kPi) * 0.5), rand = 0.1 / 20;
   EXPECT_NEAR(log_p(4.5f), std::log(norm + rand), 1e-6);
@@ -104,6 +104,63 @@ TEST_F(LaserMclTest, TheBeamModelAlsoPrefersTheTruePose) {
     const double at_truth = mcl.ScanLogLikelihood(scan, pose.x(), pose.y(), pose.z());
     for (const Eigen::Vector3d& d : {Eigen::Vector3d(0.3, 0, 0), Eigen::Vector3d(0, -0.3, 0), Eigen::Vector3d(0, 0, 0.1)})
       EXPECT_GT(at_truth, mcl.ScanLogLikelihood(scan, pose.x() + d.x(), pose.y() + d.y(), pose.z() + d.z()) + 1);
+  }
+}
+
+TEST(LaserMount, EndpointsAreInTheRobotFrameThroughTheMounting) {
+  // A laser 0.4 m ahead and 0.1 m left of the robot's origin, turned 90 degrees left:
+  // its beam at angle 0 with range 2 ends at (0.4, 2.1) in the robot frame; its beam at
+  // -90 degrees with range 1 at (1.4, 0.1).
+  LaserScan scan;
+  scan.angle_min = -kPi / 2, scan.angle_increment = kPi / 2, scan.range_max = 10;
+  scan.ranges = {1.0f, 2.0f};
+  scan.mount_x = 0.4, scan.mount_y = 0.1, scan.mount_yaw = kPi / 2;
+  const LaserMcl::ScanBeams b = LaserMcl::Beams(scan, 10, 10);
+  ASSERT_EQ(b.ex.size(), 2u);
+  EXPECT_NEAR(b.ex[0], 1.4, 1e-6);
+  EXPECT_NEAR(b.ey[0], 0.1, 1e-6);
+  EXPECT_NEAR(b.ex[1], 0.4, 1e-6);
+  EXPECT_NEAR(b.ey[1], 2.1, 1e-6);
+  EXPECT_EQ(b.ox, 0.4);
+  EXPECT_EQ(b.oy, 0.1);
+  // The beam model casts from the laser: a wall 3 m ahead of a robot at the origin of a
+  // grid of 0.5 m cells is 2.6 m ahead of a laser mounted 0.4 m forward.
+  OccupancyGrid g;
+  g.resolution_m = 0.5;
+  g.origin_x = g.origin_y = -5;
+  g.width = g.height = 20;
+  g.cells.assign(400, OccupancyGrid::kFree);
+  for (int cy = 0; cy < 20; ++cy) g.cells[cy * 20 + 16] = OccupancyGrid::kOccupied;  // x in [3, 3.5)
+  BeamModelOptions o;
+  const BeamModel model(g, o);
+  const float ex = 3.0f, ey = 0.1f;  // the endpoint of a 2.6 m beam, in the robot frame
+  const double log_norm = std::log(o.z_hit / (std::sqrt(2 * kPi) * o.sigma_hit_m) + o.z_rand / o.range_max_m);
+  EXPECT_NEAR(model.LogLikelihood(0, 0, 0, &ex, &ey, 1, 0.4, 0.1), log_norm, 1e-6);
+}
+
+TEST_F(LaserMclTest, AMountedLasersScanPeaksAtTheRobotsPose) {
+  // The simulated laser scans from its mounting on the robot; scored with the mounting,
+  // the robot's pose fits best; scored as if the laser sat at the robot's origin, the
+  // pose that fits is off by the mounting.
+  const sim::CollisionWorld world(room_.world);
+  sim::LaserModel laser = ScanPlaneLaser(4);
+  const Eigen::Vector3d robot(6.0, 5.0, 0.7);
+  const double mx = 0.3, my = -0.2, myaw = kPi;  // a rear-facing laser
+  const Eigen::Vector3d at(robot.x() + std::cos(robot.z()) * mx - std::sin(robot.z()) * my,
+                           robot.y() + std::sin(robot.z()) * mx + std::cos(robot.z()) * my, robot.z() + myaw);
+  LaserScan scan = laser.Scan(world, at, 0.0);
+  scan.mount_x = mx, scan.mount_y = my, scan.mount_yaw = myaw;
+  for (const LaserSensorModel m : {LaserSensorModel::kLikelihoodField, LaserSensorModel::kBeam}) {
+    LaserMclOptions o;
+    o.model = m;
+    const LaserMcl mcl(grid_, PlainFilter(10), o);
+    const double at_robot = mcl.ScanLogLikelihood(scan, robot.x(), robot.y(), robot.z());
+    for (const Eigen::Vector3d& d : {Eigen::Vector3d(0.3, 0, 0), Eigen::Vector3d(0, -0.3, 0), Eigen::Vector3d(0, 0, 0.1)})
+      EXPECT_GT(at_robot, mcl.ScanLogLikelihood(scan, robot.x() + d.x(), robot.y() + d.y(), robot.z() + d.z()) + 1);
+    LaserScan unmounted = scan;
+    unmounted.mount_x = unmounted.mount_y = unmounted.mount_yaw = 0;
+    EXPECT_GT(mcl.ScanLogLikelihood(unmounted, at.x(), at.y(), at.z()), at_robot - 1e-3);
+    EXPECT_GT(at_robot, mcl.ScanLogLikelihood(unmounted, robot.x(), robot.y(), robot.z()) + 1);
   }
 }
 
