@@ -185,6 +185,31 @@ int main(int argc, char** argv) {
   carmen_cmd->add_option("--seed", carmen.seed, "seed of simulated odometry");
   carmen_cmd->add_flag("-q,--quiet", carmen.quiet, "print nothing on success");
 
+  semloc::harness::ImportRosbagArgs rosbag_in;
+  CLI::App* rosbag_in_cmd = import_cmd->add_subcommand("rosbag", "a ROS 1 bag (LaserScan, Odometry, Imu, tf)");
+  rosbag_in_cmd->add_option("bag", rosbag_in.bag, "BAG")->required();
+  rosbag_in_cmd->add_option("-o,--output", rosbag_in.output, "dataset directory to write")->required();
+  auto topic_options = [](CLI::App* cmd, semloc::RosbagTopics* t) {
+    cmd->add_option("--scan", t->scan, "sensor_msgs/LaserScan topic")->capture_default_str();
+    cmd->add_option("--odom", t->odom, "nav_msgs/Odometry topic")->capture_default_str();
+    cmd->add_option("--imu", t->imu, "sensor_msgs/Imu topic (optional)")->capture_default_str();
+    cmd->add_option("--truth", t->truth, "nav_msgs/Odometry ground truth in the map frame (optional)")
+        ->capture_default_str();
+    cmd->add_option("--tf", t->tf, "tf2_msgs/TFMessage topic")->capture_default_str();
+    cmd->add_option("--tf-static", t->tf_static, "tf2_msgs/TFMessage static topic")->capture_default_str();
+  };
+  topic_options(rosbag_in_cmd, &rosbag_in.topics);
+  rosbag_in_cmd->add_flag("--strict", rosbag_in.strict, "a damaged sample is an error (default: skipped and counted)");
+  rosbag_in_cmd->add_flag("-q,--quiet", rosbag_in.quiet, "print nothing on success");
+  CLI::App* export_data_cmd = app.add_subcommand("export", "write a dataset in another format");
+  export_data_cmd->require_subcommand(1);
+  semloc::harness::ExportRosbagArgs rosbag_out;
+  CLI::App* rosbag_out_cmd = export_data_cmd->add_subcommand("rosbag", "as a ROS 1 bag (for nav2 AMCL, Beluga)");
+  rosbag_out_cmd->add_option("dataset", rosbag_out.dataset, "dataset directory")->required();
+  rosbag_out_cmd->add_option("-o,--output", rosbag_out.output, "BAG to write")->required();
+  topic_options(rosbag_out_cmd, &rosbag_out.topics);
+  rosbag_out_cmd->add_flag("-q,--quiet", rosbag_out.quiet, "print nothing on success");
+
   semloc::harness::SweepArgs sweep;
   std::string shard;
   CLI::App* sweep_cmd = app.add_subcommand("sweep", "ablation sweep: options x scenarios x seeds (docs/scale-out.md)");
@@ -238,6 +263,8 @@ int main(int argc, char** argv) {
     if (export_cmd->parsed()) return semloc::harness::RunMapExport(map_export);
     if (build_cmd->parsed()) return semloc::harness::RunMapBuild(map_build);
     if (carmen_cmd->parsed()) return semloc::harness::RunImportCarmen(carmen);
+    if (rosbag_in_cmd->parsed()) return semloc::harness::RunImportRosbag(rosbag_in);
+    if (rosbag_out_cmd->parsed()) return semloc::harness::RunExportRosbag(rosbag_out);
   } catch (const semloc::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

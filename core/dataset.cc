@@ -59,10 +59,10 @@ json MetaToJson(const DatasetMeta& m) {
   return j;
 }
 
-DatasetMeta MetaFromJson(const std::string& path) {
+DatasetMeta MetaFromJson(const std::string& text, const std::string& path) {
   json j;
   try {
-    j = json::parse(ReadFile(path));
+    j = json::parse(text);
     DatasetMeta m;
     if (j.at("format").get<std::string>() != "semloc-dataset") {
       throw InputError(path, 0, "key 'format': expected \"semloc-dataset\"");
@@ -122,6 +122,18 @@ void AppendTumLine(std::string* out, double t, const Eigen::Vector3d& p, double 
           Quat(yaw, false));
 }
 
+void AppendTumLine(std::string* out, double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  if (q.x() == 0 && q.y() == 0) {  // a rotation about z, written as the yaw form writes it
+    AppendF(out, "%.6f %.6f %.6f %.6f 0 0 %.9f %.9f\n", t, p.x(), p.y(), p.z(), q.z(), q.w());
+    return;
+  }
+  AppendF(out, "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", t, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
+}
+
+std::string DatasetMetaToJson(const DatasetMeta& meta) { return MetaToJson(meta).dump(1) + "\n"; }
+
+DatasetMeta DatasetMetaFromJson(const std::string& text, const std::string& path) { return MetaFromJson(text, path); }
+
 std::string FloorPlanToJson(const FloorPlan& plan) {
   json walls = json::array(), objects = json::array();
   for (const Wall& w : plan.walls) {
@@ -176,7 +188,16 @@ DatasetWriter::DatasetWriter(DatasetMeta meta, FloorPlan map)
   if (meta_.laser) laser_ = LaserHeader(meta_.laser->beams);
 }
 
-void DatasetWriter::Add(const SensorFrame& f, const GroundTruthPose& truth) {
+void DatasetWriter::Add(const SensorFrame& f, const GroundTruthPose& truth, const Eigen::Quaterniond* orientation) {
+  Add(f);
+  if (orientation) {
+    AppendTumLine(&truth_, truth.t, truth.position, *orientation);
+  } else {
+    AppendTumLine(&truth_, truth.t, truth.position, truth.yaw);
+  }
+}
+
+void DatasetWriter::Add(const SensorFrame& f) {
   const long long k = f.index;
   AppendF(&frames_, "%lld,%.6f\n", k, f.t);
   for (const ImuSample& s : f.imu) {
@@ -199,7 +220,6 @@ void DatasetWriter::Add(const SensorFrame& f, const GroundTruthPose& truth) {
     for (float r : f.scan->ranges) AppendF(&laser_, ",%.3f", r);
     laser_ += "\n";
   }
-  AppendTumLine(&truth_, truth.t, truth.position, truth.yaw);
 }
 
 void DatasetWriter::AddEvent(const KidnapEvent& e) {
@@ -211,7 +231,7 @@ void DatasetWriter::Write(const std::string& dir) const {
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir, 0, "cannot create output directory: " + ec.message());
   const fs::path d(dir);
-  WriteFileAtomically(d / "meta.json", MetaToJson(meta_).dump(1) + "\n");
+  WriteFileAtomically(d / "meta.json", DatasetMetaToJson(meta_));
   WriteFileAtomically(d / "map.json", FloorPlanToJson(map_));
   WriteFileAtomically(d / "frames.csv", frames_);
   WriteFileAtomically(d / "groundtruth.tum", truth_);
@@ -235,7 +255,8 @@ std::string DatasetImagePath(const std::string& dir, int64_t index) {
 
 DatasetReader::DatasetReader(const std::string& dir, ReadOptions options) : dir_(dir), options_(options) {
   if (!fs::is_directory(dir)) throw InputError(dir, 0, "not a dataset directory");
-  meta_ = MetaFromJson((fs::path(dir) / "meta.json").string());
+  const std::string meta_path = (fs::path(dir) / "meta.json").string();
+  meta_ = MetaFromJson(ReadFile(meta_path), meta_path);
   const std::string map_path = (fs::path(dir) / "map.json").string();
   map_ = FloorPlanFromJson(ReadFile(map_path), map_path);
   ReadFrames(dir);
@@ -434,7 +455,7 @@ void DatasetReader::ReadLaser(const std::string& dir) {
   }
 }
 
-std::vector<GroundTruthPose> ReadTum(const std::string& path) {
+std::vector<GroundTruthPose> ReadTum(const std::string& path, std::vector<Eigen::Quaterniond>* orientations) {
   const std::string text = ReadFile(path);
   std::vector<GroundTruthPose> out;
   size_t pos = 0;
@@ -461,12 +482,13 @@ std::vector<GroundTruthPose> ReadTum(const std::string& path) {
     p.yaw = std::atan2(2 * (v[7] * v[6] + v[4] * v[5]), 1 - 2 * (v[5] * v[5] + v[6] * v[6]));
     if (!out.empty() && p.t < out.back().t) throw InputError(path, line, "time goes backwards");
     out.push_back(p);
+    if (orientations) orientations->emplace_back(v[7], v[4], v[5], v[6]);  // (w, x, y, z)
   }
   return out;
 }
 
-std::vector<GroundTruthPose> ReadGroundTruth(const std::string& dir) {
-  return ReadTum((fs::path(dir) / "groundtruth.tum").string());
+std::vector<GroundTruthPose> ReadGroundTruth(const std::string& dir, std::vector<Eigen::Quaterniond>* orientations) {
+  return ReadTum((fs::path(dir) / "groundtruth.tum").string(), orientations);
 }
 
 std::vector<KidnapEvent> ReadEvents(const std::string& dir) {

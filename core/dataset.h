@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "core/floor_plan.h"
 #include "core/messages.h"
 
@@ -36,7 +38,12 @@ struct DatasetMeta {
 class DatasetWriter {
  public:
   DatasetWriter(DatasetMeta meta, FloorPlan map);
-  void Add(const SensorFrame& frame, const GroundTruthPose& truth);
+  // orientation: the truth's full orientation for groundtruth.tum (a recording's own
+  // quaternion, kept as given); null: the rotation about z by truth.yaw.
+  void Add(const SensorFrame& frame, const GroundTruthPose& truth, const Eigen::Quaterniond* orientation = nullptr);
+  // A frame without ground truth (a recording that has none): groundtruth.tum gets no
+  // line for it.
+  void Add(const SensorFrame& frame);
   void AddEvent(const KidnapEvent& event);
   // Writes every file into dir (created if needed), each via a temporary name.
   void Write(const std::string& dir) const;
@@ -92,12 +99,19 @@ class DatasetReader : public FrameSource {
 };
 
 // Ground truth and events, for the evaluator only (the pipeline never reads them).
-std::vector<GroundTruthPose> ReadGroundTruth(const std::string& dir);
+// orientations: when given, each pose's quaternion as the file holds it.
+std::vector<GroundTruthPose> ReadGroundTruth(const std::string& dir,
+                                             std::vector<Eigen::Quaterniond>* orientations = nullptr);
 std::vector<KidnapEvent> ReadEvents(const std::string& dir);
 
 // TUM trajectory lines "t x y z qx qy qz qw" for a planar pose (rotation about z).
 void AppendTumLine(std::string* out, double t, const Eigen::Vector3d& position, double yaw);
-std::vector<GroundTruthPose> ReadTum(const std::string& path);
+void AppendTumLine(std::string* out, double t, const Eigen::Vector3d& position, const Eigen::Quaterniond& q);
+std::vector<GroundTruthPose> ReadTum(const std::string& path, std::vector<Eigen::Quaterniond>* orientations = nullptr);
+
+// meta.json's text and back (path: for errors).
+std::string DatasetMetaToJson(const DatasetMeta& meta);
+DatasetMeta DatasetMetaFromJson(const std::string& text, const std::string& path);
 
 // The floor plan as JSON (map.json) and back.
 std::string FloorPlanToJson(const FloorPlan& plan);

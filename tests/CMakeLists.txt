@@ -44,13 +44,14 @@ semloc_test(reloc LIBRARIES semloc_harness semloc_reloc nlohmann_json::nlohmann_
   reloc/reloc_test.cc
   reloc/trial_test.cc)
 # The harness's commands run the semloc binary itself.
-semloc_test(bench LIBRARIES semloc_harness ZLIB::ZLIB SOURCES
+semloc_test(bench LIBRARIES semloc_harness semloc_rosbag ZLIB::ZLIB nlohmann_json::nlohmann_json SOURCES
   bench/carmen_test.cc
   bench/dataset_test.cc
   bench/image_features_test.cc
   bench/map_io_test.cc
   bench/evaluator_test.cc
   bench/metrics_test.cc
+  bench/rosbag_test.cc
   bench/cli_test.cc
   bench/sweep_test.cc)
 add_dependencies(semloc_bench_tests semloc)

@@ -134,9 +134,10 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     }
     source = &*reader;
     r.map = reader->map();
-    // An imported recording (semloc import carmen) carries no prior map: localize in the
-    // scenario's world.
-    if (r.map.walls.empty() && r.map.objects.empty()) r.map = scenario.world;
+    // An imported recording (semloc import carmen | rosbag) carries no prior map, and a
+    // recording of a map_server world keeps only its traced boundaries in map.json, not
+    // the grid the laser localizes in: then localize in the scenario's world.
+    if ((r.map.walls.empty() && r.map.objects.empty()) || scenario.world.grid) r.map = scenario.world;
     r.truth = ReadGroundTruth(dataset);
     r.kidnaps = ReadEvents(dataset);
     r.scenario = reader->meta().scenario;
@@ -163,6 +164,11 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   if (reader) {
     for (const auto& [k, v] : reader->glitches().skipped) r.glitch_list.emplace_back(k, v);
     r.glitches = reader->glitches().Total();
+  }
+  if (r.truth.empty() && !r.estimates.empty()) {
+    throw InputError(dataset + "/groundtruth.tum", 0,
+                     "has no poses: this recording has no ground truth to score the run against (a bag imported "
+                     "without its truth topic: semloc import rosbag --truth TOPIC)");
   }
   if (r.truth.size() != r.estimates.size()) {
     throw InputError(dataset + "/groundtruth.tum", 0,

@@ -273,4 +273,50 @@ int RunImportCarmen(const ImportCarmenArgs& a) {
   return 0;
 }
 
+int RunImportRosbag(const ImportRosbagArgs& a) {
+  const RosbagImport in = ReadRosbag(a.bag, a.topics, a.strict);
+  DatasetWriter writer(in.meta, FloorPlan{});
+  for (size_t k = 0; k < in.frames.size(); ++k) {
+    if (in.truth.empty()) {
+      writer.Add(in.frames[k]);
+    } else {
+      writer.Add(in.frames[k], in.truth[k], &in.truth_orientation[k]);
+    }
+  }
+  writer.Write(a.output);
+  if (in.mount_rule.rfind("NO tf", 0) == 0) std::fprintf(stderr, "warning: %s: %s\n", a.bag.c_str(), in.mount_rule.c_str());
+  if (in.truth.empty()) {
+    std::fprintf(stderr, "warning: %s: no %s topic: the dataset has no ground truth, so semloc run cannot score it\n",
+                 a.bag.c_str(), a.topics.truth.c_str());
+  }
+  if (a.quiet) return 0;
+  const LaserInfo& l = *in.meta.laser;
+  long scans = 0;
+  for (const SensorFrame& f : in.frames) scans += f.scan ? 1 : 0;
+  std::printf("semloc import rosbag: %s -> %s\n", a.bag.c_str(), a.output.c_str());
+  for (const auto& [topic, n] : in.messages) std::printf("  %s: %ld messages\n", topic.c_str(), n);
+  std::printf("  %zu frames (%s), %ld scans of %d beams (angle_min %.2f deg, increment %.4f deg, ranges %.2f-%.2f m), "
+              "%.1f s\n",
+              in.frames.size(), in.frame_rule.c_str(), scans, l.beams, l.angle_min * 180 / kPi,
+              l.angle_increment * 180 / kPi, l.range_min, l.range_max, in.meta.duration_s);
+  std::printf("  laser mounting: %s: x %.3f m, y %.3f m, yaw %.2f deg\n", in.mount_rule.c_str(), l.mount_x, l.mount_y,
+              l.mount_yaw * 180 / kPi);
+  std::printf("  timestamps: %s\n", in.time_rule.c_str());
+  std::printf("  scenario, seed and geometry: %s\n", in.meta_rule.c_str());
+  for (const auto& [what, n] : in.skipped) std::printf("  skipped or fixed: %s: %ld\n", what.c_str(), n);
+  return 0;
+}
+
+int RunExportRosbag(const ExportRosbagArgs& a) {
+  const RosbagExport r = WriteRosbag(a.dataset, a.output, a.topics);
+  if (!a.quiet) {
+    std::printf("semloc export rosbag: %s -> %s\n  %ld scans on %s, %ld odometry on %s, %ld IMU on %s, %ld ground-truth "
+                "poses on %s, the laser's mounting on %s, meta.json on %s\n",
+                a.dataset.c_str(), a.output.c_str(), r.scans, a.topics.scan.c_str(), r.odometry, a.topics.odom.c_str(),
+                r.imu, a.topics.imu.c_str(), r.truth, a.topics.truth.c_str(), a.topics.tf_static.c_str(),
+                a.topics.meta.c_str());
+  }
+  return 0;
+}
+
 }  // namespace semloc::harness

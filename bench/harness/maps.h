@@ -1,6 +1,7 @@
-// `semloc map export | build` and `semloc import carmen`: real maps and real laser logs
-// in and out (ROS map_server maps, CARMEN logs; docs/scenario-format.md "Maps" and
-// docs/dataset-format.md "CARMEN logs").
+// `semloc map export | build`, `semloc import carmen | rosbag` and `semloc export
+// rosbag`: real maps and real laser logs in and out (ROS map_server maps, CARMEN logs,
+// ROS 1 bags; docs/scenario-format.md "Maps" and docs/dataset-format.md "CARMEN logs",
+// "ROS 1 bags").
 #pragma once
 
 #include <cstdint>
@@ -9,7 +10,7 @@
 #include <vector>
 
 #include "core/carmen_log.h"
-#include <vector>
+#include "core/rosbag/rosbag_io.h"
 
 namespace semloc::harness {
 
@@ -48,6 +49,23 @@ struct ImportCarmenArgs {
   bool quiet = false;
 };
 int RunImportCarmen(const ImportCarmenArgs& args);
+
+struct ImportRosbagArgs {
+  std::string bag;
+  std::string output;  // dataset directory
+  RosbagTopics topics;
+  bool strict = false;  // a damaged sample is an error, not skipped and counted
+  bool quiet = false;
+};
+int RunImportRosbag(const ImportRosbagArgs& args);
+
+struct ExportRosbagArgs {
+  std::string dataset;
+  std::string output;  // BAG
+  RosbagTopics topics;
+  bool quiet = false;
+};
+int RunExportRosbag(const ExportRosbagArgs& args);
 
 // A beam geometry and how well the log's scans agree with each other along its poses
 // with it.
