@@ -79,6 +79,13 @@ void ReadLaserModel(sim::YamlSection lm, LaserMclOptions* laser, ModeVerifierOpt
   if (beam && lm.Has("unknown_space")) lm.Fail("unknown_space", "only with model: likelihood_field");
   lm.GetNonNegative("z_short", &laser->z_short);
   lm.Get("lambda_short", &laser->lambda_short, 0.0);
+  sim::YamlSection skip = lm.Child("beam_skip");
+  skip.Get("enabled", &laser->beam_skip);
+  if (laser->beam_skip && beam) skip.Fail("enabled", "only with model: likelihood_field (AMCL's likelihood_field_prob)");
+  skip.Get("distance", &laser->beam_skip_distance_m, 0.0);
+  skip.GetProbability("threshold", &laser->beam_skip_threshold);
+  skip.GetProbability("error_threshold", &laser->beam_skip_error_threshold);
+  skip.Finish();
   sim::YamlSection vf = lm.Child("verify");
   vf.Get("enabled", &v->enabled);
   vf.Get("sigma_hit", &v->sigma_hit_m, 0.0);

@@ -53,6 +53,27 @@ double LikelihoodField::LogLikelihood(double x, double y, double theta, const fl
   return sum;
 }
 
+void LikelihoodField::Terms(double x, double y, double theta, const float* ex, const float* ey, int n, float near_m,
+                            float* log_p, uint8_t* near) const {
+  const Eigen::Vector2d g = frame_.ToGrid(x, y);
+  const double th = theta - frame_.origin_yaw;
+  const float px = static_cast<float>(g.x()) * inv_resolution_, py = static_cast<float>(g.y()) * inv_resolution_;
+  const float c = static_cast<float>(std::cos(th)) * inv_resolution_, s = static_cast<float>(std::sin(th)) * inv_resolution_;
+  const float w = static_cast<float>(width_), h = static_cast<float>(height_);
+  for (int k = 0; k < n; ++k) {
+    const float cx = px + c * ex[k] - s * ey[k];
+    const float cy = py + s * ex[k] + c * ey[k];
+    if (cx >= 0 && cy >= 0 && cx < w && cy < h) {
+      const size_t i = static_cast<size_t>(static_cast<int>(cy)) * width_ + static_cast<int>(cx);
+      log_p[k] = log_p_[i];
+      near[k] = distance_[i] < near_m;
+    } else {
+      log_p[k] = log_p_outside_;
+      near[k] = 0;
+    }
+  }
+}
+
 BeamModel::BeamModel(const OccupancyGrid& grid, const BeamModelOptions& options)
     : grid_(grid), options_(options), log_norm_(-std::log(std::sqrt(2 * kPi) * options.sigma_hit_m)) {}
 
@@ -109,6 +130,12 @@ bool LaserMclOptions::IsValid(std::string* error) const {
   if (!(field.range_max_m > 0)) return fail("field.range_max_m > 0");
   if (!(z_short >= 0) || !std::isfinite(z_short)) return fail("z_short >= 0");
   if (!(lambda_short > 0) || !std::isfinite(lambda_short)) return fail("lambda_short > 0");
+  if (beam_skip && model != LaserSensorModel::kLikelihoodField) return fail("beam_skip only with the likelihood field");
+  if (!(beam_skip_distance_m > 0) || !std::isfinite(beam_skip_distance_m)) return fail("beam_skip_distance_m > 0");
+  if (!(beam_skip_threshold >= 0 && beam_skip_threshold <= 1)) return fail("beam_skip_threshold in [0, 1]");
+  if (!(beam_skip_error_threshold >= 0 && beam_skip_error_threshold <= 1)) {
+    return fail("beam_skip_error_threshold in [0, 1]");
+  }
   return true;
 }
 
@@ -244,10 +271,11 @@ double LaserMcl::ScanLogLikelihood(const LaserScan& scan, double x, double y, do
 bool LaserMcl::Update(const LaserScan& scan) {
   const int n = ScanEndpoints(scan, options_.max_beams, &valid_beams_, &ex_, &ey_);  // reused: no allocation
   if (n == 0) return false;
-  const double scale = std::min(1.0, options_.independent_beams / n);
   mean_terms_.resize(size());
   log_weights_.resize(size());
   const std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta, &w = cloud_.w;
+  if (options_.beam_skip && !beam_ && cloud_.Estimate().localized) return UpdateSkippingBeams(n);
+  const double scale = std::min(1.0, options_.independent_beams / n);
   ParallelBlocks(size(), filter_options().threads, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
       const double ll = beam_ ? beam_->LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n, scan.mount_x,
@@ -259,6 +287,53 @@ bool LaserMcl::Update(const LaserScan& scan) {
   });
   double mean_like = 0;  // summed in particle order: the same for any thread count
   for (int i = 0; i < size(); ++i) mean_like += mean_terms_[i];
+  mean_beam_likelihood_ = mean_like;
+  cloud_.SetLogWeights(log_weights_, mean_like);
+  return true;
+}
+
+bool LaserMcl::UpdateSkippingBeams(int n) {
+  // AMCL's likelihood_field_prob with do_beamskip: every particle's per-beam terms, the
+  // share of particles for which each beam ends near an obstacle, then the sum over the
+  // beams that enough particles agree on.
+  const int np = size();
+  beam_log_p_.resize(static_cast<size_t>(np) * n);
+  beam_near_.resize(static_cast<size_t>(np) * n);
+  const std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta, &w = cloud_.w;
+  const float near_m = static_cast<float>(options_.beam_skip_distance_m);
+  ParallelBlocks(np, filter_options().threads, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      const size_t row = static_cast<size_t>(i) * n;
+      field_.Terms(x[i], y[i], theta[i], ex_.data(), ey_.data(), n, near_m, &beam_log_p_[row], &beam_near_[row]);
+    }
+  });
+  std::vector<int> agree(n, 0);
+  for (int i = 0; i < np; ++i)
+    for (int k = 0; k < n; ++k) agree[k] += beam_near_[static_cast<size_t>(i) * n + k];
+  std::vector<uint8_t> use(n);
+  int used = 0;
+  for (int k = 0; k < n; ++k) {
+    use[k] = agree[k] > options_.beam_skip_threshold * np;
+    used += use[k];
+  }
+  if (n - used >= options_.beam_skip_error_threshold * n) {  // the cloud may be wrong: every beam counts
+    std::fill(use.begin(), use.end(), uint8_t{1});
+    used = n;
+  }
+  if (used < n) skipped_beams_ += n - used, ++skip_updates_;
+  const double scale = std::min(1.0, options_.independent_beams / used);
+  ParallelBlocks(np, filter_options().threads, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      const float* terms = &beam_log_p_[static_cast<size_t>(i) * n];
+      float sum = 0;
+      for (int k = 0; k < n; ++k)
+        if (use[k]) sum += terms[k];
+      mean_terms_[i] = w[i] * std::exp(sum / used);
+      log_weights_[i] = std::log(w[i]) + scale * sum;
+    }
+  });
+  double mean_like = 0;  // summed in particle order: the same for any thread count
+  for (int i = 0; i < np; ++i) mean_like += mean_terms_[i];
   mean_beam_likelihood_ = mean_like;
   cloud_.SetLogWeights(log_weights_, mean_like);
   return true;

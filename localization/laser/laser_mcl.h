@@ -39,6 +39,11 @@ class LikelihoodField {
   // Sum of log p over the n endpoints (ex, ey in the robot frame) for a robot at
   // (x, y, theta) in the world.
   double LogLikelihood(double x, double y, double theta, const float* ex, const float* ey, int n) const;
+  // Each endpoint's log p into log_p[k], and near[k] = 1 when its cell is within near_m
+  // of an occupied cell (an endpoint off the grid is not near); the sum of log_p[k] in
+  // order is LogLikelihood's.
+  void Terms(double x, double y, double theta, const float* ex, const float* ey, int n, float near_m, float* log_p,
+             uint8_t* near) const;
   float DistanceM(int cx, int cy) const { return distance_[static_cast<size_t>(cy) * width_ + cx]; }
   double log_p_outside() const { return log_p_outside_; }
 
@@ -92,6 +97,15 @@ struct LaserMclOptions {
   // Beams are not independent (map and pose errors correlate them): the scan's
   // log-likelihood is scaled to count as this many independent beams.
   double independent_beams = 10;
+  // AMCL's beam skipping (likelihood_field_prob, do_beamskip), for the likelihood field:
+  // while the cloud is localized (PoseEstimate::localized), a beam whose endpoint lies
+  // within beam_skip_distance_m of an occupied cell for no more than beam_skip_threshold
+  // of the particles is left out -- it most likely hit something the map does not have
+  // (a person, a door left open) -- unless at least beam_skip_error_threshold of the
+  // beams would be (then the cloud may be wrong, and every beam counts). AMCL's
+  // defaults; off as in AMCL.
+  bool beam_skip = false;
+  double beam_skip_distance_m = 0.5, beam_skip_threshold = 0.3, beam_skip_error_threshold = 0.9;
 
   bool IsValid(std::string* error) const;  // "Violated constraint: laser.max_beams >= 1"
 };
@@ -148,6 +162,9 @@ class LaserMcl {
   // Geometric-mean per-beam likelihood of the last update, weighted over particles:
   // a falling value says the robot may have been kidnapped.
   double mean_beam_likelihood() const { return mean_beam_likelihood_; }
+  // Beam skipping: the beams left out so far, and the updates that left some out.
+  long skipped_beams() const { return skipped_beams_; }
+  long skip_updates() const { return skip_updates_; }
   int size() const { return cloud_.size(); }
   const std::vector<double>& x() const { return cloud_.x; }
   const std::vector<double>& y() const { return cloud_.y; }
@@ -166,12 +183,17 @@ class LaserMcl {
   LaserMclOptions options_;
   LikelihoodField field_;
   std::optional<BeamModel> beam_;  // kBeam
+  // Update with beam skipping (the n endpoints in ex_, ey_; the cloud localized).
+  bool UpdateSkippingBeams(int n);
   ParticleCloud cloud_;
   std::vector<int> free_cells_;
   std::vector<float> ex_, ey_;
   std::vector<double> mean_terms_, log_weights_;  // scratch of Update()
   std::vector<int> valid_beams_;
   double mean_beam_likelihood_ = 0;
+  std::vector<float> beam_log_p_;    // beam skipping: per particle, per beam (scratch)
+  std::vector<uint8_t> beam_near_;   // beam skipping: per particle, per beam (scratch)
+  long skipped_beams_ = 0, skip_updates_ = 0;
 };
 
 }  // namespace semloc

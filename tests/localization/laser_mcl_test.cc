@@ -164,6 +164,50 @@ TEST_F(LaserMclTest, AMountedLasersScanPeaksAtTheRobotsPose) {
   }
 }
 
+TEST_F(LaserMclTest, BeamSkippingLeavesOutTheBeamsTheMapDoesNotHave) {
+  // A localized cloud around a pose in the room and a scan whose middle 12 beams hit a
+  // person 1 m ahead, far from every wall for every particle: with beam skipping those 12
+  // are left out besides whatever the clean scan leaves out (beams past the table's
+  // edge), so the weights are those of the scan without the 12; with too many such
+  // beams, or a cloud that is not localized, every beam counts.
+  const sim::CollisionWorld world(room_.world);
+  sim::LaserModel laser = ScanPlaneLaser(5);
+  const Eigen::Vector3d pose(6.0, 5.0, 0.0);
+  LaserScan clean = laser.Scan(world, pose, 0.0);
+  const int beams = static_cast<int>(clean.ranges.size());
+  LaserScan person = clean, without = clean;
+  const int middle = beams / 2;
+  for (int k = middle - 6; k < middle + 6; ++k) person.ranges[k] = 1.0f, without.ranges[k] = clean.range_max;
+  auto weights = [&](const LaserScan& scan, bool skip, double spread_m) {
+    LaserMclOptions o;
+    o.max_beams = beams;  // every valid beam, so that the two scans' beams line up
+    o.beam_skip = skip;
+    LaserMcl mcl(grid_, PlainFilter(500), o);
+    mcl.InitializeAround(pose.x(), pose.y(), pose.z(), spread_m, 0.05);
+    EXPECT_TRUE(mcl.Update(scan));
+    return std::make_pair(mcl.weights(), mcl.skipped_beams());
+  };
+  const auto [skipped, count] = weights(person, true, 0.1);
+  const auto [reference, clean_count] = weights(without, true, 0.1);
+  EXPECT_EQ(weights(clean, true, 0.1).second, clean_count);
+  EXPECT_LE(clean_count, 4);
+  EXPECT_EQ(count, clean_count + 12);
+  ASSERT_EQ(skipped.size(), reference.size());
+  for (size_t i = 0; i < skipped.size(); ++i) EXPECT_NEAR(skipped[i], reference[i], 1e-9 + 1e-6 * reference[i]) << i;
+  // Without skipping the person's beams count, and the weights differ.
+  const auto [plain, none] = weights(person, false, 0.1);
+  EXPECT_EQ(none, 0);
+  double diff = 0;
+  for (size_t i = 0; i < plain.size(); ++i) diff += std::abs(plain[i] - reference[i]);
+  EXPECT_GT(diff, 1e-3);  // so the match above is no tautology
+  // A cloud spread over 4 m is not localized: nothing is skipped.
+  EXPECT_EQ(weights(person, true, 4.0).second, 0);
+  // Nearly every beam on a person (more than 90 %): the cloud may be wrong, all count.
+  LaserScan crowd = clean;
+  for (int k = 0; k < beams * 95 / 100; ++k) crowd.ranges[k] = 1.0f;
+  EXPECT_EQ(weights(crowd, true, 0.1).second, 0);
+}
+
 TEST(LikelihoodField, UnknownSpaceIsNeitherAHitNorAMiss) {
   // A 10 x 1 grid of 1 m cells: occupied at x = 0, free at 1-4, unknown at 5-9. One
   // endpoint at a cell centre, the robot at the origin.
