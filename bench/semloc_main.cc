@@ -57,6 +57,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--dataset", run.dataset, "replay this recorded dataset instead of simulating");
   run_cmd->add_flag("--check", run.check, "check the scenario's expect: bounds (exit 3 when one fails)");
   run_cmd->add_flag("-q,--quiet", run.quiet, "print no summary");
+  run_cmd->add_flag("--strict", run.strict,
+                    "with --dataset: a damaged sample is an error naming file and line (default: skipped and counted)");
 
   semloc::harness::AblateArgs ablate;
   CLI::App* ablate_cmd = app.add_subcommand("ablate", "ablation tables (the seeds' tables)");

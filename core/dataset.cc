@@ -427,9 +427,9 @@ void DatasetReader::ReadLaser(const std::string& dir) {
   CsvReader csv((fs::path(dir) / "laser.csv").string(), header);
   Glitches g(csv, options_.strict, &glitches_);
   double last_t = -INFINITY;
+  long long last_frame = 0;
   while (csv.Next()) {
     csv.ExpectColumns(2 + info.beams);
-    long long last_frame = 0;
     const long long k = FrameColumn(csv, frames_.size(), &last_frame);
     LaserScan scan;
     scan.t = csv.Double(1);

@@ -112,7 +112,8 @@ struct RunResult {
   std::vector<double> relocalizations;  // times the laser relocalizer re-seeded the filter
 };
 
-RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options, const std::string& dataset) {
+RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options, const std::string& dataset,
+                  bool strict = false) {
   RunResult r;
   const auto start = std::chrono::steady_clock::now();
   std::optional<sim::Simulator> simulator;
@@ -126,7 +127,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     r.scenario = scenario.name;
     r.seed = scenario.seed;
   } else {
-    reader.emplace(dataset);
+    reader.emplace(dataset, ReadOptions{.strict = strict});
     if (options.feature_points && options.features != FeatureMethod::kSynthetic && !reader->meta().images) {
       throw InputError(dataset + "/meta.json", 0,
                        std::string("localization.features: ") + FeatureMethodName(options.features) +
@@ -369,7 +370,7 @@ int RunPipelineCommand(const RunArgs& args) {
   const sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
   const PipelineOptions options = ReadPipelineOptions(scenario);
   const ExpectSpec expect = ReadExpect(scenario);  // a bad bound is an error before the run, with or without --check
-  const RunResult r = RunOnce(scenario, options, args.dataset);  // throws before anything is written
+  const RunResult r = RunOnce(scenario, options, args.dataset, args.strict);  // throws before anything is written
   WriteRunOutputs(args.output_dir, r);
   if (!args.quiet) PrintSummary(r);
   if (!args.check) return 0;

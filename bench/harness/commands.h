@@ -24,6 +24,7 @@ struct RunArgs {
   std::string dataset;  // replay a recording instead of simulating
   bool check = false;   // compare against the scenario's expect: block over expect.seeds seeds
   bool quiet = false;
+  bool strict = false;  // with dataset: a damaged sample is an error (ReadOptions::strict)
 };
 int RunPipelineCommand(const RunArgs& args);
 

@@ -177,6 +177,14 @@ TEST_F(DatasetTest, NanIsAnErrorWhenStrictAndSkippedAndCountedOtherwise) {
   DatasetReader tolerant(dir.string());
   EXPECT_EQ(tolerant.glitches().Total(), 1);
   EXPECT_EQ(tolerant.glitches().skipped.at("imu.csv: non-finite value"), 1);
+  // `semloc run --dataset DIR --strict` reads the same way: the error, nothing written.
+  harness::RunArgs run;
+  run.scenario = (root_ / "room.yaml").string();
+  run.output_dir = (root_ / "strict_run").string();
+  run.dataset = dir.string();
+  run.quiet = run.strict = true;
+  EXPECT_THROW(harness::RunPipelineCommand(run), InputError);
+  EXPECT_FALSE(fs::exists(root_ / "strict_run"));
 }
 
 TEST_F(DatasetTest, TimeGoingBackwardsIsAnErrorOrASkippedSample) {
@@ -190,6 +198,21 @@ TEST_F(DatasetTest, TimeGoingBackwardsIsAnErrorOrASkippedSample) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("frames.csv:5: column 't': time does not increase"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(DatasetTest, ALaserFrameGoingBackwardsIsAnError) {
+  // laser.csv's 5th line (its 4th scan) moved to frame 0, before the scans above it.
+  std::stringstream in(Slurp(root_ / "a" / "laser.csv"));
+  std::string row;
+  for (int k = 1; k <= 5; ++k) std::getline(in, row);
+  const fs::path dir = Damaged("laser.csv", 5, "0" + row.substr(row.find(',')));
+  try {
+    DatasetReader r(dir.string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("laser.csv:5: column 'frame': frames go backwards"), std::string::npos)
         << e.what();
   }
 }
