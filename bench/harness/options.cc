@@ -178,6 +178,7 @@ void ReadFilter(sim::YamlSection f, bool laser, PipelineOptions* o) {
   sim::YamlSection a = f.Child("augmented");
   a.GetProbability("alpha_slow", &filter.alpha_slow);
   a.GetProbability("alpha_fast", &filter.alpha_fast);
+  a.Get("only_when_lost", &filter.inject_only_when_lost);
   a.Finish();
   if (std::string error; !filter.IsValid(&error)) {
     const bool augmented = error.find("alpha_") != std::string::npos;

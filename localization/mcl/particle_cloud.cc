@@ -113,7 +113,8 @@ bool ParticleCloud::ResampleIfNeeded(const StateSampler& random_state) {
     return true;
   }
   if (EffectiveSampleSize() >= options_.resample_ess_fraction * size()) return false;
-  const double inject = augmented_.InjectionProbability();
+  const double inject =
+      options_.inject_only_when_lost && Estimate().localized ? 0.0 : augmented_.InjectionProbability();
   ResampleTo(options_.kld ? KldSize() : size());
   if (!(inject > 0)) return true;
   // The estimate's weights: the resampled particles', without the injected ones (all of

@@ -64,6 +64,10 @@ struct FilterOptions {
   OdometryNoise odometry;              // Probabilistic Robotics Table 5.6
   // Augmented MCL's short- and long-term likelihood averages; alpha_fast = 0: no injection.
   double alpha_slow = 0.001, alpha_fast = 0.1;
+  // Inject only while the estimate is not localized (a cloud spread over several places,
+  // or none): a localized cloud keeps its particles however its likelihood averages
+  // move. False: the book's augmented MCL, which injects whenever w_fast < w_slow.
+  bool inject_only_when_lost = false;
   ModeEstimator estimator = ModeEstimator::kNeighbourhood;
   // kNeighbourhood: a mode's particles are within this of its centre; either kind: a
   // localized mode's position standard deviation is at most this.

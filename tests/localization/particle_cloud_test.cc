@@ -183,6 +183,37 @@ TEST(ParticleCloud, InjectedStatesJoinTheEstimateOnceAMeasurementWeighsThem) {
   }
 }
 
+TEST(ParticleCloud, InjectOnlyWhenLostSparesALocalizedCloud) {
+  // The likelihood collapses (augmented MCL would replace 88 % of the particles): with
+  // inject_only_when_lost a localized cloud keeps every particle, a spread one does not.
+  for (const bool spread : {false, true}) {
+    FilterOptions o;
+    o.particles = 2000;
+    o.alpha_slow = 0.1, o.alpha_fast = 0.9;
+    o.resample_ess_fraction = 2;
+    o.inject_only_when_lost = true;
+    ParticleCloud cloud(o, false, "lost");
+    Rng rng(3, "lost");
+    cloud.Initialize([&](int i) {
+      cloud.x[i] = spread ? rng.Uniform(0.0, 20.0) : rng.Normal(0.1);
+      cloud.y[i] = spread ? rng.Uniform(0.0, 20.0) : rng.Normal(0.1);
+      cloud.theta[i] = 0;
+    });
+    const std::vector<double> zero(o.particles, 0.0);
+    cloud.MultiplyWeights(zero, 1.0);
+    cloud.MultiplyWeights(zero, 0.01);
+    ASSERT_GT(cloud.InjectionProbability(), 0.8);
+    ASSERT_EQ(cloud.Estimate().localized, !spread);
+    int injected = 0;
+    cloud.ResampleIfNeeded([&](int i) {
+      cloud.x[i] = 100;
+      ++injected;
+    });
+    if (spread) EXPECT_GT(injected, 1500);
+    else EXPECT_EQ(injected, 0);
+  }
+}
+
 TEST(ParticleCloud, LocalizedWhenTheModeHoldsLocalizedMass) {
   for (const ModeEstimator estimator : kEstimators) {
   SCOPED_TRACE(estimator == ModeEstimator::kClusters ? "clusters" : "neighbourhood");
