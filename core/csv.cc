@@ -121,12 +121,53 @@ void WriteFileAtomically(const std::string& path, std::string_view text) {
     if (!out) {
       std::error_code ec;
       std::filesystem::remove(tmp, ec);
-      throw InputError(path, 0, "write failed");
+      throw InputError(path, 0, std::string("write failed: ") + std::strerror(errno));
     }
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw InputError(path, 0, "cannot rename temporary file: " + ec.message());
+}
+
+StagedDirectory::StagedDirectory(const std::string& target) : target_(target) {
+  namespace fs = std::filesystem;
+  std::string t = target;
+  while (t.size() > 1 && t.back() == '/') t.pop_back();
+  target_ = t;
+  staging_ = t + ".partial";
+  std::error_code ec;
+  if (fs::exists(target_, ec) && !fs::is_directory(target_, ec)) {
+    throw InputError(target_, 0, "exists and is not a directory");
+  }
+  fs::remove_all(staging_, ec);
+  fs::create_directories(staging_, ec);
+  if (ec) throw InputError(target_, 0, "cannot create output directory " + staging_ + ": " + ec.message());
+}
+
+StagedDirectory::~StagedDirectory() {
+  if (committed_) return;
+  std::error_code ec;
+  std::filesystem::remove_all(staging_, ec);
+}
+
+void StagedDirectory::Commit() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const std::string old = target_ + ".old";
+  fs::remove_all(old, ec);
+  const bool existed = fs::exists(target_, ec);
+  if (existed) {
+    fs::rename(target_, old, ec);
+    if (ec) throw InputError(target_, 0, "cannot move the previous output aside: " + ec.message());
+  }
+  fs::rename(staging_, target_, ec);
+  if (ec) {
+    std::error_code back;
+    if (existed) fs::rename(old, target_, back);
+    throw InputError(target_, 0, "cannot move the new output into place: " + ec.message());
+  }
+  committed_ = true;
+  fs::remove_all(old, ec);
 }
 
 }  // namespace semloc

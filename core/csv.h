@@ -48,6 +48,27 @@ void AppendF(std::string* out, const char* format, ...) __attribute__((format(pr
 // half-written file. Throws InputError when the file cannot be written.
 void WriteFileAtomically(const std::string& path, std::string_view text);
 
+// An output directory that appears whole or not at all. Everything is written into
+// path() (DIR.partial/, emptied first); Commit() moves an existing DIR aside, puts the
+// new one in its place and only then removes the old one. Destroyed without Commit()
+// (an error part-way), the staging directory is removed and DIR is as it was; killed
+// part-way, DIR is as it was and the next run clears the stale DIR.partial/.
+class StagedDirectory {
+ public:
+  // Throws InputError when DIR exists and is not a directory, or the staging directory
+  // cannot be made.
+  explicit StagedDirectory(const std::string& target);
+  ~StagedDirectory();
+  StagedDirectory(const StagedDirectory&) = delete;
+  StagedDirectory& operator=(const StagedDirectory&) = delete;
+  const std::string& path() const { return staging_; }
+  void Commit();  // throws InputError when the directories cannot be renamed
+
+ private:
+  std::string target_, staging_;
+  bool committed_ = false;
+};
+
 // Reads a whole file; throws InputError naming the file when it cannot.
 std::string ReadFile(const std::string& path);
 

@@ -30,14 +30,14 @@ int RunSimCommand(const SimArgs& args) {
   scenario.sensors.images.enabled = args.images;
   sim::Simulator simulator(scenario);
   DatasetWriter writer(simulator.Meta(), scenario.world);
-  // Images go to images.partial/ as they are rendered and become images/ at the end.
-  const fs::path image_dir = fs::path(args.output_dir) / "images";
-  const fs::path partial_dir = fs::path(args.output_dir) / "images.partial";
+  // Everything goes into OUTPUT.partial/ (images as they are rendered) and becomes
+  // OUTPUT at the end: a failed run leaves an existing OUTPUT as it was.
+  StagedDirectory out(args.output_dir);
+  const fs::path image_dir = fs::path(out.path()) / "images";
   if (args.images) {
     std::error_code ec;
-    fs::remove_all(partial_dir, ec);
-    fs::create_directories(partial_dir, ec);
-    if (ec) throw InputError(partial_dir.string(), 0, "cannot create image directory: " + ec.message());
+    fs::create_directories(image_dir, ec);
+    if (ec) throw InputError(image_dir.string(), 0, "cannot create image directory: " + ec.message());
   }
   const long boxes_frame = static_cast<long>(scenario.duration_s * simulator.frame_rate_hz() / 2);
   for (const KidnapEvent& e : simulator.trajectory().kidnaps()) writer.AddEvent(e);
@@ -54,25 +54,19 @@ int RunSimCommand(const SimArgs& args) {
       detections += static_cast<long>(frame.camera->detections.size());
       features += static_cast<long>(frame.camera->features.size());
       if (args.images) {
-        const std::string name = fs::path(DatasetImagePath(partial_dir.string(), frame.index)).filename().string();
-        WriteImagePng((partial_dir / name).string(), frame.camera->image);
+        WriteImagePng(DatasetImagePath(out.path(), frame.index), frame.camera->image);
         if (frame.index == boxes_frame) {
-          WriteDetectionsPng((fs::path(args.output_dir) / "detections.png").string(), *frame.camera);
+          WriteDetectionsPng((fs::path(out.path()) / "detections.png").string(), *frame.camera);
         }
       }
     }
     truth.xy.push_back(simulator.truth().position.head<2>());
   }
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  writer.Write(args.output_dir);
-  if (args.images) {
-    std::error_code ec;
-    fs::remove_all(image_dir, ec);
-    fs::rename(partial_dir, image_dir, ec);
-    if (ec) throw InputError(image_dir.string(), 0, "cannot move images into place: " + ec.message());
-  }
-  WriteFloorPlanPng((fs::path(args.output_dir) / "floorplan.png").string(), scenario.world, {truth},
+  writer.Write(out.path());
+  WriteFloorPlanPng((fs::path(out.path()) / "floorplan.png").string(), scenario.world, {truth},
                     scenario.name + " (" + std::to_string(scenario.world.objects.size()) + " objects)");
+  out.Commit();
   if (!args.quiet) {
     std::printf("semloc sim: %s, seed %llu, %.1f s simulated in %.2f s\n", scenario.name.c_str(),
                 static_cast<unsigned long long>(scenario.seed), scenario.duration_s, sim_s);
@@ -85,7 +79,8 @@ int RunSimCommand(const SimArgs& args) {
                 args.output_dir.c_str());
     if (args.images) {
       std::printf("  images %ld (%dx%d) in %s/, frame %ld with its boxes in %s/detections.png\n", frames,
-                  scenario.sensors.images.width, scenario.sensors.images.height, image_dir.c_str(), boxes_frame,
+                  scenario.sensors.images.width, scenario.sensors.images.height,
+                  (fs::path(args.output_dir) / "images").c_str(), boxes_frame,
                   args.output_dir.c_str());
     }
   }
@@ -248,10 +243,8 @@ nlohmann::json MetricsJson(const RunResult& r) {
 }
 
 void WriteRunOutputs(const std::string& dir, const RunResult& r) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir, 0, "cannot create output directory: " + ec.message());
-  const fs::path d(dir);
+  StagedDirectory out(dir);  // a run's outputs appear together or not at all
+  const fs::path d(out.path());
   std::string est_tum, truth_tum, errors = "t,position_error_m,orientation_error_rad,observations,spread_m,localized\n";
   // estimate.tum's companion: the estimate's covariance (its mode's particles), frame by frame.
   std::string covariance = "t,xx_m2,xy_m2,xtheta_m_rad,yy_m2,ytheta_m_rad,thetatheta_rad2,mode_mass\n";
@@ -285,6 +278,7 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r) {
                    {{"position error (m)", r.eval.t, r.eval.position_error, {220, 40, 40}},
                     {"orientation error (rad)", r.eval.t, r.eval.orientation_error, {0, 90, 200}}},
                    r.scenario + ": error over time", "time (s)", "error");
+  out.Commit();
 }
 
 void PrintSummary(const RunResult& r) {

@@ -8,6 +8,7 @@
 
 #include "core/angles.h"
 #include "core/carmen_log.h"
+#include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "localization/laser/grid_mapping.h"
@@ -249,7 +250,9 @@ int RunImportCarmen(const ImportCarmenArgs& a) {
     truth.yaw = c.theta;
     writer.Add(frame, truth);
   }
-  writer.Write(a.output);
+  StagedDirectory out(a.output);  // the dataset appears whole or not at all
+  writer.Write(out.path());
+  out.Commit();
   if (!a.quiet) {
     std::printf("semloc import carmen: %s -> %s\n", a.log.c_str(), a.output.c_str());
     std::printf("  %zu FLASER scans of %d beams (angle_min %.2f deg, increment %.4f deg, max range %.2f m), "
@@ -283,7 +286,9 @@ int RunImportRosbag(const ImportRosbagArgs& a) {
       writer.Add(in.frames[k], in.truth[k], &in.truth_orientation[k]);
     }
   }
-  writer.Write(a.output);
+  StagedDirectory out(a.output);  // the dataset appears whole or not at all
+  writer.Write(out.path());
+  out.Commit();
   if (in.mount_rule.rfind("NO tf", 0) == 0) std::fprintf(stderr, "warning: %s: %s\n", a.bag.c_str(), in.mount_rule.c_str());
   if (in.truth.empty()) {
     std::fprintf(stderr, "warning: %s: no %s topic: the dataset has no ground truth, so semloc run cannot score it\n",

@@ -1,13 +1,18 @@
 // The semloc command line: a bad scenario exits 2 naming the file and writing nothing;
-// --set is repeatable and leaves the positional arguments alone; --version.
+// a write failure or a kill part-way leaves an existing output as it was; --set is
+// repeatable and leaves the positional arguments alone; --version.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "test_util.h"
 
@@ -42,6 +47,63 @@ int Semloc(const std::string& args, const std::filesystem::path& dir, std::strin
   std::ifstream f(dir / "stdout.txt");
   out->assign((std::istreambuf_iterator<char>(f)), {});
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Every file under dir, by relative path, with its content.
+std::map<std::string, std::string> Snapshot(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    std::ifstream f(e.path(), std::ios::binary);
+    files[std::filesystem::relative(e.path(), dir).string()].assign((std::istreambuf_iterator<char>(f)), {});
+  }
+  return files;
+}
+
+TEST(Outputs, AWriteFailureOrAKillPartWayLeavesTheExistingOutputAsItWas) {
+  // A file-size limit (ulimit -f, 512-byte blocks) makes a write fail part-way: with
+  // SIGXFSZ ignored the write returns EFBIG (an error, exit 2); with its default action
+  // the process is killed there. Either way the previous output stays as it was.
+  namespace fs = std::filesystem;
+  const fs::path dir = testing::FreshTempDir("semloc_atomic_outputs");
+  std::ofstream(dir / "room.yaml") << testing::RoomScenarioYaml();
+  const std::string room = (dir / "room.yaml").string();
+  std::string out;
+  ASSERT_EQ(Semloc("sim " + room + " -o " + (dir / "data").string(), dir, &out), 0) << out;
+  const std::string run = "run " + room + " --set localization.filter.particles=300 -q -o " + (dir / "run").string();
+  ASSERT_EQ(Semloc(run, dir, &out), 0) << out;
+  std::ofstream(dir / "data" / "mine.txt") << "a file of the user's";
+  const auto data = Snapshot(dir / "data"), runs = Snapshot(dir / "run");
+  const std::vector<std::pair<std::string, fs::path>> commands = {
+      {"sim " + room + " --set seed=8 -o " + (dir / "data").string(), dir / "data.partial"},
+      {run + " --set seed=8", dir / "run.partial"}};
+  for (const auto& [cmd, staging] : commands) {
+    for (const bool killed : {false, true}) {
+      SCOPED_TRACE(cmd + (killed ? " (killed)" : " (EFBIG)"));
+      const std::string shell = std::string("ulimit -f 16; ") + (killed ? "" : "trap '' XFSZ; ") + "exec " +
+                                SEMLOC_BINARY + " " + cmd;
+      const int status = std::system(("sh -c \"" + shell + "\" > " + (dir / "log.txt").string() + " 2>&1").c_str());
+      if (killed) {  // the shell system() runs reports the signal as 128 + its number
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 128 + SIGXFSZ) << status;
+      } else {
+        ASSERT_TRUE(WIFEXITED(status));
+        EXPECT_EQ(WEXITSTATUS(status), 2);
+        std::ifstream log(dir / "log.txt");
+        const std::string text((std::istreambuf_iterator<char>(log)), {});
+        EXPECT_NE(text.find("write failed: File too large"), std::string::npos) << text;
+        EXPECT_FALSE(fs::exists(staging));
+      }
+      EXPECT_EQ(Snapshot(dir / "data"), data);
+      EXPECT_EQ(Snapshot(dir / "run"), runs);
+    }
+  }
+  // The next run that succeeds clears the killed run's staging and replaces the output
+  // whole: the user's file went with the old dataset.
+  ASSERT_EQ(Semloc("sim " + room + " --set seed=8 -o " + (dir / "data").string(), dir, &out), 0) << out;
+  EXPECT_FALSE(fs::exists(dir / "data.partial"));
+  EXPECT_FALSE(fs::exists(dir / "data" / "mine.txt"));
+  EXPECT_NE(Snapshot(dir / "data"), data);
+  fs::remove_all(dir);
 }
 
 TEST(Cli, SetIsRepeatableAndLeavesThePositionalsAlone) {
