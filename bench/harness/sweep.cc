@@ -88,6 +88,7 @@ Sweep LoadSweep(const std::string& path) {
     throw InputError(path, e.mark.line + 1, e.msg);
   }
   if (!root.IsMap()) throw InputError(path, 1, "expected a YAML map (name, scenarios, seeds, grid or configurations)");
+  sim::CheckNoDuplicateKeys(root, path);
   sim::YamlSection top(root, "", path);
   Sweep sw;
   sw.name = top.RequireString("name");

@@ -361,6 +361,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
   } catch (const YAML::Exception& e) {
     throw InputError(file, e.mark.line + 1, "YAML syntax error: " + e.msg);
   }
+  CheckNoDuplicateKeys(root, file);  // before the overrides, which replace keys on purpose
   auto overridden = std::make_shared<std::set<std::string>>();
   for (const std::string& o : overrides) overridden->insert(ApplyOverride(root, o));
   return ParseDocument(root, file, overridden);

@@ -1,6 +1,7 @@
 #include "sim/world/yaml_section.h"
 
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "core/error.h"
@@ -248,5 +249,28 @@ std::string ApplyOverride(YAML::Node root, const std::string& assignment) {
   node[keys.back()] = value;
   return path;
 }
+
+namespace {
+void CheckNode(const YAML::Node& n, const std::string& file, const std::string& path) {
+  if (n.IsSequence()) {
+    for (size_t i = 0; i < n.size(); ++i) CheckNode(n[i], file, path + "[" + std::to_string(i) + "]");
+    return;
+  }
+  if (!n.IsMap()) return;
+  std::map<std::string, int> first_line;
+  for (const auto& kv : n) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "";
+    const std::string full = path.empty() ? key : path + "." + key;
+    const int line = kv.first.Mark().line + 1;
+    const auto [it, inserted] = first_line.emplace(key, line);
+    if (!inserted) {
+      throw InputError(file, line, "key '" + full + "' appears twice (first at line " + std::to_string(it->second) + ")");
+    }
+    CheckNode(kv.second, file, full);
+  }
+}
+}  // namespace
+
+void CheckNoDuplicateKeys(const YAML::Node& root, const std::string& file) { CheckNode(root, file, ""); }
 
 }  // namespace semloc::sim

@@ -69,4 +69,9 @@ class YamlSection {
 // Returns the key path that was set.
 std::string ApplyOverride(YAML::Node root, const std::string& assignment);
 
+// A key that appears twice in one map of the document (YAML forbids it; yaml-cpp keeps
+// the first silently) is an InputError naming the file, the second one's line and the
+// first one's.
+void CheckNoDuplicateKeys(const YAML::Node& root, const std::string& file);
+
 }  // namespace semloc::sim

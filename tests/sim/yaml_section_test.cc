@@ -91,5 +91,16 @@ TEST(YamlSection, ErrorsNameFileLineAndKeyPath) {
             "<command line --set>: ");
 }
 
+TEST(YamlSection, AKeyTwiceInOneMapIsAnErrorNamingBothLines) {
+  const YAML::Node doc = YAML::Load("seed: 1\nsensors:\n  laser: {rate: 10}\n  odometry: {rate: 20}\n  laser: {rate: 5}\n");
+  EXPECT_EQ(ErrorOf([&] { CheckNoDuplicateKeys(doc, "s.yaml"); }),
+            "s.yaml:5: key 'sensors.laser' appears twice (first at line 3)");
+  // The same key in two maps, and in the maps of a list, is no duplicate.
+  const YAML::Node fine = YAML::Load("a: {rate: 1}\nb: {rate: 2}\nlist: [{x: 1}, {x: 2}]\n");
+  EXPECT_EQ(ErrorOf([&] { CheckNoDuplicateKeys(fine, "f.yaml"); }), "");
+  const YAML::Node listed = YAML::Load("list:\n  - {x: 1, x: 2}\n");
+  EXPECT_EQ(ErrorOf([&] { CheckNoDuplicateKeys(listed, "l.yaml"); }), "l.yaml:2: key 'list[0].x' appears twice (first at line 2)");
+}
+
 }  // namespace
 }  // namespace semloc::sim
