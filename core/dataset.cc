@@ -290,6 +290,12 @@ bool DatasetReader::Next(SensorFrame* frame) {
   return true;
 }
 
+double DatasetReader::LatestSampleTime() const {
+  // A sample this far after the recording's end is a damaged timestamp (1e300): skipped
+  // and counted, so that it cannot make every later sample "not increase".
+  return frames_.empty() ? INFINITY : frames_.back().t + 1.0;
+}
+
 size_t DatasetReader::FrameFor(double t) const {
   auto it = std::lower_bound(frames_.begin(), frames_.end(), t,
                              [](const SensorFrame& f, double v) { return f.t < v; });
@@ -365,6 +371,7 @@ void DatasetReader::ReadImu(const std::string& dir) {
     if (g.Check(AllFinite(csv, 0, 7), "non-finite value")) continue;
     ImuSample s;
     s.t = csv.Double(0);
+    if (g.Check(s.t <= LatestSampleTime(), "time more than 1 s after the last frame")) continue;
     if (g.Check(s.t > last_t, "time does not increase")) continue;
     last_t = s.t;
     s.gyro_rad_s = {csv.Double(1), csv.Double(2), csv.Double(3)};
@@ -381,6 +388,7 @@ void DatasetReader::ReadOdometry(const std::string& dir) {
     csv.ExpectColumns(4);
     if (g.Check(AllFinite(csv, 0, 4), "non-finite value")) continue;
     OdomSample o{csv.Double(0), csv.Double(1), csv.Double(2), csv.Double(3)};
+    if (g.Check(o.t <= LatestSampleTime(), "time more than 1 s after the last frame")) continue;
     if (g.Check(o.t > last_t, "time does not increase")) continue;
     last_t = o.t;
     frames_[FrameFor(o.t)].odom.push_back(o);
@@ -434,6 +442,7 @@ void DatasetReader::ReadLaser(const std::string& dir) {
     LaserScan scan;
     scan.t = csv.Double(1);
     if (!std::isfinite(scan.t)) csv.Fail("column 't': expected a finite time");
+    if (g.Check(scan.t <= LatestSampleTime(), "time more than 1 s after the last frame")) continue;
     if (g.Check(scan.t > last_t, "time does not increase")) continue;
     last_t = scan.t;
     scan.angle_min = info.angle_min;

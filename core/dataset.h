@@ -88,6 +88,8 @@ class DatasetReader : public FrameSource {
   void ReadLaser(const std::string& dir);
   // Index of the frame that receives a sample at time t (first frame with t_frame >= t).
   size_t FrameFor(double t) const;
+  // The latest time a sample may have: the last frame's + 1 s.
+  double LatestSampleTime() const;
 
   std::string dir_;
   ReadOptions options_;

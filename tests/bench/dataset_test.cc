@@ -202,6 +202,19 @@ TEST_F(DatasetTest, TimeGoingBackwardsIsAnErrorOrASkippedSample) {
   }
 }
 
+TEST_F(DatasetTest, AHugeTimestampIsOneSkippedSampleNotTheEndOfTheStream) {
+  // IMU row 10 stamped 1e300: that sample is skipped and counted, the rest are kept.
+  const fs::path dir = Damaged("imu.csv", 10, "1e300,0,0,0,0,0,9.81");
+  DatasetReader damaged(dir.string()), clean((root_ / "a").string());
+  EXPECT_EQ(damaged.glitches().skipped.at("imu.csv: time more than 1 s after the last frame"), 1);
+  EXPECT_EQ(damaged.glitches().Total(), 1);
+  long kept = 0, all = 0;
+  for (SensorFrame f; damaged.Next(&f);) kept += static_cast<long>(f.imu.size());
+  for (SensorFrame f; clean.Next(&f);) all += static_cast<long>(f.imu.size());
+  EXPECT_EQ(kept, all - 1);
+  EXPECT_THROW(DatasetReader r(dir.string(), {.strict = true}), InputError);
+}
+
 TEST_F(DatasetTest, ALaserFrameGoingBackwardsIsAnError) {
   // laser.csv's 5th line (its 4th scan) moved to frame 0, before the scans above it.
   std::stringstream in(Slurp(root_ / "a" / "laser.csv"));
