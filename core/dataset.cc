@@ -90,7 +90,9 @@ DatasetMeta MetaFromJson(const std::string& text, const std::string& path) {
       m.laser = LaserInfo{l.at("angle_min").get<double>(), l.at("angle_increment").get<double>(),
                           l.at("range_min").get<double>(), l.at("range_max").get<double>(),
                           l.at("beams").get<int>()};
-      if (m.laser->beams <= 0) throw InputError(path, 0, "key 'laser.beams': expected > 0");
+      if (m.laser->beams <= 0 || m.laser->beams > 100000) {
+        throw InputError(path, 0, "key 'laser.beams': expected 1 to 100000, found " + std::to_string(m.laser->beams));
+      }
       if (l.contains("mount")) {  // absent in datasets written before it: a laser at the robot's origin
         const auto mount = l["mount"].get<std::vector<double>>();
         if (mount.size() != 3 || !std::all_of(mount.begin(), mount.end(), [](double v) { return std::isfinite(v); })) {

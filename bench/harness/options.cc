@@ -137,10 +137,17 @@ void ReadSemanticModel(sim::YamlSection sm, SemanticMclOptions* o, bool* use_odo
 
 // localization.filter: FilterOptions, then the chosen method's sensor model nested under
 // it. A method's block is an error under the other method.
-void ReadFilter(sim::YamlSection f, bool laser, PipelineOptions* o) {
+void ReadFilter(sim::YamlSection f, bool laser, bool allow_large, PipelineOptions* o) {
   FilterOptions& filter = o->filter;
   f.Get("particles", &filter.particles, 1);
   f.Get("initial_particles", &filter.initial_particles, 0);
+  for (const auto& [key, n] : {std::pair<const char*, int>{"particles", filter.particles},
+                               {"initial_particles", filter.initial_particles}}) {
+    if (!allow_large && n > sim::kScenarioLimits.particles) {
+      f.Fail(key, "expected at most " + std::to_string(sim::kScenarioLimits.particles) +
+                      " (allow_large: true lifts the bound), found " + std::to_string(n));
+    }
+  }
   f.Get("threads", &filter.threads, 1);
   f.GetProbability("resample_ess", &filter.resample_ess_fraction);
   sim::YamlSection kld = f.Child("kld");
@@ -229,7 +236,7 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   if (!laser && l.Has("reloc")) FailUnused(l, "reloc", "only with method: laser (this scenario runs method: semantic)");
   for (const char* key : {"features", "image_features", "tracker", "ransac"})
     if (laser && l.Has(key)) FailUnused(l, key, "only with method: semantic (this scenario runs method: laser)");
-  ReadFilter(l.Child("filter"), laser, &o);
+  ReadFilter(l.Child("filter"), laser, s.allow_large, &o);
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");
   RelocalizerOptions& reloc = o.relocalizer;

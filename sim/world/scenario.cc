@@ -304,6 +304,31 @@ void ReadSensors(YamlSection sensors, Scenario* s) {
   }
 }
 
+void CheckLimits(YamlSection top, const Scenario& s) {
+  const ScenarioLimits& k = kScenarioLimits;
+  auto bound = [](YamlSection section, const std::string& key, double value, double limit, const char* unit) {
+    if (value <= limit) return;
+    char text[160];
+    std::snprintf(text, sizeof text, "expected at most %g%s (allow_large: true lifts the bound), found %g", limit,
+                  unit, value);
+    section.Fail(key, text);
+  };
+  bound(top, "duration", s.duration_s, k.duration_s, " s");
+  YamlSection sensors = top.Child("sensors");
+  const SensorSpecs& spec = s.sensors;
+  if (spec.camera.enabled) {
+    bound(sensors.Child("camera"), "rate", spec.camera.rate_hz, k.sensor_rate_hz, " Hz");
+    bound(sensors.Child("camera"), "width", spec.camera.width, k.camera_width, " pixels");
+    bound(sensors.Child("camera"), "height", spec.camera.height, k.camera_height, " pixels");
+  }
+  if (spec.imu.enabled) bound(sensors.Child("imu"), "rate", spec.imu.rate_hz, k.imu_rate_hz, " Hz");
+  if (spec.odometry.enabled) bound(sensors.Child("odometry"), "rate", spec.odometry.rate_hz, k.sensor_rate_hz, " Hz");
+  if (spec.laser.enabled) {
+    bound(sensors.Child("laser"), "rate", spec.laser.rate_hz, k.sensor_rate_hz, " Hz");
+    bound(sensors.Child("laser"), "beams", spec.laser.beams, k.laser_beams, "");
+  }
+}
+
 Scenario ParseDocument(YAML::Node root, const std::string& file,
                        std::shared_ptr<const std::set<std::string>> overridden) {
   if (!root.IsMap()) throw InputError(file, 1, "expected a YAML map of scenario keys");
@@ -324,8 +349,10 @@ Scenario ParseDocument(YAML::Node root, const std::string& file,
       s.classes.push_back(o.class_name);
   if (!top.Has("trajectory")) top.Fail("trajectory", "missing required key");
   ReadTrajectory(top.Child("trajectory"), &s);
+  top.Get("allow_large", &s.allow_large);
   if (!top.Has("sensors")) top.Fail("sensors", "missing required key");
   ReadSensors(top.Child("sensors"), &s);
+  if (!s.allow_large) CheckLimits(top, s);
   s.localization = top.Take("localization");
   if (s.localization && !s.localization.IsNull() && !s.localization.IsMap()) {
     top.Fail("localization", "expected a map of pipeline options");

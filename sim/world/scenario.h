@@ -161,7 +161,22 @@ struct Scenario {
   YAML::Node localization;  // validated by the harness against the pipeline's options
   YAML::Node expect;  // regression bounds: validated by the harness against its metrics table
   std::shared_ptr<const std::set<std::string>> overridden;
+  // `allow_large: true`: the size and rate bounds (kScenarioLimits) are not checked.
+  bool allow_large = false;
 };
+
+// Upper bounds on the sizes and rates a scenario may ask for, checked at load time so
+// that a typo (duration 1e12, an IMU at 1e9 Hz) is an error naming the key rather than
+// a run that never ends or allocates until it dies. `allow_large: true` lifts them.
+struct ScenarioLimits {
+  double duration_s = 86400;     // a day of walking
+  double sensor_rate_hz = 1000;  // camera, odometry, laser
+  double imu_rate_hz = 10000;
+  int laser_beams = 100000;
+  int camera_width = 16384, camera_height = 8192;
+  int particles = 10000000;  // filter.particles and filter.initial_particles (the harness)
+};
+inline constexpr ScenarioLimits kScenarioLimits{};
 
 // The waypoint a kidnap resumes with: its `resume` index, or the nearest waypoint.
 int ResumeWaypoint(const TrajectorySpec& trajectory, const KidnapSpec& kidnap);

@@ -450,6 +450,11 @@ TEST(LaserMethod, OptionErrorsNameTheKey) {
   EXPECT_NE(error_of({"localization.method=laser", "localization.filter.semantic.imu.gyro_noise=0.1"})
                 .find("localization.filter.semantic.imu': only with method: semantic"),
             std::string::npos);
+  // A particle count beyond its bound, unless allow_large.
+  EXPECT_NE(error_of({"localization.filter.particles=1000000000"})
+                .find("localization.filter.particles': expected at most 10000000 (allow_large: true lifts the bound)"),
+            std::string::npos);
+  EXPECT_EQ(error_of({"localization.filter.initial_particles=20000000", "allow_large=true"}), "");
   // A key of the flat layout the filter: block replaced says where it went.
   EXPECT_NE(error_of({"localization.particles=500"})
                 .find("localization.particles': moved to localization.filter.particles"),

@@ -84,6 +84,20 @@ TEST(Scenario, NonPositiveRateIsAnError) {
   EXPECT_NE(e.find("sensors.camera.rate': expected a value > 0, found 0"), std::string::npos) << e;
 }
 
+TEST(Scenario, SizesAndRatesBeyondTheirBoundsAreErrorsUnlessAllowLarge) {
+  const std::string room = testing::RoomScenarioYaml();
+  EXPECT_EQ(ErrorOf(Replace(room, "duration: 6", "duration: 1e12")),
+            "bad.yaml:3: key 'duration': expected at most 86400 s (allow_large: true lifts the bound), found 1e+12");
+  EXPECT_NE(ErrorOf(Replace(room, "imu: {rate: 200}", "imu: {rate: 1e9}")).find("key 'sensors.imu.rate': expected at most 10000 Hz"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Replace(room, "beams: 181", "beams: 100000000")).find("key 'sensors.laser.beams': expected at most 100000"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(room, {"sensors.camera.rate=1e7"}).find("<command line --set>: key 'sensors.camera.rate'"),
+            std::string::npos);
+  // allow_large: the user means it.
+  EXPECT_EQ(ParseScenario(Replace(room, "duration: 6", "duration: 1e6\nallow_large: true"), "big.yaml").duration_s, 1e6);
+}
+
 TEST(Scenario, WallWithOnePointIsAnError) {
   const std::string e = ErrorOf(Replace(testing::RoomScenarioYaml(), "[[0, 0], [10, 0], [10, 8], [0, 8], [0, 0]]", "[[0, 0]]"));
   EXPECT_NE(e.find("world.walls[0].points': a wall needs at least 2 points"), std::string::npos) << e;
