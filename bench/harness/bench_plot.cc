@@ -43,6 +43,8 @@ int RunBenchPlot(const std::string& path, const std::string& out) {
   if (!j.contains("benchmarks")) throw InputError(path, 0, "no 'benchmarks' array (use --benchmark_out_format=json)");
   // Median of the repetitions when there are aggregates, else the single run.
   std::map<std::string, Row> rows;
+  if (!j.at("benchmarks").is_array()) throw InputError(path, 0, "'benchmarks': expected an array");
+  try {
   for (const auto& b : j.at("benchmarks")) {
     const std::string run_type = b.value("run_type", "iteration");
     if (run_type == "aggregate" && b.value("aggregate_name", "") != "median") continue;
@@ -60,7 +62,14 @@ int RunBenchPlot(const std::string& path, const std::string& out) {
     r.ms = ToMs(b.value("real_time", 0.0), b.value("time_unit", "ns"));
     if (run_type == "aggregate" || !rows.count(name)) rows[name] = r;
   }
-  std::filesystem::create_directories(out);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, 0, std::string("not Google Benchmark JSON: ") + e.what());
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec || !std::filesystem::is_directory(out)) {
+    throw InputError(out, 0, "cannot create the output directory" + (ec ? ": " + ec.message() : std::string(": a file is in the way")));
+  }
   // One plot per (family, swept argument): the rows where every other argument is at its
   // base value.
   struct Spec {

@@ -111,8 +111,12 @@ int RunRelocTrain(const RelocTrainArgs& a) {
   if (a.epochs < 1 || a.samples_per_scene < 1 || a.batch_size < 1) {
     throw InputError("<command line>", 0, "--epochs, --samples and --batch: expected >= 1");
   }
-  const auto scenes = LoadScenes(a.scenarios, a.overrides);
   const LaserImageOptions image{a.channels, a.size_px, a.m_per_px, a.canonical};
+  if (std::string error; !image.IsValid(&error)) {
+    const char* option = error.find("size_px") != std::string::npos ? "--size" : "--m-per-px";
+    throw InputError("<command line>", 0, std::string(option) + ": " + error);
+  }
+  const auto scenes = LoadScenes(a.scenarios, a.overrides);
   RelocTrainOptions options;
   options.epochs = a.epochs;
   options.batch_size = a.batch_size;

@@ -416,7 +416,9 @@ int RunSweep(const SweepArgs& a) {
     return 0;
   }
   const fs::path dir(a.output);
-  fs::create_directories(dir / "cells");
+  std::error_code ec;
+  fs::create_directories(dir / "cells", ec);
+  if (ec) throw InputError(a.output, 0, "cannot create the sweep's output directory: " + ec.message());
   const std::string definition = SweepJson(sw).dump(1) + "\n";
   if (fs::exists(dir / "sweep.json")) {
     std::ifstream f(dir / "sweep.json");

@@ -106,6 +106,41 @@ TEST(Outputs, AWriteFailureOrAKillPartWayLeavesTheExistingOutputAsItWas) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, InputCausedFailuresExitTwoNamingTheInput) {
+  // Each of these was an "internal error" (exit 1, no file named) before.
+  namespace fs = std::filesystem;
+  const fs::path dir = testing::FreshTempDir("semloc_cli_exit_two");
+  std::ofstream(dir / "a_file") << "x";
+  std::ofstream(dir / "room.yaml") << testing::RoomScenarioYaml();
+  std::ofstream(dir / "bad.json") << R"({"benchmarks": [{"name": 3}]})";
+  std::ofstream(dir / "ok.json") << R"({"benchmarks": []})";
+  fs::create_directories(dir / "map_dir.yaml");
+  std::ofstream(dir / "map_world.yaml") << "name: x\nduration: 5\nworld: {map: " << (dir / "map_dir.yaml").string()
+                                        << "}\ntrajectory: {waypoints: [[0, 0], [1, 0]]}\nsensors: {laser: {}}\n";
+  const std::string sweep = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/sweeps/seed1_table1.yaml";
+  const std::string corridor = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/corridor_symmetric.yaml";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"sweep " + sweep + " -q -o " + (dir / "a_file").string(), "error: " + (dir / "a_file").string() + ": "},
+      {"bench-plot " + (dir / "bad.json").string() + " -o " + (dir / "plots").string(),
+       "error: " + (dir / "bad.json").string() + ": not Google Benchmark JSON"},
+      {"bench-plot " + (dir / "ok.json").string() + " -o " + (dir / "a_file").string(),
+       "error: " + (dir / "a_file").string() + ": cannot create the output directory"},
+      {"sim " + (dir / "map_world.yaml").string() + " -o " + (dir / "out").string(),
+       "is a directory, expected a map_server YAML file"},
+      {"reloc train " + corridor + " -o " + (dir / "m.pt").string() + " --size 0", "error: <command line>: --size: "},
+      {"reloc train " + corridor + " -o " + (dir / "m.pt").string() + " --m-per-px nan", "error: <command line>: --m-per-px: "},
+      {"sim " + (dir / "room.yaml").string() + " -o " + (dir / "a_file").string(),
+       "error: " + (dir / "a_file").string() + ": exists and is not a directory"},
+  };
+  for (const auto& [args, expected] : cases) {
+    std::string out;
+    EXPECT_EQ(Semloc(args, dir, &out), 2) << args << "\n" << out;
+    EXPECT_NE(out.find(expected), std::string::npos) << args << "\n" << out;
+    EXPECT_EQ(out.find("internal error"), std::string::npos) << args << "\n" << out;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cli, SetIsRepeatableAndLeavesThePositionalsAlone) {
   const std::filesystem::path dir = testing::FreshTempDir("semloc_cli_set");
   std::ofstream(dir / "room.yaml") << testing::RoomScenarioYaml();
