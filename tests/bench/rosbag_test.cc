@@ -25,12 +25,7 @@ namespace semloc {
 namespace {
 namespace fs = std::filesystem;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::Slurp;
 
 // metrics.json without the timing fields (the only ones that differ between runs).
 nlohmann::json Untimed(const fs::path& p) {
