@@ -22,4 +22,4 @@ sensors:
   odometry: {rate: 20}
   laser: {rate: 4.5, fov_deg: 179.5, beams: 360, range_max: 80.99, height: 0.3}
 localization: {filter: {particles: 10000}}
-expect: {position_error_mean_m: 0.5, orientation_error_mean_rad: 0.06, convergence_time_s: 80, seeds: 3}
+expect: {frames_over_1m: 0, lost_frames: 0, position_error_mean_m: 0.5, orientation_error_mean_rad: 0.06, convergence_time_s: 80, seeds: 3}

@@ -28,4 +28,4 @@ localization:
   prior_sigma_xy: 0.5
   prior_sigma_theta: 0.2
   filter: {particles: 5000, augmented: {alpha_slow: 0, alpha_fast: 0}}
-expect: {position_error_mean_m: 0.08, orientation_error_mean_rad: 0.03, convergence_time_s: 5, seeds: 3}
+expect: {frames_over_1m: 0, lost_frames: 0, position_error_mean_m: 0.08, orientation_error_mean_rad: 0.03, convergence_time_s: 5, seeds: 3}

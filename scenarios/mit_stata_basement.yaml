@@ -18,4 +18,4 @@ sensors:
   odometry: {rate: 20}
   laser: {rate: 10, height: 0.3}
 localization: {}
-expect: {position_error_mean_m: 0.08, orientation_error_mean_rad: 0.015, convergence_time_s: 100, seeds: 3}
+expect: {frames_over_1m: 0, lost_frames: 0, position_error_mean_m: 0.08, orientation_error_mean_rad: 0.015, convergence_time_s: 100, seeds: 3}
