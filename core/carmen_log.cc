@@ -184,6 +184,7 @@ CarmenLog ReadCarmenLog(const std::string& path, const CarmenOptions& options) {
       continue;
     }
     const std::vector<std::string> f = Fields(text);
+    if (f.empty()) continue;  // only white space (\v, \f and the like, which find_first_not_of missed)
     const std::string& type = f[0];
     auto num = [&](int i) { return Number(path, ln, type, f[i], i); };
     if (type == "PARAM") {

@@ -77,3 +77,12 @@ foreach(scenario ${SEMLOC_SCENARIOS})
            COMMAND semloc run ${scenario} -o ${CMAKE_BINARY_DIR}/scenario_runs/${name} --check)
   set_tests_properties(scenario.${name} PROPERTIES LABELS scenario TIMEOUT 600)
 endforeach()
+
+# The libFuzzer targets of tests/fuzz, each replaying its saved regression inputs and
+# fuzzing for 20 s under ASan + UBSan (scripts/fuzz.sh builds them with clang in
+# build/fuzz/ first, hence one at a time). Longer runs: scripts/fuzz.sh TARGET SECONDS.
+foreach(target scenario dataset carmen map)
+  add_test(NAME fuzz.${target} COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh ${target} 20)
+  set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz RESOURCE_LOCK fuzz_build TIMEOUT 900
+                       ENVIRONMENT SEMLOC_FUZZ_BUILD=${PROJECT_BINARY_DIR}/fuzz)
+endforeach()

@@ -1,0 +1,37 @@
+#!/bin/bash
+# Runs one libFuzzer target of tests/fuzz for SECONDS (default 60) under ASan + UBSan:
+# configures and builds build-fuzz/ with clang (only the target and the libraries it
+# links), replays every saved regression input of the target
+# (tests/fuzz/regressions/TARGET/), then fuzzes from the shipped seed corpus
+# (tests/fuzz/corpus/TARGET/) into a working corpus in build-fuzz/corpus/TARGET/.
+# Limits per input: 10 s, 2 GB RSS, 2 GB per allocation. A finding is written to
+# build-fuzz/artifacts/ and the script exits non-zero.
+#   scripts/fuzz.sh {scenario|dataset|carmen|map} [SECONDS]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+usage="usage: scripts/fuzz.sh scenario|dataset|carmen|map [SECONDS]"
+target=${1:?$usage}
+seconds=${2:-60}
+build=${SEMLOC_FUZZ_BUILD:-$root/build-fuzz}
+case "$target" in scenario|dataset|carmen|map) ;; *) echo "scripts/fuzz.sh: unknown target '$target'" >&2; exit 2;; esac
+cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEMLOC_FUZZ=ON \
+  -DSEMLOC_BUILD_TESTS=OFF -DSEMLOC_BUILD_BENCHMARKS=OFF \
+  "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" > /dev/null
+cmake --build "$build" -j"$(nproc 2>/dev/null || echo 2)" --target "semloc_fuzz_$target" > /dev/null
+bin="$build/bin/semloc_fuzz_$target"
+limits=(-rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10)
+regressions="$root/tests/fuzz/regressions/$target"
+if compgen -G "$regressions/*" > /dev/null; then
+  "$bin" "${limits[@]}" "$regressions"/* 2>&1 | tail -n 2
+fi
+mkdir -p "$build/corpus/$target" "$build/artifacts"
+log="$build/$target.log"
+status=0
+"$bin" "${limits[@]}" -max_len=65536 -max_total_time="$seconds" -print_final_stats=1 \
+  -artifact_prefix="$build/artifacts/$target-" "$build/corpus/$target" "$root/tests/fuzz/corpus/$target" > "$log" 2>&1 ||
+  status=$?
+grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb|Done |==[0-9]+==ERROR|SUMMARY|Test unit written|artifact_prefix)" "$log" || true
+if [ "$status" -ne 0 ]; then
+  echo "scripts/fuzz.sh: $target: a finding (exit $status); the log is $log" >&2
+  exit 1
+fi
