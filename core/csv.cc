@@ -1,5 +1,6 @@
 #include "core/csv.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdarg>
@@ -138,6 +139,13 @@ StagedDirectory::StagedDirectory(const std::string& target) : target_(target) {
   std::error_code ec;
   if (fs::exists(target_, ec) && !fs::is_directory(target_, ec)) {
     throw InputError(target_, 0, "exists and is not a directory");
+  }
+  // The output replaces the directory whole, so it cannot be the current directory or
+  // one that holds it.
+  const fs::path abs = fs::weakly_canonical(fs::absolute(target_, ec), ec), cwd = fs::current_path(ec);
+  const auto [a, c] = std::mismatch(abs.begin(), abs.end(), cwd.begin(), cwd.end());
+  if (a == abs.end()) {
+    throw InputError(target_, 0, "is the current directory or holds it: name a directory of its own for the output");
   }
   fs::remove_all(staging_, ec);
   fs::create_directories(staging_, ec);

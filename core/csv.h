@@ -55,8 +55,8 @@ void WriteFileAtomically(const std::string& path, std::string_view text);
 // part-way, DIR is as it was and the next run clears the stale DIR.partial/.
 class StagedDirectory {
  public:
-  // Throws InputError when DIR exists and is not a directory, or the staging directory
-  // cannot be made.
+  // Throws InputError when DIR exists and is not a directory, is the current directory
+  // or holds it, or the staging directory cannot be made.
   explicit StagedDirectory(const std::string& target);
   ~StagedDirectory();
   StagedDirectory(const StagedDirectory&) = delete;

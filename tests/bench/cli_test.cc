@@ -138,6 +138,14 @@ TEST(Cli, InputCausedFailuresExitTwoNamingTheInput) {
     EXPECT_NE(out.find(expected), std::string::npos) << args << "\n" << out;
     EXPECT_EQ(out.find("internal error"), std::string::npos) << args << "\n" << out;
   }
+  // An output replaces its directory whole, so `-o .` (run from the temp dir, which it
+  // would otherwise replace) is refused before anything is written.
+  const int status = std::system(("cd " + dir.string() + " && " + SEMLOC_BINARY + " sim room.yaml -o . > log.txt 2>&1").c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2);
+  std::ifstream log(dir / "log.txt");
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(text.find("error: .: is the current directory or holds it"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(dir / "room.yaml"));
   fs::remove_all(dir);
 }
 
