@@ -320,7 +320,7 @@ bool LaserMcl::UpdateSkippingBeams(int n) {
     std::fill(use.begin(), use.end(), uint8_t{1});
     used = n;
   }
-  if (used < n) skipped_beams_ += n - used, ++skip_updates_;
+  skipped_beams_ += n - used;
   const double scale = std::min(1.0, options_.independent_beams / used);
   ParallelBlocks(np, filter_options().threads, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {

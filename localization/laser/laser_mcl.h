@@ -162,9 +162,8 @@ class LaserMcl {
   // Geometric-mean per-beam likelihood of the last update, weighted over particles:
   // a falling value says the robot may have been kidnapped.
   double mean_beam_likelihood() const { return mean_beam_likelihood_; }
-  // Beam skipping: the beams left out so far, and the updates that left some out.
+  // Beam skipping: the beams left out so far.
   long skipped_beams() const { return skipped_beams_; }
-  long skip_updates() const { return skip_updates_; }
   int size() const { return cloud_.size(); }
   const std::vector<double>& x() const { return cloud_.x; }
   const std::vector<double>& y() const { return cloud_.y; }
@@ -193,7 +192,7 @@ class LaserMcl {
   double mean_beam_likelihood_ = 0;
   std::vector<float> beam_log_p_;    // beam skipping: per particle, per beam (scratch)
   std::vector<uint8_t> beam_near_;   // beam skipping: per particle, per beam (scratch)
-  long skipped_beams_ = 0, skip_updates_ = 0;
+  long skipped_beams_ = 0;
 };
 
 }  // namespace semloc
