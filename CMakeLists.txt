@@ -19,12 +19,14 @@ option(SEMLOC_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 option(SEMLOC_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d videoio)
 find_package(Bullet REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Header-only: the harness's exact t and normal quantiles (bench/harness/statistics.h).
+find_package(Boost 1.74 REQUIRED)
 
 # Per-library include roots and warning flags (not global ones): cmake/SemlocLibrary.cmake.
 include(cmake/SemlocLibrary.cmake)

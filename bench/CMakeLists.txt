@@ -14,13 +14,14 @@ add_library(semloc_harness
   harness/reloc_table.cc
   harness/reloc_train.cc
   harness/reloc_trial.cc
+  harness/statistics.cc
   harness/sweep.cc
 )
 semloc_public_folder(semloc_harness bench)
 semloc_warnings(semloc_harness)
 target_link_libraries(semloc_harness
   PUBLIC semloc_sim semloc_localization
-  PRIVATE semloc_reloc semloc_rosbag ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+  PRIVATE semloc_reloc semloc_rosbag ${OpenCV_LIBS} nlohmann_json::nlohmann_json Boost::headers)
 target_compile_definitions(semloc_harness PRIVATE SEMLOC_VERSION="${PROJECT_VERSION}")
 
 add_executable(semloc semloc_main.cc)

@@ -51,8 +51,10 @@ semloc_test(bench LIBRARIES semloc_harness semloc_rosbag ZLIB::ZLIB nlohmann_jso
   bench/map_io_test.cc
   bench/evaluator_test.cc
   bench/metrics_test.cc
+  bench/plot_test.cc
   bench/rosbag_test.cc
   bench/cli_test.cc
+  bench/statistics_test.cc
   bench/sweep_test.cc)
 add_dependencies(semloc_bench_tests semloc)
 add_dependencies(semloc_reloc_tests semloc)

@@ -101,10 +101,11 @@ int RunBenchPlot(const std::string& path, const std::string& out) {
     }
     if (pts.size() < 2) continue;
     std::sort(pts.begin(), pts.end());
-    Series line{"time per update (ms)", {}, {}, {220, 40, 40}};
-    for (const auto& [x, y] : pts) line.x.push_back(std::log10(x)), line.y.push_back(y);
+    Series line{"time per update (ms)", {}, {}, PaletteColour(1), {}, {}};
+    for (const auto& [x, y] : pts) line.x.push_back(x), line.y.push_back(y);
+    // Both axes logarithmic where the sweep spans decades (particles 100 .. 100 000).
     WriteLinePlotPng((std::filesystem::path(out) / s.file).string(), {line}, s.title,
-                     std::string("log10 ") + s.x, "ms");
+                     {s.x, "time per update (ms)", true, true, true});
     ++written;
   }
   std::printf("semloc bench-plot: %d plot(s) from %zu benchmark rows into %s\n", written, rows.size(), out.c_str());

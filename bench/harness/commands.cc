@@ -275,9 +275,9 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r) {
   WriteFloorPlanPng((d / "trajectory.png").string(), r.map, {truth, estimate},
                     r.scenario + ": true and estimated trajectories");
   WriteLinePlotPng((d / "errors.png").string(),
-                   {{"position error (m)", r.eval.t, r.eval.position_error, {220, 40, 40}},
-                    {"orientation error (rad)", r.eval.t, r.eval.orientation_error, {0, 90, 200}}},
-                   r.scenario + ": error over time", "time (s)", "error");
+                   {{"position error (m)", r.eval.t, r.eval.position_error, PaletteColour(1), {}, {}},
+                    {"orientation error (rad)", r.eval.t, r.eval.orientation_error, PaletteColour(0), {}, {}}},
+                   r.scenario + ": error over time", {"time (s)", "error (m, rad)"});
   out.Commit();
 }
 

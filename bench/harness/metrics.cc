@@ -12,7 +12,7 @@ const std::vector<Metric>& Metrics() {
   static const std::vector<Metric> k = {
       {"converged", "1",
        "1 when the run converged (localized, position error < 1 m and orientation error < 0.3 rad, for 10 s), else 0",
-       "", false},
+       "", false, true},
       {"convergence_time_s", "s", "time from the first frame to convergence; none when the run never converged",
        "/convergence_time_s", true},
       {"position_error_mean_m", "m", "mean position error after convergence (kidnap recoveries excluded)",
@@ -35,7 +35,7 @@ const std::vector<Metric>& Metrics() {
       {"whole_run_orientation_error_mean_rad", "rad", "mean orientation error over every frame",
        "/whole_run/orientation_error_rad/mean", true},
       {"kidnaps_recovered", "1", "share of the run's kidnaps after which the filter converged again; none without kidnaps",
-       "", false},
+       "", false, true},
       {"kidnap_recovery_s", "s", "mean time from a kidnap to convergence, over the recovered kidnaps", "", true},
       {"position_sigma_mean_m", "m",
        "the filter's own position uncertainty after convergence: mean of sqrt(var_x + var_y) of the estimate's mode",
@@ -71,6 +71,16 @@ double MetricValue(const Metric& metric, const nlohmann::json& j) {
   return NAN;
 }
 
+std::pair<long, long> MetricTrials(const Metric& metric, const nlohmann::json& j) {
+  if (metric.name == "converged") return {j.at("convergence_time_s").is_number() ? 1 : 0, 1};
+  if (metric.name == "kidnaps_recovered") {
+    long recovered = 0;
+    for (const auto& v : j.at("kidnap_recovery_s")) recovered += v.is_number() ? 1 : 0;
+    return {recovered, static_cast<long>(j.at("kidnap_recovery_s").size())};
+  }
+  return {0, 0};
+}
+
 ExpectSpec ReadExpect(const sim::Scenario& s) {
   ExpectSpec spec;
   const YAML::Node node = s.expect && s.expect.IsMap() ? s.expect : YAML::Node(YAML::NodeType::Map);
@@ -91,10 +101,12 @@ ExpectSpec ReadExpect(const sim::Scenario& s) {
 }
 
 std::string MetricsMarkdown() {
-  std::string t = "| metric | unit | `expect:` | metrics.json | what it measures |\n|---|---|---|---|---|\n";
+  std::string t =
+      "| metric | unit | `expect:` | metrics.json | sweep interval | what it measures |\n|---|---|---|---|---|---|\n";
   for (const Metric& m : Metrics()) {
-    AppendF(&t, "| `%s` | %s | %s | %s | %s |\n", m.name.c_str(), m.unit.c_str(), m.bound ? "yes" : "—",
-            m.json_pointer.empty() ? "derived" : ("`" + m.json_pointer + "`").c_str(), m.description.c_str());
+    AppendF(&t, "| `%s` | %s | %s | %s | %s | %s |\n", m.name.c_str(), m.unit.c_str(), m.bound ? "yes" : "—",
+            m.json_pointer.empty() ? "derived" : ("`" + m.json_pointer + "`").c_str(),
+            m.rate ? "Wilson, pooled trials" : "Student t, over seeds", m.description.c_str());
   }
   return t;
 }

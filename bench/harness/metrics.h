@@ -20,6 +20,9 @@ struct Metric {
   // Where metrics.json holds it (a JSON pointer), or empty for a figure derived below.
   std::string json_pointer;
   bool bound = false;  // expect: may bound it (an upper bound: lower is better)
+  // A share of trials (a 0/1 outcome per run, or recovered kidnaps of kidnaps): pooled
+  // over runs with a Wilson interval, where other metrics get a Student t interval.
+  bool rate = false;
 };
 
 const std::vector<Metric>& Metrics();
@@ -28,6 +31,8 @@ const Metric* FindMetric(const std::string& name);
 // The metric's value in a run's metrics.json; NaN where the run has none (a figure after
 // convergence of a run that never converged, a recovery time without kidnaps).
 double MetricValue(const Metric& metric, const nlohmann::json& metrics_json);
+// A rate metric's successes and trials in one run ({0, 0}: no trials, e.g. no kidnaps).
+std::pair<long, long> MetricTrials(const Metric& metric, const nlohmann::json& metrics_json);
 
 // The scenario's expect: block, validated against the table (unknown keys and metrics
 // that cannot be bounded are errors naming file, line and key). `seeds` is its own key:

@@ -109,45 +109,235 @@ void WriteFloorPlanPng(const std::string& path, const FloorPlan& plan, const std
   WriteImagePng(path, img);
 }
 
-void WriteLinePlotPng(const std::string& path, const std::vector<Series>& series, const std::string& title,
-                      const std::string& x_label, const std::string& y_label) {
-  const int W = 900, H = 420, L = 70, R = 20, T = 40, B = 50;
+std::array<int, 3> PaletteColour(size_t i) {
+  // Okabe & Ito, "Color Universal Design" (2008): blue, vermillion, bluish green, orange,
+  // reddish purple, sky blue, yellow, black.
+  static const std::array<int, 3> k[] = {{0, 114, 178},  {213, 94, 0},   {0, 158, 115}, {230, 159, 0},
+                                         {204, 121, 167}, {86, 180, 233}, {240, 228, 66}, {0, 0, 0}};
+  return k[i % 8];
+}
+
+std::vector<double> NiceTicks(double* lo, double* hi, int target) {
+  if (!std::isfinite(*lo) || !std::isfinite(*hi)) *lo = 0, *hi = 1;
+  if (!(*hi > *lo)) *hi = *lo + (*lo == 0 ? 1 : std::abs(*lo) * 0.1);
+  const double raw = (*hi - *lo) / std::max(1, target);
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = 10 * mag;
+  for (double m : {1.0, 2.0, 5.0})
+    if (m * mag >= raw * (1 - 1e-9)) {
+      step = m * mag;
+      break;
+    }
+  const double first = std::floor(*lo / step + 1e-9), last = std::ceil(*hi / step - 1e-9);
+  *lo = first * step, *hi = last * step;
+  std::vector<double> ticks;
+  for (double k = first; k <= last + 1e-9; k += 1) ticks.push_back(k * step);
+  return ticks;
+}
+
+namespace {
+
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr double kTextScale = 0.45;
+
+cv::Size TextSize(const std::string& t, double scale = kTextScale) {
+  int baseline = 0;
+  cv::Size s = cv::getTextSize(t, kFont, scale, 1, &baseline);
+  s.height += baseline;
+  return s;
+}
+
+void Text(cv::Mat* img, const std::string& t, cv::Point at, double scale = kTextScale,
+          cv::Scalar colour = cv::Scalar(0, 0, 0)) {
+  cv::putText(*img, t, at, kFont, scale, colour, 1, cv::LINE_AA);
+}
+
+// One axis: its data range mapped to pixels, ticks and their labels.
+struct Axis {
+  bool log = false;
+  double lo = 0, hi = 1;  // in axis units (log10 of the data on a log axis)
+  std::vector<double> ticks, minor;
+  std::vector<std::string> labels;
+
+  void Build(double data_lo, double data_hi, bool logarithmic, bool from_zero, int target) {
+    log = logarithmic;
+    if (log) {
+      lo = std::floor(std::log10(data_lo) + 1e-9), hi = std::ceil(std::log10(data_hi) - 1e-9);
+      if (hi <= lo) hi = lo + 1;
+      for (double k = lo; k <= hi + 1e-9; k += 1) {
+        ticks.push_back(k);
+        char buf[32];
+        if (std::abs(k) <= 5) std::snprintf(buf, sizeof buf, "%g", std::pow(10.0, k));
+        else std::snprintf(buf, sizeof buf, "1e%d", static_cast<int>(k));
+        labels.push_back(buf);
+        for (int m = 2; m <= 9 && k < hi; ++m) minor.push_back(k + std::log10(m));
+      }
+      return;
+    }
+    lo = from_zero ? std::min(0.0, data_lo) : data_lo, hi = data_hi;
+    ticks = NiceTicks(&lo, &hi, target);
+    const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1;
+    const int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
+    for (double t : ticks) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.*f", decimals, std::abs(t) < step * 1e-9 ? 0.0 : t);
+      labels.push_back(buf);
+    }
+  }
+  double Map(double v) const { return log ? std::log10(v) : v; }
+  bool Valid(double v) const { return std::isfinite(v) && (!log || v > 0); }
+};
+
+}  // namespace
+
+cv::Mat DrawLinePlot(const std::vector<Series>& series, const std::string& title, const PlotAxes& axes, int W,
+                     int H) {
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  double x0 = INFINITY, x1 = -INFINITY, y0 = 0, y1 = -INFINITY;
+  // Data ranges (intervals included).
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, xpos = INFINITY, ypos = INFINITY;
   for (const Series& s : series)
-    for (size_t i = 0; i < s.x.size(); ++i) {
-      if (!std::isfinite(s.y[i])) continue;
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
       x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]);
-      y0 = std::min(y0, s.y[i]), y1 = std::max(y1, s.y[i]);
+      if (s.x[i] > 0) xpos = std::min(xpos, s.x[i]);
+      for (double y : {s.y[i], i < s.lo.size() ? s.lo[i] : NAN, i < s.hi.size() ? s.hi[i] : NAN}) {
+        if (!std::isfinite(y)) continue;
+        y0 = std::min(y0, y), y1 = std::max(y1, y);
+        if (y > 0) ypos = std::min(ypos, y);
+      }
     }
-  if (!std::isfinite(x0) || x1 <= x0) x0 = 0, x1 = 1;
-  if (!std::isfinite(y1) || y1 <= y0) y1 = y0 + 1;
-  auto px = [&](double x, double y) {
-    return cv::Point(static_cast<int>(L + (x - x0) / (x1 - x0) * (W - L - R)),
-                     static_cast<int>(H - B - (y - y0) / (y1 - y0) * (H - T - B)));
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1;
+  if (!std::isfinite(y0)) y0 = 0, y1 = 1;
+  const bool log_x = axes.auto_log_x && x0 > 0 && x1 / x0 >= 100;
+  const bool log_y = axes.auto_log_y && y0 > 0 && y1 / y0 >= 100;
+  Axis ax, ay;
+  ax.Build(log_x ? xpos : x0, x1, log_x, false, 6);
+  ay.Build(log_y ? ypos : y0, y1, log_y, axes.y_from_zero, 5);
+  // Margins from what they hold: the rotated y label and the widest y tick label on the
+  // left, x tick labels and the x label below.
+  int tick_w = 0;
+  for (const std::string& l : ay.labels) tick_w = std::max(tick_w, TextSize(l).width);
+  const int text_h = TextSize("0").height;
+  const int L = 10 + (axes.y_label.empty() ? 0 : text_h + 10) + tick_w + 8, R = 24, T = 40;
+  const int B = 10 + text_h + (axes.x_label.empty() ? 0 : text_h + 12) + 8;
+  const cv::Rect area(L, T, W - L - R, H - T - B);
+  auto px = [&](double x) { return area.x + (ax.Map(x) - ax.lo) / (ax.hi - ax.lo) * area.width; };
+  auto py = [&](double y) { return area.y + area.height - (ay.Map(y) - ay.lo) / (ay.hi - ay.lo) * area.height; };
+  auto pt = [&](double x, double y) {
+    return cv::Point(static_cast<int>(std::lround(px(x))), static_cast<int>(std::lround(py(y))));
   };
-  cv::rectangle(img, px(x0, y0), px(x1, y1), cv::Scalar(0, 0, 0), 1);
-  for (int i = 0; i <= 4; ++i) {
-    char buf[32];
-    const double yv = y0 + (y1 - y0) * i / 4, xv = x0 + (x1 - x0) * i / 4;
-    std::snprintf(buf, sizeof buf, "%.3g", yv);
-    cv::putText(img, buf, px(x0, yv) + cv::Point(-60, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
-    std::snprintf(buf, sizeof buf, "%.3g", xv);
-    cv::putText(img, buf, px(xv, y0) + cv::Point(-10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+  // Grid (minor decades lighter), then the frame and the tick labels.
+  const cv::Scalar grid(225, 225, 225), minor_grid(242, 242, 242);
+  auto vline = [&](double a, const cv::Scalar& c) {
+    const int x = static_cast<int>(std::lround(area.x + (a - ax.lo) / (ax.hi - ax.lo) * area.width));
+    cv::line(img, {x, area.y}, {x, area.y + area.height}, c, 1);
+    return x;
+  };
+  auto hline = [&](double a, const cv::Scalar& c) {
+    const int y = static_cast<int>(std::lround(area.y + area.height - (a - ay.lo) / (ay.hi - ay.lo) * area.height));
+    cv::line(img, {area.x, y}, {area.x + area.width, y}, c, 1);
+    return y;
+  };
+  for (double m : ax.minor) vline(m, minor_grid);
+  for (double m : ay.minor) hline(m, minor_grid);
+  for (size_t i = 0; i < ax.ticks.size(); ++i) {
+    const int x = vline(ax.ticks[i], grid);
+    const cv::Size s = TextSize(ax.labels[i]);
+    Text(&img, ax.labels[i], {x - s.width / 2, area.y + area.height + 8 + text_h - 3});
   }
-  for (size_t k = 0; k < series.size(); ++k) {
-    const Series& s = series[k];
-    for (size_t i = 1; i < s.x.size(); ++i) {
-      if (!std::isfinite(s.y[i]) || !std::isfinite(s.y[i - 1])) continue;
-      cv::line(img, px(s.x[i - 1], s.y[i - 1]), px(s.x[i], s.y[i]), Bgr(s.rgb), 1, cv::LINE_AA);
+  for (size_t i = 0; i < ay.ticks.size(); ++i) {
+    const int y = hline(ay.ticks[i], grid);
+    const cv::Size s = TextSize(ay.labels[i]);
+    Text(&img, ay.labels[i], {area.x - 8 - s.width, y + text_h / 2 - 3});
+  }
+  cv::rectangle(img, area, cv::Scalar(90, 90, 90), 1);
+  // Intervals (bars with caps on sparse curves, a light band on dense ones), then lines
+  // and markers.
+  for (const Series& s : series) {
+    const cv::Scalar colour = Bgr(s.rgb);
+    const bool sparse = s.x.size() <= 30;
+    const size_t n = std::min(s.x.size(), s.y.size());
+    if (s.lo.size() >= n && s.hi.size() >= n) {
+      if (sparse) {
+        for (size_t i = 0; i < n; ++i) {
+          if (!ax.Valid(s.x[i]) || !ay.Valid(s.lo[i]) || !ay.Valid(s.hi[i])) continue;
+          const cv::Point a = pt(s.x[i], s.lo[i]), b = pt(s.x[i], s.hi[i]);
+          cv::line(img, a, b, colour, 1, cv::LINE_AA);
+          cv::line(img, a - cv::Point(4, 0), a + cv::Point(4, 0), colour, 1, cv::LINE_AA);
+          cv::line(img, b - cv::Point(4, 0), b + cv::Point(4, 0), colour, 1, cv::LINE_AA);
+        }
+      } else {
+        cv::Mat band = img.clone();
+        for (size_t i = 1; i < n; ++i) {
+          if (!ax.Valid(s.x[i - 1]) || !ax.Valid(s.x[i]) || !ay.Valid(s.lo[i - 1]) || !ay.Valid(s.hi[i - 1]) ||
+              !ay.Valid(s.lo[i]) || !ay.Valid(s.hi[i]))
+            continue;
+          const std::vector<cv::Point> quad = {pt(s.x[i - 1], s.lo[i - 1]), pt(s.x[i], s.lo[i]), pt(s.x[i], s.hi[i]),
+                                               pt(s.x[i - 1], s.hi[i - 1])};
+          cv::fillConvexPoly(band, quad, colour, cv::LINE_AA);
+        }
+        cv::addWeighted(band, 0.25, img, 0.75, 0, img);
+      }
     }
-    cv::putText(img, s.label, cv::Point(L + 10 + 200 * static_cast<int>(k), T - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                Bgr(s.rgb), 1, cv::LINE_AA);
+    for (size_t i = 1; i < n; ++i) {
+      if (!ax.Valid(s.x[i - 1]) || !ax.Valid(s.x[i]) || !ay.Valid(s.y[i - 1]) || !ay.Valid(s.y[i])) continue;
+      cv::line(img, pt(s.x[i - 1], s.y[i - 1]), pt(s.x[i], s.y[i]), colour, sparse ? 2 : 1, cv::LINE_AA);
+    }
+    if (sparse) {
+      for (size_t i = 0; i < n; ++i) {
+        if (!ax.Valid(s.x[i]) || !ay.Valid(s.y[i])) continue;
+        cv::circle(img, pt(s.x[i], s.y[i]), 5, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA);
+        cv::circle(img, pt(s.x[i], s.y[i]), 4, colour, cv::FILLED, cv::LINE_AA);
+      }
+    }
   }
-  cv::putText(img, title, cv::Point(10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, x_label, cv::Point(W / 2 - 40, H - 12), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1);
-  cv::putText(img, y_label, cv::Point(5, T + 10), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1);
-  WriteImagePng(path, img);
+  // Legend box in the corner of the plot area with the fewest data points under it.
+  if (!series.empty()) {
+    int label_w = 0;
+    for (const Series& s : series) label_w = std::max(label_w, TextSize(s.label).width);
+    const int row = text_h + 6;
+    const cv::Size box(label_w + 50, static_cast<int>(series.size()) * row + 8);
+    cv::Rect best;
+    long fewest = -1;
+    for (int corner = 0; corner < 4; ++corner) {
+      const cv::Rect r(corner % 2 ? area.x + area.width - box.width - 8 : area.x + 8,
+                       corner < 2 ? area.y + 8 : area.y + area.height - box.height - 8, box.width, box.height);
+      long inside = 0;
+      for (const Series& s : series)
+        for (size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i)
+          if (ax.Valid(s.x[i]) && ay.Valid(s.y[i]) && r.contains(pt(s.x[i], s.y[i]))) ++inside;
+      if (fewest < 0 || inside < fewest) fewest = inside, best = r;
+    }
+    cv::rectangle(img, best, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::rectangle(img, best, cv::Scalar(160, 160, 160), 1);
+    for (size_t k = 0; k < series.size(); ++k) {
+      const int y = best.y + 4 + static_cast<int>(k) * row + row / 2;
+      const cv::Scalar colour = Bgr(series[k].rgb);
+      cv::line(img, {best.x + 8, y}, {best.x + 36, y}, colour, 2, cv::LINE_AA);
+      if (series[k].x.size() <= 30) cv::circle(img, {best.x + 22, y}, 4, colour, cv::FILLED, cv::LINE_AA);
+      Text(&img, series[k].label, {best.x + 44, y + text_h / 2 - 3});
+    }
+  }
+  // Title, x label centred under the axis, y label turned along the axis.
+  Text(&img, title, {10, 24}, 0.55);
+  if (!axes.x_label.empty()) {
+    const cv::Size s = TextSize(axes.x_label);
+    Text(&img, axes.x_label, {area.x + (area.width - s.width) / 2, H - 10});
+  }
+  if (!axes.y_label.empty()) {
+    const cv::Size s = TextSize(axes.y_label);
+    cv::Mat label(s.height + 2, s.width + 2, CV_8UC3, cv::Scalar(255, 255, 255));
+    Text(&label, axes.y_label, {1, s.height - 4});
+    cv::rotate(label, label, cv::ROTATE_90_COUNTERCLOCKWISE);
+    const int top = std::clamp(area.y + (area.height - label.rows) / 2, 0, std::max(0, H - label.rows));
+    if (label.rows <= H) label.copyTo(img(cv::Rect(8, top, label.cols, label.rows)));
+  }
+  return img;
+}
+
+void WriteLinePlotPng(const std::string& path, const std::vector<Series>& series, const std::string& title,
+                      const PlotAxes& axes) {
+  WriteImagePng(path, DrawLinePlot(series, title, axes));
 }
 
 }  // namespace semloc::harness

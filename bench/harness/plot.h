@@ -26,13 +26,33 @@ void WriteDetectionsPng(const std::string& path, const CameraFrame& frame);
 void WriteFloorPlanPng(const std::string& path, const FloorPlan& plan, const std::vector<Track>& tracks,
                        const std::string& title);
 
+// The Okabe-Ito palette (colour-blind safe), as RGB, cycling.
+std::array<int, 3> PaletteColour(size_t i);
+
 struct Series {
   std::string label;
   std::vector<double> x, y;
-  std::array<int, 3> rgb = {0, 0, 255};
+  std::array<int, 3> rgb = PaletteColour(0);
+  // Optional, per point: an interval drawn as error bars (sparse curves) or a band.
+  std::vector<double> lo, hi;
 };
 
+struct PlotAxes {
+  std::string x_label, y_label;
+  // A log axis where the data are positive and span at least two decades.
+  bool auto_log_x = true, auto_log_y = false;
+  bool y_from_zero = true;  // a linear y axis includes 0 (errors, times)
+};
+
+// A line chart: nice 1-2-5 ticks (decades on a log axis), grid, a y label turned to run
+// along the axis, a legend box, markers on curves of at most 30 points, intervals.
+cv::Mat DrawLinePlot(const std::vector<Series>& series, const std::string& title, const PlotAxes& axes,
+                     int width = 900, int height = 480);
 void WriteLinePlotPng(const std::string& path, const std::vector<Series>& series, const std::string& title,
-                      const std::string& x_label, const std::string& y_label);
+                      const PlotAxes& axes);
+
+// The ticks of [lo, hi]: a step of 1, 2 or 5 times a power of ten giving about `target`
+// intervals, and the multiples of it covering the range (*lo, *hi widened to them).
+std::vector<double> NiceTicks(double* lo, double* hi, int target = 5);
 
 }  // namespace semloc::harness

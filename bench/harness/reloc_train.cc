@@ -128,7 +128,8 @@ int RunRelocTrain(const RelocTrainArgs& a) {
   Trained t = TrainOn(scenes, image, a.samples_per_scene, options, a.quiet, a.refresh, a.modes);
   t.net.Save(a.output);
   std::string csv = "epoch,train_loss,validation_loss,validation_position_error_m,seconds\n";
-  Series train_curve{"training loss", {}, {}, {220, 40, 40}}, val_curve{"validation loss", {}, {}, {0, 90, 200}};
+  Series train_curve{"training loss", {}, {}, PaletteColour(1), {}, {}};
+  Series val_curve{"validation loss", {}, {}, PaletteColour(0), {}, {}};
   for (const RelocEpoch& e : t.history) {
     AppendF(&csv, "%d,%.6f,%.6f,%.4f,%.2f\n", e.epoch, e.train_loss, e.validation_loss,
             e.validation_position_error_m, e.seconds);
@@ -136,7 +137,8 @@ int RunRelocTrain(const RelocTrainArgs& a) {
     val_curve.x.push_back(e.epoch), val_curve.y.push_back(e.validation_loss);
   }
   WriteFileAtomically(a.output + ".loss.csv", csv);
-  WriteLinePlotPng(a.output + ".loss.png", {train_curve, val_curve}, "Relocation-Net training", "epoch", "loss");
+  WriteLinePlotPng(a.output + ".loss.png", {train_curve, val_curve}, "Relocation-Net training",
+                   {"epoch", "loss", true, true, false});
   if (!a.quiet) {
     const RelocEpoch& last = t.history.back();
     std::printf("semloc reloc train: %zu scene(s), %d channels%s, %d mode(s), %lld parameters, %d epochs in %.1f s "

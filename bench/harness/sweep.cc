@@ -18,6 +18,7 @@
 
 #include "bench/harness/commands.h"
 #include "bench/harness/plot.h"
+#include "bench/harness/statistics.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "sim/world/scenario.h"
@@ -38,6 +39,10 @@ const std::vector<std::string>& MetricNames() {
     return names;
   }();
   return k;
+}
+
+size_t MetricIndex(const std::string& name) {
+  return static_cast<size_t>(std::find(MetricNames().begin(), MetricNames().end(), name) - MetricNames().begin());
 }
 
 struct Plot {
@@ -256,18 +261,42 @@ std::vector<double> CellMetrics(const nlohmann::json& m) {
   return v;
 }
 
-// Two-sided 95 % Student t quantiles for 1..30 degrees of freedom; 1.96 beyond.
-double T95(int dof) {
-  static const double t[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-                             2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
-                             2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
-  return dof >= 1 && dof <= 30 ? t[dof - 1] : 1.96;
-}
-
 std::string OptionValue(const Cell& c, const std::string& key) {
   for (const auto& [k, v] : c.options)
     if (k == key) return v;
   return "";
+}
+
+// One (configuration, scenario) group: its cells' figures and rate trials, seed by seed.
+struct Group {
+  const Cell* first = nullptr;
+  std::vector<uint64_t> seeds;
+  std::vector<std::vector<double>> values;                    // [cell][metric]
+  std::vector<std::vector<std::pair<long, long>>> trials;     // [cell][metric]: rate metrics
+};
+
+// The metric's estimate and 95 % interval over a group: Wilson over the pooled trials
+// for a rate, Student t over the seeds' values (NaN left out) otherwise.
+Interval GroupInterval(const Group& g, size_t m) {
+  if (Metrics()[m].rate) {
+    long k = 0, n = 0;
+    for (const auto& t : g.trials) k += t[m].first, n += t[m].second;
+    return WilsonInterval(k, n);
+  }
+  std::vector<double> x;
+  for (const auto& v : g.values) x.push_back(v[m]);
+  return MeanInterval(x);
+}
+
+// The figures paired comparisons are made on, and the text of one.
+const char* const kPairedMetrics[] = {"position_error_mean_m", "whole_run_position_error_mean_m", "convergence_time_s"};
+
+std::string PairedText(const PairedComparison& c) {
+  if (c.n < 2) return " - |";
+  std::string s;
+  AppendF(&s, " %+.3g [%+.3g, %+.3g], p %.2g / %.2g%s |", c.difference.estimate, c.difference.lo, c.difference.hi,
+          c.t_p, c.wilcoxon_p, c.wilcoxon_exact ? "" : " (normal approx.)");
+  return s;
 }
 
 // results.csv, summary.csv / .md and the plots, from the cells present in dir.
@@ -276,94 +305,111 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
   for (const std::string& k : sw.option_keys) csv += "," + k;
   for (const std::string& m : MetricNames()) csv += "," + m;
   csv += "\n";
-  std::map<std::pair<int, std::string>, std::vector<std::vector<double>>> groups;  // (config, scenario)
-  std::map<std::pair<int, std::string>, const Cell*> first;
+  std::map<std::pair<int, std::string>, Group> groups;  // (config, scenario)
   int present = 0;
   for (const Cell& c : sw.cells) {
     const fs::path m = dir / "cells" / CellName(c.index) / "metrics.json";
     if (!fs::exists(m)) continue;
     ++present;
-    const std::vector<double> v = CellMetrics(ReadJson(m));
+    const nlohmann::json j = ReadJson(m);
+    const std::vector<double> v = CellMetrics(j);
     AppendF(&csv, "%d,%d,%s,%llu", c.index, c.config, c.scenario_name.c_str(), static_cast<unsigned long long>(c.seed));
     for (const std::string& k : sw.option_keys) AppendF(&csv, ",\"%s\"", OptionValue(c, k).c_str());
     for (double x : v) AppendF(&csv, std::isnan(x) ? ",nan" : ",%.6g", x);
     csv += "\n";
-    groups[{c.config, c.scenario_name}].push_back(v);
-    first.emplace(std::make_pair(c.config, c.scenario_name), &c);
+    Group& g = groups[{c.config, c.scenario_name}];
+    if (!g.first) g.first = &c;
+    g.seeds.push_back(c.seed);
+    g.values.push_back(v);
+    std::vector<std::pair<long, long>> t;
+    for (const Metric& metric : Metrics()) t.push_back(metric.rate ? MetricTrials(metric, j) : std::pair<long, long>{0, 0});
+    g.trials.push_back(std::move(t));
   }
   WriteFileAtomically((dir / "results.csv").string(), csv);
   std::string md, scsv = "config,scenario";
   for (const std::string& k : sw.option_keys) scsv += "," + k;
   scsv += ",seeds";
-  for (const std::string& m : MetricNames()) scsv += "," + m + "_mean," + m + "_ci95";
+  for (const std::string& m : MetricNames()) scsv += "," + m + "," + m + "_lo95," + m + "_hi95";
   scsv += "\n";
-  AppendF(&md, "Sweep %s: %d of %zu cells. Mean over seeds +- half-width of the 95 %% confidence interval "
-               "(Student t); error metrics over the runs that converged.\n\n| config | scenario |",
+  AppendF(&md, "Sweep %s: %d of %zu cells. Each figure: estimate [95 %% interval]. Rates (converged, kidnaps "
+               "recovered) pool the seeds' trials, with a Wilson score interval; the other metrics are means over "
+               "seeds with a Student t interval, error metrics over the runs that converged.\n\n| config | scenario |",
           sw.name.c_str(), present, sw.cells.size());
   for (const std::string& k : sw.option_keys) md += " " + k + " |";
   md += " seeds | converged | convergence time (s) | position error mean (m) | orientation error mean (rad) |"
         " whole-run position error (m) | kidnaps recovered | recovery time (s) |\n|";
   for (size_t i = 0; i < sw.option_keys.size() + 10; ++i) md += "---|";
   md += "\n";
-  std::map<std::pair<int, std::string>, std::vector<std::pair<double, double>>> stats;
-  for (const auto& [key, rows] : groups) {
-    std::vector<std::pair<double, double>> s;
-    for (size_t m = 0; m < MetricNames().size(); ++m) {
-      std::vector<double> x;
-      for (const auto& r : rows)
-        if (!std::isnan(r[m])) x.push_back(r[m]);
-      double mean = NAN, half = NAN;
-      if (!x.empty()) {
-        mean = 0;
-        for (double v : x) mean += v / x.size();
-        if (x.size() > 1) {
-          double ss = 0;
-          for (double v : x) ss += (v - mean) * (v - mean);
-          half = T95(static_cast<int>(x.size()) - 1) * std::sqrt(ss / (x.size() - 1) / x.size());
-        }
-      }
-      s.emplace_back(mean, half);
-    }
+  std::map<std::pair<int, std::string>, std::vector<Interval>> stats;
+  for (const auto& [key, g] : groups) {
+    std::vector<Interval> s;
+    for (size_t m = 0; m < MetricNames().size(); ++m) s.push_back(GroupInterval(g, m));
     stats[key] = s;
-    const Cell& c = *first.at(key);
     AppendF(&scsv, "%d,%s", key.first, key.second.c_str());
     AppendF(&md, "| %d | %s |", key.first, key.second.c_str());
     for (const std::string& k : sw.option_keys) {
-      AppendF(&scsv, ",\"%s\"", OptionValue(c, k).c_str());
-      AppendF(&md, " %s |", OptionValue(c, k).c_str());
+      AppendF(&scsv, ",\"%s\"", OptionValue(*g.first, k).c_str());
+      AppendF(&md, " %s |", OptionValue(*g.first, k).c_str());
     }
-    AppendF(&scsv, ",%zu", rows.size());
-    AppendF(&md, " %zu |", rows.size());
-    for (const auto& [mean, half] : s) {
-      AppendF(&scsv, std::isnan(mean) ? ",nan" : ",%.6g", mean);
-      AppendF(&scsv, std::isnan(half) ? ",nan" : ",%.6g", half);
-    }
+    AppendF(&scsv, ",%zu", g.values.size());
+    AppendF(&md, " %zu |", g.values.size());
+    for (const Interval& i : s)
+      for (double x : {i.estimate, i.lo, i.hi}) AppendF(&scsv, std::isnan(x) ? ",nan" : ",%.6g", x);
     scsv += "\n";
-    auto cellf = [&](size_t m, const char* fmt) {
-      const auto& [mean, half] = s[m];
-      if (std::isnan(mean)) return std::string(" - |");
-      std::string out;
-      AppendF(&out, fmt, mean);
-      if (!std::isnan(half)) AppendF(&out, " +- %.3g", half);
-      return " " + out + " |";
+    auto cellf = [&](const char* metric, const char* fmt) {
+      std::string text = " ";  // appended, not concatenated: GCC 12's -Wrestrict false positive
+      text += FormatInterval(s[MetricIndex(metric)], fmt);
+      return text += " |";
     };
-    md += cellf(0, "%.2f") + cellf(1, "%.1f") + cellf(2, "%.3f") + cellf(5, "%.4f") + cellf(6, "%.3f") +
-          cellf(8, "%.2f") + cellf(9, "%.1f") + "\n";
+    md += cellf("converged", "%.2f") + cellf("convergence_time_s", "%.1f") + cellf("position_error_mean_m", "%.3f") +
+          cellf("orientation_error_mean_rad", "%.4f") + cellf("whole_run_position_error_mean_m", "%.3f") +
+          cellf("kidnaps_recovered", "%.2f") + cellf("kidnap_recovery_s", "%.1f") + "\n";
+  }
+  // Paired comparisons: every configuration against configuration 0 on the same scenario
+  // and seeds (the seeds fix the world, the walk and the sensor noise, so the pairs share
+  // everything but the options).
+  if (sw.cells.size() > 0 && groups.size() > 1) {
+    std::string paired;
+    for (const auto& [key, g] : groups) {
+      const auto base = groups.find({0, key.second});
+      if (key.first == 0 || base == groups.end()) continue;
+      AppendF(&paired, "| %d vs 0 | %s | ", key.first, key.second.c_str());
+      std::vector<size_t> mine, theirs;  // cells with the same seed
+      for (size_t i = 0; i < g.seeds.size(); ++i)
+        for (size_t k = 0; k < base->second.seeds.size(); ++k)
+          if (g.seeds[i] == base->second.seeds[k]) mine.push_back(i), theirs.push_back(k);
+      AppendF(&paired, "%zu |", mine.size());
+      for (const char* name : kPairedMetrics) {
+        const size_t m = MetricIndex(name);
+        std::vector<double> a, b;
+        for (size_t i = 0; i < mine.size(); ++i) {
+          a.push_back(g.values[mine[i]][m]);
+          b.push_back(base->second.values[theirs[i]][m]);
+        }
+        paired += PairedText(ComparePaired(a, b));
+      }
+      paired += "\n";
+    }
+    if (!paired.empty()) {
+      md += "\nPaired against configuration 0 (same scenario and seeds; pairs where both runs have the figure): mean "
+            "difference [95 % paired t interval], then the two-sided p of the paired t test / of the Wilcoxon "
+            "signed-rank test (exact).\n\n| configs | scenario | seeds | position error mean (m) | whole-run position "
+            "error (m) | convergence time (s) |\n|---|---|---|---|---|---|\n" +
+            paired;
+    }
   }
   WriteFileAtomically((dir / "summary.csv").string(), scsv);
   WriteFileAtomically((dir / "summary.md").string(), md);
-  // Plots: the metric's mean against a numeric option, one line per series value.
-  static const std::array<int, 3> kColours[] = {{220, 40, 40}, {0, 90, 200}, {30, 150, 60}, {200, 120, 0},
-                                                {120, 40, 160}, {0, 150, 150}};
+  // Plots: the metric's estimate and its interval against a numeric option, one line
+  // per series value.
   std::set<std::string> scenario_names;
   for (const auto& [key, st] : stats) scenario_names.insert(key.second);
   const bool several_scenarios = scenario_names.size() > 1;
   for (const Plot& p : sw.plots) {
-    const size_t m = static_cast<size_t>(std::find(MetricNames().begin(), MetricNames().end(), p.metric) -
-                                         MetricNames().begin());
+    const size_t m = MetricIndex(p.metric);
     std::map<std::string, Series> lines;
     for (const auto& [key, s] : stats) {
-      const Cell& c = *first.at(key);
+      const Cell& c = *groups.at(key).first;
       // Short labels: the key's last component, and the scenario only when there are several.
       const std::string short_key = p.series.substr(p.series.rfind('.') + 1);
       std::string label = p.series.empty() ? key.second : short_key + " = " + OptionValue(c, p.series);
@@ -373,21 +419,31 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
       char* end = nullptr;
       const std::string xv = OptionValue(c, p.x);
       const double x = std::strtod(xv.c_str(), &end);
-      if (end == xv.c_str() || std::isnan(s[m].first)) continue;
+      if (end == xv.c_str() || std::isnan(s[m].estimate)) continue;
       line.x.push_back(x);
-      line.y.push_back(s[m].first);
+      line.y.push_back(s[m].estimate);
+      line.lo.push_back(s[m].lo);
+      line.hi.push_back(s[m].hi);
     }
     std::vector<Series> series;
     for (auto& [label, line] : lines) {
       std::vector<size_t> order(line.x.size());
       for (size_t i = 0; i < order.size(); ++i) order[i] = i;
       std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return line.x[a] < line.x[b]; });
-      Series sorted{label, {}, {}, kColours[series.size() % 6]};
-      for (size_t i : order) sorted.x.push_back(line.x[i]), sorted.y.push_back(line.y[i]);
+      Series sorted;
+      sorted.label = label;
+      sorted.rgb = PaletteColour(series.size());
+      for (size_t i : order) {
+        sorted.x.push_back(line.x[i]), sorted.y.push_back(line.y[i]);
+        sorted.lo.push_back(line.lo[i]), sorted.hi.push_back(line.hi[i]);
+      }
       series.push_back(std::move(sorted));
     }
-    WriteLinePlotPng((dir / (p.metric + "_vs_" + p.x + ".png")).string(), series, sw.name + ": " + p.metric, p.x,
-                     p.metric);
+    const Metric& metric = Metrics()[m];
+    PlotAxes axes{p.x, p.metric + (metric.unit == "1" ? "" : " (" + metric.unit + ")")};
+    WriteLinePlotPng((dir / (p.metric + "_vs_" + p.x + ".png")).string(), series,
+                     sw.name + ": " + p.metric + (metric.rate ? " (Wilson 95 % interval)" : " (mean, t 95 % interval)"),
+                     axes);
   }
   return present;
 }
