@@ -8,6 +8,7 @@ add_library(semloc_harness
   harness/maps.cc
   harness/metrics.cc
   harness/options.cc
+  harness/progress.cc
   harness/reloc_eval.cc
   harness/reloc_replay.cc
   harness/reloc_scene.cc

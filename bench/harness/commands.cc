@@ -11,6 +11,8 @@
 #include "bench/harness/metrics.h"
 #include "bench/harness/options.h"
 #include "bench/harness/plot.h"
+#include "bench/harness/progress.h"
+#include "bench/harness/statistics.h"
 #include "core/dataset.h"
 #include "core/csv.h"
 #include "core/error.h"
@@ -44,7 +46,10 @@ int RunSimCommand(const SimArgs& args) {
   SensorFrame frame;
   long frames = 0, detections = 0, features = 0, imu = 0, odom = 0, scans = 0;
   Track truth{"ground truth", {}, {0, 90, 200}};
+  Progress progress("semloc sim", static_cast<long>(scenario.duration_s * simulator.frame_rate_hz()), "frames",
+                    args.quiet);
   while (simulator.Next(&frame)) {
+    progress.Advance();
     writer.Add(frame, simulator.truth());
     ++frames;
     imu += static_cast<long>(frame.imu.size());
@@ -62,6 +67,7 @@ int RunSimCommand(const SimArgs& args) {
     }
     truth.xy.push_back(simulator.truth().position.head<2>());
   }
+  progress.Finish();
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   writer.Write(out.path());
   WriteFloorPlanPng((fs::path(out.path()) / "floorplan.png").string(), scenario.world, {truth},
@@ -107,8 +113,9 @@ struct RunResult {
   std::vector<double> relocalizations;  // times the laser relocalizer re-seeded the filter
 };
 
+// progress: advanced frame by frame (sized here) when given.
 RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options, const std::string& dataset,
-                  bool strict = false) {
+                  bool strict = false, Progress* progress = nullptr) {
   RunResult r;
   const auto start = std::chrono::steady_clock::now();
   std::optional<sim::Simulator> simulator;
@@ -117,6 +124,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   if (dataset.empty()) {
     simulator.emplace(scenario);
     source = &*simulator;
+    if (progress) progress->SetTotal(static_cast<long>(scenario.duration_s * simulator->frame_rate_hz()));
     r.map = scenario.world;
     r.kidnaps = simulator->trajectory().kidnaps();
     r.scenario = scenario.name;
@@ -146,6 +154,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   SensorFrame frame;
   double pipeline_s = 0, obs = 0, keypoints = 0, correspondences = 0, inliers = 0;
   while (source->Next(&frame)) {
+    if (progress) progress->Advance();
     const auto t0 = std::chrono::steady_clock::now();
     r.estimates.push_back(pipeline.Process(frame));
     pipeline_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -364,13 +373,18 @@ int RunPipelineCommand(const RunArgs& args) {
   const sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
   const PipelineOptions options = ReadPipelineOptions(scenario);
   const ExpectSpec expect = ReadExpect(scenario);  // a bad bound is an error before the run, with or without --check
-  const RunResult r = RunOnce(scenario, options, args.dataset, args.strict);  // throws before anything is written
+  std::optional<Progress> progress;
+  progress.emplace("semloc run", 0, "frames", args.quiet);
+  const RunResult r = RunOnce(scenario, options, args.dataset, args.strict, &*progress);  // throws before anything is written
+  progress.reset();
   WriteRunOutputs(args.output_dir, r);
   if (!args.quiet) PrintSummary(r);
   if (!args.check) return 0;
   const int seeds = expect.seeds;
   std::vector<RunResult> runs = {r};
+  Progress seed_progress("semloc run --check", args.dataset.empty() ? seeds - 1 : 0, "more seeds", args.quiet);
   for (int k = 1; k < seeds && args.dataset.empty(); ++k) {
+    seed_progress.Advance();
     std::vector<std::string> o = args.overrides;
     o.push_back("seed=" + std::to_string(scenario.seed + k));
     const sim::Scenario sk = sim::LoadScenario(args.scenario, o);
@@ -387,6 +401,7 @@ int AblateFeaturePoints(const AblateArgs& args) {
   struct Row {
     std::vector<double> pm, ps, om, os, conv;
   } rows[2];
+  Progress progress("semloc ablate feature-points", 2L * args.seeds, "runs");
   for (int k = 0; k < args.seeds; ++k) {
     for (int with = 0; with < 2; ++with) {
       std::vector<std::string> o = args.overrides;
@@ -394,6 +409,7 @@ int AblateFeaturePoints(const AblateArgs& args) {
       o.push_back(std::string("localization.feature_points=") + (with ? "true" : "false"));
       const sim::Scenario s = sim::LoadScenario(args.scenario, o);
       const RunResult r = RunOnce(s, ReadPipelineOptions(s), "");
+      progress.Advance();
       rows[with].pm.push_back(r.eval.position.mean);
       rows[with].ps.push_back(r.eval.position.std);
       rows[with].om.push_back(r.eval.orientation.mean);
@@ -405,18 +421,29 @@ int AblateFeaturePoints(const AblateArgs& args) {
     }
   }
   auto mean = [](const std::vector<double>& v) { return Stats(v).mean; };
-  auto sd = [](const std::vector<double>& v) { return Stats(v).std; };
+  auto ci = [](const std::vector<double>& v, const char* format) { return FormatInterval(MeanInterval(v), format); };
   std::string t;
-  AppendF(&t, "Table I analog: %s, %d seeds (mean over seeds +- std across seeds); paper values in brackets\n\n",
+  AppendF(&t, "Table I analog: %s, %d seeds (mean over seeds [95 %% Student t interval]); paper values in brackets "
+              "after them\n\n",
           base.name.c_str(), args.seeds);
   AppendF(&t, "| Error | Without feature points | With feature points |\n|---|---|---|\n");
-  AppendF(&t, "| Mean (m) | %.3f +- %.3f [0.47] | %.3f +- %.3f [0.40] |\n", mean(rows[0].pm), sd(rows[0].pm),
-          mean(rows[1].pm), sd(rows[1].pm));
-  AppendF(&t, "| Std (m) | %.3f [0.19] | %.3f [0.16] |\n", mean(rows[0].ps), mean(rows[1].ps));
-  AppendF(&t, "| Mean (rad) | %.3f +- %.3f [0.20] | %.3f +- %.3f [0.09] |\n", mean(rows[0].om), sd(rows[0].om),
-          mean(rows[1].om), sd(rows[1].om));
-  AppendF(&t, "| Std (rad) | %.3f [0.19] | %.3f [0.06] |\n", mean(rows[0].os), mean(rows[1].os));
-  AppendF(&t, "| Convergence (s) | %.1f | %.1f |\n", mean(rows[0].conv), mean(rows[1].conv));
+  AppendF(&t, "| Mean (m) | %s (0.47) | %s (0.40) |\n", ci(rows[0].pm, "%.3f").c_str(), ci(rows[1].pm, "%.3f").c_str());
+  AppendF(&t, "| Std (m) | %.3f (0.19) | %.3f (0.16) |\n", mean(rows[0].ps), mean(rows[1].ps));
+  AppendF(&t, "| Mean (rad) | %s (0.20) | %s (0.09) |\n", ci(rows[0].om, "%.3f").c_str(), ci(rows[1].om, "%.3f").c_str());
+  AppendF(&t, "| Std (rad) | %.3f (0.19) | %.3f (0.06) |\n", mean(rows[0].os), mean(rows[1].os));
+  AppendF(&t, "| Convergence (s) | %s | %s |\n", ci(rows[0].conv, "%.1f").c_str(), ci(rows[1].conv, "%.1f").c_str());
+  // The same seeds ran both ways: paired differences.
+  t += "\nWith minus without, paired by seed: mean difference [95 % paired t interval]; two-sided p of the paired t "
+       "test / of the Wilcoxon signed-rank test (exact)\n\n| Error | Difference | p (t) | p (Wilcoxon) |\n|---|---|---|---|\n";
+  const std::pair<const char*, const std::vector<double>*> paired[][2] = {
+      {{"Mean (m)", &rows[1].pm}, {"", &rows[0].pm}},
+      {{"Mean (rad)", &rows[1].om}, {"", &rows[0].om}},
+      {{"Convergence (s)", &rows[1].conv}, {"", &rows[0].conv}}};
+  for (const auto& p : paired) {
+    const PairedComparison c = ComparePaired(*p[0].second, *p[1].second);
+    AppendF(&t, "| %s | %s | %.2g | %.2g |\n", p[0].first, FormatInterval(c.difference, "%+.4f").c_str(), c.t_p,
+            c.wilcoxon_p);
+  }
   std::fputs(t.c_str(), stdout);
   if (!args.output.empty()) WriteFileAtomically(args.output, t);
   return 0;
@@ -437,6 +464,7 @@ int AblateFeatures(const AblateArgs& args) {
   struct Row {
     std::vector<double> pm, om, conv, keypoints, corr, inlier_ratio, ms[4], frame_ms;
   } rows[3];
+  Progress progress("semloc ablate features", 3L * args.seeds, "runs");
   for (int k = 0; k < args.seeds; ++k) {
     for (int m = 0; m < 3; ++m) {
       std::vector<std::string> o = args.overrides;
@@ -446,6 +474,7 @@ int AblateFeatures(const AblateArgs& args) {
       o.push_back("localization.image_features.fused=false");
       const sim::Scenario s = sim::LoadScenario(args.scenario, o);
       const RunResult r = RunOnce(s, ReadPipelineOptions(s), "");
+      progress.Advance();
       Row& row = rows[m];
       row.pm.push_back(r.eval.position.mean);
       row.om.push_back(r.eval.orientation.mean);
@@ -465,20 +494,28 @@ int AblateFeatures(const AblateArgs& args) {
     }
   }
   auto mean = [](const std::vector<double>& v) { return Stats(v).mean; };
-  auto sd = [](const std::vector<double>& v) { return Stats(v).std; };
+  auto ci = [](const std::vector<double>& v, const char* format) { return FormatInterval(MeanInterval(v), format); };
   std::string t;
-  AppendF(&t, "Feature front ends: %s, %d seed(s), images %dx%d (mean over seeds +- std across seeds; times are "
-              "means per camera frame, one run at a time)\n\n",
+  AppendF(&t, "Feature front ends: %s, %d seed(s), images %dx%d (mean over seeds [95 %% Student t interval]; times "
+              "are means per camera frame, one run at a time)\n\n",
           base.name.c_str(), args.seeds, base.sensors.images.width, base.sensors.images.height);
   AppendF(&t, "| Features | Position (m) | Orientation (rad) | Convergence (s) | Keypoints | Matches | Inlier ratio |"
               " Detect (ms) | Describe (ms) | Match (ms) | RANSAC (ms) | Pipeline (ms/frame) |\n");
   AppendF(&t, "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (int m = 0; m < 3; ++m) {
     const Row& row = rows[m];
-    AppendF(&t, "| %s | %.3f +- %.3f | %.4f +- %.4f | %.1f | %.0f | %.0f | %.3f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
-            methods[m], mean(row.pm), sd(row.pm), mean(row.om), sd(row.om), mean(row.conv), mean(row.keypoints),
+    AppendF(&t, "| %s | %s | %s | %.1f | %.0f | %.0f | %.3f | %.2f | %.2f | %.2f | %.2f | %.1f |\n", methods[m],
+            ci(row.pm, "%.3f").c_str(), ci(row.om, "%.4f").c_str(), mean(row.conv), mean(row.keypoints),
             mean(row.corr), mean(row.inlier_ratio), mean(row.ms[0]), mean(row.ms[1]), mean(row.ms[2]),
             mean(row.ms[3]), mean(row.frame_ms));
+  }
+  t += "\nAgainst synthetic feature points, paired by seed: mean difference of the position error (m) [95 % paired t "
+       "interval]; two-sided p of the paired t test / of the Wilcoxon signed-rank test (exact)\n\n"
+       "| Features | Position difference (m) | p (t) | p (Wilcoxon) |\n|---|---|---|---|\n";
+  for (int m = 0; m < 2; ++m) {
+    const PairedComparison c = ComparePaired(rows[m].pm, rows[2].pm);
+    AppendF(&t, "| %s | %s | %.2g | %.2g |\n", methods[m], FormatInterval(c.difference, "%+.4f").c_str(), c.t_p,
+            c.wilcoxon_p);
   }
   std::fputs(t.c_str(), stdout);
   if (!args.output.empty()) WriteFileAtomically(args.output, t);

@@ -4,6 +4,7 @@
 
 #include "bench/harness/plot.h"
 #include "core/csv.h"
+#include "bench/harness/progress.h"
 #include "bench/harness/reloc.h"
 #include "bench/harness/reloc_scene.h"
 #include "bench/harness/reloc_table.h"
@@ -38,6 +39,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
   CnnStats cnn;
   const MethodSettings settings{a.particles, a.initial_particles, a.seed_radius_m,
                                 a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
+  Progress progress("semloc reloc eval", static_cast<long>(scenes.size()) * a.sites * a.trials, "trials");
   for (size_t si = 0; si < scenes.size(); ++si) {
     const Scene& sc = *scenes[si];
     const double rate = sc.scenario.sensors.laser.rate_hz;
@@ -58,6 +60,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
           success[m][k] += r.success;
           if (r.success) converged[m].push_back(r.converged_s);
           CountFailure(r, &failed[m]);
+          if (m == kMethods - 1) progress.Advance();
           if (a.verbose && !r.success) {
             std::fprintf(stderr, "    %s trial %d, %s: truth (%.2f, %.2f, %.2f), ",
                          SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), j, kMethodNames[m],

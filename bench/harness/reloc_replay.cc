@@ -5,7 +5,9 @@
 
 #include "bench/harness/plot.h"
 #include "core/csv.h"
+#include "bench/harness/progress.h"
 #include "bench/harness/reloc.h"
+#include "bench/harness/statistics.h"
 #include "bench/harness/reloc_scene.h"
 #include "bench/harness/reloc_table.h"
 #include "bench/harness/reloc_trial.h"
@@ -60,6 +62,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
   std::vector<int> success(kMethods, 0);
   std::vector<std::vector<double>> converged(kMethods);
   std::vector<std::array<int, 3>> failed(kMethods, {0, 0, 0});
+  Progress progress("semloc reloc replay", a.kidnaps, "kidnaps");
   for (int j = 0; j < a.kidnaps; ++j) {
     const size_t start = a.kidnaps == 1 ? 0 : static_cast<size_t>(j) * (n - a.scans) / (a.kidnaps - 1);
     const std::vector<LaserScan> s(scans.begin() + start, scans.begin() + start + a.scans);
@@ -72,14 +75,16 @@ int RunRelocReplay(const RelocReplayArgs& a) {
       if (r.success) converged[m].push_back(r.converged_s);
       CountFailure(r, &failed[m]);
     }
-    std::fprintf(stderr, "\r  kidnap %d/%d at scan %zu", j + 1, a.kidnaps, start);
+    progress.Advance();
   }
-  std::fprintf(stderr, "\n");
-  AppendF(&t, "| Method | Success | mean time to converge (s) |\n|---|---|---|\n");
+  progress.Finish();
+  AppendF(&t, "| Method | Success (%%, Wilson 95 %% interval) | mean time to converge (s) |\n|---|---|---|\n");
   for (int m = 0; m < kMethods; ++m) {
     double mean = 0;
     for (double c : converged[m]) mean += c / converged[m].size();
-    AppendF(&t, "| %s | %d/%d |", kMethodNames[m], success[m], a.kidnaps);
+    const Interval share = WilsonInterval(success[m], a.kidnaps);
+    AppendF(&t, "| %s | %d/%d (%s) |", kMethodNames[m], success[m], a.kidnaps,
+            FormatInterval({100 * share.estimate, 100 * share.lo, 100 * share.hi, share.n}, "%.1f").c_str());
     AppendF(&t, converged[m].empty() ? " - |\n" : " %.1f |\n", mean);
   }
   t += "\n";

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "bench/harness/plot.h"
+#include "bench/harness/statistics.h"
 #include "core/csv.h"
 
 namespace semloc::harness {
@@ -64,7 +65,7 @@ void AppendCnnSummary(std::string* t, CnnStats* c, int threads, const MethodSett
 void AppendSceneTable(std::string* t, int scene_index, const std::vector<std::vector<int>>& success,
                       const std::vector<std::vector<double>>& converged, int sites, int trials) {
   const char* paper[2][2] = {{"2/140", "139/140"}, {"6/160", "158/160"}};
-  AppendF(t, "| Method | Success | paper (env. %s) |", scene_index == 0 ? "I" : "II");
+  AppendF(t, "| Method | Success (%%, Wilson 95 %% interval) | paper (env. %s) |", scene_index == 0 ? "I" : "II");
   for (int k = 0; k < sites; ++k) AppendF(t, " %s |", SiteName(k, scene_index).c_str());
   AppendF(t, " mean time to converge (s) |\n|---|---|---|");
   for (int k = 0; k < sites; ++k) *t += "---|";
@@ -73,7 +74,9 @@ void AppendSceneTable(std::string* t, int scene_index, const std::vector<std::ve
     int total = 0;
     for (int v : success[m]) total += v;
     const char* ref = m == kAugmented || m == kOracle || scene_index > 1 ? "-" : paper[scene_index][m == kReloNet ? 1 : 0];
-    AppendF(t, "| %s | %d/%zu | %s |", kMethodNames[m], total, static_cast<size_t>(sites) * trials, ref);
+    const Interval rate = WilsonInterval(total, static_cast<long>(sites) * trials);
+    AppendF(t, "| %s | %d/%ld (%s) | %s |", kMethodNames[m], total, rate.n,
+            FormatInterval({100 * rate.estimate, 100 * rate.lo, 100 * rate.hi, rate.n}, "%.1f").c_str(), ref);
     for (int v : success[m]) AppendF(t, " %d/%d |", v, trials);
     double mean = 0;
     for (double c : converged[m]) mean += c / converged[m].size();

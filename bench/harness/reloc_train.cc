@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "bench/harness/plot.h"
+#include "bench/harness/progress.h"
 #include "core/csv.h"
 #include "bench/harness/reloc.h"
 #include "bench/harness/reloc_scene.h"
@@ -48,15 +49,6 @@ std::vector<RelocSample> MakeSamples(const Scene& s, int scene_index, int count,
   return out;
 }
 
-void ProgressBar(int epoch, int epochs, int batch, int batches, double loss) {
-  constexpr int kWidth = 30;
-  const double done = (epoch - 1 + static_cast<double>(batch) / batches) / epochs;
-  const int filled = static_cast<int>(done * kWidth);
-  std::fprintf(stderr, "\r  epoch %2d/%d [%s%s] %3.0f%%  loss %.4f", epoch, epochs, std::string(filled, '#').c_str(),
-               std::string(kWidth - filled, '.').c_str(), 100 * done, loss);
-  if (batch == batches) std::fprintf(stderr, "\n");
-}
-
 struct Trained {
   RelocationNet net;
   std::vector<RelocEpoch> history;
@@ -93,10 +85,18 @@ Trained TrainOn(const std::vector<std::unique_ptr<Scene>>& scenes, const LaserIm
       for (int k = 0; k < fresh; ++k) (*set)[i * samples + static_cast<size_t>(slot) * fresh + k] = std::move(f[k]);
     }
   };
+  std::optional<Progress> progress;
+  int batches_done = 0;
   r.history = r.net.Train(
       std::move(train), validation, options,
       [&](int epoch, int batch, int batches, double loss) {
-        if (!quiet) ProgressBar(epoch, options.epochs, batch, batches, loss);
+        if (!progress) progress.emplace("semloc reloc train", static_cast<long>(batches) * options.epochs, "batches", quiet);
+        char note[48];
+        std::snprintf(note, sizeof note, "epoch %d/%d, loss %.4f", epoch, options.epochs, loss);
+        progress->SetNote(note);
+        const int now = (epoch - 1) * batches + batch;  // the callback's epoch and batch are 1-based
+        progress->Advance(now - batches_done);
+        batches_done = now;
       },
       fresh > 0 ? std::function<void(int, std::vector<RelocSample>*)>(renew)
                 : std::function<void(int, std::vector<RelocSample>*)>());
@@ -159,6 +159,7 @@ int RunRelocChannels(const RelocChannelsArgs& a) {
               "%d threads; error of the CNN alone on the test set.\n\n",
           a.samples_per_scene, a.test_samples_per_scene, a.epochs, a.threads);
   t += kChannelsHeader;
+  Progress progress("semloc reloc channels", static_cast<long>(a.channels.size()), "models");
   for (int channels : a.channels) {
     if (!ValidLaserImageChannels(channels)) throw InputError("<command line>", 0, "--channels: 3, 6, 12 or 18");
     const LaserImageOptions image{channels, 32, 0.5, a.canonical};  // the reloc train defaults
@@ -185,6 +186,7 @@ int RunRelocChannels(const RelocChannelsArgs& a) {
     AppendF(&t, "| %d-channel | %zu | %.0f | %zu | %d | %.3f | %.3f | %.1f %% |\n", channels, scenes.size(), train_s,
             scenes.size() * a.samples_per_scene, n, pos / n, rot / n, 100.0 * right / n);
     std::fprintf(stderr, "  %d channels: %.0f s, mean position error %.3f m\n", channels, train_s, pos / n);
+    progress.Advance();
   }
   t += kChannelsSeedFigures;
   PrintAndWrite(t, a.output);

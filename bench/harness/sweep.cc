@@ -18,6 +18,7 @@
 
 #include "bench/harness/commands.h"
 #include "bench/harness/plot.h"
+#include "bench/harness/progress.h"
 #include "bench/harness/statistics.h"
 #include "core/csv.h"
 #include "core/error.h"
@@ -500,7 +501,7 @@ int RunSweep(const SweepArgs& a) {
                  mine - static_cast<int>(todo.size()), jobs);
   }
   std::atomic<size_t> next{0};
-  std::atomic<int> done{0};
+  Progress progress("semloc sweep " + sw.name, static_cast<long>(todo.size()), "cells", a.quiet);
   std::mutex mutex;
   std::string error;
   auto worker = [&] {
@@ -517,20 +518,13 @@ int RunSweep(const SweepArgs& a) {
         if (error.empty()) error = "cell " + CellName(c.index) + ": " + e.what();
         next = todo.size();
       }
-      const int d = ++done;
-      if (!a.quiet) {
-        std::lock_guard<std::mutex> lock(mutex);
-        constexpr int kWidth = 30;
-        const int filled = static_cast<int>(kWidth * d / std::max<size_t>(1, todo.size()));
-        std::fprintf(stderr, "\r  [%s%s] %d/%zu cells", std::string(filled, '#').c_str(),
-                     std::string(kWidth - filled, '.').c_str(), d, todo.size());
-      }
+      progress.Advance();
     }
   };
   std::vector<std::thread> threads;
   for (int t = 0; t < std::min<int>(jobs, static_cast<int>(todo.size())); ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
-  if (!a.quiet && !todo.empty()) std::fprintf(stderr, "\n");
+  progress.Finish();
   if (!error.empty()) throw InputError(a.sweep, 0, error);
   const int present = Summarize(dir, sw);
   if (!a.quiet) {

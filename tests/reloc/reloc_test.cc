@@ -294,7 +294,7 @@ void ExpectFailuresAddUp(const std::string& table, int trials) {
   ASSERT_NE(table.find("Failed trials by what the scans say"), std::string::npos) << table;
   std::istringstream lines(table);
   std::map<std::string, int> successes, failed, classes;
-  const std::regex success_row(R"(\| ([^|]+) \| (\d+)/)" + std::to_string(trials) + R"( \|.*)");
+  const std::regex success_row(R"(\| ([^|]+) \| (\d+)/)" + std::to_string(trials) + R"( \(.*)");
   const std::regex failure_row(R"(\| ([^|]+) \| (\d+) \| (\d+) \| (\d+) \| (\d+) \|)");
   for (std::string line; std::getline(lines, line);) {
     std::smatch m;
@@ -342,7 +342,7 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   std::ifstream in(eval.output);
   const std::string table((std::istreambuf_iterator<char>(in)), {});
   // Seeded around the true pose, the filter must lock on at every site.
-  EXPECT_NE(table.find("| True pose as the seed + particle filter (upper bound) | 4/4 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| True pose as the seed + particle filter (upper bound) | 4/4 (100.0 [51.0, 100.0]) |"), std::string::npos) << table;
   EXPECT_NE(table.find("| A_1 | B_1 |"), std::string::npos);
   ExpectFailuresAddUp(table, 4);
   // Several CNN queries: the filter starts at the last; more than the trial holds is an error.
@@ -374,7 +374,7 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   {
     std::ifstream r(replay.output);
     const std::string t((std::istreambuf_iterator<char>(r)), {});
-    EXPECT_NE(t.find("| True pose as the seed + particle filter (upper bound) | 3/3 |"), std::string::npos) << t;
+    EXPECT_NE(t.find("| True pose as the seed + particle filter (upper bound) | 3/3 (100.0 [43.9, 100.0]) |"), std::string::npos) << t;
     ExpectFailuresAddUp(t, 3);
   }
   replay.scene = "corridor_symmetric";
