@@ -17,12 +17,13 @@ add_library(semloc_harness
   harness/reloc_trial.cc
   harness/statistics.cc
   harness/sweep.cc
+  harness/video.cc
 )
 semloc_public_folder(semloc_harness bench)
 semloc_warnings(semloc_harness)
 target_link_libraries(semloc_harness
   PUBLIC semloc_sim semloc_localization
-  PRIVATE semloc_reloc semloc_rosbag ${OpenCV_LIBS} nlohmann_json::nlohmann_json Boost::headers)
+  PRIVATE semloc_reloc semloc_rosbag ${OpenCV_LIBS} nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB)
 target_compile_definitions(semloc_harness PRIVATE SEMLOC_VERSION="${PROJECT_VERSION}")
 
 add_executable(semloc semloc_main.cc)

@@ -56,6 +56,13 @@ int main(int argc, char** argv) {
   AddSet(run_cmd, &run.overrides, "override a scenario key");
   run_cmd->add_option("--dataset", run.dataset, "replay this recorded dataset instead of simulating");
   run_cmd->add_flag("--check", run.check, "check the scenario's expect: bounds (exit 3 when one fails)");
+  run_cmd->add_flag("--video", run.video, "write video.mp4: the cloud, estimate, truth, rays, camera frame, error");
+  run_cmd->add_flag("--dump-particles", run.dump_particles, "write particles.bin for semloc video");
+  run_cmd->add_option("--video-particles", run.video_options.particles, "particles kept per recorded frame")
+      ->capture_default_str();
+  run_cmd->add_option("--video-fps", run.video_options.fps, "video frames per second")->capture_default_str();
+  run_cmd->add_option("--video-duration", run.video_options.duration_s, "the video's length in s (0: real time)")
+      ->capture_default_str();
   run_cmd->add_flag("-q,--quiet", run.quiet, "print no summary");
   run_cmd->add_flag("--strict", run.strict,
                     "with --dataset: a damaged sample is an error naming file and line (default: skipped and counted)");
@@ -227,6 +234,16 @@ int main(int argc, char** argv) {
   merge_cmd->add_option("-o,--output", merge.output, "merged output directory")->required();
   merge_cmd->add_flag("-q,--quiet", merge.quiet, "print nothing on success");
 
+  semloc::harness::VideoArgs video;
+  CLI::App* video_cmd = app.add_subcommand("video", "render a run's particles.bin (semloc run --dump-particles) as MP4");
+  video_cmd->add_option("run_dir", video.run_dir, "the run's output directory")->required();
+  video_cmd->add_option("-o,--output", video.output, "the MP4 (default RUN_DIR/video.mp4)");
+  video_cmd->add_option("--fps", video.options.fps, "video frames per second")->capture_default_str();
+  video_cmd->add_option("--duration", video.options.duration_s, "the video's length in s (0: real time)")
+      ->capture_default_str();
+  video_cmd->add_option("--still", video.options.still_s, "write one frame, at this run time (s), as PNG to -o instead");
+  video_cmd->add_flag("-q,--quiet", video.quiet, "print nothing on success");
+
   std::string bench_json, bench_out;
   CLI::App* bench_cmd = app.add_subcommand("bench-plot", "plot micro-benchmark JSON: cost against particles, observations, map size");
   bench_cmd->add_option("json", bench_json, "semloc_micro_benchmarks --benchmark_out=FILE --benchmark_out_format=json")->required();
@@ -253,6 +270,7 @@ int main(int argc, char** argv) {
     if (eval_cmd->parsed()) return semloc::harness::RunRelocEval(eval);
     if (channels_cmd->parsed()) return semloc::harness::RunRelocChannels(channels);
     if (replay_cmd->parsed()) return semloc::harness::RunRelocReplay(replay);
+    if (video_cmd->parsed()) return semloc::harness::RunVideoCommand(video);
     if (bench_cmd->parsed()) return semloc::harness::RunBenchPlot(bench_json, bench_out);
     if (merge_cmd->parsed()) return semloc::harness::RunSweepMerge(merge);
     if (sweep_cmd->parsed()) {

@@ -160,6 +160,20 @@ FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
   return est;
 }
 
+std::vector<std::array<float, 3>> Pipeline::SampleParticles(int max_count) const {
+  std::vector<std::array<float, 3>> out;
+  const std::vector<double>* xs = nullptr;
+  const std::vector<double>* ys = nullptr;
+  const std::vector<double>* ws = nullptr;
+  if (laser_mcl_) xs = &laser_mcl_->x(), ys = &laser_mcl_->y(), ws = &laser_mcl_->weights();
+  else if (mcl_) xs = &mcl_->x(), ys = &mcl_->y(), ws = &mcl_->weights();
+  if (!xs || xs->empty() || max_count < 1) return out;
+  const size_t n = xs->size(), stride = (n + static_cast<size_t>(max_count) - 1) / static_cast<size_t>(max_count);
+  for (size_t i = 0; i < n; i += stride)
+    out.push_back({static_cast<float>((*xs)[i]), static_cast<float>((*ys)[i]), static_cast<float>((*ws)[i])});
+  return out;
+}
+
 FrameEstimate Pipeline::Process(const SensorFrame& frame) {
   if (laser_mcl_) return ProcessLaser(frame);
   FrameEstimate est;
@@ -205,6 +219,7 @@ FrameEstimate Pipeline::Process(const SensorFrame& frame) {
       ScopedStageTimer timer(&times_, "mcl_update");
       mcl_->Update(z);
     }
+    est.bearings = std::move(z);
     {
       ScopedStageTimer timer(&times_, "mcl_resample");
       mcl_->ResampleIfNeeded();

@@ -10,6 +10,7 @@
 // laser's height) with wheel odometry.
 #pragma once
 
+#include <array>
 #include <deque>
 #include <functional>
 #include <memory>
@@ -66,6 +67,7 @@ struct FrameEstimate {
   int correspondences = 0;  // feature pairs into RANSAC
   int inliers = 0;
   bool relocalized = false;  // laser method: particles re-seeded around a relocalizer guess
+  std::vector<BearingObservation> bearings;  // kSemantic: what MCL weighed this frame
 };
 
 class Pipeline {
@@ -76,6 +78,9 @@ class Pipeline {
   FrameEstimate Process(const SensorFrame& frame);
   LocalizationMethod method() const { return options_.method; }
   const StageTimes& times() const { return times_; }
+  // The active filter's particles as (x, y, weight): every k-th of them, k the smallest
+  // stride that keeps at most max_count; empty before the first frame.
+  std::vector<std::array<float, 3>> SampleParticles(int max_count) const;
   // kLaser: the filter (nullptr for kSemantic).
   const LaserMcl* laser_filter() const { return laser_mcl_.get(); }
   // kLaser with a relocalizer: the round of queries finished last.

@@ -44,7 +44,7 @@ semloc_test(reloc LIBRARIES semloc_harness semloc_reloc nlohmann_json::nlohmann_
   reloc/reloc_test.cc
   reloc/trial_test.cc)
 # The harness's commands run the semloc binary itself.
-semloc_test(bench LIBRARIES semloc_harness semloc_rosbag ZLIB::ZLIB nlohmann_json::nlohmann_json SOURCES
+semloc_test(bench LIBRARIES semloc_harness semloc_rosbag ZLIB::ZLIB nlohmann_json::nlohmann_json ${OpenCV_LIBS} SOURCES
   bench/carmen_test.cc
   bench/dataset_test.cc
   bench/image_features_test.cc
@@ -56,7 +56,8 @@ semloc_test(bench LIBRARIES semloc_harness semloc_rosbag ZLIB::ZLIB nlohmann_jso
   bench/rosbag_test.cc
   bench/cli_test.cc
   bench/statistics_test.cc
-  bench/sweep_test.cc)
+  bench/sweep_test.cc
+  bench/video_test.cc)
 add_dependencies(semloc_bench_tests semloc)
 add_dependencies(semloc_reloc_tests semloc)
 

@@ -2,7 +2,10 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdlib>
 
 #include <filesystem>
 #include <fstream>
@@ -36,6 +39,17 @@ inline std::string Slurp(const std::filesystem::path& p) {
   ss << in.rdbuf();
   return ss.str();
 }
+
+#ifdef SEMLOC_BINARY
+// Runs the semloc binary with `args`; its exit status, stdout and stderr into *out
+// (through dir/stdout.txt).
+inline int Semloc(const std::string& args, const std::filesystem::path& dir, std::string* out) {
+  const std::string cmd = std::string(SEMLOC_BINARY) + " " + args + " > " + (dir / "stdout.txt").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  *out = Slurp(dir / "stdout.txt");
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+#endif
 
 // A 10 x 8 m room with one of each class; camera, features, IMU, odometry and laser.
 inline std::string RoomScenarioYaml() {

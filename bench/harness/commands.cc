@@ -111,11 +111,39 @@ struct RunResult {
   std::string features;  // "none" (raw boxes), "synthetic", "akaze", "orb"; "laser" (laser MCL)
   double keypoints_per_frame = 0, correspondences_per_frame = 0, inlier_ratio = 0;
   std::vector<double> relocalizations;  // times the laser relocalizer re-seeded the filter
+  std::optional<VideoRecorder> video;    // when a video or a particle dump was asked for
 };
 
-// progress: advanced frame by frame (sized here) when given.
+// What the video shows of a frame: the filter's state after it, and what it weighed.
+VideoFrameData VideoFrameOf(const SensorFrame& frame, const FrameEstimate& e, const GroundTruthPose& truth,
+                            const Pipeline& pipeline, int particles) {
+  VideoFrameData v;
+  v.t = e.t;
+  v.truth = {truth.position.x(), truth.position.y(), truth.yaw};
+  v.estimate = {e.pose.x, e.pose.y, e.pose.theta};
+  v.covariance = e.pose.covariance.topLeftCorner<2, 2>();
+  v.localized = e.pose.localized;
+  v.error_m = std::hypot(e.pose.x - truth.position.x(), e.pose.y - truth.position.y());
+  v.mode_mass = e.pose.mode_mass;
+  v.particles = pipeline.SampleParticles(particles);
+  for (const BearingObservation& b : e.bearings) v.bearings.emplace_back(b.class_name, static_cast<float>(b.bearing_rad));
+  if (frame.scan && pipeline.method() == LocalizationMethod::kLaser) {
+    const LaserScan& s = *frame.scan;
+    for (size_t i = 0; i < s.ranges.size(); ++i) {
+      const double r = s.ranges[i];
+      if (!std::isfinite(r) || r < s.range_min || r >= s.range_max) continue;
+      const double a = s.mount_yaw + s.angle_min + static_cast<double>(i) * s.angle_increment;
+      v.scan.emplace_back(static_cast<float>(s.mount_x + r * std::cos(a)), static_cast<float>(s.mount_y + r * std::sin(a)));
+    }
+  }
+  if (frame.camera) v.camera = &*frame.camera;
+  return v;
+}
+
+// progress: advanced frame by frame (sized here) when given; video: record the frames
+// for a video or a particle dump.
 RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options, const std::string& dataset,
-                  bool strict = false, Progress* progress = nullptr) {
+                  bool strict = false, Progress* progress = nullptr, const VideoOptions* video = nullptr) {
   RunResult r;
   const auto start = std::chrono::steady_clock::now();
   std::optional<sim::Simulator> simulator;
@@ -148,6 +176,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     r.seed = reader->meta().seed;
   }
   Pipeline pipeline(r.map, options);
+  if (video) r.video.emplace(r.map, *video, r.scenario);
   r.features = options.method == LocalizationMethod::kLaser ? "laser"
                : options.feature_points                       ? FeatureMethodName(options.features)
                                                               : "none";
@@ -165,6 +194,9 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     inliers += e.inliers;
     if (e.relocalized) r.relocalizations.push_back(e.t);
     if (simulator) r.truth.push_back(simulator->truth());
+    if (r.video && r.estimates.size() <= r.truth.size()) {
+      r.video->Add(VideoFrameOf(frame, e, r.truth[r.estimates.size() - 1], pipeline, video->particles));
+    }
   }
   if (reader) {
     for (const auto& [k, v] : reader->glitches().skipped) r.glitch_list.emplace_back(k, v);
@@ -251,9 +283,17 @@ nlohmann::json MetricsJson(const RunResult& r) {
   return j;
 }
 
-void WriteRunOutputs(const std::string& dir, const RunResult& r) {
+void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* args = nullptr) {
   StagedDirectory out(dir);  // a run's outputs appear together or not at all
   const fs::path d(out.path());
+  if (args && args->dump_particles) r.video->WriteDump((d / "particles.bin").string());
+  if (args && args->video) {
+    const double s = r.video->Render((d / "video.mp4").string(), args->video_options);
+    if (!args->quiet) {
+      std::printf("semloc run: video.mp4, %ld recorded frames encoded in %.1f s (%.2f x the run's %.1f s)\n",
+                  r.video->frames(), s, s / std::max(r.duration_s, 1e-9), r.duration_s);
+    }
+  }
   std::string est_tum, truth_tum, errors = "t,position_error_m,orientation_error_rad,observations,spread_m,localized\n";
   // estimate.tum's companion: the estimate's covariance (its mode's particles), frame by frame.
   std::string covariance = "t,xx_m2,xy_m2,xtheta_m_rad,yy_m2,ytheta_m_rad,thetatheta_rad2,mode_mass\n";
@@ -369,19 +409,33 @@ void RunScenarioInto(const std::string& scenario_file, const std::vector<std::st
   WriteRunOutputs(dir, RunOnce(scenario, ReadPipelineOptions(scenario), ""));
 }
 
+int RunVideoCommand(const VideoArgs& args) {
+  const std::string dump = (fs::path(args.run_dir) / "particles.bin").string();
+  const VideoRecorder rec = ReadVideoDump(dump);
+  if (args.options.still_s >= 0 && args.output.empty()) throw InputError("<command line>", 0, "--still: name the PNG with -o");
+  const std::string out = args.output.empty() ? (fs::path(args.run_dir) / "video.mp4").string() : args.output;
+  const double s = rec.Render(out, args.options);
+  if (!args.quiet) std::printf("semloc video: %ld recorded frames -> %s in %.1f s\n", rec.frames(), out.c_str(), s);
+  return 0;
+}
+
 int RunPipelineCommand(const RunArgs& args) {
   const sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
   const PipelineOptions options = ReadPipelineOptions(scenario);
   const ExpectSpec expect = ReadExpect(scenario);  // a bad bound is an error before the run, with or without --check
   std::optional<Progress> progress;
   progress.emplace("semloc run", 0, "frames", args.quiet);
-  const RunResult r = RunOnce(scenario, options, args.dataset, args.strict, &*progress);  // throws before anything is written
+  const bool record = args.video || args.dump_particles;
+  RunResult r = RunOnce(scenario, options, args.dataset, args.strict, &*progress,
+                        record ? &args.video_options : nullptr);  // throws before anything is written
   progress.reset();
-  WriteRunOutputs(args.output_dir, r);
+  WriteRunOutputs(args.output_dir, r, &args);
   if (!args.quiet) PrintSummary(r);
   if (!args.check) return 0;
   const int seeds = expect.seeds;
-  std::vector<RunResult> runs = {r};
+  r.video.reset();
+  std::vector<RunResult> runs;
+  runs.push_back(std::move(r));
   Progress seed_progress("semloc run --check", args.dataset.empty() ? seeds - 1 : 0, "more seeds", args.quiet);
   for (int k = 1; k < seeds && args.dataset.empty(); ++k) {
     seed_progress.Advance();

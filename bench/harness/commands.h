@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/harness/video.h"
+
 namespace semloc::harness {
 
 struct SimArgs {
@@ -25,8 +27,20 @@ struct RunArgs {
   bool check = false;   // compare against the scenario's expect: block over expect.seeds seeds
   bool quiet = false;
   bool strict = false;  // with dataset: a damaged sample is an error (ReadOptions::strict)
+  bool video = false;           // write video.mp4 (bench/harness/video.h)
+  bool dump_particles = false;  // write particles.bin, for `semloc video` later
+  VideoOptions video_options{};
 };
 int RunPipelineCommand(const RunArgs& args);
+
+// `semloc video RUN_DIR`: RUN_DIR/particles.bin rendered into `output` (RUN_DIR/video.mp4
+// when empty).
+struct VideoArgs {
+  std::string run_dir, output;
+  VideoOptions options;
+  bool quiet = false;
+};
+int RunVideoCommand(const VideoArgs& args);
 
 // One live run of a scenario file with --set overrides; every output of `semloc run`
 // (metrics.json, trajectories, plots) written into dir. Sweeps run their cells with it.

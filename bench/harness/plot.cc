@@ -12,6 +12,8 @@ namespace semloc::harness {
 namespace {
 cv::Scalar Bgr(const std::array<int, 3>& rgb) { return cv::Scalar(rgb[2], rgb[1], rgb[0]); }
 
+}  // namespace
+
 cv::Scalar ClassColour(const std::string& c) {
   if (c == "door") return cv::Scalar(30, 105, 210);
   if (c == "window") return cv::Scalar(230, 180, 60);
@@ -23,15 +25,15 @@ cv::Scalar ClassColour(const std::string& c) {
   return cv::Scalar(60 + h % 150, 60 + (h >> 8) % 150, 60 + (h >> 16) % 150);
 }
 
-}  // namespace
-
 void WriteImagePng(const std::string& path, const cv::Mat& image) {
   std::vector<uchar> buffer;
   if (!cv::imencode(".png", image, buffer)) throw InputError(path, 0, "PNG encoding failed");
   WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(buffer.data()), buffer.size()));
 }
 
-void WriteDetectionsPng(const std::string& path, const CameraFrame& frame) {
+void WriteDetectionsPng(const std::string& path, const CameraFrame& frame) { WriteImagePng(path, DrawDetections(frame)); }
+
+cv::Mat DrawDetections(const CameraFrame& frame) {
   cv::Mat img = frame.image.clone();
   const double sx = static_cast<double>(img.cols) / frame.camera.width;
   const double sy = static_cast<double>(img.rows) / frame.camera.height;
@@ -49,7 +51,24 @@ void WriteDetectionsPng(const std::string& path, const CameraFrame& frame) {
                   cv::FONT_HERSHEY_SIMPLEX, 0.4, colour, 1, cv::LINE_AA);
     }
   }
-  WriteImagePng(path, img);
+  return img;
+}
+
+void DrawFloorPlan(cv::Mat* img, const FloorPlan& plan, const std::function<cv::Point(const Eigen::Vector2d&)>& px,
+                   int wall_thickness) {
+  for (const MapObject& o : plan.objects) {
+    const double c = std::cos(o.yaw), s = std::sin(o.yaw);
+    std::vector<cv::Point> poly;
+    for (int i = 0; i < 4; ++i) {
+      const double lx = (i == 0 || i == 3 ? -0.5 : 0.5) * o.size.x();
+      const double ly = (i < 2 ? -0.5 : 0.5) * std::max(o.size.y(), 0.08);
+      poly.push_back(px({o.x + c * lx - s * ly, o.y + s * lx + c * ly}));
+    }
+    cv::fillConvexPoly(*img, poly, ClassColour(o.class_name), cv::LINE_AA);
+  }
+  for (const Wall& w : plan.walls)
+    for (size_t i = 0; i + 1 < w.points.size(); ++i)
+      cv::line(*img, px(w.points[i]), px(w.points[i + 1]), cv::Scalar(0, 0, 0), wall_thickness, cv::LINE_AA);
 }
 
 void WriteFloorPlanPng(const std::string& path, const FloorPlan& plan, const std::vector<Track>& tracks,
@@ -71,19 +90,7 @@ void WriteFloorPlanPng(const std::string& path, const FloorPlan& plan, const std
     return cv::Point(static_cast<int>(std::lround(margin + (p.x() - x0) * scale)),
                      static_cast<int>(std::lround(top + margin + (y1 - p.y()) * scale)));
   };
-  for (const MapObject& o : plan.objects) {
-    const double c = std::cos(o.yaw), s = std::sin(o.yaw);
-    std::vector<cv::Point> poly;
-    for (int i = 0; i < 4; ++i) {
-      const double lx = (i == 0 || i == 3 ? -0.5 : 0.5) * o.size.x();
-      const double ly = (i < 2 ? -0.5 : 0.5) * std::max(o.size.y(), 0.08);
-      poly.push_back(px({o.x + c * lx - s * ly, o.y + s * lx + c * ly}));
-    }
-    cv::fillConvexPoly(img, poly, ClassColour(o.class_name), cv::LINE_AA);
-  }
-  for (const Wall& w : plan.walls)
-    for (size_t i = 0; i + 1 < w.points.size(); ++i)
-      cv::line(img, px(w.points[i]), px(w.points[i + 1]), cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
+  DrawFloorPlan(&img, plan, px, 2);
   for (const Track& t : tracks) {
     std::vector<cv::Point> pts;
     for (const auto& p : t.xy) pts.push_back(px(p));

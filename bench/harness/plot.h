@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <functional>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -22,6 +24,14 @@ struct Track {
 // from the detections' pixel grid to the image's).
 void WriteImagePng(const std::string& path, const cv::Mat& image);
 void WriteDetectionsPng(const std::string& path, const CameraFrame& frame);
+cv::Mat DrawDetections(const CameraFrame& frame);
+
+// A class's colour (BGR) in every drawing: the map's objects, boxes, bearing rays.
+cv::Scalar ClassColour(const std::string& class_name);
+// The floor plan's objects (filled, class colours) and walls (black) through px (world
+// metres -> pixel).
+void DrawFloorPlan(cv::Mat* image, const FloorPlan& plan, const std::function<cv::Point(const Eigen::Vector2d&)>& px,
+                   int wall_thickness);
 
 void WriteFloorPlanPng(const std::string& path, const FloorPlan& plan, const std::vector<Track>& tracks,
                        const std::string& title);

@@ -40,14 +40,7 @@ TEST(SimCommand, BadScenarioExitsTwoAndWritesNothing) {
   std::filesystem::remove_all(dir);
 }
 
-// Runs the semloc binary with `args`; its exit status, stdout into *out.
-int Semloc(const std::string& args, const std::filesystem::path& dir, std::string* out) {
-  const std::string cmd = std::string(SEMLOC_BINARY) + " " + args + " > " + (dir / "stdout.txt").string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream f(dir / "stdout.txt");
-  out->assign((std::istreambuf_iterator<char>(f)), {});
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using semloc::testing::Semloc;
 
 // Every file under dir, by relative path, with its content.
 std::map<std::string, std::string> Snapshot(const std::filesystem::path& dir) {
