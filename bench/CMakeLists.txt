@@ -10,6 +10,7 @@ add_library(semloc_harness
   harness/options.cc
   harness/progress.cc
   harness/reloc_eval.cc
+  harness/report.cc
   harness/reloc_replay.cc
   harness/reloc_scene.cc
   harness/reloc_table.cc

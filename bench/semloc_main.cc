@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bench/harness/bench_plot.h"
+#include "bench/harness/report.h"
 #include "bench/harness/commands.h"
 #include "bench/harness/maps.h"
 #include "bench/harness/reloc.h"
@@ -244,6 +245,12 @@ int main(int argc, char** argv) {
   video_cmd->add_option("--still", video.options.still_s, "write one frame, at this run time (s), as PNG to -o instead");
   video_cmd->add_flag("-q,--quiet", video.quiet, "print nothing on success");
 
+  semloc::harness::ReportArgs report;
+  CLI::App* report_cmd = app.add_subcommand("report", "one self-contained HTML page of a run, a sweep or a command's table");
+  report_cmd->add_option("input", report.input, "a run directory, a sweep directory, or a table written with -o")->required();
+  report_cmd->add_option("-o,--output", report.output, "the HTML file")->required();
+  report_cmd->add_flag("-q,--quiet", report.quiet, "print nothing on success");
+
   std::string bench_json, bench_out;
   CLI::App* bench_cmd = app.add_subcommand("bench-plot", "plot micro-benchmark JSON: cost against particles, observations, map size");
   bench_cmd->add_option("json", bench_json, "semloc_micro_benchmarks --benchmark_out=FILE --benchmark_out_format=json")->required();
@@ -270,6 +277,7 @@ int main(int argc, char** argv) {
     if (eval_cmd->parsed()) return semloc::harness::RunRelocEval(eval);
     if (channels_cmd->parsed()) return semloc::harness::RunRelocChannels(channels);
     if (replay_cmd->parsed()) return semloc::harness::RunRelocReplay(replay);
+    if (report_cmd->parsed()) return semloc::harness::RunReportCommand(report);
     if (video_cmd->parsed()) return semloc::harness::RunVideoCommand(video);
     if (bench_cmd->parsed()) return semloc::harness::RunBenchPlot(bench_json, bench_out);
     if (merge_cmd->parsed()) return semloc::harness::RunSweepMerge(merge);

@@ -53,6 +53,7 @@ semloc_test(bench LIBRARIES semloc_harness semloc_rosbag ZLIB::ZLIB nlohmann_jso
   bench/metrics_test.cc
   bench/plot_test.cc
   bench/progress_test.cc
+  bench/report_test.cc
   bench/rosbag_test.cc
   bench/cli_test.cc
   bench/statistics_test.cc

@@ -111,6 +111,7 @@ struct RunResult {
   std::string features;  // "none" (raw boxes), "synthetic", "akaze", "orb"; "laser" (laser MCL)
   double keypoints_per_frame = 0, correspondences_per_frame = 0, inlier_ratio = 0;
   std::vector<double> relocalizations;  // times the laser relocalizer re-seeded the filter
+  std::string scenario_as_run;           // scenario.yaml
   std::optional<VideoRecorder> video;    // when a video or a particle dump was asked for
 };
 
@@ -175,6 +176,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     r.scenario = reader->meta().scenario;
     r.seed = reader->meta().seed;
   }
+  r.scenario_as_run = scenario.as_run;
   Pipeline pipeline(r.map, options);
   if (video) r.video.emplace(r.map, *video, r.scenario);
   r.features = options.method == LocalizationMethod::kLaser ? "laser"
@@ -321,6 +323,7 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
   WriteFileAtomically(d / "estimate_covariance.csv", covariance);
   WriteFileAtomically(d / "timings.csv", timings);
   WriteFileAtomically(d / "metrics.json", MetricsJson(r).dump(1) + "\n");
+  WriteFileAtomically(d / "scenario.yaml", r.scenario_as_run);
   WriteFloorPlanPng((d / "trajectory.png").string(), r.map, {truth, estimate},
                     r.scenario + ": true and estimated trajectories");
   WriteLinePlotPng((d / "errors.png").string(),

@@ -327,6 +327,24 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
     g.trials.push_back(std::move(t));
   }
   WriteFileAtomically((dir / "results.csv").string(), csv);
+  // summary.json: the same figures structured, for `semloc report`.
+  auto number = [](double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
+  nlohmann::json js = {{"format", "semloc-sweep-summary"}, {"version", 1}, {"name", sw.name},
+                       {"cells_present", present}, {"cells", sw.cells.size()}, {"option_keys", sw.option_keys},
+                       {"metrics", MetricNames()}};
+  nlohmann::json jrows = nlohmann::json::array();
+  for (const Cell& c : sw.cells) {
+    const fs::path m = dir / "cells" / CellName(c.index) / "metrics.json";
+    if (!fs::exists(m)) continue;
+    nlohmann::json row = {{"cell", CellName(c.index)}, {"config", c.config}, {"scenario", c.scenario_name}, {"seed", c.seed}};
+    nlohmann::json opts = nlohmann::json::array(), vals = nlohmann::json::array();
+    for (const std::string& k : sw.option_keys) opts.push_back(OptionValue(c, k));
+    for (double x : CellMetrics(ReadJson(m))) vals.push_back(number(x));
+    row["options"] = opts;
+    row["values"] = vals;
+    jrows.push_back(row);
+  }
+  js["results"] = jrows;
   std::string md, scsv = "config,scenario";
   for (const std::string& k : sw.option_keys) scsv += "," + k;
   scsv += ",seeds";
@@ -399,6 +417,17 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
             paired;
     }
   }
+  nlohmann::json jgroups = nlohmann::json::array();
+  for (const auto& [key, g] : groups) {
+    nlohmann::json opts = nlohmann::json::array(), ints = nlohmann::json::array();
+    for (const std::string& k : sw.option_keys) opts.push_back(OptionValue(*g.first, k));
+    for (const Interval& i : stats.at(key)) ints.push_back({number(i.estimate), number(i.lo), number(i.hi)});
+    jgroups.push_back({{"config", key.first}, {"scenario", key.second}, {"options", opts},
+                       {"seeds", g.values.size()}, {"intervals", ints}});
+  }
+  js["configurations"] = jgroups;
+  js["interval"] = "95 %: Wilson over pooled trials for rates (converged, kidnaps_recovered), Student t over seeds otherwise";
+  WriteFileAtomically((dir / "summary.json").string(), js.dump(1) + "\n");
   WriteFileAtomically((dir / "summary.csv").string(), scsv);
   WriteFileAtomically((dir / "summary.md").string(), md);
   // Plots: the metric's estimate and its interval against a numeric option, one line

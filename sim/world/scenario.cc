@@ -391,7 +391,11 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
   CheckNoDuplicateKeys(root, file);  // before the overrides, which replace keys on purpose
   auto overridden = std::make_shared<std::set<std::string>>();
   for (const std::string& o : overrides) overridden->insert(ApplyOverride(root, o));
-  return ParseDocument(root, file, overridden);
+  YAML::Emitter as_run;
+  as_run << root;
+  Scenario s = ParseDocument(root, file, overridden);
+  s.as_run = std::string(as_run.c_str()) + "\n";
+  return s;
 }
 
 Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {

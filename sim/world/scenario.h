@@ -161,6 +161,8 @@ struct Scenario {
   YAML::Node localization;  // validated by the harness against the pipeline's options
   YAML::Node expect;  // regression bounds: validated by the harness against its metrics table
   std::shared_ptr<const std::set<std::string>> overridden;
+  // The document as run: the file's YAML with every --set override applied.
+  std::string as_run;
   // `allow_large: true`: the size and rate bounds (kScenarioLimits) are not checked.
   bool allow_large = false;
 };
