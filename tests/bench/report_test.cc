@@ -42,7 +42,7 @@ class ReportTest : public ::testing::Test {
   // console messages chromium logged (none expected).
   std::string OpenInChromium(const fs::path& page, std::string* console) {
     const fs::path err = dir_ / "chromium.err", dom = dir_ / "chromium.dom";
-    const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --no-first-run --user-data-dir=" +
+    const std::string cmd = "timeout 120 chromium --headless --no-sandbox --disable-gpu --no-first-run --user-data-dir=" +
                             (dir_ / "profile").string() + " --enable-logging=stderr --v=0 --dump-dom 'file://" +
                             fs::absolute(page).string() + "#selftest' > " + dom.string() + " 2> " + err.string();
     const int status = std::system(cmd.c_str());
