@@ -97,7 +97,7 @@ std::vector<std::string> TableCells(const std::string& line) {
 // A sortable table; a cell's sort key is its leading number where it has one.
 std::string Table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
                   bool cells_are_html = false) {
-  std::string h = "<table class=\"sortable\"><thead><tr>";
+  std::string h = "<div class=\"scroll\"><table class=\"sortable\"><thead><tr>";
   for (const std::string& c : header) h += "<th title=\"click to sort\">" + Inline(c) + "</th>";
   h += "</tr></thead><tbody>\n";
   for (const auto& r : rows) {
@@ -105,7 +105,7 @@ std::string Table(const std::vector<std::string>& header, const std::vector<std:
     for (const std::string& c : r) h += "<td>" + (cells_are_html ? c : Inline(c)) + "</td>";
     h += "</tr>\n";
   }
-  return h + "</tbody></table>\n";
+  return h + "</tbody></table></div>\n";
 }
 
 std::string Image(const fs::path& png, const std::string& alt) {
@@ -121,6 +121,7 @@ th,td{border:1px solid #ccc;padding:.25em .55em;text-align:left}
 th{background:#f2f2f2;cursor:pointer;user-select:none}th.asc:after{content:" \25B2"}th.desc:after{content:" \25BC"}
 tbody tr:nth-child(even){background:#fafafa}
 img,video{max-width:100%;border:1px solid #ddd}figure{margin:.8em 0}figcaption{font-size:.85em;color:#555}
+.scroll{overflow-x:auto}summary{cursor:pointer;margin:.4em 0}
 pre{background:#f6f6f6;padding:.6em;overflow:auto;font-size:.85em}code{background:#f3f3f3}
 </style>
 )";
@@ -251,7 +252,8 @@ std::string RunReport(const fs::path& dir, const fs::path& output) {
             "\"></video>\n<p>" + Escape(rel.generic_string()) + " (linked, next to this page's run)</p>\n";
   }
   if (fs::exists(dir / "scenario.yaml")) {
-    body += "<h2>Scenario and options as run</h2>\n<pre>" + Escape(ReadOrThrow(dir / "scenario.yaml")) + "</pre>\n";
+    body += "<h2>Scenario and options as run</h2>\n<details open><summary>scenario.yaml</summary><pre>" +
+            Escape(ReadOrThrow(dir / "scenario.yaml")) + "</pre></details>\n";
   }
   return Page("semloc run: " + m.value("scenario", dir.filename().string()), body);
 }
@@ -264,7 +266,7 @@ std::string SweepReport(const fs::path& dir) {
   std::string body;
   const auto keys = s.at("option_keys").get<std::vector<std::string>>();
   const auto metrics = s.at("metrics").get<std::vector<std::string>>();
-  AppendF(&body, "<p>%d of %d cells. Each figure: estimate [95 %% interval]: %s.</p>\n", s.at("cells_present").get<int>(),
+  AppendF(&body, "<p>%d of %d cells. Each figure: estimate [%s].</p>\n", s.at("cells_present").get<int>(),
           s.at("cells").get<int>(), Escape(s.at("interval").get<std::string>()).c_str());
   std::vector<std::string> header = {"config", "scenario"};
   header.insert(header.end(), keys.begin(), keys.end());
@@ -309,7 +311,8 @@ std::string SweepReport(const fs::path& dir) {
   }
   body += "<h2>Cells</h2>\n" + Table(header, rows);
   if (fs::exists(dir / "sweep.json")) {
-    body += "<h2>Sweep definition</h2>\n<pre>" + Escape(ReadOrThrow(dir / "sweep.json")) + "</pre>\n";
+    body += "<h2>Sweep definition</h2>\n<details><summary>sweep.json: the cells and their options</summary><pre>" +
+            Escape(ReadOrThrow(dir / "sweep.json")) + "</pre></details>\n";
   }
   return Page("semloc sweep: " + s.at("name").get<std::string>(), body);
 }

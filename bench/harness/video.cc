@@ -437,9 +437,9 @@ double VideoRecorder::Render(const std::string& path, const VideoOptions& option
     }
     // The truth's last 10 s and now.
     const size_t tail = static_cast<size_t>(std::max(1.0, 10 * options.fps));
-    if (trail.size() > 1) {
-      const std::vector<cv::Point> recent(trail.end() - static_cast<long>(std::min(trail.size(), tail)), trail.end());
-      cv::polylines(panel, recent, false, Rgb(PaletteColour(0)), 1, cv::LINE_AA);
+    for (size_t k = trail.size() - std::min(trail.size(), tail) + 1; k < trail.size(); ++k) {
+      const cv::Point d = trail[k] - trail[k - 1];
+      if (d.dot(d) <= v.s * v.s) cv::line(panel, trail[k - 1], trail[k], Rgb(PaletteColour(0)), 1, cv::LINE_AA);  // not across a kidnap
     }
     const cv::Point est = v.Px(f.estimate[0], f.estimate[1]);
     const double yaw = f.estimate[2];
@@ -453,7 +453,7 @@ double VideoRecorder::Render(const std::string& path, const VideoOptions& option
       const double lx = q[0] / 100.0, ly = q[1] / 100.0;
       const cv::Point p = v.Px(f.estimate[0] + std::cos(yaw) * lx - std::sin(yaw) * ly,
                                f.estimate[1] + std::sin(yaw) * lx + std::cos(yaw) * ly);
-      cv::rectangle(panel, p, p, Rgb(PaletteColour(2)), cv::FILLED);
+      cv::rectangle(panel, p - cv::Point(1, 1), p + cv::Point(1, 1), Rgb(PaletteColour(2)), cv::FILLED);
     }
     const cv::Point truth = v.Px(f.truth[0], f.truth[1]);
     cv::circle(panel, truth, 6, Rgb(PaletteColour(0)), 2, cv::LINE_AA);
@@ -471,7 +471,7 @@ double VideoRecorder::Render(const std::string& path, const VideoOptions& option
                           static_cast<int>(std::lround(std::min(2e3, 2 * std::sqrt(eig.eigenvalues()(0)) * v.s))));
       cv::ellipse(panel, est, axes, angle, 0, 360, ec, 2, cv::LINE_AA);
     }
-    cv::circle(panel, est, 5, ec, cv::FILLED, cv::LINE_AA);
+    cv::circle(panel, est, 7, ec, 2, cv::LINE_AA);  // a ring: the cloud under it stays visible
     cv::line(panel, est, est + cv::Point(static_cast<int>(16 * std::cos(yaw)), static_cast<int>(-16 * std::sin(yaw))), ec, 2,
              cv::LINE_AA);
     cv::rectangle(frame, cv::Rect(0, 0, kPanelW, kPanelH), cv::Scalar(160, 160, 160), 1);
@@ -501,7 +501,7 @@ double VideoRecorder::Render(const std::string& path, const VideoOptions& option
     auto legend = [&](const cv::Scalar& c, const std::string& str, int kind) {
       const cv::Point p(kPanelW + 24, y - 5);
       if (kind == 0) cv::circle(frame, p, 6, c, 2, cv::LINE_AA);
-      if (kind == 1) cv::circle(frame, p, 5, c, cv::FILLED, cv::LINE_AA);
+      if (kind == 1) cv::circle(frame, p, 7, c, 2, cv::LINE_AA);
       if (kind == 2) cv::line(frame, p - cv::Point(10, 0), p + cv::Point(10, 0), c, 1, cv::LINE_AA);
       cv::putText(frame, str, {kPanelW + 44, y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
       y += 22;

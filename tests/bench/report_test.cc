@@ -21,7 +21,7 @@ TEST(Markdown, TablesParagraphsListsAndEscaping) {
       "- one\n- two\n");
   EXPECT_NE(html.find("<p>Sweep t: 2 of 2 cells, <b>bold</b> and <code>code</code>. second line</p>"), std::string::npos)
       << html;
-  EXPECT_NE(html.find("<table class=\"sortable\"><thead><tr><th title=\"click to sort\">a</th>"
+  EXPECT_NE(html.find("<div class=\"scroll\"><table class=\"sortable\"><thead><tr><th title=\"click to sort\">a</th>"
                       "<th title=\"click to sort\">b&lt;c</th></tr></thead>"),
             std::string::npos)
       << html;
