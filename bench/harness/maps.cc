@@ -1,5 +1,7 @@
 #include "bench/harness/maps.h"
 
+#include "bench/harness/progress.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -60,7 +62,9 @@ int RunMapBuild(const MapBuildArgs& a) {
   std::vector<Eigen::Vector3d> poses;
   SensorFrame f;
   size_t k = 0;
+  Progress progress("semloc map build: reading", static_cast<long>(truth.size()), "frames", a.quiet);
   while (reader.Next(&f)) {
+    progress.Advance();
     if (k >= truth.size()) throw InputError(a.dataset + "/groundtruth.tum", 0, "fewer poses than frames");
     if (f.scan) {
       scans.push_back(*f.scan);

@@ -91,7 +91,7 @@ void PrintAndWrite(const std::string& t, const std::string& output) {
 
 const char kChannelsHeader[] =
     "| Input | Scenes | Training time (s) | Training frames | Testing frames | Mean position error (m) |"
-    " Mean heading error (rad) | Scene accuracy |\n|---|---|---|---|---|---|---|---|\n";
+    " Mean heading error (rad) | Scene accuracy (%, Wilson 95 % interval) |\n|---|---|---|---|---|---|---|---|\n";
 const char kChannelsSeedFigures[] =
     "\nSeed (Tables IV/V, 4803/4750 training frames, hours of training): 3-channel 5.543 / 4.540 m, "
     "6-channel 1.920 / 1.87 m, 12-channel 1.900 / 1.845 m, 18-channel 1.912 / 1.834 m.\n";

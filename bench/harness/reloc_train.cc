@@ -6,6 +6,7 @@
 
 #include "bench/harness/plot.h"
 #include "bench/harness/progress.h"
+#include "bench/harness/statistics.h"
 #include "core/csv.h"
 #include "bench/harness/reloc.h"
 #include "bench/harness/reloc_scene.h"
@@ -183,8 +184,10 @@ int RunRelocChannels(const RelocChannelsArgs& a) {
         ++n;
       }
     }
-    AppendF(&t, "| %d-channel | %zu | %.0f | %zu | %d | %.3f | %.3f | %.1f %% |\n", channels, scenes.size(), train_s,
-            scenes.size() * a.samples_per_scene, n, pos / n, rot / n, 100.0 * right / n);
+    const Interval accuracy = WilsonInterval(right, n);
+    AppendF(&t, "| %d-channel | %zu | %.0f | %zu | %d | %.3f | %.3f | %s |\n", channels, scenes.size(), train_s,
+            scenes.size() * a.samples_per_scene, n, pos / n, rot / n,
+            FormatInterval({100 * accuracy.estimate, 100 * accuracy.lo, 100 * accuracy.hi, n}, "%.1f").c_str());
     std::fprintf(stderr, "  %d channels: %.0f s, mean position error %.3f m\n", channels, train_s, pos / n);
     progress.Advance();
   }
