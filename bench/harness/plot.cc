@@ -230,9 +230,10 @@ cv::Mat DrawLinePlot(const std::vector<Series>& series, const std::string& title
   const cv::Rect area(L, T, W - L - R, H - T - B);
   auto px = [&](double x) { return area.x + (ax.Map(x) - ax.lo) / (ax.hi - ax.lo) * area.width; };
   auto py = [&](double y) { return area.y + area.height - (ay.Map(y) - ay.lo) / (ay.hi - ay.lo) * area.height; };
-  auto pt = [&](double x, double y) {
+  auto plot_point = [&](double x, double y) {
     return cv::Point(static_cast<int>(std::lround(px(x))), static_cast<int>(std::lround(py(y))));
   };
+  const auto& pt = plot_point;
   // Grid (minor decades lighter), then the frame and the tick labels.
   const cv::Scalar grid(225, 225, 225), minor_grid(242, 242, 242);
   auto vline = [&](double a, const cv::Scalar& c) {
@@ -259,16 +260,22 @@ cv::Mat DrawLinePlot(const std::vector<Series>& series, const std::string& title
   }
   cv::rectangle(img, area, cv::Scalar(90, 90, 90), 1);
   // Intervals (bars with caps on sparse curves, a light band on dense ones), then lines
-  // and markers.
-  for (const Series& s : series) {
+  // and markers. Sparse series with intervals are dodged a few pixels apart so that
+  // bars at the same x do not hide each other.
+  bool bars = false;
+  for (const Series& s : series) bars = bars || (s.x.size() <= 30 && !s.lo.empty());
+  for (size_t k = 0; k < series.size(); ++k) {
+    const Series& s = series[k];
     const cv::Scalar colour = Bgr(s.rgb);
     const bool sparse = s.x.size() <= 30;
+    const cv::Point dodge(bars && sparse ? static_cast<int>(std::lround((k - (series.size() - 1) / 2.0) * 6)) : 0, 0);
+    auto at = [&](double x, double y) { return plot_point(x, y) + dodge; };
     const size_t n = std::min(s.x.size(), s.y.size());
     if (s.lo.size() >= n && s.hi.size() >= n) {
       if (sparse) {
         for (size_t i = 0; i < n; ++i) {
           if (!ax.Valid(s.x[i]) || !ay.Valid(s.lo[i]) || !ay.Valid(s.hi[i])) continue;
-          const cv::Point a = pt(s.x[i], s.lo[i]), b = pt(s.x[i], s.hi[i]);
+          const cv::Point a = at(s.x[i], s.lo[i]), b = at(s.x[i], s.hi[i]);
           cv::line(img, a, b, colour, 1, cv::LINE_AA);
           cv::line(img, a - cv::Point(4, 0), a + cv::Point(4, 0), colour, 1, cv::LINE_AA);
           cv::line(img, b - cv::Point(4, 0), b + cv::Point(4, 0), colour, 1, cv::LINE_AA);
@@ -279,8 +286,8 @@ cv::Mat DrawLinePlot(const std::vector<Series>& series, const std::string& title
           if (!ax.Valid(s.x[i - 1]) || !ax.Valid(s.x[i]) || !ay.Valid(s.lo[i - 1]) || !ay.Valid(s.hi[i - 1]) ||
               !ay.Valid(s.lo[i]) || !ay.Valid(s.hi[i]))
             continue;
-          const std::vector<cv::Point> quad = {pt(s.x[i - 1], s.lo[i - 1]), pt(s.x[i], s.lo[i]), pt(s.x[i], s.hi[i]),
-                                               pt(s.x[i - 1], s.hi[i - 1])};
+          const std::vector<cv::Point> quad = {at(s.x[i - 1], s.lo[i - 1]), at(s.x[i], s.lo[i]), at(s.x[i], s.hi[i]),
+                                               at(s.x[i - 1], s.hi[i - 1])};
           cv::fillConvexPoly(band, quad, colour, cv::LINE_AA);
         }
         cv::addWeighted(band, 0.25, img, 0.75, 0, img);
@@ -288,13 +295,13 @@ cv::Mat DrawLinePlot(const std::vector<Series>& series, const std::string& title
     }
     for (size_t i = 1; i < n; ++i) {
       if (!ax.Valid(s.x[i - 1]) || !ax.Valid(s.x[i]) || !ay.Valid(s.y[i - 1]) || !ay.Valid(s.y[i])) continue;
-      cv::line(img, pt(s.x[i - 1], s.y[i - 1]), pt(s.x[i], s.y[i]), colour, sparse ? 2 : 1, cv::LINE_AA);
+      cv::line(img, at(s.x[i - 1], s.y[i - 1]), at(s.x[i], s.y[i]), colour, sparse ? 2 : 1, cv::LINE_AA);
     }
     if (sparse) {
       for (size_t i = 0; i < n; ++i) {
         if (!ax.Valid(s.x[i]) || !ay.Valid(s.y[i])) continue;
-        cv::circle(img, pt(s.x[i], s.y[i]), 5, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA);
-        cv::circle(img, pt(s.x[i], s.y[i]), 4, colour, cv::FILLED, cv::LINE_AA);
+        cv::circle(img, at(s.x[i], s.y[i]), 5, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA);
+        cv::circle(img, at(s.x[i], s.y[i]), 4, colour, cv::FILLED, cv::LINE_AA);
       }
     }
   }
