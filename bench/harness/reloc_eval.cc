@@ -47,6 +47,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
     std::vector<std::vector<int>> success(kMethods, std::vector<int>(sites.size(), 0));
     std::vector<std::vector<double>> converged(kMethods);
     std::vector<std::array<int, 3>> failed(kMethods, {0, 0, 0});  // late, undecidable, ruled out
+    std::vector<std::vector<bool>> outcomes(kMethods);
     for (size_t k = 0; k < sites.size(); ++k) {
       for (int j = 0; j < a.trials; ++j) {
         const std::string stream = "reloc.trial." + sc.scenario.name + "." + std::to_string(k) + "." + std::to_string(j);
@@ -58,6 +59,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
           const TrialOutcome r = RunMethod(static_cast<Method>(m), sc, static_cast<int>(si), {scans, odom, truth, rate},
                                            net, settings, stream, &cnn);
           success[m][k] += r.success;
+          outcomes[m].push_back(r.success);
           if (r.success) converged[m].push_back(r.converged_s);
           CountFailure(r, &failed[m]);
           if (m == kMethods - 1) progress.Advance();
@@ -86,6 +88,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
     AppendVerifier(&t, sc);
     AppendSceneTable(&t, static_cast<int>(si), success, converged, static_cast<int>(sites.size()), a.trials);
     t += "\n";
+    AppendPairedByTrial(&t, outcomes);
     AppendFailures(&t, failed);
   }
   AppendCnnSummary(&t, &cnn, a.threads, settings);

@@ -62,6 +62,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
   std::vector<int> success(kMethods, 0);
   std::vector<std::vector<double>> converged(kMethods);
   std::vector<std::array<int, 3>> failed(kMethods, {0, 0, 0});
+  std::vector<std::vector<bool>> outcomes(kMethods);
   Progress progress("semloc reloc replay", a.kidnaps, "kidnaps");
   for (int j = 0; j < a.kidnaps; ++j) {
     const size_t start = a.kidnaps == 1 ? 0 : static_cast<size_t>(j) * (n - a.scans) / (a.kidnaps - 1);
@@ -72,6 +73,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
     for (int m = 0; m < kMethods; ++m) {
       const TrialOutcome r = RunMethod(static_cast<Method>(m), sc, si, {s, o, g, rate}, net, settings, stream, &cnn);
       success[m] += r.success;
+      outcomes[m].push_back(r.success);
       if (r.success) converged[m].push_back(r.converged_s);
       CountFailure(r, &failed[m]);
     }
@@ -88,6 +90,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
     AppendF(&t, converged[m].empty() ? " - |\n" : " %.1f |\n", mean);
   }
   t += "\n";
+  AppendPairedByTrial(&t, outcomes);
   AppendFailures(&t, failed);
   AppendCnnSummary(&t, &cnn, a.threads, settings);
   PrintAndWrite(t, a.output);

@@ -84,6 +84,23 @@ void AppendSceneTable(std::string* t, int scene_index, const std::vector<std::ve
   }
 }
 
+void AppendPairedByTrial(std::string* t, const std::vector<std::vector<bool>>& outcomes) {
+  *t += "Paired by trial against Relo-Net + particle filter (the same scans and odometry): trials only Relo-Net + PF "
+        "succeeded in, trials only the method did, and McNemar's exact two-sided p:\n\n"
+        "| Method | only Relo-Net + PF | only this method | p |\n|---|---|---|---|\n";
+  for (int m = 0; m < kMethods; ++m) {
+    if (m == kReloNet) continue;
+    long reloc_only = 0, method_only = 0;
+    for (size_t i = 0; i < outcomes[m].size() && i < outcomes[kReloNet].size(); ++i) {
+      reloc_only += outcomes[kReloNet][i] && !outcomes[m][i];
+      method_only += outcomes[m][i] && !outcomes[kReloNet][i];
+    }
+    AppendF(t, "| %s | %ld | %ld | %.2g |\n", kMethodNames[m], reloc_only, method_only,
+            McNemarExactP(reloc_only, method_only));
+  }
+  *t += "\n";
+}
+
 void PrintAndWrite(const std::string& t, const std::string& output) {
   std::fputs(t.c_str(), stdout);
   if (!output.empty()) WriteFileAtomically(output, t);

@@ -20,6 +20,9 @@ void AppendCnnSummary(std::string* t, CnnStats* c, int threads, const MethodSett
 // One scene's Table II/III: success per method and site, the paper's figure, mean time.
 void AppendSceneTable(std::string* t, int scene_index, const std::vector<std::vector<int>>& success,
                       const std::vector<std::vector<double>>& converged, int sites, int trials);
+// Every method against Relo-Net + PF on the same trials (outcomes[method][trial]):
+// trials only one of the two succeeded in, and McNemar's exact p.
+void AppendPairedByTrial(std::string* t, const std::vector<std::vector<bool>>& outcomes);
 // The text to stdout, and to `output` (atomically) when one is named.
 void PrintAndWrite(const std::string& t, const std::string& output);
 // Table IV/V's header row, and the seed's figures under it.

@@ -1,6 +1,7 @@
 #include "bench/harness/statistics.h"
 
 #include <algorithm>
+#include <boost/math/distributions/binomial.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
 #include <numeric>
@@ -127,6 +128,13 @@ PairedComparison ComparePaired(const std::vector<double>& a, const std::vector<d
                                          boost::math::normal_distribution<double>(), std::max(0.0, z))));
   }
   return c;
+}
+
+double McNemarExactP(long a_only, long b_only) {
+  const long n = a_only + b_only;
+  if (n == 0) return 1.0;
+  const boost::math::binomial_distribution<double> d(static_cast<double>(n), 0.5);
+  return std::min(1.0, 2 * boost::math::cdf(d, static_cast<double>(std::min(a_only, b_only))));
 }
 
 std::string FormatInterval(const Interval& i, const char* format) {

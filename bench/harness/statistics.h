@@ -37,6 +37,10 @@ struct PairedComparison {
 PairedComparison ComparePaired(const std::vector<double>& a, const std::vector<double>& b,
                                double confidence = 0.95);
 
+// Two methods' 0/1 outcomes on the same trials: McNemar's exact test, the two-sided
+// binomial p of the discordant pairs (a_only: trials only a succeeded in; b_only: only b).
+double McNemarExactP(long a_only, long b_only);
+
 // "0.8 [0.38, 0.96]" style text with printf formats for the numbers; "-" without an
 // estimate, no bracket without an interval.
 std::string FormatInterval(const Interval& i, const char* format);

@@ -110,6 +110,15 @@ TEST(Statistics, PairedTTestOnTheDifferences) {
   EXPECT_TRUE(std::isnan(d.t_p));
 }
 
+TEST(Statistics, McNemarsExactTestIsTheBinomialOfTheDiscordantPairs) {
+  // 10 discordant trials split 9 / 1: 2 * (1 + 10) / 1024.
+  EXPECT_NEAR(McNemarExactP(9, 1), 22.0 / 1024, 1e-12);
+  EXPECT_NEAR(McNemarExactP(1, 9), 22.0 / 1024, 1e-12);
+  EXPECT_DOUBLE_EQ(McNemarExactP(3, 3), 1.0);
+  EXPECT_DOUBLE_EQ(McNemarExactP(0, 0), 1.0);
+  EXPECT_NEAR(McNemarExactP(0, 5), 2.0 / 32, 1e-12);
+}
+
 TEST(Statistics, FormatIntervalSaysWhatItHas) {
   EXPECT_EQ(FormatInterval(WilsonInterval(4, 5), "%.2f"), "0.80 [0.38, 0.96]");
   EXPECT_EQ(FormatInterval(MeanInterval({2.0}), "%.1f"), "2.0");
