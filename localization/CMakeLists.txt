@@ -30,4 +30,4 @@ target_compile_options(semloc_localization PRIVATE -fno-math-errno -fno-trapping
 find_package(Torch REQUIRED)
 add_library(semloc_reloc reloc/laser_image.cc reloc/relocation_net.cc)
 semloc_warnings(semloc_reloc)
-target_link_libraries(semloc_reloc PUBLIC semloc_localization PRIVATE ${TORCH_LIBRARIES} opencv_imgproc)
+target_link_libraries(semloc_reloc PUBLIC semloc_localization PRIVATE ${TORCH_LIBRARIES} opencv_imgproc ZLIB::ZLIB)

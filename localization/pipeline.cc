@@ -143,6 +143,19 @@ FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
           round = relocalizer_->Observe(*frame.scan, *last_odom_, laser_mcl_->mean_beam_likelihood());
         }
         if (round) {
+          // A guess that is not a number or not in the map's free space is no seed.
+          const OccupancyGrid& grid = laser_mcl_->grid();
+          std::vector<PoseHypothesis> kept;
+          for (const PoseHypothesis& m : round->modes) {
+            int cx = 0, cy = 0;
+            const bool finite = std::isfinite(m.x) && std::isfinite(m.y) && std::isfinite(m.theta) && std::isfinite(m.weight);
+            if (finite && grid.CellOf(m.x, m.y, &cx, &cy) && grid.at(cx, cy) == OccupancyGrid::kFree) {
+              kept.push_back(m);
+            } else {
+              ++rejected_relocalizer_modes_;
+            }
+          }
+          round->modes = std::move(kept);
           if (!round->modes.empty()) {
             const RelocalizerOptions& r = options_.relocalizer;
             laser_mcl_->InitializeAround(round->modes, r.radius_m, r.half_angle_rad, round->first ? 1.0 : r.lost_fraction);

@@ -83,6 +83,9 @@ class Pipeline {
   std::vector<std::array<float, 3>> SampleParticles(int max_count) const;
   // kLaser: the filter (nullptr for kSemantic).
   const LaserMcl* laser_filter() const { return laser_mcl_.get(); }
+  // kLaser with a relocalizer: the modes its rounds answered that were not finite or not
+  // in the map's free space, and so seeded nothing.
+  long rejected_relocalizer_modes() const { return rejected_relocalizer_modes_; }
   // kLaser with a relocalizer: the round of queries finished last.
   const std::optional<Relocalizer::Round>& last_relocalization() const { return last_round_; }
 
@@ -97,6 +100,7 @@ class Pipeline {
   std::unique_ptr<ModeVerifier> verifier_;  // kLaser, when laser_verifier.enabled
   std::unique_ptr<Relocalizer> relocalizer_;  // kLaser, with a predictor
   std::optional<Relocalizer::Round> last_round_;
+  long rejected_relocalizer_modes_ = 0;
   std::optional<PoseEstimate> last_pose_;  // reported last (the filters' EstimateNear)
   std::optional<BoxTracker> tracker_;
   std::unique_ptr<ImageFeatureTracker> image_tracker_;

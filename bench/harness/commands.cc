@@ -112,6 +112,7 @@ struct RunResult {
   double keypoints_per_frame = 0, correspondences_per_frame = 0, inlier_ratio = 0;
   std::vector<double> relocalizations;  // times the laser relocalizer re-seeded the filter
   std::string scenario_as_run;           // scenario.yaml
+  long rejected_modes = 0;               // relocalizer guesses not finite or not in free space
   std::optional<VideoRecorder> video;    // when a video or a particle dump was asked for
 };
 
@@ -224,6 +225,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   }
   r.eval = Evaluate(r.truth, est, r.kidnaps, covariances, localized);
   r.times = pipeline.times();
+  r.rejected_modes = pipeline.rejected_relocalizer_modes();
   r.duration_s = r.truth.empty() ? 0 : r.truth.back().t - r.truth.front().t;
   r.pipeline_s = pipeline_s;
   r.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -272,6 +274,7 @@ nlohmann::json MetricsJson(const RunResult& r) {
     j["inlier_ratio"] = r.inlier_ratio;
   }
   j["relocalizations_s"] = r.relocalizations;
+  j["relocalizer_modes_rejected"] = r.rejected_modes;
   j["skipped_samples"] = r.glitches;
   // Timing fields: the only outputs that differ between identical runs.
   j["realtime_factor"] = r.pipeline_s > 0 ? r.duration_s / r.pipeline_s : 0.0;
@@ -365,6 +368,9 @@ void PrintSummary(const RunResult& r) {
     std::printf("  relocalizer re-seeded the filter %zu time(s), at", r.relocalizations.size());
     for (double t : r.relocalizations) std::printf(" %.1f s", t);
     std::printf("\n");
+  }
+  if (r.rejected_modes > 0) {
+    std::printf("  relocalizer guesses rejected (not finite, or not in the map's free space): %ld\n", r.rejected_modes);
   }
   if (r.glitches > 0) {
     std::printf("  skipped sensor samples: %ld\n", r.glitches);

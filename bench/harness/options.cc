@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "localization/reloc/laser_image.h"
+#include "bench/harness/reloc_scene.h"
 #include "localization/reloc/relocation_net.h"
 #include "sim/world/yaml_section.h"
 
@@ -250,7 +251,7 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
     rl.Get("model", &model);
     std::shared_ptr<const RelocationNet> net;
     try {
-      net = std::make_shared<const RelocationNet>(RelocationNet::Load(model));
+      net = std::make_shared<const RelocationNet>(LoadModel(model));
     } catch (const InputError& e) {
       rl.Fail("model", e.what());
     }

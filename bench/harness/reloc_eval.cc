@@ -23,7 +23,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
   if (a.sites < 1 || a.trials < 1 || a.trial_s <= 0 || a.particles < 1 || a.queries < 1) {
     throw InputError("<command line>", 0, "--sites, --trials, --trial-s, --particles and --queries: expected > 0");
   }
-  const RelocationNet net = RelocationNet::Load(a.model);
+  const RelocationNet net = LoadModel(a.model);
   SetTorchThreads(a.threads);
   const auto scenes = ScenesOfModel(a.scenarios, a.overrides, net, a.model);
   const LaserImageOptions& image = net.image_options();

@@ -21,7 +21,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
   if (a.kidnaps < 1 || a.scans < 2 || a.particles < 1 || a.queries < 1) {
     throw InputError("<command line>", 0, "--kidnaps, --particles, --queries: expected >= 1; --scans: expected >= 2");
   }
-  const RelocationNet net = RelocationNet::Load(a.model);
+  const RelocationNet net = LoadModel(a.model);
   SetTorchThreads(a.threads);
   const auto scenes = ScenesOfModel(a.scenarios, a.overrides, net, a.model);
   int si = -1;

@@ -1,5 +1,6 @@
 #include "bench/harness/reloc_scene.h"
 
+#include <cstdio>
 #include <algorithm>
 #include <cmath>
 
@@ -78,6 +79,15 @@ std::string SiteName(int site, int scene) {
   std::string n(1, static_cast<char>('A' + site % 26));
   if (site >= 26) n += std::to_string(site / 26);
   return n + "_" + std::to_string(scene + 1);
+}
+
+RelocationNet LoadModel(const std::string& path) {
+  RelocationNet net = RelocationNet::Load(path);
+  if (!net.checksum_verified()) {
+    std::fprintf(stderr, "warning: %s: no checksum (a model written before models carried one): its parameters "
+                         "cannot be verified; train it again to add one\n", path.c_str());
+  }
+  return net;
 }
 
 }  // namespace semloc::harness

@@ -46,5 +46,8 @@ std::vector<std::unique_ptr<Scene>> ScenesOfModel(const std::vector<std::string>
 // starting from the one nearest the map centre -- spread over the whole free space.
 std::vector<Eigen::Vector2d> Sites(const Scene& s, int count);
 std::string SiteName(int site, int scene);
+// RelocationNet::Load, with a warning on stderr when the file carries no checksum (a
+// model written before they were) and its parameters cannot be verified.
+RelocationNet LoadModel(const std::string& path);
 
 }  // namespace semloc::harness

@@ -1,6 +1,7 @@
 #include "localization/reloc/relocation_net.h"
 
 #include <torch/torch.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <chrono>
@@ -94,6 +95,22 @@ torch::Tensor ModesLoss(const Modes& m, const torch::Tensor& pose, double beta, 
   return (share * error).sum(1).mean() + gamma * torch::nn::functional::cross_entropy(m.logits, winner);
 }
 
+
+// CRC-32 (zlib) of every parameter's and buffer's name and bytes, in the module's order:
+// written with a model and compared when it is loaded, so that damaged parameters are
+// an error rather than a network that answers garbage.
+int64_t ContentChecksum(Net& net) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  auto add = [&](const std::string& name, const torch::Tensor& t) {
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(name.data()), static_cast<uInt>(name.size()));
+    const torch::Tensor c = t.detach().contiguous().cpu();
+    crc = crc32(crc, static_cast<const Bytef*>(c.data_ptr()), static_cast<uInt>(c.nbytes()));
+  };
+  for (const auto& p : net.named_parameters(true)) add(p.key(), p.value());
+  for (const auto& b : net.named_buffers(true)) add(b.key(), b.value());
+  return static_cast<int64_t>(crc);
+}
+
 }  // namespace
 
 struct RelocationNet::Impl {
@@ -101,6 +118,7 @@ struct RelocationNet::Impl {
   std::vector<SceneBounds> scenes;
   int modes = 1;
   std::shared_ptr<Net> net;
+  bool checksum_verified = false;
 
   // Normalised (x, y) of each sample's strongest mode, [B, 2].
   torch::Tensor StrongestPosition(const torch::Tensor& out) const {
@@ -179,6 +197,8 @@ RelocationNet& RelocationNet::operator=(RelocationNet&&) noexcept = default;
 
 const LaserImageOptions& RelocationNet::image_options() const { return impl_->image; }
 const std::vector<SceneBounds>& RelocationNet::scenes() const { return impl_->scenes; }
+bool RelocationNet::checksum_verified() const { return impl_->checksum_verified; }
+
 int RelocationNet::modes() const { return impl_->modes; }
 
 int64_t RelocationNet::parameter_count() const {
@@ -207,6 +227,7 @@ void RelocationNet::Save(const std::string& path) const {
   }
   archive.write("scene_names", c10::IValue(names));
   archive.write("scene_bounds", bounds, /*is_buffer=*/true);
+  archive.write("content_crc32", c10::IValue(ContentChecksum(*impl_->net)));
   const std::string tmp = path + ".tmp";
   try {
     archive.save_to(tmp);
@@ -258,6 +279,19 @@ RelocationNet RelocationNet::Load(const std::string& path) {
     impl->net = std::make_shared<Net>(impl->image.channels, impl->image.size_px, static_cast<int>(impl->scenes.size()),
                                       impl->modes);
     impl->net->load(archive);
+    c10::IValue crc;  // absent in the models written before checksums: loaded unverified
+    if (archive.try_read("content_crc32", crc)) {
+      if (crc.toInt() != ContentChecksum(*impl->net)) {
+        throw InputError(path, 0,
+                         "damaged model file: its parameters do not match the checksum written with them "
+                         "(content_crc32); train it again");
+      }
+      impl->checksum_verified = true;
+    }
+    for (const auto& p : impl->net->named_parameters(true))
+      if (!torch::isfinite(p.value()).all().item<bool>()) {
+        throw InputError(path, 0, "damaged model file: parameter " + p.key() + " holds NaN or Inf");
+      }
   } catch (const c10::Error& e) {
     throw InputError(path, 0, std::string("truncated or damaged model file: ") + e.what_without_backtrace());
   }

@@ -73,7 +73,8 @@ class RelocationNet {
   RelocationNet(RelocationNet&&) noexcept;
   RelocationNet& operator=(RelocationNet&&) noexcept;
 
-  // Throws InputError for a missing, truncated or foreign file.
+  // Throws InputError for a missing, truncated, foreign or damaged file (parameters that
+  // do not match the file's checksum, or are not finite).
   static RelocationNet Load(const std::string& path);
   // Written via a temporary name.
   void Save(const std::string& path) const;
@@ -94,6 +95,9 @@ class RelocationNet {
   const std::vector<SceneBounds>& scenes() const;
   int modes() const;
   int64_t parameter_count() const;
+  // Loaded from a file whose parameters matched their checksum (false for a model built
+  // in memory, or a file written before models carried one).
+  bool checksum_verified() const;
 
  private:
   struct Impl;

@@ -280,6 +280,17 @@ TEST_F(RelocNetTest, LossFallsAndASavedModelPredictsIdentically) {
   EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "text.pt").string()); }).find("truncated or damaged"),
             std::string::npos);
   EXPECT_NE(message([&] { loaded.Predict(std::vector<float>(10)); }).find("wrong size"), std::string::npos);
+  // A saved model carries the checksum of its parameters; flipped bytes in them are an
+  // error, not a network that answers garbage.
+  EXPECT_TRUE(loaded.checksum_verified());
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    for (size_t i = 0; i < 64; ++i) bytes[bytes.size() / 2 + i] = static_cast<char>(bytes[bytes.size() / 2 + i] ^ 0x5a);
+    std::ofstream((dir_ / "flipped.pt").string(), std::ios::binary) << bytes;
+  }
+  EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "flipped.pt").string()); }).find("do not match the checksum"),
+            std::string::npos);
 }
 
 }  // namespace
@@ -536,6 +547,32 @@ TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
   for (double e : without) mean_without += e / without.size();
   EXPECT_LT(mean_with, 0.3);
   EXPECT_GT(mean_without, 1.0);
+}
+
+TEST(Relocalizer, GuessesThatAreNotNumbersOrNotInTheFreeSpaceSeedNothingAndAreCounted) {
+  const sim::Scenario s = sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml",
+                                             {"duration=4", "localization.method=laser", "localization.filter.particles=500"});
+  for (const double bad_x : {std::nan(""), 1e6, 0.0}) {  // NaN; far outside; on the west wall (x = 0)
+    PipelineOptions o = harness::ReadPipelineOptions(s);
+    o.relocalizer_predictor = [bad_x](const std::vector<const LaserScan*>&) {
+      RelocPrediction p;
+      p.scene_probabilities = {1.0};
+      p.modes = {{bad_x, 4.0, 0.0, 1.0}};
+      p.x = p.modes[0].x, p.y = p.modes[0].y, p.theta = p.modes[0].theta;
+      return p;
+    };
+    Pipeline pipeline(s.world, o);
+    sim::Simulator simulator(s);
+    SensorFrame f;
+    int relocalized = 0;
+    while (simulator.Next(&f)) {
+      const FrameEstimate e = pipeline.Process(f);
+      relocalized += e.relocalized;
+      EXPECT_TRUE(std::isfinite(e.pose.x) && std::isfinite(e.pose.y)) << bad_x;
+    }
+    EXPECT_EQ(relocalized, 0) << bad_x;
+    EXPECT_GE(pipeline.rejected_relocalizer_modes(), 1) << bad_x;
+  }
 }
 
 }  // namespace
