@@ -5,7 +5,7 @@
 namespace semloc::sim {
 
 Simulator::Simulator(const Scenario& s)
-    : scenario_(s), trajectory_(s.trajectory, s.duration_s), world_(s.world) {
+    : scenario_(s), trajectory_(s.trajectory, s.duration_s), world_(s.world), fault_rng_(s.seed, "faults") {
   const SensorSpecs& sp = s.sensors;
   if (sp.camera.enabled) {
     detection_noise_.emplace(sp.camera, s.world, s.classes, s.seed);
@@ -41,6 +41,12 @@ DatasetMeta Simulator::Meta() const {
   return m;
 }
 
+const FaultSpec* Simulator::ActiveFault(FaultSpec::Type type, double time) const {
+  for (const FaultSpec& fault : scenario_.faults)
+    if (fault.type == type && fault.Active(time)) return &fault;
+  return nullptr;
+}
+
 bool Simulator::Next(SensorFrame* f) {
   const double t = frame_ / frame_rate_;
   if (t > scenario_.duration_s + 1e-9) return false;
@@ -50,13 +56,21 @@ bool Simulator::Next(SensorFrame* f) {
   const SensorSpecs& sp = scenario_.sensors;
   if (imu_) {
     for (; imu_k_ / sp.imu.rate_hz <= t + 1e-12; ++imu_k_) {
-      f->imu.push_back(imu_->Measure(trajectory_.At(imu_k_ / sp.imu.rate_hz)));
+      const double ti = imu_k_ / sp.imu.rate_hz;
+      f->imu.push_back(imu_->Measure(trajectory_.At(ti)));
+      for (const FaultSpec& fault : scenario_.faults) {
+        if (fault.type != FaultSpec::Type::kImuBiasStep || !fault.Active(ti)) continue;
+        ImuSample& sample = f->imu.back();
+        (fault.axis < 3 ? sample.gyro_rad_s : sample.accel_m_s2)[fault.axis % 3] += fault.size;
+      }
     }
   }
   if (odometry_) {
     for (; odom_k_ / sp.odometry.rate_hz <= t + 1e-12; ++odom_k_) {
       const double to = odom_k_ / sp.odometry.rate_hz;
-      f->odom.push_back(odometry_->Step(to, trajectory_.BodyMotion(last_odom_t_, to)));
+      const FaultSpec* slip = ActiveFault(FaultSpec::Type::kOdometrySlip, to);
+      const Eigen::Vector3d motion = trajectory_.BodyMotion(last_odom_t_, to);
+      f->odom.push_back(odometry_->Step(to, slip ? Eigen::Vector3d(slip->scale * motion) : motion));
       last_odom_t_ = to;
     }
   }
@@ -66,6 +80,13 @@ bool Simulator::Next(SensorFrame* f) {
     if (scan_t) {
       const MotionState m = trajectory_.At(*scan_t);
       f->scan = laser_->Scan(world_, {m.position.x(), m.position.y(), m.yaw}, *scan_t);
+      if (const FaultSpec* people = ActiveFault(FaultSpec::Type::kLaserOcclusion, *scan_t)) {
+        for (float& r : f->scan->ranges) {  // a passer-by between the laser and the wall
+          if (!fault_rng_.Bernoulli(people->fraction)) continue;
+          const double far = std::min<double>(r, sp.laser.range_max_m);
+          if (far > sp.laser.range_min_m) r = static_cast<float>(fault_rng_.Uniform(sp.laser.range_min_m, far));
+        }
+      }
     }
   }
   const MotionState m = trajectory_.At(t);
@@ -75,7 +96,27 @@ bool Simulator::Next(SensorFrame* f) {
     const auto boxes = VisibleBoxes(scenario_.world, world_, sp.camera, m.position, m.yaw);
     cam.detections = detection_noise_->Apply(boxes, t, m.yaw_rate);
     if (feature_camera_) cam.features = feature_camera_->Observe(world_, m.position, m.yaw);
-    if (renderer_) renderer_->Render(m.position, m.yaw, f->index, &cam.image);
+    const bool blackout = ActiveFault(FaultSpec::Type::kCameraBlackout, t) != nullptr;
+    if (blackout) {  // the camera's frames go on, black: no boxes, no feature points
+      cam.detections.clear();
+      cam.features.clear();
+      if (renderer_) cam.image = cv::Mat::zeros(renderer_->camera().height, renderer_->camera().width, CV_8UC3);
+    } else if (renderer_) {
+      renderer_->Render(m.position, m.yaw, f->index, &cam.image);
+    }
+    if (const FaultSpec* burst = ActiveFault(FaultSpec::Type::kFalsePositives, t); burst && !blackout) {
+      const int n = fault_rng_.Poisson(burst->rate);
+      for (int k = 0; k < n; ++k) {
+        Detection d;
+        d.class_name = scenario_.classes[static_cast<size_t>(fault_rng_.UniformInt(static_cast<int>(scenario_.classes.size())))];
+        d.w = fault_rng_.Uniform(0.02, 0.15) * sp.camera.width;
+        d.h = fault_rng_.Uniform(0.05, 0.3) * sp.camera.height;
+        d.u = fault_rng_.Uniform(0, sp.camera.width);
+        d.v = fault_rng_.Uniform(0.3, 0.7) * sp.camera.height;
+        d.score = fault_rng_.Uniform(0.3, 0.9);
+        cam.detections.push_back(d);
+      }
+    }
     f->camera = std::move(cam);
   }
   truth_ = GroundTruthPose{t, m.position, m.yaw};

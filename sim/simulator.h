@@ -18,6 +18,7 @@
 #include "sim/sensors/odometry_model.h"
 #include "sim/sensors/renderer.h"
 #include "sim/world/collision_world.h"
+#include "core/rng.h"
 #include "sim/world/scenario.h"
 
 namespace semloc::sim {
@@ -50,6 +51,10 @@ class Simulator : public FrameSource {
   int64_t imu_k_ = 0, odom_k_ = 0, laser_k_ = 0;
   double last_odom_t_ = 0;
   GroundTruthPose truth_;
+  // The faults: the first active at `time` of a type, or nullptr; their own random
+  // stream, drawn from only while one is active (a run without faults is unchanged).
+  const FaultSpec* ActiveFault(FaultSpec::Type type, double time) const;
+  Rng fault_rng_;
 };
 
 }  // namespace semloc::sim

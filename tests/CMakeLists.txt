@@ -23,6 +23,7 @@ semloc_test(core LIBRARIES semloc_core SOURCES
   core/geometry2d_test.cc)
 semloc_test(sim LIBRARIES semloc_sim SOURCES
   sim/camera_model_test.cc
+  sim/faults_test.cc
   sim/imu_model_test.cc
   sim/laser_model_test.cc
   sim/renderer_test.cc
@@ -91,3 +92,30 @@ foreach(target scenario dataset carmen map)
   set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz RESOURCE_LOCK fuzz_build TIMEOUT 900
                        ENVIRONMENT SEMLOC_FUZZ_BUILD=${PROJECT_BINARY_DIR}/fuzz)
 endforeach()
+
+# Faults (docs/scenario-format.md, "Faults"): a shipped scenario with one fault and the
+# bound the filter must keep through it, over 3 seeds (label `scenario`).
+# Further arguments: more --set overrides.
+function(semloc_fault_test name scenario fault expect)
+  set(more)
+  foreach(o ${ARGN})
+    list(APPEND more --set ${o})
+  endforeach()
+  add_test(NAME scenario.fault.${name}
+           COMMAND semloc run ${PROJECT_SOURCE_DIR}/scenarios/${scenario}.yaml -o ${CMAKE_BINARY_DIR}/scenario_runs/fault_${name}
+                   -q --check --set "faults=[${fault}]" --set "expect={${expect}}" ${more})
+  set_tests_properties(scenario.fault.${name} PROPERTIES LABELS scenario TIMEOUT 600)
+endfunction()
+# Back under 0.5 m within 2 s of a 15 s camera blackout's end.
+semloc_fault_test(classroom_camera_blackout classroom "{type: camera_blackout, t: 60, duration: 15}" "fault_recovery_s: 2.0, seeds: 3")
+# A 0.05 rad/s gyro bias from 30 s on: the mean error while it lasts stays under 0.3 m.
+semloc_fault_test(classroom_gyro_bias classroom "{type: imu_bias_step, t: 30, axis: gyro_z, size: 0.05}" "fault_position_error_mean_m: 0.3, seeds: 3")
+# Five false detections per frame for 10 s: no worse than the classroom's own bound.
+semloc_fault_test(classroom_false_positives classroom "{type: false_positives, t: 40, duration: 10, rate: 5}" "fault_position_error_mean_m: 0.25, seeds: 3")
+# 30 % of the beams hit passers-by for 40 s: with the beam model, whose z_short term is
+# for exactly these (the likelihood field misses 0.1 m: docs/results.md), the mean error
+# stays under 0.1 m. 50 s of the walk, 2 seeds: the beam model is 35-70x slower.
+semloc_fault_test(building31_laser_occlusion mit_building31 "{type: laser_occlusion, t: 10, duration: 40, fraction: 0.3}"
+                  "fault_position_error_mean_m: 0.1, seeds: 2" duration=50 localization.filter.laser.model=beam)
+# The wheels report half the motion for 3 s: back under 0.5 m within 2 s.
+semloc_fault_test(building31_odometry_slip mit_building31 "{type: odometry_slip, t: 30, duration: 3, scale: 0.5}" "fault_recovery_s: 2.0, seeds: 3")

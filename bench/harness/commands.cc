@@ -113,6 +113,7 @@ struct RunResult {
   std::vector<double> relocalizations;  // times the laser relocalizer re-seeded the filter
   std::string scenario_as_run;           // scenario.yaml
   long rejected_modes = 0;               // relocalizer guesses not finite or not in free space
+  std::vector<std::pair<sim::FaultSpec, FaultFigures>> faults;  // a live run's faults: (scenario faults:)
   std::optional<VideoRecorder> video;    // when a video or a particle dump was asked for
 };
 
@@ -224,6 +225,9 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     localized.push_back(e.pose.localized);
   }
   r.eval = Evaluate(r.truth, est, r.kidnaps, covariances, localized);
+  if (simulator) {
+    for (const sim::FaultSpec& f : scenario.faults) r.faults.emplace_back(f, EvaluateFault(r.eval, f.t, f.t + f.duration_s));
+  }
   r.times = pipeline.times();
   r.rejected_modes = pipeline.rejected_relocalizer_modes();
   r.duration_s = r.truth.empty() ? 0 : r.truth.back().t - r.truth.front().t;
@@ -275,6 +279,15 @@ nlohmann::json MetricsJson(const RunResult& r) {
   }
   j["relocalizations_s"] = r.relocalizations;
   j["relocalizer_modes_rejected"] = r.rejected_modes;
+  nlohmann::json faults = nlohmann::json::array();
+  for (const auto& [f, fig] : r.faults) {
+    faults.push_back({{"type", sim::FaultTypeName(f.type)}, {"t", f.t},
+                      {"duration_s", std::isfinite(f.duration_s) ? nlohmann::json(f.duration_s) : nlohmann::json()},
+                      {"position_error_during_m", StatsJson(fig.during, true)},
+                      {"position_error_after_m", StatsJson(fig.after, true)},
+                      {"recovery_s", fig.recovery_s ? nlohmann::json(*fig.recovery_s) : nlohmann::json()}});
+  }
+  j["faults"] = faults;
   j["skipped_samples"] = r.glitches;
   // Timing fields: the only outputs that differ between identical runs.
   j["realtime_factor"] = r.pipeline_s > 0 ? r.duration_s / r.pipeline_s : 0.0;
@@ -368,6 +381,15 @@ void PrintSummary(const RunResult& r) {
     std::printf("  relocalizer re-seeded the filter %zu time(s), at", r.relocalizations.size());
     for (double t : r.relocalizations) std::printf(" %.1f s", t);
     std::printf("\n");
+  }
+  for (const auto& [f, fig] : r.faults) {
+    char length[32] = "the rest of the run";
+    if (std::isfinite(f.duration_s)) std::snprintf(length, sizeof length, "%.1f s", f.duration_s);
+    std::printf("  fault %s at %.1f s for %s: position error during mean %.3f max %.3f m, ", sim::FaultTypeName(f.type),
+                f.t, length, fig.during.mean, fig.during.max);
+    if (fig.after.count > 0) std::printf("the 10 s after mean %.3f m, ", fig.after.mean);
+    if (fig.recovery_s) std::printf("back under %.1f m for %.0f s after %.1f s\n", kFaultRecoveredM, kFaultRecoveredForS, *fig.recovery_s);
+    else std::printf("never back under %.1f m for %.0f s\n", kFaultRecoveredM, kFaultRecoveredForS);
   }
   if (r.rejected_modes > 0) {
     std::printf("  relocalizer guesses rejected (not finite, or not in the map's free space): %ld\n", r.rejected_modes);

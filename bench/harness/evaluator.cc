@@ -101,4 +101,32 @@ Evaluation Evaluate(const std::vector<GroundTruthPose>& truth, const std::vector
   return e;
 }
 
+FaultFigures EvaluateFault(const Evaluation& e, double t0, double t1) {
+  FaultFigures f;
+  std::vector<double> during, after;
+  for (size_t i = 0; i < e.t.size(); ++i) {
+    if (e.t[i] >= t0 && e.t[i] < t1) during.push_back(e.position_error[i]);
+    if (e.t[i] >= t1 && e.t[i] < t1 + 10) after.push_back(e.position_error[i]);
+  }
+  f.during = Stats(during);
+  f.after = Stats(after);
+  if (!std::isfinite(t1) || e.t.empty() || e.t.back() < t1 + kFaultRecoveredForS) return f;
+  // The first frame at or after t1 from which every frame within kFaultRecoveredForS is
+  // below the bound (scanning backwards: the start of the current run of good frames).
+  std::optional<size_t> start;
+  for (size_t i = 0; i < e.t.size(); ++i) {
+    if (e.t[i] < t1) continue;
+    if (e.position_error[i] >= kFaultRecoveredM) {
+      start.reset();
+      continue;
+    }
+    if (!start) start = i;
+    if (e.t[i] - e.t[*start] >= kFaultRecoveredForS - 1e-9) {
+      f.recovery_s = e.t[*start] - t1;
+      break;
+    }
+  }
+  return f;
+}
+
 }  // namespace semloc::harness

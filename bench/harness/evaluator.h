@@ -47,6 +47,17 @@ struct Evaluation {
 
 ErrorStats Stats(const std::vector<double>& v);
 
+// A fault over [t0, t1) (t1 may be infinite: to the end of the run): the position error
+// during it, over the 10 s after it ends, and the recovery time: from t1 to the first
+// frame from which the position error stays below kFaultRecoveredM for
+// kFaultRecoveredForS (none when it never does, or the fault lasts to the end).
+inline constexpr double kFaultRecoveredM = 0.5, kFaultRecoveredForS = 2.0;
+struct FaultFigures {
+  ErrorStats during, after;
+  std::optional<double> recovery_s;
+};
+FaultFigures EvaluateFault(const Evaluation& evaluation, double t0, double t1);
+
 // covariances: per estimate, of (x, y, theta) (PoseEstimate::covariance); may be empty.
 // localized: per estimate, PoseEstimate::localized; empty: every frame localized.
 Evaluation Evaluate(const std::vector<GroundTruthPose>& truth, const std::vector<Eigen::Vector3d>& estimates,

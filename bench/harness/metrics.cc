@@ -37,6 +37,13 @@ const std::vector<Metric>& Metrics() {
       {"kidnaps_recovered", "1", "share of the run's kidnaps after which the filter converged again; none without kidnaps",
        "", false, true},
       {"kidnap_recovery_s", "s", "mean time from a kidnap to convergence, over the recovered kidnaps", "", true},
+      {"fault_recovery_s", "s",
+       "the longest recovery over the run's faults: from a fault's end until the position error stays below 0.5 m "
+       "for 2 s; none when a fault never recovers or the run has no fault that ends",
+       "", true},
+      {"fault_position_error_mean_m", "m", "the largest of the faults' mean position errors while they last", "",
+       true},
+      {"fault_position_error_max_m", "m", "the largest position error while a fault lasts", "", true},
       {"position_sigma_mean_m", "m",
        "the filter's own position uncertainty after convergence: mean of sqrt(var_x + var_y) of the estimate's mode",
        "/position_sigma_m/mean", false},
@@ -61,6 +68,24 @@ double MetricValue(const Metric& metric, const nlohmann::json& j) {
     return j.contains(p) ? number(j.at(p)) : NAN;
   }
   if (metric.name == "converged") return j.at("convergence_time_s").is_number() ? 1.0 : 0.0;
+  if (metric.name.rfind("fault_", 0) == 0) {
+    if (!j.contains("faults") || j.at("faults").empty()) return NAN;
+    double worst = -INFINITY;
+    bool ended = false;
+    for (const auto& f : j.at("faults")) {
+      if (metric.name == "fault_recovery_s") {
+        if (f.at("duration_s").is_null()) continue;  // lasts to the end: nothing to recover from
+        ended = true;
+        if (!f.at("recovery_s").is_number()) return NAN;  // never recovered: no figure, a bound fails
+        worst = std::max(worst, f.at("recovery_s").get<double>());
+      } else {
+        const auto& v = f.at("/position_error_during_m"_json_pointer / (metric.name == "fault_position_error_mean_m" ? "mean" : "max"));
+        if (v.is_number()) worst = std::max(worst, v.get<double>());
+      }
+    }
+    if (metric.name == "fault_recovery_s" && !ended) return NAN;
+    return std::isfinite(worst) ? worst : NAN;
+  }
   const nlohmann::json& k = j.at("kidnap_recovery_s");
   int recovered = 0;
   double sum = 0;

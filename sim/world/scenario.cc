@@ -329,6 +329,59 @@ void CheckLimits(YamlSection top, const Scenario& s) {
   }
 }
 
+void ReadFaults(YamlSection* top, Scenario* s) {
+  for (YamlSection& f : top->Sequence("faults")) {
+    FaultSpec spec;
+    const std::string type = f.RequireString("type");
+    spec.t = f.RequireDouble("t", -1e-300);
+    spec.duration_s = INFINITY;
+    if (f.Has("duration")) spec.duration_s = f.RequireDouble("duration", 0.0);
+    bool known = false;
+    for (FaultSpec::Type k : {FaultSpec::Type::kCameraBlackout, FaultSpec::Type::kImuBiasStep,
+                              FaultSpec::Type::kFalsePositives, FaultSpec::Type::kLaserOcclusion,
+                              FaultSpec::Type::kOdometrySlip})
+      if (type == FaultTypeName(k)) spec.type = k, known = true;
+    if (!known) {
+      f.Fail("type", "expected camera_blackout, imu_bias_step, false_positives, laser_occlusion or odometry_slip");
+    }
+    switch (spec.type) {
+      case FaultSpec::Type::kCameraBlackout:
+        if (!s->sensors.camera.enabled) f.Fail("type", "a camera blackout needs sensors.camera");
+        break;
+      case FaultSpec::Type::kImuBiasStep: {
+        if (!s->sensors.imu.enabled) f.Fail("type", "an IMU bias step needs sensors.imu");
+        const std::string axis = f.RequireString("axis");
+        const char* axes[] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
+        spec.axis = -1;
+        for (int a = 0; a < 6; ++a)
+          if (axis == axes[a]) spec.axis = a;
+        if (spec.axis < 0) f.Fail("axis", "expected gyro_x, gyro_y, gyro_z, accel_x, accel_y or accel_z");
+        spec.size = f.RequireDouble("size");
+        if (!std::isfinite(spec.size)) f.Fail("size", "expected a finite number");
+        break;
+      }
+      case FaultSpec::Type::kFalsePositives:
+        if (!s->sensors.camera.enabled) f.Fail("type", "false positives need sensors.camera");
+        spec.rate = f.RequireDouble("rate", 0.0);
+        if (spec.rate > 1000) f.Fail("rate", "expected at most 1000 false detections per frame");
+        break;
+      case FaultSpec::Type::kLaserOcclusion:
+        if (!s->sensors.laser.enabled) f.Fail("type", "a laser occlusion needs sensors.laser");
+        if (!f.Has("fraction")) f.Fail("fraction", "missing required key (expected a share in [0, 1])");
+        f.GetProbability("fraction", &spec.fraction);
+        break;
+      case FaultSpec::Type::kOdometrySlip:
+        if (!s->sensors.odometry.enabled) f.Fail("type", "an odometry slip needs sensors.odometry");
+        spec.scale = f.RequireDouble("scale", 0.0);
+        if (!std::isfinite(spec.scale) || spec.scale > 10) f.Fail("scale", "expected a finite scale in (0, 10]");
+        break;
+    }
+    f.Finish();
+    if (!s->faults.empty() && spec.t < s->faults.back().t) f.Fail("t", "fault times must not decrease");
+    s->faults.push_back(spec);
+  }
+}
+
 Scenario ParseDocument(YAML::Node root, const std::string& file,
                        std::shared_ptr<const std::set<std::string>> overridden) {
   if (!root.IsMap()) throw InputError(file, 1, "expected a YAML map of scenario keys");
@@ -353,6 +406,7 @@ Scenario ParseDocument(YAML::Node root, const std::string& file,
   if (!top.Has("sensors")) top.Fail("sensors", "missing required key");
   ReadSensors(top.Child("sensors"), &s);
   if (!s.allow_large) CheckLimits(top, s);
+  ReadFaults(&top, &s);
   s.localization = top.Take("localization");
   if (s.localization && !s.localization.IsNull() && !s.localization.IsMap()) {
     top.Fail("localization", "expected a map of pipeline options");
@@ -373,6 +427,17 @@ int ResumeWaypoint(const TrajectorySpec& t, const KidnapSpec& k) {
     if (d < best) best = d, nearest = static_cast<int>(j);
   }
   return nearest;
+}
+
+const char* FaultTypeName(FaultSpec::Type type) {
+  switch (type) {
+    case FaultSpec::Type::kCameraBlackout: return "camera_blackout";
+    case FaultSpec::Type::kImuBiasStep: return "imu_bias_step";
+    case FaultSpec::Type::kFalsePositives: return "false_positives";
+    case FaultSpec::Type::kLaserOcclusion: return "laser_occlusion";
+    case FaultSpec::Type::kOdometrySlip: return "odometry_slip";
+  }
+  return "?";
 }
 
 const std::vector<std::string>& BuiltinClasses() {

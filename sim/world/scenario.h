@@ -149,6 +149,21 @@ struct SensorSpecs {
   LaserSpec laser;
 };
 
+// A sensor fault over [t, t + duration) (docs/scenario-format.md, "Faults"). The
+// pipeline is not told; the evaluator reports its error during and after each.
+struct FaultSpec {
+  enum class Type { kCameraBlackout, kImuBiasStep, kFalsePositives, kLaserOcclusion, kOdometrySlip };
+  Type type = Type::kCameraBlackout;
+  double t = 0, duration_s = 0;  // duration: to the end of the run when not given (infinity)
+  int axis = 2;                  // kImuBiasStep: 0-2 gyro x, y, z; 3-5 accelerometer x, y, z
+  double size = 0;               // kImuBiasStep: rad/s or m/s^2
+  double rate = 0;               // kFalsePositives: extra false detections per frame (Poisson mean)
+  double fraction = 0;           // kLaserOcclusion: share of beams that hit a passer-by
+  double scale = 1;              // kOdometrySlip: the odometry reports scale x the motion
+  bool Active(double time) const { return time >= t && time < t + duration_s; }
+};
+const char* FaultTypeName(FaultSpec::Type type);
+
 struct Scenario {
   std::string file;  // where it was loaded from
   std::string name;
@@ -160,6 +175,7 @@ struct Scenario {
   SensorSpecs sensors;
   YAML::Node localization;  // validated by the harness against the pipeline's options
   YAML::Node expect;  // regression bounds: validated by the harness against its metrics table
+  std::vector<FaultSpec> faults;  // faults:, in time order
   std::shared_ptr<const std::set<std::string>> overridden;
   // The document as run: the file's YAML with every --set override applied.
   std::string as_run;

@@ -60,3 +60,30 @@ TEST(Evaluator, LostFramesAfterConvergenceAreCountedApartFromTheErrors) {
 
 }  // namespace
 }  // namespace semloc::harness
+
+namespace semloc::harness {
+namespace {
+
+TEST(Evaluator, AFaultsRecoveryIsWhenTheErrorStaysUnderHalfAMetreForTwoSeconds) {
+  Evaluation e;
+  for (int i = 0; i <= 300; ++i) {  // 10 Hz for 30 s: 0.1 m, 3 m during [10, 15), then 0.8 m until 16, 0.1 m
+    const double t = i * 0.1;
+    e.t.push_back(t);
+    e.position_error.push_back(t >= 10 && t < 15 ? 3.0 : t >= 15 && t < 16 ? 0.8 : t >= 17 && t < 17.5 ? 0.6 : 0.1);
+  }
+  const FaultFigures f = EvaluateFault(e, 10, 15);
+  EXPECT_NEAR(f.during.mean, 3.0, 1e-12);
+  EXPECT_EQ(f.during.count, 50u);
+  ASSERT_TRUE(f.recovery_s);
+  // 16.0 .. 17.0 is under 0.5 m but not for 2 s (0.6 m at 17.0 .. 17.5); from 17.5 it holds.
+  EXPECT_NEAR(*f.recovery_s, 2.5, 1e-9);
+  EXPECT_EQ(f.after.count, 100u);
+  // A fault to the end of the run has nothing to recover from.
+  EXPECT_FALSE(EvaluateFault(e, 20, INFINITY).recovery_s);
+  // One that never recovers.
+  for (double& v : e.position_error) v = v > 0.2 ? v : 0.7;
+  EXPECT_FALSE(EvaluateFault(e, 10, 15).recovery_s);
+}
+
+}  // namespace
+}  // namespace semloc::harness
