@@ -227,6 +227,18 @@ std::string RunReport(const fs::path& dir, const fs::path& output) {
     if (!k.empty()) rows.push_back({"kidnap recoveries", k});
   }
   body += Table({"figure", "value"}, rows);
+  if (m.contains("faults") && !m.at("faults").empty()) {
+    std::vector<std::vector<std::string>> f;
+    for (const auto& x : m.at("faults")) {
+      f.push_back({x.value("type", ""), Fixed(x.at("t"), "%.1f"), Fixed(x.at("duration_s"), "%.1f"),
+                   Fixed(x.at("/position_error_during_m/mean"_json_pointer), "%.3f"),
+                   Fixed(x.at("/position_error_during_m/max"_json_pointer), "%.3f"),
+                   Fixed(x.at("/position_error_after_m/mean"_json_pointer), "%.3f"), Fixed(x.at("recovery_s"), "%.1f")});
+    }
+    body += "<h2>Faults</h2>\n" +
+            Table({"fault", "t (s)", "duration (s)", "error during: mean (m)", "max (m)", "10 s after: mean (m)",
+                   "recovery (s)"}, f);
+  }
   if (fs::exists(dir / "timings.csv")) {
     CsvReader csv((dir / "timings.csv").string(), {"stage", "mean_ms", "p50_ms", "p95_ms", "max_ms", "count"});
     std::vector<std::vector<std::string>> t;

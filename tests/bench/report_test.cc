@@ -76,18 +76,20 @@ class ReportTest : public ::testing::Test {
 TEST_F(ReportTest, ARunsReportHoldsItsFiguresTimingsPlotsVideoAndScenario) {
   std::string out;
   ASSERT_EQ(Semloc("run " + (dir_ / "room.yaml").string() + " -o " + (dir_ / "run").string() +
-                       " -q --video --set localization.filter.particles=1500",
+                       " -q --video --set localization.filter.particles=1500"
+                       " --set 'faults=[{type: camera_blackout, t: 2, duration: 1}]'",
                    dir_, &out), 0) << out;
   ASSERT_EQ(Semloc("report " + (dir_ / "run").string() + " -o " + (dir_ / "run" / "report.html").string(), dir_, &out), 0)
       << out;
   const std::string html = Slurp(dir_ / "run" / "report.html");
   for (const char* part : {"<h2>Per-stage timing (ms per call)</h2>", "<td>mcl_update</td>", "data:image/png;base64,",
                            "<video controls preload=\"metadata\" src=\"video.mp4\">", "particles: 1500",
+                           "<h2>Faults</h2>", "<td>camera_blackout</td><td>2.0</td><td>1.0</td>",
                            "semloc run: room"})
     EXPECT_NE(html.find(part), std::string::npos) << part;
   EXPECT_EQ(html.find("http"), std::string::npos) << "a self-contained page needs no network";
   std::string console;
-  ExpectSelfTestPasses(OpenInChromium(dir_ / "run" / "report.html", &console), 2, 1);  // the timing table
+  ExpectSelfTestPasses(OpenInChromium(dir_ / "run" / "report.html", &console), 2, 1);  // timings (one fault: no sort)
   EXPECT_EQ(console, "");
 }
 
