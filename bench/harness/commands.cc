@@ -508,7 +508,7 @@ int AblateFeaturePoints(const AblateArgs& args) {
   auto mean = [](const std::vector<double>& v) { return Stats(v).mean; };
   auto ci = [](const std::vector<double>& v, const char* format) { return FormatInterval(MeanInterval(v), format); };
   std::string t;
-  AppendF(&t, "Table I analog: %s, %d seeds (mean over seeds [95 %% Student t interval]); paper values in brackets "
+  AppendF(&t, "Table I analog: %s, %d seeds (mean over seeds [95 %% Student t interval]); paper values in parentheses "
               "after them\n\n",
           base.name.c_str(), args.seeds);
   AppendF(&t, "| Error | Without feature points | With feature points |\n|---|---|---|\n");
