@@ -5,15 +5,19 @@
 namespace semloc::sim {
 
 Simulator::Simulator(const Scenario& s)
-    : scenario_(s), trajectory_(s.trajectory, s.duration_s), world_(s.world), fault_rng_(s.seed, "faults") {
+    : scenario_(s),
+      sensed_world_(SensedWorld(s)),
+      trajectory_(s.trajectory, s.duration_s),
+      world_(sensed_world_),
+      fault_rng_(s.seed, "faults") {
   const SensorSpecs& sp = s.sensors;
   if (sp.camera.enabled) {
-    detection_noise_.emplace(sp.camera, s.world, s.classes, s.seed);
+    detection_noise_.emplace(sp.camera, sensed_world_, s.classes, s.seed);
     if (sp.features.enabled) {
       feature_camera_.emplace(sp.features, EquirectCamera{sp.camera.width, sp.camera.height},
-                              GenerateFeaturePoints(s.world, sp.features, s.seed), s.seed);
+                              GenerateFeaturePoints(sensed_world_, sp.features, s.seed), s.seed);
     }
-    if (sp.images.enabled) renderer_.emplace(s.world, sp.images, s.seed);
+    if (sp.images.enabled) renderer_.emplace(sensed_world_, sp.images, s.seed);
     frame_rate_ = sp.camera.rate_hz;
   } else {
     frame_rate_ = sp.laser.rate_hz;
@@ -93,7 +97,7 @@ bool Simulator::Next(SensorFrame* f) {
   if (detection_noise_) {
     CameraFrame cam;
     cam.camera = EquirectCamera{sp.camera.width, sp.camera.height};
-    const auto boxes = VisibleBoxes(scenario_.world, world_, sp.camera, m.position, m.yaw);
+    const auto boxes = VisibleBoxes(sensed_world_, world_, sp.camera, m.position, m.yaw);
     cam.detections = detection_noise_->Apply(boxes, t, m.yaw_rate);
     if (feature_camera_) cam.features = feature_camera_->Observe(world_, m.position, m.yaw);
     const bool blackout = ActiveFault(FaultSpec::Type::kCameraBlackout, t) != nullptr;

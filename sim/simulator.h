@@ -38,6 +38,7 @@ class Simulator : public FrameSource {
 
  private:
   const Scenario& scenario_;
+  FloorPlan sensed_world_;  // SensedWorld(scenario): what the sensors see
   Trajectory trajectory_;
   CollisionWorld world_;
   std::optional<DetectionNoise> detection_noise_;

@@ -119,3 +119,8 @@ semloc_fault_test(building31_laser_occlusion mit_building31 "{type: laser_occlus
                   "fault_position_error_mean_m: 0.1, seeds: 2" duration=50 localization.filter.laser.model=beam)
 # The wheels report half the motion for 3 s: back under 0.5 m within 2 s.
 semloc_fault_test(building31_odometry_slip mit_building31 "{type: odometry_slip, t: 30, duration: 3, scale: 0.5}" "fault_recovery_s: 2.0, seeds: 3")
+# Two tables and a chair moved after the map was made: the error after convergence stays
+# within the classroom's own bound.
+semloc_fault_test(classroom_map_change classroom
+                  "{type: map_change, t: 0, object: 7, to: [2.5, 3.4, 0.0]}, {type: map_change, t: 0, object: 9, to: [7.0, 2.7, 0.3]}, {type: map_change, t: 0, object: 13, to: [1.8, 2.0, 0.5]}"
+                  "position_error_mean_m: 0.25, seeds: 3")

@@ -339,10 +339,11 @@ void ReadFaults(YamlSection* top, Scenario* s) {
     bool known = false;
     for (FaultSpec::Type k : {FaultSpec::Type::kCameraBlackout, FaultSpec::Type::kImuBiasStep,
                               FaultSpec::Type::kFalsePositives, FaultSpec::Type::kLaserOcclusion,
-                              FaultSpec::Type::kOdometrySlip})
+                              FaultSpec::Type::kOdometrySlip, FaultSpec::Type::kMapChange})
       if (type == FaultTypeName(k)) spec.type = k, known = true;
     if (!known) {
-      f.Fail("type", "expected camera_blackout, imu_bias_step, false_positives, laser_occlusion or odometry_slip");
+      f.Fail("type",
+             "expected camera_blackout, imu_bias_step, false_positives, laser_occlusion, odometry_slip or map_change");
     }
     switch (spec.type) {
       case FaultSpec::Type::kCameraBlackout:
@@ -370,6 +371,20 @@ void ReadFaults(YamlSection* top, Scenario* s) {
         if (!f.Has("fraction")) f.Fail("fraction", "missing required key (expected a share in [0, 1])");
         f.GetProbability("fraction", &spec.fraction);
         break;
+      case FaultSpec::Type::kMapChange: {
+        if (spec.t != 0 || std::isfinite(spec.duration_s)) {
+          f.Fail("t", "a map change holds for the whole run: t: 0 and no duration");
+        }
+        f.Get("object", &spec.object, 0);
+        if (spec.object < 0 || spec.object >= static_cast<int>(s->world.objects.size())) {
+          f.Fail("object", "expected the index of one of world.objects (0 .. " +
+                               std::to_string(static_cast<int>(s->world.objects.size()) - 1) + ")");
+        }
+        const auto to = f.Numbers("to", 3, 3);
+        spec.to = {to[0], to[1], to[2]};
+        if (!InsideWorld(s->world, spec.to.head<2>())) f.Fail("to", "the object's new place lies outside every wall");
+        break;
+      }
       case FaultSpec::Type::kOdometrySlip:
         if (!s->sensors.odometry.enabled) f.Fail("type", "an odometry slip needs sensors.odometry");
         spec.scale = f.RequireDouble("scale", 0.0);
@@ -436,8 +451,19 @@ const char* FaultTypeName(FaultSpec::Type type) {
     case FaultSpec::Type::kFalsePositives: return "false_positives";
     case FaultSpec::Type::kLaserOcclusion: return "laser_occlusion";
     case FaultSpec::Type::kOdometrySlip: return "odometry_slip";
+    case FaultSpec::Type::kMapChange: return "map_change";
   }
   return "?";
+}
+
+FloorPlan SensedWorld(const Scenario& s) {
+  FloorPlan w = s.world;
+  for (const FaultSpec& f : s.faults) {
+    if (f.type != FaultSpec::Type::kMapChange) continue;
+    MapObject& o = w.objects[static_cast<size_t>(f.object)];
+    o.x = f.to.x(), o.y = f.to.y(), o.yaw = f.to.z();
+  }
+  return w;
 }
 
 const std::vector<std::string>& BuiltinClasses() {

@@ -152,7 +152,7 @@ struct SensorSpecs {
 // A sensor fault over [t, t + duration) (docs/scenario-format.md, "Faults"). The
 // pipeline is not told; the evaluator reports its error during and after each.
 struct FaultSpec {
-  enum class Type { kCameraBlackout, kImuBiasStep, kFalsePositives, kLaserOcclusion, kOdometrySlip };
+  enum class Type { kCameraBlackout, kImuBiasStep, kFalsePositives, kLaserOcclusion, kOdometrySlip, kMapChange };
   Type type = Type::kCameraBlackout;
   double t = 0, duration_s = 0;  // duration: to the end of the run when not given (infinity)
   int axis = 2;                  // kImuBiasStep: 0-2 gyro x, y, z; 3-5 accelerometer x, y, z
@@ -160,9 +160,15 @@ struct FaultSpec {
   double rate = 0;               // kFalsePositives: extra false detections per frame (Poisson mean)
   double fraction = 0;           // kLaserOcclusion: share of beams that hit a passer-by
   double scale = 1;              // kOdometrySlip: the odometry reports scale x the motion
+  // kMapChange: world.objects[object] stands at `to` (x, y, yaw) in the world the sensors
+  // see, for the whole run, while the map the pipeline gets keeps it where it was.
+  int object = -1;
+  Eigen::Vector3d to = Eigen::Vector3d::Zero();
   bool Active(double time) const { return time >= t && time < t + duration_s; }
 };
 const char* FaultTypeName(FaultSpec::Type type);
+// The world the sensors see: the scenario's world with its map_change faults applied.
+FloorPlan SensedWorld(const struct Scenario& scenario);
 
 struct Scenario {
   std::string file;  // where it was loaded from

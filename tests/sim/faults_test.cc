@@ -93,6 +93,33 @@ std::string ErrorOf(const std::string& fault) {
   return "";
 }
 
+TEST(Faults, AMapChangeMovesTheObjectTheSensorsSeeNotTheMap) {
+  const Scenario s = ParseScenario(testing::RoomScenarioYaml(), "room.yaml",
+                                   {"faults=[{type: map_change, t: 0, object: 3, to: [6.0, 5.0, 0.5]}]"});
+  const FloorPlan sensed = SensedWorld(s);
+  EXPECT_DOUBLE_EQ(s.world.objects[3].x, 3.0);  // the map keeps the table where it was
+  EXPECT_DOUBLE_EQ(sensed.objects[3].x, 6.0);
+  EXPECT_DOUBLE_EQ(sensed.objects[3].y, 5.0);
+  EXPECT_DOUBLE_EQ(sensed.objects[3].yaw, 0.5);
+  // The camera sees the table at its new place: some frame's table box moves.
+  const auto plain = Frames({});
+  Simulator sim(s);
+  long differ = 0;
+  SensorFrame f;
+  for (size_t i = 0; sim.Next(&f); ++i) {
+    auto table_u = [](const SensorFrame& frame) {
+      for (const Detection& d : frame.camera->detections)
+        if (d.class_name == "table") return d.u;
+      return -1.0;
+    };
+    differ += std::abs(table_u(f) - table_u(plain[i])) > 20;
+  }
+  EXPECT_GT(differ, 10);
+  EXPECT_NE(ErrorOf("{type: map_change, t: 1, object: 3, to: [6, 5, 0]}").find("whole run"), std::string::npos);
+  EXPECT_NE(ErrorOf("{type: map_change, t: 0, object: 30, to: [6, 5, 0]}").find("faults[0].object"), std::string::npos);
+  EXPECT_NE(ErrorOf("{type: map_change, t: 0, object: 3, to: [60, 5, 0]}").find("outside every wall"), std::string::npos);
+}
+
 TEST(Faults, BadFaultKeysNameTheKey) {
   EXPECT_NE(ErrorOf("{type: meteor, t: 1}").find("faults[0].type"), std::string::npos);
   EXPECT_NE(ErrorOf("{type: camera_blackout}").find("faults[0].t"), std::string::npos);
