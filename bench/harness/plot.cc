@@ -225,7 +225,9 @@ cv::Mat DrawLinePlot(const std::vector<Series>& series, const std::string& title
   int tick_w = 0;
   for (const std::string& l : ay.labels) tick_w = std::max(tick_w, TextSize(l).width);
   const int text_h = TextSize("0").height;
-  const int L = 10 + (axes.y_label.empty() ? 0 : text_h + 10) + tick_w + 8, R = 24, T = 40;
+  // The last x tick label is centred on the right edge: room for its half.
+  const int R = std::max(24, (ax.labels.empty() ? 0 : TextSize(ax.labels.back()).width / 2) + 8);
+  const int L = 10 + (axes.y_label.empty() ? 0 : text_h + 10) + tick_w + 8, T = 40;
   const int B = 10 + text_h + (axes.x_label.empty() ? 0 : text_h + 12) + 8;
   const cv::Rect area(L, T, W - L - R, H - T - B);
   auto px = [&](double x) { return area.x + (ax.Map(x) - ax.lo) / (ax.hi - ax.lo) * area.width; };
