@@ -8,6 +8,7 @@ add_library(semloc_core
   dataset.cc
   equirect.cc
   geometry2d.cc
+  image_read.cc
   map_io.cc
   occupancy_grid.cc
   rng.cc

@@ -112,22 +112,40 @@ void AppendF(std::string* out, const char* format, ...) {
   out->append(big.data(), n);
 }
 
-void WriteFileAtomically(const std::string& path, std::string_view text) {
-  const std::string tmp = path + ".tmp";
-  {
+void WriteFileAtomically(const std::string& path, std::string_view text) { WriteFilesAtomically({{path, text}}); }
+
+void WriteFilesAtomically(const std::vector<std::pair<std::string, std::string_view>>& files) {
+  std::vector<std::string> temps;
+  auto remove_temps = [&temps] {
+    std::error_code ec;
+    for (const std::string& t : temps) std::filesystem::remove(t, ec);
+  };
+  for (const auto& [path, text] : files) {
+    const std::string tmp = path + ".tmp";
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, 0, std::string("cannot write file: ") + std::strerror(errno));
+    if (!out) {
+      const std::string why = std::strerror(errno);
+      remove_temps();
+      throw InputError(path, 0, "cannot write file: " + why);
+    }
+    temps.push_back(tmp);
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
     out.flush();
     if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw InputError(path, 0, std::string("write failed: ") + std::strerror(errno));
+      const std::string why = std::strerror(errno);
+      remove_temps();
+      throw InputError(path, 0, "write failed: " + why);
     }
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw InputError(path, 0, "cannot rename temporary file: " + ec.message());
+  for (size_t k = 0; k < files.size(); ++k) {
+    std::error_code ec;
+    std::filesystem::rename(temps[k], files[k].first, ec);
+    if (ec) {
+      temps.erase(temps.begin(), temps.begin() + static_cast<std::ptrdiff_t>(k));
+      remove_temps();
+      throw InputError(files[k].first, 0, "cannot rename temporary file: " + ec.message());
+    }
+  }
 }
 
 StagedDirectory::StagedDirectory(const std::string& target) : target_(target) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace semloc {
@@ -47,6 +48,10 @@ void AppendF(std::string* out, const char* format, ...) __attribute__((format(pr
 // Writes text to path via a temporary file and rename, so a failure never leaves a
 // half-written file. Throws InputError when the file cannot be written.
 void WriteFileAtomically(const std::string& path, std::string_view text);
+// Several files that belong together (a map's YAML and image): every one is written to
+// its temporary file before any is renamed, so a write failure leaves all of them as they
+// were; then they are renamed in order, the last being the one a reader opens first.
+void WriteFilesAtomically(const std::vector<std::pair<std::string, std::string_view>>& files);
 
 // An output directory that appears whole or not at all. Everything is written into
 // path() (DIR.partial/, emptied first); Commit() moves an existing DIR aside, puts the

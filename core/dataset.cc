@@ -11,6 +11,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/image_read.h"
 
 namespace semloc {
 namespace fs = std::filesystem;
@@ -277,9 +278,10 @@ bool DatasetReader::Next(SensorFrame* frame) {
   if (meta_.images && frame->camera) {
     // Loaded frame by frame: a recording's images do not all fit in memory.
     const std::string path = DatasetImagePath(dir_, frame->index);
-    cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+    std::string said;
+    cv::Mat image = ReadImage(path, cv::IMREAD_COLOR, &said);
     if (image.empty()) {
-      if (options_.strict) throw InputError(path, 0, "missing or unreadable image");
+      if (options_.strict) throw InputError(path, 0, "missing or unreadable image" + (said.empty() ? "" : " (" + said + ")"));
       ++glitches_.skipped["images: missing or unreadable frame"];
     } else if (image.cols != meta_.images->width || image.rows != meta_.images->height) {
       throw InputError(path, 0, "expected a " + std::to_string(meta_.images->width) + "x" +

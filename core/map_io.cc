@@ -11,6 +11,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/image_read.h"
 
 namespace semloc {
 namespace {
@@ -120,8 +121,12 @@ OccupancyGrid LoadMapServerMap(const std::string& yaml_path) {
     }
   }
   const std::filesystem::path image_path = std::filesystem::path(yaml_path).parent_path() / p.image;
-  const cv::Mat pixels = cv::imread(image_path.string(), cv::IMREAD_UNCHANGED);
-  if (pixels.empty()) Fail(yaml_path, image, "image", "cannot read image " + image_path.string());
+  std::string said;
+  const cv::Mat pixels = ReadImage(image_path.string(), cv::IMREAD_UNCHANGED, &said);
+  if (pixels.empty()) {
+    Fail(yaml_path, image, "image", "cannot read image " + image_path.string() + (said.empty() ? "" : " (" + said + ")"));
+  }
+  if (!said.empty()) std::fprintf(stderr, "warning: %s: %s\n", image_path.string().c_str(), said.c_str());
   MapServerParams decode = p;
   decode.image = image_path.string();
   return DecodeMapImage(pixels, decode);
@@ -155,13 +160,15 @@ void SaveMapServerMap(const OccupancyGrid& g, const std::string& yaml_path) {
   if (!cv::imencode(".pgm", pixels, bytes, {cv::IMWRITE_PXM_BINARY, 1})) {
     throw InputError(image.string(), 0, "cannot encode the map image");
   }
-  WriteFileAtomically(image.string(), std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
   std::string text;
   AppendF(&text, "image: %s\nresolution: %s\norigin: [%s, %s, %s]\nnegate: 0\noccupied_thresh: 0.65\n"
                  "free_thresh: 0.196\nmode: trinary\n",
           image.filename().string().c_str(), Exact(g.resolution_m).c_str(), Exact(g.origin_x).c_str(),
           Exact(g.origin_y).c_str(), Exact(g.origin_yaw).c_str());
-  WriteFileAtomically(yaml_path, text);
+  // Both files are written before either replaces its old version: a failure part-way
+  // leaves the old pair, never a new image with the old YAML.
+  WriteFilesAtomically({{image.string(), std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size())},
+                        {yaml_path, text}});
 }
 
 }  // namespace semloc

@@ -227,6 +227,33 @@ TEST(MapIo, BadFilesAreClearErrors) {
   EXPECT_NE(error("image: [ok.png\n").find("m.yaml:"), std::string::npos);
 }
 
+TEST(MapIo, DecoderMessagesGoIntoTheErrorNotBeforeIt) {
+  // OpenCV's log line and libpng's default handler printed to stderr ahead of semloc's
+  // own error line; now what they say is part of the error, and stderr stays empty.
+  const fs::path d = TempDir("decoder_messages");
+  WriteText(d / "short.pgm", "P5\n10 10\n255\nabc");  // 3 of 100 pixel bytes
+  std::vector<uchar> png;
+  cv::imencode(".png", ThresholdImage(), png);
+  std::ofstream(d / "short.png", std::ios::binary).write(reinterpret_cast<const char*>(png.data()), 60);
+  for (const std::string image : {"short.pgm", "short.png"}) {
+    SCOPED_TRACE(image);
+    WriteText(d / "m.yaml", Yaml(image));
+    std::string message = "no error";
+    ::testing::internal::CaptureStderr();
+    try {
+      LoadMapServerMap((d / "m.yaml").string());
+    } catch (const InputError& e) {
+      message = e.what();
+    }
+    const std::string printed = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(printed, "");
+    EXPECT_NE(message.find("m.yaml:1: key 'image': cannot read image"), std::string::npos) << message;
+    EXPECT_NE(message.find(image == "short.pgm" ? "Unexpected end of input stream" : "libpng"), std::string::npos)
+        << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
 TEST(MapIo, BoundariesAreTheOccupiedCellsEdges) {
   OccupancyGrid g;
   g.resolution_m = 0.1;
