@@ -31,3 +31,11 @@ find_package(Torch REQUIRED)
 add_library(semloc_reloc reloc/laser_image.cc reloc/relocation_net.cc)
 semloc_warnings(semloc_reloc)
 target_link_libraries(semloc_reloc PUBLIC semloc_localization PRIVATE ${TORCH_LIBRARIES} opencv_imgproc ZLIB::ZLIB)
+# clang 14 with libstdc++ 12 rejects libtorch 1.13's headers in C++20 (std::vector of the
+# incomplete c10::IValue in a constexpr context); they compile as C++17, which this
+# folder's two files are. Only the sanitizer/fuzz build (scripts/lib/clang-sanitize.sh)
+# uses clang.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # A source file's options come after the target's -std=c++20, and the last -std wins.
+  set_source_files_properties(reloc/laser_image.cc reloc/relocation_net.cc PROPERTIES COMPILE_OPTIONS -std=c++17)
+endif()

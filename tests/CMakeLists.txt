@@ -51,6 +51,7 @@ semloc_test(bench LIBRARIES semloc_harness semloc_rosbag ZLIB::ZLIB nlohmann_jso
   bench/image_features_test.cc
   bench/map_io_test.cc
   bench/evaluator_test.cc
+  bench/memory_estimate_test.cc
   bench/metrics_test.cc
   bench/plot_test.cc
   bench/progress_test.cc
@@ -87,11 +88,17 @@ endforeach()
 # The libFuzzer targets of tests/fuzz, each replaying its saved regression inputs and
 # fuzzing for 20 s under ASan + UBSan (scripts/fuzz.sh builds them with clang in
 # build/fuzz/ first, hence one at a time). Longer runs: scripts/fuzz.sh TARGET SECONDS.
-foreach(target scenario dataset carmen map)
+foreach(target scenario dataset carmen map sweep bench_json model)
   add_test(NAME fuzz.${target} COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh ${target} 20)
   set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz RESOURCE_LOCK fuzz_build TIMEOUT 900
                        ENVIRONMENT SEMLOC_FUZZ_BUILD=${PROJECT_BINARY_DIR}/fuzz)
 endforeach()
+
+# The unit tests of core, sim and localization built with clang under ASan + UBSan + LSan
+# in the fuzz targets' build (scripts/sanitize.sh; label `sanitize`). Any report fails.
+add_test(NAME sanitize.unit COMMAND ${PROJECT_SOURCE_DIR}/scripts/sanitize.sh core sim localization)
+set_tests_properties(sanitize.unit PROPERTIES LABELS sanitize RESOURCE_LOCK fuzz_build TIMEOUT 1800
+                     ENVIRONMENT SEMLOC_FUZZ_BUILD=${PROJECT_BINARY_DIR}/fuzz)
 
 # Faults (docs/scenario-format.md, "Faults"): a shipped scenario with one fault and the
 # bound the filter must keep through it, over 3 seeds (label `scenario`).
