@@ -6,19 +6,21 @@
 # (tests/fuzz/corpus/TARGET/) into a working corpus in build-fuzz/corpus/TARGET/.
 # Limits per input: 10 s, 2 GB RSS, 2 GB per allocation. A finding is written to
 # build-fuzz/artifacts/ and the script exits non-zero.
-#   scripts/fuzz.sh {scenario|dataset|carmen|map} [SECONDS]
+#   scripts/fuzz.sh {scenario|dataset|carmen|map|sweep|bench_json|model} [SECONDS [RUNS]]
+# RUNS stops after that many executions (the 10^6-execution runs of docs/architecture.md).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-usage="usage: scripts/fuzz.sh scenario|dataset|carmen|map [SECONDS]"
+usage="usage: scripts/fuzz.sh scenario|dataset|carmen|map|sweep|bench_json|model [SECONDS [RUNS]]"
 target=${1:?$usage}
 seconds=${2:-60}
+runs=${3:--1}
 build=${SEMLOC_FUZZ_BUILD:-$root/build-fuzz}
-case "$target" in scenario|dataset|carmen|map) ;; *) echo "scripts/fuzz.sh: unknown target '$target'" >&2; exit 2;; esac
-cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEMLOC_FUZZ=ON \
-  -DSEMLOC_BUILD_TESTS=OFF -DSEMLOC_BUILD_BENCHMARKS=OFF \
-  "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" > /dev/null
+case "$target" in scenario|dataset|carmen|map|sweep|bench_json|model) ;; *) echo "scripts/fuzz.sh: unknown target '$target'" >&2; exit 2;; esac
+source "$root/scripts/lib/clang-sanitize.sh"
+sanitize_configure "$root" "$build"
 cmake --build "$build" -j"$(nproc 2>/dev/null || echo 2)" --target "semloc_fuzz_$target" > /dev/null
 bin="$build/bin/semloc_fuzz_$target"
+export LSAN_OPTIONS=suppressions=$root/tests/sanitize/lsan.supp:print_suppressions=0
 limits=(-rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10)
 regressions="$root/tests/fuzz/regressions/$target"
 if compgen -G "$regressions/*" > /dev/null; then
@@ -27,7 +29,7 @@ fi
 mkdir -p "$build/corpus/$target" "$build/artifacts"
 log="$build/$target.log"
 status=0
-"$bin" "${limits[@]}" -max_len=65536 -max_total_time="$seconds" -print_final_stats=1 \
+"$bin" "${limits[@]}" -max_len=65536 -max_total_time="$seconds" -runs="$runs" -print_final_stats=1 \
   -artifact_prefix="$build/artifacts/$target-" "$build/corpus/$target" "$root/tests/fuzz/corpus/$target" > "$log" 2>&1 ||
   status=$?
 grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb|Done |==[0-9]+==ERROR|SUMMARY|Test unit written|artifact_prefix)" "$log" || true

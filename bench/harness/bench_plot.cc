@@ -15,13 +15,6 @@
 namespace semloc::harness {
 namespace {
 
-// "BM_MclUpdate/particles:100/obs:10" -> family and {particles: 100, obs: 10}.
-struct Row {
-  std::string family;
-  std::map<std::string, double> args;
-  double ms = 0;
-};
-
 double ToMs(double t, const std::string& unit) {
   if (unit == "ns") return t * 1e-6;
   if (unit == "us") return t * 1e-3;
@@ -31,7 +24,8 @@ double ToMs(double t, const std::string& unit) {
 
 }  // namespace
 
-int RunBenchPlot(const std::string& path, const std::string& out) {
+std::map<std::string, BenchRow> ReadBenchJson(const std::string& path, int* skipped) {
+  *skipped = 0;
   std::ifstream f(path);
   if (!f) throw InputError(path, 0, "cannot read the benchmark JSON");
   nlohmann::json j;
@@ -40,36 +34,47 @@ int RunBenchPlot(const std::string& path, const std::string& out) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path, 0, std::string("not Google Benchmark JSON: ") + e.what());
   }
-  if (!j.contains("benchmarks")) throw InputError(path, 0, "no 'benchmarks' array (use --benchmark_out_format=json)");
+  if (!j.is_object() || !j.contains("benchmarks")) {
+    throw InputError(path, 0, "no 'benchmarks' array (use --benchmark_out_format=json)");
+  }
   // Median of the repetitions when there are aggregates, else the single run.
-  std::map<std::string, Row> rows;
+  std::map<std::string, BenchRow> rows;
   if (!j.at("benchmarks").is_array()) throw InputError(path, 0, "'benchmarks': expected an array");
   try {
-  for (const auto& b : j.at("benchmarks")) {
-    const std::string run_type = b.value("run_type", "iteration");
-    if (run_type == "aggregate" && b.value("aggregate_name", "") != "median") continue;
-    std::string name = b.value("run_name", b.value("name", ""));
-    Row r;
-    size_t slash = name.find('/');
-    r.family = name.substr(0, slash);
-    while (slash != std::string::npos) {
-      const size_t next = name.find('/', slash + 1);
-      const std::string part = name.substr(slash + 1, next == std::string::npos ? std::string::npos : next - slash - 1);
-      const size_t colon = part.find(':');
-      if (colon != std::string::npos) r.args[part.substr(0, colon)] = std::atof(part.c_str() + colon + 1);
-      slash = next;
+    for (const auto& b : j.at("benchmarks")) {
+      if (!b.is_object()) throw InputError(path, 0, "'benchmarks': expected an array of objects");
+      const std::string run_type = b.value("run_type", "iteration");
+      if (run_type == "aggregate" && b.value("aggregate_name", "") != "median") continue;
+      std::string name = b.value("run_name", b.value("name", ""));
+      BenchRow r;
+      size_t slash = name.find('/');
+      r.family = name.substr(0, slash);
+      bool finite = true;
+      while (slash != std::string::npos) {
+        const size_t next = name.find('/', slash + 1);
+        const std::string part = name.substr(slash + 1, next == std::string::npos ? std::string::npos : next - slash - 1);
+        const size_t colon = part.find(':');
+        if (colon != std::string::npos) {
+          const double v = std::atof(part.c_str() + colon + 1);
+          finite = finite && std::isfinite(v);
+          r.args[part.substr(0, colon)] = v;
+        }
+        slash = next;
+      }
+      r.ms = ToMs(b.value("real_time", 0.0), b.value("time_unit", "ns"));
+      if (!finite || !std::isfinite(r.ms) || r.ms < 0) {
+        ++*skipped;
+        continue;
+      }
+      if (run_type == "aggregate" || !rows.count(name)) rows[name] = r;
     }
-    r.ms = ToMs(b.value("real_time", 0.0), b.value("time_unit", "ns"));
-    if (run_type == "aggregate" || !rows.count(name)) rows[name] = r;
-  }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path, 0, std::string("not Google Benchmark JSON: ") + e.what());
   }
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec || !std::filesystem::is_directory(out)) {
-    throw InputError(out, 0, "cannot create the output directory" + (ec ? ": " + ec.message() : std::string(": a file is in the way")));
-  }
+  return rows;
+}
+
+std::vector<std::pair<std::string, cv::Mat>> DrawBenchPlots(const std::map<std::string, BenchRow>& rows) {
   // One plot per (family, swept argument): the rows where every other argument is at its
   // base value.
   struct Spec {
@@ -89,7 +94,7 @@ int RunBenchPlot(const std::string& path, const std::string& out) {
       {"BM_LaserMclUpdate", "particles", {{"beams", 60}, {"threads", 1}}, "laser_update_vs_particles.png",
        "laser MCL update, 60 beams"},
   };
-  int written = 0;
+  std::vector<std::pair<std::string, cv::Mat>> plots;
   for (const Spec& s : specs) {
     std::vector<std::pair<double, double>> pts;
     for (const auto& [name, r] : rows) {
@@ -104,11 +109,26 @@ int RunBenchPlot(const std::string& path, const std::string& out) {
     Series line{"time per update (ms)", {}, {}, PaletteColour(1), {}, {}};
     for (const auto& [x, y] : pts) line.x.push_back(x), line.y.push_back(y);
     // Both axes logarithmic where the sweep spans decades (particles 100 .. 100 000).
-    WriteLinePlotPng((std::filesystem::path(out) / s.file).string(), {line}, s.title,
-                     {s.x, "time per update (ms)", true, true, true});
-    ++written;
+    plots.emplace_back(s.file, DrawLinePlot({line}, s.title, {s.x, "time per update (ms)", true, true, true}));
   }
-  std::printf("semloc bench-plot: %d plot(s) from %zu benchmark rows into %s\n", written, rows.size(), out.c_str());
+  return plots;
+}
+
+int RunBenchPlot(const std::string& path, const std::string& out) {
+  int skipped = 0;
+  const std::map<std::string, BenchRow> rows = ReadBenchJson(path, &skipped);
+  if (skipped > 0) {
+    std::fprintf(stderr, "warning: %s: %d benchmark row(s) with a time or argument that is not a finite number >= 0 skipped\n",
+                 path.c_str(), skipped);
+  }
+  const auto plots = DrawBenchPlots(rows);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec || !std::filesystem::is_directory(out)) {
+    throw InputError(out, 0, "cannot create the output directory" + (ec ? ": " + ec.message() : std::string(": a file is in the way")));
+  }
+  for (const auto& [file, image] : plots) WriteImagePng((std::filesystem::path(out) / file).string(), image);
+  std::printf("semloc bench-plot: %zu plot(s) from %zu benchmark rows into %s\n", plots.size(), rows.size(), out.c_str());
   return 0;
 }
 

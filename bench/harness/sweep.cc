@@ -50,6 +50,10 @@ struct Plot {
   std::string x, metric, series;  // series: an option key, or "" for one line per scenario
 };
 
+// Beyond this many cells (or seeds, configurations, scenarios) a sweep file is an error:
+// at seconds per cell it would run for days, and expanding it would take unbounded memory.
+constexpr size_t kMaxSweepCells = 10000;
+
 struct Cell {
   int index = 0;
   int config = 0;
@@ -115,7 +119,9 @@ Sweep LoadSweep(const std::string& path) {
       n = seeds_node.as<int>();
     } catch (const YAML::Exception&) {
     }
-    if (n < 1) top.FailAt(seeds_node, "seeds", "expected a count >= 1 or a list of seeds");
+    if (n < 1 || static_cast<size_t>(n) > kMaxSweepCells) {
+      top.FailAt(seeds_node, "seeds", "expected a count from 1 to " + std::to_string(kMaxSweepCells) + " or a list of seeds");
+    }
     for (int k = 1; k <= n; ++k) seeds.push_back(k);
   } else if (seeds_node.IsSequence()) {
     for (const YAML::Node& s : seeds_node) {
@@ -145,6 +151,10 @@ Sweep LoadSweep(const std::string& path) {
     for (const auto& kv : grid) {
       const std::string key = kv.first.Scalar();
       if (!kv.second.IsSequence() || kv.second.size() == 0) top.FailAt(kv.second, "grid." + key, "expected a list of values");
+      if (configs.size() * kv.second.size() > kMaxSweepCells) {
+        top.FailAt(kv.second, "grid." + key, "the grid has more than " + std::to_string(kMaxSweepCells) +
+                                                 " configurations; split the sweep");
+      }
       sw.option_keys.push_back(key);
       std::vector<std::vector<std::pair<std::string, std::string>>> next;
       for (const auto& c : configs)
@@ -186,11 +196,17 @@ Sweep LoadSweep(const std::string& path) {
     sw.plots.push_back(pl);
   }
   top.Finish();
-  // Cells, config-major; every scenario is loaded once here so a bad key fails before
-  // anything runs.
-  std::map<std::string, std::string> names;
+  const size_t cells = configs.size() * scenarios.size() * seeds.size();
+  if (seeds.size() > kMaxSweepCells || scenarios.size() > kMaxSweepCells || configs.size() > kMaxSweepCells ||
+      cells > kMaxSweepCells) {
+    throw InputError(path, 1, "the sweep has " + std::to_string(cells) + " cells, more than " +
+                                  std::to_string(kMaxSweepCells) + "; split it into several sweeps");
+  }
+  // Cells, config-major; every (configuration, scenario) is loaded once here -- the seed
+  // changes no key -- so a bad key fails before anything runs.
   for (size_t c = 0; c < configs.size(); ++c) {
     for (const std::string& file : scenarios) {
+      std::string scenario_name;
       for (uint64_t seed : seeds) {
         Cell cell;
         cell.index = static_cast<int>(sw.cells.size());
@@ -199,7 +215,8 @@ Sweep LoadSweep(const std::string& path) {
         cell.seed = seed;
         cell.options = fixed;
         cell.options.insert(cell.options.end(), configs[c].begin(), configs[c].end());
-        cell.scenario_name = sim::LoadScenario(file, Overrides(cell)).name;
+        if (scenario_name.empty()) scenario_name = sim::LoadScenario(file, Overrides(cell)).name;
+        cell.scenario_name = scenario_name;
         sw.cells.push_back(std::move(cell));
       }
     }
@@ -459,7 +476,8 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
     for (auto& [label, line] : lines) {
       std::vector<size_t> order(line.x.size());
       for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-      std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return line.x[a] < line.x[b]; });
+      const std::vector<double>& xs = line.x;  // clang 14 cannot capture a structured binding
+      std::sort(order.begin(), order.end(), [&xs](size_t a, size_t b) { return xs[a] < xs[b]; });
       Series sorted;
       sorted.label = label;
       sorted.rgb = PaletteColour(series.size());
@@ -479,6 +497,8 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
 }
 
 }  // namespace
+
+size_t CheckSweep(const std::string& path) { return LoadSweep(path).cells.size(); }
 
 void ParseShard(const std::string& text, SweepArgs* a) {
   int i = -1, n = 0;

@@ -7,6 +7,7 @@
 // what a single run writes.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ struct SweepArgs {
   bool quiet = false;
 };
 int RunSweep(const SweepArgs& args);
+
+// Loads and validates SWEEP.yaml and every cell's scenario as `sweep --list` does;
+// returns the number of cells. Throws InputError.
+size_t CheckSweep(const std::string& path);
 
 // Parses "I/N" (0 <= I < N) into args; throws InputError.
 void ParseShard(const std::string& text, SweepArgs* args);

@@ -262,9 +262,11 @@ RelocationNet RelocationNet::Load(const std::string& path) {
     impl->image.channels = static_cast<int>(channels.toInt());
     impl->image.size_px = static_cast<int>(size_px.toInt());
     impl->image.m_per_px = m_per_px.toDouble();
-    if (!ValidLaserImageChannels(impl->image.channels) || impl->image.size_px < 8 || impl->modes < 1 ||
-        impl->modes > kMaxModes) {
-      throw InputError(path, 0, "model metadata: bad channels, image size or modes");
+    std::string why;
+    if (!impl->image.IsValid(&why)) throw InputError(path, 0, "model metadata: " + why);
+    if (impl->image.size_px < 8 || impl->modes < 1 || impl->modes > kMaxModes) {
+      throw InputError(path, 0, "model metadata: image size under 8 px, or modes not in [1, " +
+                                    std::to_string(kMaxModes) + "]");
     }
     std::stringstream ss(names.toStringRef());
     for (std::string name; std::getline(ss, name);) impl->scenes.push_back({name});
@@ -275,6 +277,11 @@ RelocationNet RelocationNet::Load(const std::string& path) {
     for (size_t s = 0; s < impl->scenes.size(); ++s) {
       impl->scenes[s].x_min = b[s][0], impl->scenes[s].x_max = b[s][1];
       impl->scenes[s].y_min = b[s][2], impl->scenes[s].y_max = b[s][3];
+      const SceneBounds& sb = impl->scenes[s];
+      if (!(std::isfinite(sb.x_min) && std::isfinite(sb.x_max) && std::isfinite(sb.y_min) && std::isfinite(sb.y_max) &&
+            sb.x_min <= sb.x_max && sb.y_min <= sb.y_max)) {
+        throw InputError(path, 0, "model metadata: scene '" + sb.name + "' has bounds that are not finite or not ordered");
+      }
     }
     impl->net = std::make_shared<Net>(impl->image.channels, impl->image.size_px, static_cast<int>(impl->scenes.size()),
                                       impl->modes);
