@@ -6,6 +6,7 @@ add_library(semloc_harness
   harness/commands.cc
   harness/evaluator.cc
   harness/maps.cc
+  harness/memory_estimate.cc
   harness/metrics.cc
   harness/options.cc
   harness/progress.cc

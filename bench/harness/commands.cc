@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "bench/harness/evaluator.h"
+#include "bench/harness/memory_estimate.h"
 #include "bench/harness/metrics.h"
 #include "bench/harness/options.h"
 #include "bench/harness/plot.h"
@@ -30,6 +31,7 @@ int RunSimCommand(const SimArgs& args) {
     throw InputError(scenario.file, 0, "--images: the scenario has no camera (sensors.camera)");
   }
   scenario.sensors.images.enabled = args.images;
+  WarnIfOverBudget("semloc sim " + args.scenario, EstimateSimMemory(scenario));
   sim::Simulator simulator(scenario);
   DatasetWriter writer(simulator.Meta(), scenario.world);
   // Everything goes into OUTPUT.partial/ (images as they are rendered) and becomes
@@ -454,6 +456,10 @@ int RunPipelineCommand(const RunArgs& args) {
   const sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
   const PipelineOptions options = ReadPipelineOptions(scenario);
   const ExpectSpec expect = ReadExpect(scenario);  // a bad bound is an error before the run, with or without --check
+  WarnIfOverBudget("semloc run " + args.scenario,
+                   args.dataset.empty()
+                       ? EstimateRunMemory(scenario, std::max(options.filter.particles, options.filter.initial_particles))
+                       : EstimateReplayMemory(args.dataset));
   std::optional<Progress> progress;
   progress.emplace("semloc run", 0, "frames", args.quiet);
   const bool record = args.video || args.dump_particles;

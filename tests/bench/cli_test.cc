@@ -65,11 +65,27 @@ TEST(Outputs, AWriteFailureOrAKillPartWayLeavesTheExistingOutputAsItWas) {
   ASSERT_EQ(Semloc("sim " + room + " -o " + (dir / "data").string(), dir, &out), 0) << out;
   const std::string run = "run " + room + " --set localization.filter.particles=300 -q -o " + (dir / "run").string();
   ASSERT_EQ(Semloc(run, dir, &out), 0) << out;
+  const std::string carmen_log = std::string(SEMLOC_SOURCE_DIR) + "/data/laser/orebro-corrected.log.gz";
+  const std::string import = "import carmen " + carmen_log + " -q -o " + (dir / "imported").string();
+  ASSERT_EQ(Semloc(import, dir, &out), 0) << out;
+  fs::create_directories(dir / "map");
+  const std::string map = "map build " + (dir / "data").string() + " -q -o " + (dir / "map" / "room.yaml").string();
+  ASSERT_EQ(Semloc(map, dir, &out), 0) << out;
+  // A sweep's finished cells stay, and a cell cut short appears not at all.
+  std::ofstream(dir / "sweep.yaml") << "name: two\nscenarios: [room.yaml]\nseeds: [1, 2]\n"
+                                       "set: {localization.filter.particles: 300}\n";
+  const std::string sweep = "sweep " + (dir / "sweep.yaml").string() + " -j 1 -q -o " + (dir / "sweep").string();
+  ASSERT_EQ(Semloc(sweep, dir, &out), 0) << out;
+  fs::remove_all(dir / "sweep" / "cells" / "0001");
   std::ofstream(dir / "data" / "mine.txt") << "a file of the user's";
-  const auto data = Snapshot(dir / "data"), runs = Snapshot(dir / "run");
+  const auto data = Snapshot(dir / "data"), runs = Snapshot(dir / "run"), imported = Snapshot(dir / "imported"),
+             maps = Snapshot(dir / "map"), cells = Snapshot(dir / "sweep" / "cells");
   const std::vector<std::pair<std::string, fs::path>> commands = {
       {"sim " + room + " --set seed=8 -o " + (dir / "data").string(), dir / "data.partial"},
-      {run + " --set seed=8", dir / "run.partial"}};
+      {run + " --set seed=8", dir / "run.partial"},
+      {import + " --range-max 20", dir / "imported.partial"},
+      {map + " --resolution 0.02", dir / "map" / "room.pgm.tmp"},
+      {sweep, dir / "sweep" / "cells" / ".0001.partial"}};
   for (const auto& [cmd, staging] : commands) {
     for (const bool killed : {false, true}) {
       SCOPED_TRACE(cmd + (killed ? " (killed)" : " (EFBIG)"));
@@ -88,6 +104,17 @@ TEST(Outputs, AWriteFailureOrAKillPartWayLeavesTheExistingOutputAsItWas) {
       }
       EXPECT_EQ(Snapshot(dir / "data"), data);
       EXPECT_EQ(Snapshot(dir / "run"), runs);
+      EXPECT_EQ(Snapshot(dir / "imported"), imported);
+      // A killed map build may leave its temporary files; the map pair is as it was.
+      auto map_now = Snapshot(dir / "map");
+      map_now.erase("room.pgm.tmp"), map_now.erase("room.yaml.tmp");
+      EXPECT_EQ(map_now, maps);
+      // A killed sweep may leave the cell's staging (.0001.partial/ and the run's own
+      // .0001.partial.partial/); the finished cell is as it was and 0001 is absent.
+      auto cells_now = Snapshot(dir / "sweep" / "cells");
+      std::erase_if(cells_now, [](const auto& file) { return file.first.starts_with(".0001.partial"); });
+      EXPECT_EQ(cells_now, cells);
+      EXPECT_FALSE(fs::exists(dir / "sweep" / "cells" / "0001"));
     }
   }
   // The next run that succeeds clears the killed run's staging and replaces the output
