@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/equirect.h"
@@ -74,6 +75,33 @@ struct SensorFrame {
   std::vector<OdomSample> odom;
   std::optional<CameraFrame> camera;
   std::optional<LaserScan> scan;
+};
+
+// Which of a frame's streams a consumer reads (Pipeline: ConsumedStreams in
+// localization/pipeline.h), so that a source may produce only those: the simulator
+// leaves the others out of every frame.
+struct SensorStreams {
+  bool detections = true;  // camera frames' boxes
+  bool features = true;    // camera frames' synthetic feature points
+  bool images = true;      // camera frames' rendered images
+  bool imu = true, odometry = true, laser = true;
+  bool operator==(const SensorStreams&) const = default;
+  // The streams on in both; those on here and off in o.
+  SensorStreams And(const SensorStreams& o) const {
+    return {detections && o.detections, features && o.features, images && o.images,
+            imu && o.imu,               odometry && o.odometry, laser && o.laser};
+  }
+  SensorStreams Without(const SensorStreams& o) const {
+    return And({!o.detections, !o.features, !o.images, !o.imu, !o.odometry, !o.laser});
+  }
+  // "detections, imu" -- the streams on, in this order ("none" when none is).
+  std::string Describe() const {
+    std::string text;
+    for (const auto& [on, name] : {std::pair{detections, "detections"}, {features, "feature points"}, {images, "images"},
+                                   {imu, "imu"}, {odometry, "odometry"}, {laser, "laser"}})
+      if (on) text += (text.empty() ? "" : ", ") + std::string(name);
+    return text.empty() ? "none" : text;
+  }
 };
 
 class FrameSource {

@@ -8,6 +8,20 @@
 
 namespace semloc {
 
+SensorStreams ConsumedStreams(const PipelineOptions& o, bool odometry_available) {
+  SensorStreams s;
+  if (o.method == LocalizationMethod::kLaser) {
+    s.detections = s.features = s.images = s.imu = false;
+    return s;
+  }
+  s.laser = false;
+  s.features = o.feature_points && o.features == FeatureMethod::kSynthetic;
+  s.images = o.feature_points && o.features != FeatureMethod::kSynthetic;
+  s.odometry = o.use_odometry;
+  s.imu = !(o.use_odometry && odometry_available);
+  return s;
+}
+
 bool PipelineOptions::IsValid(std::string* error) const {
   if (!filter.IsValid(error)) return false;
   if (method == LocalizationMethod::kLaser) {

@@ -70,6 +70,13 @@ struct FrameEstimate {
   std::vector<BearingObservation> bearings;  // kSemantic: what MCL weighed this frame
 };
 
+// The streams Pipeline::Process reads under these options; a source may leave out the
+// others (the simulator then does not simulate them). Semantic: the boxes, the feature
+// points (synthetic) or images (AKAZE / ORB) when feature_points is on, and odometry when
+// use_odometry -- the IMU only when there is no odometry to use (odometry_available: the
+// source has it). Laser: the scans and odometry.
+SensorStreams ConsumedStreams(const PipelineOptions& options, bool odometry_available);
+
 class Pipeline {
  public:
   Pipeline(const FloorPlan& map, const PipelineOptions& options);

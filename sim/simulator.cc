@@ -4,27 +4,25 @@
 
 namespace semloc::sim {
 
-Simulator::Simulator(const Scenario& s)
+Simulator::Simulator(const Scenario& s, const SensorStreams& produce)
     : scenario_(s),
       sensed_world_(SensedWorld(s)),
       trajectory_(s.trajectory, s.duration_s),
       world_(sensed_world_),
-      fault_rng_(s.seed, "faults") {
+      fault_rng_(s.seed, "faults"),
+      laser_fault_rng_(s.seed, "faults.laser") {
   const SensorSpecs& sp = s.sensors;
-  if (sp.camera.enabled) {
-    detection_noise_.emplace(sp.camera, sensed_world_, s.classes, s.seed);
-    if (sp.features.enabled) {
-      feature_camera_.emplace(sp.features, EquirectCamera{sp.camera.width, sp.camera.height},
-                              GenerateFeaturePoints(sensed_world_, sp.features, s.seed), s.seed);
-    }
-    if (sp.images.enabled) renderer_.emplace(sensed_world_, sp.images, s.seed);
-    frame_rate_ = sp.camera.rate_hz;
-  } else {
-    frame_rate_ = sp.laser.rate_hz;
+  produced_ = EnabledStreams(s).And(produce);
+  frame_rate_ = sp.camera.enabled ? sp.camera.rate_hz : sp.laser.rate_hz;
+  if (produced_.detections) detection_noise_.emplace(sp.camera, sensed_world_, s.classes, s.seed);
+  if (produced_.features) {
+    feature_camera_.emplace(sp.features, EquirectCamera{sp.camera.width, sp.camera.height},
+                            GenerateFeaturePoints(sensed_world_, sp.features, s.seed), s.seed);
   }
-  if (sp.imu.enabled) imu_.emplace(sp.imu, s.seed);
-  if (sp.odometry.enabled) odometry_.emplace(sp.odometry, s.seed);
-  if (sp.laser.enabled) laser_.emplace(sp.laser, s.seed);
+  if (produced_.images) renderer_.emplace(sensed_world_, sp.images, s.seed);
+  if (produced_.imu) imu_.emplace(sp.imu, s.seed);
+  if (produced_.odometry) odometry_.emplace(sp.odometry, s.seed);
+  if (produced_.laser) laser_.emplace(sp.laser, s.seed);
 }
 
 DatasetMeta Simulator::Meta() const {
@@ -33,14 +31,16 @@ DatasetMeta Simulator::Meta() const {
   m.seed = scenario_.seed;
   m.duration_s = scenario_.duration_s;
   const SensorSpecs& sp = scenario_.sensors;
-  if (sp.camera.enabled) m.camera = EquirectCamera{sp.camera.width, sp.camera.height};
+  if (produced_.detections || produced_.features || produced_.images) {
+    m.camera = EquirectCamera{sp.camera.width, sp.camera.height};
+  }
   if (renderer_) m.images = renderer_->camera();
   if (laser_) {
     m.laser = LaserInfo{laser_->angle_min(), laser_->angle_increment(), sp.laser.range_min_m, sp.laser.range_max_m,
                         sp.laser.beams};
   }
-  m.imu = sp.imu.enabled;
-  m.odometry = sp.odometry.enabled;
+  m.imu = produced_.imu;
+  m.odometry = produced_.odometry;
   m.classes = scenario_.classes;
   return m;
 }
@@ -86,19 +86,21 @@ bool Simulator::Next(SensorFrame* f) {
       f->scan = laser_->Scan(world_, {m.position.x(), m.position.y(), m.yaw}, *scan_t);
       if (const FaultSpec* people = ActiveFault(FaultSpec::Type::kLaserOcclusion, *scan_t)) {
         for (float& r : f->scan->ranges) {  // a passer-by between the laser and the wall
-          if (!fault_rng_.Bernoulli(people->fraction)) continue;
+          if (!laser_fault_rng_.Bernoulli(people->fraction)) continue;
           const double far = std::min<double>(r, sp.laser.range_max_m);
-          if (far > sp.laser.range_min_m) r = static_cast<float>(fault_rng_.Uniform(sp.laser.range_min_m, far));
+          if (far > sp.laser.range_min_m) r = static_cast<float>(laser_fault_rng_.Uniform(sp.laser.range_min_m, far));
         }
       }
     }
   }
   const MotionState m = trajectory_.At(t);
-  if (detection_noise_) {
+  if (produced_.detections || produced_.features || produced_.images) {
     CameraFrame cam;
     cam.camera = EquirectCamera{sp.camera.width, sp.camera.height};
-    const auto boxes = VisibleBoxes(sensed_world_, world_, sp.camera, m.position, m.yaw);
-    cam.detections = detection_noise_->Apply(boxes, t, m.yaw_rate);
+    if (detection_noise_) {
+      const auto boxes = VisibleBoxes(sensed_world_, world_, sp.camera, m.position, m.yaw);
+      cam.detections = detection_noise_->Apply(boxes, t, m.yaw_rate);
+    }
     if (feature_camera_) cam.features = feature_camera_->Observe(world_, m.position, m.yaw);
     const bool blackout = ActiveFault(FaultSpec::Type::kCameraBlackout, t) != nullptr;
     if (blackout) {  // the camera's frames go on, black: no boxes, no feature points
@@ -108,7 +110,8 @@ bool Simulator::Next(SensorFrame* f) {
     } else if (renderer_) {
       renderer_->Render(m.position, m.yaw, f->index, &cam.image);
     }
-    if (const FaultSpec* burst = ActiveFault(FaultSpec::Type::kFalsePositives, t); burst && !blackout) {
+    if (const FaultSpec* burst = ActiveFault(FaultSpec::Type::kFalsePositives, t);
+        burst && !blackout && detection_noise_) {
       const int n = fault_rng_.Poisson(burst->rate);
       for (int k = 0; k < n; ++k) {
         Detection d;

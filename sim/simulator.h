@@ -25,7 +25,11 @@ namespace semloc::sim {
 
 class Simulator : public FrameSource {
  public:
-  explicit Simulator(const Scenario& scenario);
+  // produce: the streams to simulate, of those the scenario enables (sensors.*); the
+  // others are left out of every frame and cost nothing. Each stream draws from its own
+  // random stream, so a stream that is produced has the same values whichever others are.
+  // The frame clock stays the scenario's (the camera's rate, else the laser's).
+  explicit Simulator(const Scenario& scenario, const SensorStreams& produce = {});
   bool Next(SensorFrame* frame) override;
 
   // Ground truth of the frame Next() returned last.
@@ -35,6 +39,8 @@ class Simulator : public FrameSource {
   const CollisionWorld& world() const { return world_; }
   DatasetMeta Meta() const;
   double frame_rate_hz() const { return frame_rate_; }
+  // What the scenario enables and produce asked for.
+  const SensorStreams& produced() const { return produced_; }
 
  private:
   const Scenario& scenario_;
@@ -47,15 +53,18 @@ class Simulator : public FrameSource {
   std::optional<ImuModel> imu_;
   std::optional<OdometryModel> odometry_;
   std::optional<LaserModel> laser_;
+  SensorStreams produced_;
   double frame_rate_ = 0;
   int64_t frame_ = 0;
   int64_t imu_k_ = 0, odom_k_ = 0, laser_k_ = 0;
   double last_odom_t_ = 0;
   GroundTruthPose truth_;
   // The faults: the first active at `time` of a type, or nullptr; their own random
-  // stream, drawn from only while one is active (a run without faults is unchanged).
+  // streams, drawn from only while one is active (a run without faults is unchanged):
+  // the camera's faults and the laser's apart, so that either sensor's values do not
+  // depend on whether the other is simulated.
   const FaultSpec* ActiveFault(FaultSpec::Type type, double time) const;
-  Rng fault_rng_;
+  Rng fault_rng_, laser_fault_rng_;
 };
 
 }  // namespace semloc::sim

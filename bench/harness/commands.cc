@@ -117,6 +117,9 @@ struct RunResult {
   long rejected_modes = 0;               // relocalizer guesses not finite or not in free space
   std::vector<std::pair<sim::FaultSpec, FaultFigures>> faults;  // a live run's faults: (scenario faults:)
   std::optional<VideoRecorder> video;    // when a video or a particle dump was asked for
+  // A live run: the streams simulated, and those the scenario enables that were left out
+  // because nothing reads them ("" when none was).
+  std::string simulated, left_out;
 };
 
 // What the video shows of a frame: the filter's state after it, and what it weighed.
@@ -145,18 +148,30 @@ VideoFrameData VideoFrameOf(const SensorFrame& frame, const FrameEstimate& e, co
   return v;
 }
 
+// A live run simulates only what the pipeline reads (and, for a video, the camera's
+// boxes and images, which its inset shows), of what the scenario enables.
+SensorStreams StreamsToSimulate(const sim::Scenario& scenario, const PipelineOptions& options, bool video) {
+  SensorStreams consumed = ConsumedStreams(options, scenario.sensors.odometry.enabled);
+  if (video) consumed.detections = consumed.images = true;
+  return sim::EnabledStreams(scenario).And(consumed);
+}
+
 // progress: advanced frame by frame (sized here) when given; video: record the frames
 // for a video or a particle dump.
 RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options, const std::string& dataset,
-                  bool strict = false, Progress* progress = nullptr, const VideoOptions* video = nullptr) {
+                  bool strict = false, Progress* progress = nullptr, const VideoOptions* video = nullptr,
+                  bool simulate_all = false) {
   RunResult r;
   const auto start = std::chrono::steady_clock::now();
   std::optional<sim::Simulator> simulator;
   std::optional<DatasetReader> reader;
   FrameSource* source;
   if (dataset.empty()) {
-    simulator.emplace(scenario);
+    simulator.emplace(scenario, simulate_all ? SensorStreams{} : StreamsToSimulate(scenario, options, video != nullptr));
     source = &*simulator;
+    r.simulated = simulator->produced().Describe();
+    const SensorStreams left_out = sim::EnabledStreams(scenario).Without(simulator->produced());
+    if (left_out != SensorStreams{false, false, false, false, false, false}) r.left_out = left_out.Describe();
     if (progress) progress->SetTotal(static_cast<long>(scenario.duration_s * simulator->frame_rate_hz()));
     r.map = scenario.world;
     r.kidnaps = simulator->trajectory().kidnaps();
@@ -281,6 +296,10 @@ nlohmann::json MetricsJson(const RunResult& r) {
   }
   j["relocalizations_s"] = r.relocalizations;
   j["relocalizer_modes_rejected"] = r.rejected_modes;
+  if (!r.simulated.empty()) {
+    j["simulated_streams"] = r.simulated;
+    j["streams_left_out"] = r.left_out.empty() ? "none" : r.left_out;
+  }
   nlohmann::json faults = nlohmann::json::array();
   for (const auto& [f, fig] : r.faults) {
     faults.push_back({{"type", sim::FaultTypeName(f.type)}, {"t", f.t},
@@ -456,15 +475,25 @@ int RunPipelineCommand(const RunArgs& args) {
   const sim::Scenario scenario = sim::LoadScenario(args.scenario, args.overrides);
   const PipelineOptions options = ReadPipelineOptions(scenario);
   const ExpectSpec expect = ReadExpect(scenario);  // a bad bound is an error before the run, with or without --check
+  const bool record = args.video || args.dump_particles;
+  if (!args.quiet && args.dataset.empty()) {
+    const SensorStreams made =
+        args.simulate_all ? sim::EnabledStreams(scenario) : StreamsToSimulate(scenario, options, record);
+    const SensorStreams left_out = sim::EnabledStreams(scenario).Without(made);
+    std::fprintf(stderr, "semloc run: simulating %s", made.Describe().c_str());
+    if (left_out != SensorStreams{false, false, false, false, false, false}) {
+      std::fprintf(stderr, "; not %s (nothing reads it; --simulate-all does)", left_out.Describe().c_str());
+    }
+    std::fprintf(stderr, "\n");
+  }
   WarnIfOverBudget("semloc run " + args.scenario,
                    args.dataset.empty()
                        ? EstimateRunMemory(scenario, std::max(options.filter.particles, options.filter.initial_particles))
                        : EstimateReplayMemory(args.dataset));
   std::optional<Progress> progress;
   progress.emplace("semloc run", 0, "frames", args.quiet);
-  const bool record = args.video || args.dump_particles;
-  RunResult r = RunOnce(scenario, options, args.dataset, args.strict, &*progress,
-                        record ? &args.video_options : nullptr);  // throws before anything is written
+  RunResult r = RunOnce(scenario, options, args.dataset, args.strict, &*progress, record ? &args.video_options : nullptr,
+                        args.simulate_all);  // throws before anything is written
   progress.reset();
   WriteRunOutputs(args.output_dir, r, &args);
   if (!args.quiet) PrintSummary(r);

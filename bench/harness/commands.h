@@ -30,6 +30,9 @@ struct RunArgs {
   bool video = false;           // write video.mp4 (bench/harness/video.h)
   bool dump_particles = false;  // write particles.bin, for `semloc video` later
   VideoOptions video_options{};
+  // Live: simulate every stream the scenario enables, not only those the pipeline reads
+  // (the results are the same bytes; it only costs the time of the unread streams).
+  bool simulate_all = false;
 };
 int RunPipelineCommand(const RunArgs& args);
 

@@ -433,6 +433,12 @@ Scenario ParseDocument(YAML::Node root, const std::string& file,
 }
 }  // namespace
 
+SensorStreams EnabledStreams(const Scenario& s) {
+  const SensorSpecs& k = s.sensors;
+  return {k.camera.enabled, k.camera.enabled && k.features.enabled, k.camera.enabled && k.images.enabled,
+          k.imu.enabled, k.odometry.enabled, k.laser.enabled};
+}
+
 int ResumeWaypoint(const TrajectorySpec& t, const KidnapSpec& k) {
   if (k.resume >= 0) return k.resume;
   int nearest = 0;

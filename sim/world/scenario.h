@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/floor_plan.h"
+#include "core/messages.h"
 
 namespace semloc::sim {
 
@@ -201,6 +202,9 @@ struct ScenarioLimits {
   int particles = 10000000;  // filter.particles and filter.initial_particles (the harness)
 };
 inline constexpr ScenarioLimits kScenarioLimits{};
+
+// The streams the scenario's sensors produce (features and images need the camera).
+SensorStreams EnabledStreams(const Scenario& scenario);
 
 // The waypoint a kidnap resumes with: its `resume` index, or the nearest waypoint.
 int ResumeWaypoint(const TrajectorySpec& trajectory, const KidnapSpec& kidnap);

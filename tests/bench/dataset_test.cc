@@ -242,8 +242,13 @@ TEST(RunCommand, DeterministicAndReplaysARecordedDataset) {
   const std::vector<std::string> set = {"localization.filter.particles=500"};
   ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "a").string(), set, "", false, true}), 0);
   ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "b").string(), set, "", false, true}), 0);
+  // Simulating the streams the pipeline does not read (the room's laser) changes no byte.
+  harness::RunArgs all{scenario, (root / "all").string(), set, "", false, true};
+  all.simulate_all = true;
+  ASSERT_EQ(harness::RunPipelineCommand(all), 0);
   for (const char* f : {"estimate.tum", "groundtruth.tum", "errors.csv", "trajectory.png", "errors.png"}) {
     EXPECT_EQ(Slurp(root / "a" / f), Slurp(root / "b" / f)) << f;
+    EXPECT_EQ(Slurp(root / "a" / f), Slurp(root / "all" / f)) << f;
   }
   harness::SimArgs sim;
   sim.scenario = scenario;
