@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--trials", eval.trials, "trials per site and method");
   eval_cmd->add_option("--trial-s", eval.trial_s, "seconds of rotating in place per trial");
   eval_cmd->add_option("--particles", eval.particles, "particles of every filter");
+  eval_cmd->add_option("-j,--jobs", eval.jobs, "trials run at once (0: all cores); the tables do not depend on it");
   eval_cmd->add_option("--initial-particles", eval.initial_particles,
                        "every filter takes its first scan with this many, then keeps --particles (default: no more)");
   eval_cmd->add_option("--radius", eval.seed_radius_m, "Relo-Net seeding radius, m");

@@ -10,7 +10,7 @@ packages=(build-essential cmake ccache pkg-config
           libtorch-dev zlib1g-dev libboost-math-dev
           librosbag-storage-dev libsensor-msgs-dev libnav-msgs-dev libtf2-msgs-dev libstd-msgs-dev
           clang libclang-rt-14-dev
-          libgtest-dev libbenchmark-dev python3 chromium)
+          libgtest-dev libbenchmark-dev python3 chromium parallel)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

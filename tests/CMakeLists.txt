@@ -75,7 +75,10 @@ add_test(NAME layers.self_test COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR
 add_test(NAME package.consumer COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
          -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/package -DWORK=${PROJECT_BINARY_DIR}/package_consumer
          -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
-set_tests_properties(layers.check layers.self_test package.consumer PROPERTIES LABELS unit)
+# docs/scale-out.md's GNU parallel recipe, run as written: shards merged equal one sweep.
+add_test(NAME scaleout.gnu_parallel COMMAND ${PROJECT_SOURCE_DIR}/tests/scaleout/gnu_parallel.sh $<TARGET_FILE:semloc>
+         ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/scaleout_gnu_parallel)
+set_tests_properties(layers.check layers.self_test package.consumer scaleout.gnu_parallel PROPERTIES LABELS unit)
 
 # Scenario regression: every scenario in scenarios/ is a test of its own expect: bounds.
 file(GLOB SEMLOC_SCENARIOS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)

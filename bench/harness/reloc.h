@@ -53,7 +53,8 @@ struct RelocEvalArgs {
   double min_mode_weight = 0.05;     // K-mode models: every mode this heavy gets particles
   // CNN queries 1 s apart, their modes pooled (1: the seed's single prediction).
   int queries = 1;
-  int threads = 1;        // libtorch threads for inference
+  int threads = 1;        // libtorch threads for inference (per worker)
+  int jobs = 1;           // trials run at once (0: the machine's cores); the tables do not depend on it
   std::string output;     // also write the tables (markdown)
   bool verbose = false;   // print every failed trial's truth and final estimate
   uint64_t seed = 1;

@@ -1,6 +1,10 @@
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstdio>
+#include <exception>
+#include <mutex>
+#include <thread>
 
 #include "bench/harness/plot.h"
 #include "core/csv.h"
@@ -23,6 +27,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
   if (a.sites < 1 || a.trials < 1 || a.trial_s <= 0 || a.particles < 1 || a.queries < 1) {
     throw InputError("<command line>", 0, "--sites, --trials, --trial-s, --particles and --queries: expected > 0");
   }
+  if (a.jobs < 0) throw InputError("<command line>", 0, "-j/--jobs: expected >= 0 (0: all cores)");
   const RelocationNet net = LoadModel(a.model);
   SetTorchThreads(a.threads);
   const auto scenes = ScenesOfModel(a.scenarios, a.overrides, net, a.model);
@@ -36,37 +41,85 @@ int RunRelocEval(const RelocEvalArgs& a) {
               ? " (of each mode of weight >= min-mode-weight, particles in proportion to the weights)" : "",
           a.model.c_str(), image.channels, net.modes());
   AppendProtocol(&t, a.queries, a.particles, a.initial_particles);
-  CnnStats cnn;
   const MethodSettings settings{a.particles, a.initial_particles, a.seed_radius_m,
                                 a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
-  Progress progress("semloc reloc eval", static_cast<long>(scenes.size()) * a.sites * a.trials, "trials");
+  // Every trial (scene, site, trial) is independent -- its own random stream, its own
+  // filters -- so they run on a pool of `jobs` workers; their outcomes are then counted
+  // in the serial order, and the tables are the same bytes for any -j (but the CNN's
+  // inference time, which is measured).
+  struct Job {
+    size_t scene, site;
+    int trial;
+  };
+  struct Done {
+    std::array<TrialOutcome, kMethods> outcome;
+    Eigen::Vector3d truth = Eigen::Vector3d::Zero();
+    CnnStats cnn;
+  };
+  std::vector<std::vector<Eigen::Vector2d>> sites(scenes.size());
+  std::vector<Job> jobs;
+  for (size_t si = 0; si < scenes.size(); ++si) {
+    sites[si] = Sites(*scenes[si], a.sites);
+    for (size_t k = 0; k < sites[si].size(); ++k)
+      for (int j = 0; j < a.trials; ++j) jobs.push_back({si, k, j});
+  }
+  std::vector<Done> done(jobs.size());
+  Progress progress("semloc reloc eval", static_cast<long>(jobs.size()), "trials");
+  std::mutex progress_mutex;
+  std::atomic<size_t> next{0};
+  std::exception_ptr failure;
+  auto worker = [&] {
+    try {
+      for (size_t i; (i = next++) < jobs.size();) {
+        const Job& job = jobs[i];
+        const Scene& sc = *scenes[job.scene];
+        const std::string stream = "reloc.trial." + sc.scenario.name + "." + std::to_string(job.site) + "." +
+                                   std::to_string(job.trial);
+        const sim::ScanSequence q = SiteTrial(sc, sites[job.scene][job.site], job.trial, a.seed, stream, a.trial_s);
+        const TrialInput in{q.scans, q.odom, q.truth, sc.scenario.sensors.laser.rate_hz};
+        for (int m = 0; m < kMethods; ++m) {
+          done[i].outcome[m] = RunMethod(static_cast<Method>(m), sc, static_cast<int>(job.scene), in, net, settings,
+                                         stream, &done[i].cnn);
+        }
+        done[i].truth = q.truth.back();
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        progress.Advance();
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      if (!failure) failure = std::current_exception();
+      next = jobs.size();
+    }
+  };
+  const int workers = std::max(1, std::min<int>(a.jobs > 0 ? a.jobs : static_cast<int>(std::thread::hardware_concurrency()),
+                                                static_cast<int>(jobs.size())));
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(worker);
+  worker();
+  for (std::thread& th : pool) th.join();
+  if (failure) std::rethrow_exception(failure);
+  CnnStats cnn;
+  size_t i = 0;
   for (size_t si = 0; si < scenes.size(); ++si) {
     const Scene& sc = *scenes[si];
-    const double rate = sc.scenario.sensors.laser.rate_hz;
-    const auto sites = Sites(sc, a.sites);
-    std::vector<std::vector<int>> success(kMethods, std::vector<int>(sites.size(), 0));
+    std::vector<std::vector<int>> success(kMethods, std::vector<int>(sites[si].size(), 0));
     std::vector<std::vector<double>> converged(kMethods);
     std::vector<std::array<int, 3>> failed(kMethods, {0, 0, 0});  // late, undecidable, ruled out
     std::vector<std::vector<bool>> outcomes(kMethods);
-    for (size_t k = 0; k < sites.size(); ++k) {
-      for (int j = 0; j < a.trials; ++j) {
-        const std::string stream = "reloc.trial." + sc.scenario.name + "." + std::to_string(k) + "." + std::to_string(j);
-        const sim::ScanSequence q = SiteTrial(sc, sites[k], j, a.seed, stream, a.trial_s);
-        const std::vector<LaserScan>& scans = q.scans;
-        const std::vector<Eigen::Vector3d>& truth = q.truth;
-        const std::vector<OdomSample>& odom = q.odom;
+    for (size_t k = 0; k < sites[si].size(); ++k) {
+      for (int j = 0; j < a.trials; ++j, ++i) {
+        MergeCnnStats(done[i].cnn, &cnn);
+        const Eigen::Vector3d& truth = done[i].truth;
         for (int m = 0; m < kMethods; ++m) {
-          const TrialOutcome r = RunMethod(static_cast<Method>(m), sc, static_cast<int>(si), {scans, odom, truth, rate},
-                                           net, settings, stream, &cnn);
+          const TrialOutcome& r = done[i].outcome[m];
           success[m][k] += r.success;
           outcomes[m].push_back(r.success);
           if (r.success) converged[m].push_back(r.converged_s);
           CountFailure(r, &failed[m]);
-          if (m == kMethods - 1) progress.Advance();
           if (a.verbose && !r.success) {
             std::fprintf(stderr, "    %s trial %d, %s: truth (%.2f, %.2f, %.2f), ",
-                         SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), j, kMethodNames[m],
-                         truth.back().x(), truth.back().y(), truth.back().z());
+                         SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), j, kMethodNames[m], truth.x(),
+                         truth.y(), truth.z());
             if (r.wrong_scene) {
               std::fprintf(stderr, "the CNN classified its scans as another scene's\n");
               continue;
@@ -86,7 +139,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
     }
     AppendF(&t, "Scene %zu: %s\n\n", si + 1, sc.scenario.name.c_str());
     AppendVerifier(&t, sc);
-    AppendSceneTable(&t, static_cast<int>(si), success, converged, static_cast<int>(sites.size()), a.trials);
+    AppendSceneTable(&t, static_cast<int>(si), success, converged, static_cast<int>(sites[si].size()), a.trials);
     t += "\n";
     AppendPairedByTrial(&t, outcomes);
     AppendFailures(&t, failed);

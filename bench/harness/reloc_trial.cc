@@ -155,6 +155,19 @@ PipelineOptions MethodOptions(Method m, const Scene& sc, int scene_index, const 
   return o;
 }
 
+void MergeCnnStats(const CnnStats& one, CnnStats* total) {
+  total->position_m.insert(total->position_m.end(), one.position_m.begin(), one.position_m.end());
+  total->heading_rad.insert(total->heading_rad.end(), one.heading_rad.begin(), one.heading_rad.end());
+  total->inference_ms.insert(total->inference_ms.end(), one.inference_ms.begin(), one.inference_ms.end());
+  total->scene_right += one.scene_right;
+  total->scene_total += one.scene_total;
+  total->seeded += one.seeded;
+  total->strongest_covers += one.strongest_covers;
+  total->some_covers += one.some_covers;
+  total->some_covers_position += one.some_covers_position;
+  total->modes_seeded += one.modes_seeded;
+}
+
 TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialInput& in, const RelocationNet& net,
                        const MethodSettings& ms, const std::string& stream, CnnStats* cnn) {
   PipelineOptions o = MethodOptions(m, sc, scene_index, in, net, ms, stream);

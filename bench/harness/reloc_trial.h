@@ -60,6 +60,9 @@ struct CnnStats {
   int modes_seeded = 0;
 };
 
+// Adds one trial's figures to *total (vectors appended, counts summed).
+void MergeCnnStats(const CnnStats& one, CnnStats* total);
+
 // Trial `trial` at a site of `sc` (stream: its RNG stream name): rotating in place at
 // 0.5 rad/s (clockwise on odd trials) from a random heading for trial_s seconds, the
 // scenario's laser and odometry noise.

@@ -34,14 +34,21 @@ void BM_LaserMclUpdate(benchmark::State& state) {
   LaserMcl mcl(grid, f, o);
   mcl.InitializeUniform();
   const LaserScan scan = CorridorScan();
-  for (auto _ : state) mcl.Update(scan);
+  for (auto _ : state) {  // from uniform weights every time, as BM_MclUpdate
+    mcl.ResetWeights();
+    mcl.Update(scan);
+  }
   state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));  // beam-particle evaluations
 }
+// Items per CPU second; the 2-thread rows count every thread's CPU time, wall time beside.
 BENCHMARK(BM_LaserMclUpdate)
     ->ArgNames({"particles", "beams", "threads"})
     ->Args({2000, 60, 1})->Args({10000, 60, 1})->Args({100000, 60, 1})->Args({2000, 540, 1})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LaserMclUpdate)
+    ->ArgNames({"particles", "beams", "threads"})
     ->Args({10000, 60, 2})->Args({100000, 60, 2})
-    ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);
 
 // A map_server world from disk to Bullet: YAML + image decode, the occupied cells'

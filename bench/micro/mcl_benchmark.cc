@@ -4,6 +4,7 @@
 // classroom (simulation and pipeline). Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 
 #include "core/angles.h"
@@ -45,10 +46,19 @@ void BM_MclUpdate(benchmark::State& state) {
   std::vector<BearingObservation> z;
   const char* classes[] = {"door", "window", "board", "table", "chair"};
   for (int k = 0; k < state.range(1); ++k) z.push_back({classes[k % 5], -kPi + k * 0.6});
-  for (auto _ : state) benchmark::DoNotOptimize(mcl.Update(z));
+  // Every update starts from uniform weights, as a filter's does after resampling: without
+  // the reset, 9 997 of 10 000 weights were exactly 0 after a few iterations (a
+  // degenerate filter). The reset, a fill of N doubles, is inside the timed region (about
+  // 1 % of the update).
+  for (auto _ : state) {
+    mcl.ResetWeights();
+    benchmark::DoNotOptimize(mcl.Update(z));
+  }
   state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));
   state.SetLabel("items = particle-observation evaluations");
 }
+// Items per CPU second. The rows with 2 threads count the CPU time of every thread
+// (MeasureProcessCPUTime); their wall time is the real_time column beside it.
 BENCHMARK(BM_MclUpdate)
     ->ArgNames({"particles", "obs", "objects", "threads"})
     // particles
@@ -57,9 +67,11 @@ BENCHMARK(BM_MclUpdate)
     ->Args({10000, 1, 100, 1})->Args({10000, 5, 100, 1})->Args({10000, 20, 100, 1})->Args({10000, 50, 100, 1})
     // map size (objects at constant density)
     ->Args({10000, 10, 10, 1})->Args({10000, 10, 1000, 1})->Args({10000, 10, 10000, 1})
-    // threads
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MclUpdate)
+    ->ArgNames({"particles", "obs", "objects", "threads"})
     ->Args({10000, 10, 100, 2})->Args({100000, 10, 100, 2})
-    ->UseRealTime()  // items per wall-clock second, also with 2 threads
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);
 
 void BM_MclPredictOdometry(benchmark::State& state) {
@@ -84,15 +96,18 @@ void BM_MclResample(benchmark::State& state) {
   SemanticMcl mcl(map, filter, options);
   mcl.InitializeUniform();
   const std::vector<BearingObservation> z = {{"door", 0.3}, {"window", -1.2}};
+  // Only the resampling is timed, by hand (UseManualTime): the update that makes the
+  // weights non-uniform again runs outside, with no PauseTiming/ResumeTiming pair (about
+  // 250 ns) inside the timed region.
   for (auto _ : state) {
-    state.PauseTiming();
     mcl.Update(z);  // non-uniform weights
-    state.ResumeTiming();
+    const auto start = std::chrono::steady_clock::now();
     mcl.ResampleIfNeeded();
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
-BENCHMARK(BM_MclResample)->Arg(1000)->Arg(10000)->Arg(100000);
+BENCHMARK(BM_MclResample)->Arg(1000)->Arg(10000)->Arg(100000)->UseManualTime();
 
 // args: boxes per frame (each a track after the first frames)
 void BM_BoxTracker(benchmark::State& state) {

@@ -164,6 +164,8 @@ class LaserMcl {
   double mean_beam_likelihood() const { return mean_beam_likelihood_; }
   // Beam skipping: the beams left out so far.
   long skipped_beams() const { return skipped_beams_; }
+  // Weights uniform, the states kept (the micro-benchmarks start every update from here).
+  void ResetWeights() { cloud_.ResetWeights(); }
   int size() const { return cloud_.size(); }
   const std::vector<double>& x() const { return cloud_.x; }
   const std::vector<double>& y() const { return cloud_.y; }

@@ -73,6 +73,8 @@ class SemanticMcl {
   // hysteresis against the pose reported last (EstimateNear, filter.mode_switch_ratio).
   PoseEstimate Estimate() const;
   PoseEstimate EstimateNear(const PoseEstimate& previous) const;
+  // Weights uniform, the states kept (the micro-benchmarks start every update from here).
+  void ResetWeights() { cloud_.ResetWeights(); }
   double EffectiveSampleSize() const { return cloud_.EffectiveSampleSize(); }
   int size() const { return cloud_.size(); }
   const std::vector<double>& x() const { return cloud_.x; }

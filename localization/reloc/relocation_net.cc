@@ -189,6 +189,7 @@ RelocationNet::RelocationNet(const LaserImageOptions& image, std::vector<SceneBo
   impl_->scenes = std::move(scenes);
   impl_->modes = modes;
   impl_->net = std::make_shared<Net>(image.channels, image.size_px, static_cast<int>(impl_->scenes.size()), modes);
+  impl_->net->eval();  // inference mode outside Train(), so that Predict writes nothing
 }
 
 RelocationNet::~RelocationNet() = default;
@@ -395,8 +396,9 @@ RelocPrediction RelocationNet::Predict(const std::vector<float>& image, double r
   if (image.size() != static_cast<size_t>(impl_->image.channels) * S * S) {
     throw InputError("<relocation net>", 0, "input image has the wrong size for this model");
   }
+  // The net is in eval mode outside Train() (constructor, Load, Train's end): Predict
+  // changes nothing and may run on several threads at once (semloc reloc eval -j).
   torch::NoGradGuard no_grad;
-  impl_->net->eval();
   const torch::Tensor x =
       torch::from_blob(const_cast<float*>(image.data()), {1, impl_->image.channels, S, S}, torch::kFloat);
   const auto [out, logits] = impl_->net->forward(x);

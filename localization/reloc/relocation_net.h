@@ -88,7 +88,7 @@ class RelocationNet {
                                 const std::function<void(int, std::vector<RelocSample>*)>& refresh = {});
 
   // rotation: the phi LaserImage() turned a canonical image by; the returned theta is
-  // the robot's heading.
+  // the robot's heading. Safe to call from several threads at once (not during Train).
   RelocPrediction Predict(const std::vector<float>& image, double rotation = 0) const;
 
   const LaserImageOptions& image_options() const;

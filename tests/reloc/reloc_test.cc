@@ -356,6 +356,17 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   EXPECT_NE(table.find("| True pose as the seed + particle filter (upper bound) | 4/4 (100.0 [51.0, 100.0]) |"), std::string::npos) << table;
   EXPECT_NE(table.find("| A_1 | B_1 |"), std::string::npos);
   ExpectFailuresAddUp(table, 4);
+  // On 2 workers: the same tables, byte for byte, but the measured inference time.
+  {
+    harness::RelocEvalArgs parallel = eval;
+    parallel.jobs = 2;
+    parallel.output = (dir / "table_j2.md").string();
+    ASSERT_EQ(harness::RunRelocEval(parallel), 0);
+    std::ifstream p(parallel.output);
+    const std::string t((std::istreambuf_iterator<char>(p)), {});
+    const std::regex timing("inference [0-9.]+ ms");
+    EXPECT_EQ(std::regex_replace(t, timing, "inference _ ms"), std::regex_replace(table, timing, "inference _ ms"));
+  }
   // Several CNN queries: the filter starts at the last; more than the trial holds is an error.
   eval.queries = 3;
   ASSERT_EQ(harness::RunRelocEval(eval), 0);
