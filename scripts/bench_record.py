@@ -54,16 +54,23 @@ def build(src, build_dir):
 
 def micro(build_dir, name, repetitions):
     with tempfile.NamedTemporaryFile(suffix=".json") as out:
-        subprocess.run([os.path.join(build_dir, "bin", "semloc_micro_benchmarks"), "--benchmark_filter=^" + name + "$",
+        # The suffix Google Benchmark adds for the timing mode, which changed at 247f296.
+        subprocess.run([os.path.join(build_dir, "bin", "semloc_micro_benchmarks"),
+                        "--benchmark_filter=^" + name + "(/real_time|/manual_time|/process_time)?$",
                         "--benchmark_repetitions=" + str(repetitions), "--benchmark_report_aggregates_only=true",
                         "--benchmark_out=" + out.name, "--benchmark_out_format=json"],
-                       check=True, stdout=subprocess.DEVNULL, cwd=ROOT)
-        rows = json.load(open(out.name))["benchmarks"]
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT)
+        text = open(out.name).read()
+        if not text.strip():
+            raise SystemExit(f"bench-record: {build_dir}: no benchmark matched {name}")
+        rows = json.loads(text)["benchmarks"]
     med = [r for r in rows if r.get("aggregate_name") == "median"]
     if not med:
         raise SystemExit("bench-record: no benchmark matched " + name)
     scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[med[0]["time_unit"]]
-    return med[0]["cpu_time"] * scale
+    # A hand-timed row's own time is its real_time (its CPU time includes what it leaves
+    # out); every other row's is its CPU time.
+    return med[0]["real_time" if "/manual_time" in med[0]["name"] else "cpu_time"] * scale
 
 
 def whole_run(build_dir, args):
@@ -103,7 +110,7 @@ def main():
         for _ in range(2):  # alternate, twice, each with its own repetitions
             for k, d in builds.items():
                 t[k].append(micro(d, name, a.repetitions))
-        rows.append({"name": name, "what": what, "unit": "CPU s per iteration",
+        rows.append({"name": name, "what": what, "unit": "s per iteration",
                      "new": statistics.median(t["new"]), "baseline": statistics.median(t["baseline"])})
     for name, args in RUNS:
         t = {k: [] for k in builds}
