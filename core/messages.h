@@ -86,6 +86,7 @@ struct SensorStreams {
   bool images = true;      // camera frames' rendered images
   bool imu = true, odometry = true, laser = true;
   bool operator==(const SensorStreams&) const = default;
+  bool Any() const { return detections || features || images || imu || odometry || laser; }
   // The streams on in both; those on here and off in o.
   SensorStreams And(const SensorStreams& o) const {
     return {detections && o.detections, features && o.features, images && o.images,

@@ -171,7 +171,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     source = &*simulator;
     r.simulated = simulator->produced().Describe();
     const SensorStreams left_out = sim::EnabledStreams(scenario).Without(simulator->produced());
-    if (left_out != SensorStreams{false, false, false, false, false, false}) r.left_out = left_out.Describe();
+    if (left_out.Any()) r.left_out = left_out.Describe();
     if (progress) progress->SetTotal(static_cast<long>(scenario.duration_s * simulator->frame_rate_hz()));
     r.map = scenario.world;
     r.kidnaps = simulator->trajectory().kidnaps();
@@ -481,7 +481,7 @@ int RunPipelineCommand(const RunArgs& args) {
         args.simulate_all ? sim::EnabledStreams(scenario) : StreamsToSimulate(scenario, options, record);
     const SensorStreams left_out = sim::EnabledStreams(scenario).Without(made);
     std::fprintf(stderr, "semloc run: simulating %s", made.Describe().c_str());
-    if (left_out != SensorStreams{false, false, false, false, false, false}) {
+    if (left_out.Any()) {
       std::fprintf(stderr, "; not %s (nothing reads it; --simulate-all does)", left_out.Describe().c_str());
     }
     std::fprintf(stderr, "\n");

@@ -213,7 +213,9 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
     return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m &&
            std::abs(AngleDiff(h.theta, at.z())) <= ms.half_angle_rad;
   };
-  cnn->strongest_covers += covers(modes[0]);
+  // Every mode may have been rejected (not finite, or outside the map's free space):
+  // then no mode covers the truth. modes[0] of that empty list was a crash.
+  cnn->strongest_covers += !modes.empty() && covers(modes.front());
   cnn->some_covers += std::any_of(modes.begin(), modes.end(), covers);
   cnn->some_covers_position += std::any_of(modes.begin(), modes.end(), [&](const PoseHypothesis& h) {
     return std::hypot(h.x - at.x(), h.y - at.y()) <= ms.radius_m;
