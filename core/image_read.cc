@@ -2,15 +2,32 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <mutex>
 
 #include <opencv2/imgcodecs.hpp>
 
 namespace semloc {
 
+namespace {
+// One capture at a time: two threads swapping file descriptor 2 at once (sweep cells
+// loading map_server maps) could leave stderr pointing into the other's temporary file.
+std::mutex capture_mutex;
+
+// What OpenCV and libpng print: kept for the caller. Any other line captured in the
+// window came from another thread and goes back to stderr.
+bool DecoderLine(const std::string& line) {
+  for (const char* mark : {"libpng", "imread", "OpenCV", "[ WARN", "[ERROR", "[ INFO"})
+    if (line.find(mark) != std::string::npos) return true;
+  return false;
+}
+}  // namespace
+
 cv::Mat ReadImage(const std::string& path, int flags, std::string* said) {
   said->clear();
+  const std::lock_guard<std::mutex> lock(capture_mutex);
   std::fflush(stderr);
   std::cerr.flush();
   std::FILE* capture = std::tmpfile();
@@ -34,12 +51,20 @@ cv::Mat ReadImage(const std::string& path, int flags, std::string* said) {
   std::rewind(capture);
   std::string text;
   char buf[512];
-  for (size_t n; (n = std::fread(buf, 1, sizeof buf, capture)) > 0 && text.size() < 4096;) text.append(buf, n);
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, capture)) > 0 && text.size() < 65536;) text.append(buf, n);
   std::fclose(capture);
-  if (!said->empty()) text += (text.empty() ? "" : "\n") + *said;
+  std::string decoders, others;
+  for (size_t start = 0; start < text.size();) {
+    const size_t end = std::min(text.find('\n', start), text.size());
+    const std::string one = text.substr(start, end - start);
+    (one.find_first_not_of(" \t\r") == std::string::npos || DecoderLine(one) ? decoders : others) += one + "\n";
+    start = end + 1;
+  }
+  if (!others.empty()) std::fputs(others.c_str(), stderr);
+  if (!said->empty()) decoders += *said;
   // One line: newlines become "; ", runs of blanks one space, trimmed, at most 300 chars.
   std::string line;
-  for (char c : text) {
+  for (char c : decoders) {
     if (c == '\n' || c == '\r') {
       if (!line.empty() && line.back() != ' ') line += "; ";
     } else if (c == ' ' || c == '\t') {

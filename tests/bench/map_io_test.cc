@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <thread>
+#include <vector>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -252,6 +255,32 @@ TEST(MapIo, DecoderMessagesGoIntoTheErrorNotBeforeIt) {
         << message;
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
   }
+}
+
+TEST(MapIo, DecoderMessagesAreCapturedSafelyFromSeveralThreads) {
+  // Sweep cells load maps on several threads at once: each read swaps file descriptor
+  // 2, and two swaps interleaved used to be able to leave stderr in another's file.
+  const fs::path d = TempDir("decoder_threads");
+  WriteText(d / "short.pgm", "P5\n10 10\n255\nabc");
+  WriteText(d / "m.yaml", Yaml("short.pgm"));
+  std::atomic<int> right{0};
+  ::testing::internal::CaptureStderr();
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&] {
+      for (int k = 0; k < 25; ++k) {
+        try {
+          LoadMapServerMap((d / "m.yaml").string());
+        } catch (const InputError& e) {
+          right += std::string(e.what()).find("Unexpected end of input stream") != std::string::npos;
+        }
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  std::fprintf(stderr, "stderr still works\n");
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "stderr still works\n");
+  EXPECT_EQ(right.load(), 100);
 }
 
 TEST(MapIo, BoundariesAreTheOccupiedCellsEdges) {
