@@ -21,7 +21,8 @@ semloc_public_folder(semloc_core core)
 semloc_warnings(semloc_core)
 target_link_libraries(semloc_core
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE nlohmann_json::nlohmann_json yaml-cpp ZLIB::ZLIB opencv_imgproc opencv_imgcodecs)
+  PUBLIC nlohmann_json::nlohmann_json  # core/json_int.h
+  PRIVATE yaml-cpp ZLIB::ZLIB opencv_imgproc opencv_imgcodecs)
 target_include_directories(semloc_core PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
 
 # libsemloc_rosbag: ROS 1 bags in and out (core/rosbag/), with Debian 12's ROS 1 packages

@@ -12,6 +12,7 @@
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/image_read.h"
+#include "core/json_int.h"
 
 namespace semloc {
 namespace fs = std::filesystem;
@@ -68,20 +69,20 @@ DatasetMeta MetaFromJson(const std::string& text, const std::string& path) {
     if (j.at("format").get<std::string>() != "semloc-dataset") {
       throw InputError(path, 0, "key 'format': expected \"semloc-dataset\"");
     }
-    if (j.at("version").get<int>() != kFormatVersion) {
+    if (JsonInt<int>(j, "version") != kFormatVersion) {
       throw InputError(path, 0, "key 'version': expected " + std::to_string(kFormatVersion));
     }
     m.scenario = j.at("scenario").get<std::string>();
-    m.seed = j.at("seed").get<uint64_t>();
+    m.seed = JsonInt<uint64_t>(j, "seed");
     m.duration_s = j.at("duration_s").get<double>();
     if (!j.at("camera").is_null()) {
-      m.camera = EquirectCamera{j["camera"].at("width").get<int>(), j["camera"].at("height").get<int>()};
+      m.camera = EquirectCamera{JsonInt<int>(j.at("camera"), "width"), JsonInt<int>(j.at("camera"), "height")};
       if (m.camera->width <= 0 || m.camera->height <= 0) {
         throw InputError(path, 0, "key 'camera': expected a positive width and height");
       }
     }
     if (j.contains("images") && !j["images"].is_null()) {
-      m.images = EquirectCamera{j["images"].at("width").get<int>(), j["images"].at("height").get<int>()};
+      m.images = EquirectCamera{JsonInt<int>(j.at("images"), "width"), JsonInt<int>(j.at("images"), "height")};
       if (m.images->width <= 0 || m.images->height <= 0 || !m.camera) {
         throw InputError(path, 0, "key 'images': expected a positive width and height, and a camera");
       }
@@ -90,7 +91,7 @@ DatasetMeta MetaFromJson(const std::string& text, const std::string& path) {
       const json& l = j["laser"];
       m.laser = LaserInfo{l.at("angle_min").get<double>(), l.at("angle_increment").get<double>(),
                           l.at("range_min").get<double>(), l.at("range_max").get<double>(),
-                          l.at("beams").get<int>()};
+                          JsonInt<int>(l, "beams")};
       if (m.laser->beams <= 0 || m.laser->beams > 100000) {
         throw InputError(path, 0, "key 'laser.beams': expected 1 to 100000, found " + std::to_string(m.laser->beams));
       }

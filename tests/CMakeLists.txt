@@ -89,13 +89,19 @@ foreach(scenario ${SEMLOC_SCENARIOS})
   set_tests_properties(scenario.${name} PROPERTIES LABELS scenario TIMEOUT 600)
 endforeach()
 
-# The libFuzzer targets of tests/fuzz, each replaying its saved regression inputs and
-# fuzzing for 20 s under ASan + UBSan (scripts/fuzz.sh builds them with clang in
-# build/fuzz/ first, hence one at a time). Longer runs: scripts/fuzz.sh TARGET SECONDS.
-# model is not run here: its open finding (tests/fuzz/findings/model-crash-*, a deadly signal
-# while loading a damaged model) would fail CI at random until fixed; scripts/fuzz.sh model runs it.
-foreach(target scenario dataset carmen map sweep bench_json)
-  add_test(NAME fuzz.${target} COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh ${target} 20)
+# The libFuzzer targets of tests/fuzz under ASan + UBSan (scripts/fuzz.sh builds them with
+# clang in build/fuzz/ first, hence one at a time): each replays its saved regression
+# inputs, then runs a fixed number of executions (about 20 s each here) from the shipped
+# seeds only, with libFuzzer's seed 1: CI explores about the same inputs on every run
+# instead of new random ones each time. Not bit for bit: coverage differs by ~1% between
+# two runs (cov 659-667 of map's), as the libraries' own threads and allocations vary.
+# Longer, unseeded runs: scripts/fuzz.sh TARGET SECONDS [RUNS] (docs/architecture.md).
+set(SEMLOC_FUZZ_RUNS scenario=40000 dataset=20000 carmen=60000 map=40000 sweep=25000 bench_json=20000 model=600)
+foreach(entry ${SEMLOC_FUZZ_RUNS})
+  string(REPLACE "=" ";" entry ${entry})
+  list(GET entry 0 target)
+  list(GET entry 1 runs)
+  add_test(NAME fuzz.${target} COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh ${target} 300 ${runs} 1)
   set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz RESOURCE_LOCK fuzz_build TIMEOUT 900
                        ENVIRONMENT SEMLOC_FUZZ_BUILD=${PROJECT_BINARY_DIR}/fuzz)
 endforeach()

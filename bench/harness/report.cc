@@ -14,6 +14,7 @@
 #include "bench/harness/statistics.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/json_int.h"
 
 namespace semloc::harness {
 namespace {
@@ -278,17 +279,17 @@ std::string SweepReport(const fs::path& dir) {
   std::string body;
   const auto keys = s.at("option_keys").get<std::vector<std::string>>();
   const auto metrics = s.at("metrics").get<std::vector<std::string>>();
-  AppendF(&body, "<p>%d of %d cells. Each figure: estimate [%s].</p>\n", s.at("cells_present").get<int>(),
-          s.at("cells").get<int>(), Escape(s.at("interval").get<std::string>()).c_str());
+  AppendF(&body, "<p>%d of %d cells. Each figure: estimate [%s].</p>\n", JsonInt<int>(s, "cells_present"),
+          JsonInt<int>(s, "cells"), Escape(s.at("interval").get<std::string>()).c_str());
   std::vector<std::string> header = {"config", "scenario"};
   header.insert(header.end(), keys.begin(), keys.end());
   header.push_back("seeds");
   header.insert(header.end(), metrics.begin(), metrics.end());
   std::vector<std::vector<std::string>> rows;
   for (const auto& g : s.at("configurations")) {
-    std::vector<std::string> r = {std::to_string(g.at("config").get<int>()), g.at("scenario").get<std::string>()};
+    std::vector<std::string> r = {std::to_string(JsonInt<int>(g, "config")), g.at("scenario").get<std::string>()};
     for (const auto& o : g.at("options")) r.push_back(o.get<std::string>());
-    r.push_back(std::to_string(g.at("seeds").get<int>()));
+    r.push_back(std::to_string(JsonInt<int>(g, "seeds")));
     for (const auto& i : g.at("intervals")) {
       Interval iv;
       iv.estimate = i.at(0).is_number() ? i.at(0).get<double>() : NAN;
@@ -315,8 +316,8 @@ std::string SweepReport(const fs::path& dir) {
   header.insert(header.end(), metrics.begin(), metrics.end());
   rows.clear();
   for (const auto& c : s.at("results")) {
-    std::vector<std::string> r = {c.at("cell").get<std::string>(), std::to_string(c.at("config").get<int>()),
-                                  c.at("scenario").get<std::string>(), std::to_string(c.at("seed").get<uint64_t>())};
+    std::vector<std::string> r = {c.at("cell").get<std::string>(), std::to_string(JsonInt<int>(c, "config")),
+                                  c.at("scenario").get<std::string>(), std::to_string(JsonInt<uint64_t>(c, "seed"))};
     for (const auto& o : c.at("options")) r.push_back(o.get<std::string>());
     for (const auto& v : c.at("values")) r.push_back(Fixed(v, "%.4g"));
     rows.push_back(r);

@@ -22,6 +22,7 @@
 #include "bench/harness/statistics.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/json_int.h"
 #include "sim/world/scenario.h"
 #include "sim/world/yaml_section.h"
 
@@ -250,11 +251,11 @@ Sweep SweepFromJson(const nlohmann::json& j) {
   sw.option_keys = j.at("option_keys").get<std::vector<std::string>>();
   for (const auto& c : j.at("cells")) {
     Cell cell;
-    cell.index = c.at("index");
-    cell.config = c.at("config");
+    cell.index = JsonInt<int>(c, "index");
+    cell.config = JsonInt<int>(c, "config");
     cell.scenario_file = c.at("scenario");
     cell.scenario_name = c.at("scenario_name");
-    cell.seed = c.at("seed");
+    cell.seed = JsonInt<uint64_t>(c, "seed");
     for (const auto& o : c.at("options")) cell.options.emplace_back(o.at(0), o.at(1));
     sw.cells.push_back(std::move(cell));
   }

@@ -300,8 +300,15 @@ RelocationNet RelocationNet::Load(const std::string& path) {
       if (!torch::isfinite(p.value()).all().item<bool>()) {
         throw InputError(path, 0, "damaged model file: parameter " + p.key() + " holds NaN or Inf");
       }
+  } catch (const InputError&) {
+    throw;
   } catch (const c10::Error& e) {
     throw InputError(path, 0, std::string("truncated or damaged model file: ") + e.what_without_backtrace());
+  } catch (const std::exception& e) {
+    // Not every libtorch failure is a c10::Error: the TorchScript type parser the
+    // unpickler calls on a damaged class name throws torch::jit::ErrorReport, a
+    // std::exception (tests/fuzz/regressions/model/damaged-type-name).
+    throw InputError(path, 0, std::string("truncated or damaged model file: ") + e.what());
   }
   impl->net->eval();
   return RelocationNet(std::move(impl));

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 #include <unistd.h>
 
 #include "bench/harness/commands.h"
@@ -159,6 +160,33 @@ TEST_F(DatasetTest, BadRowIsAnErrorWithFileAndLine) {
   }
   const fs::path dir2 = Damaged("imu.csv", 5, "0.02,1,2,3");
   EXPECT_THROW(DatasetReader r(dir2.string()), InputError);
+}
+
+// An integer field holding a float too big for it (1e300 to int was undefined behaviour
+// inside nlohmann's get<int>(), found by tests/fuzz/dataset), a fraction, a negative seed
+// or an int overflow: each is an error naming meta.json and the key.
+TEST(DatasetMeta, IntegerKeysTakeOnlyIntegersThatFit) {
+  DatasetMeta meta;
+  meta.scenario = "s", meta.seed = 7, meta.duration_s = 1, meta.camera = EquirectCamera{64, 32};
+  const std::string good = DatasetMetaToJson(meta);
+  EXPECT_EQ(DatasetMetaFromJson(good, "meta.json").camera->width, 64);
+  for (const auto& [from, to, key] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"\"version\": 1", "\"version\": 1e300", "version"},
+           {"\"seed\": 7", "\"seed\": -7", "seed"},
+           {"\"seed\": 7", "\"seed\": 7.5", "seed"},
+           {"\"width\": 64", "\"width\": 4294967360", "width"},
+           {"\"height\": 32", "\"height\": -1e300", "height"}}) {
+    std::string text = good;
+    ASSERT_NE(text.find(from), std::string::npos) << from << " in " << text;
+    text.replace(text.find(from), from.size(), to);
+    try {
+      DatasetMetaFromJson(text, "meta.json");
+      ADD_FAILURE() << to;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("meta.json: bad meta.json: "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("key '" + key + "': expected an integer"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST_F(DatasetTest, NanIsAnErrorWhenStrictAndSkippedAndCountedOtherwise) {
