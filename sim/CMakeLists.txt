@@ -3,6 +3,7 @@
 add_library(semloc_sim
   world/collision_world.cc
   world/scenario.cc
+  world/segment_grid.cc
   world/yaml_section.cc
   motion/trajectory.cc
   sensors/camera_model.cc

@@ -28,6 +28,7 @@ semloc_test(sim LIBRARIES semloc_sim SOURCES
   sim/laser_model_test.cc
   sim/renderer_test.cc
   sim/scenario_test.cc
+  sim/segment_grid_test.cc
   sim/simulator_test.cc
   sim/trajectory_test.cc
   sim/yaml_section_test.cc)

@@ -2,6 +2,8 @@
 // building, and the whole 3-minute classroom. Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "core/rng.h"
 #include "sim/simulator.h"
 #include "sim/world/scenario.h"
@@ -101,6 +103,26 @@ void BM_LaserScan(benchmark::State& state) {
   state.SetLabel("items = beams");
 }
 BENCHMARK(BM_LaserScan);
+
+// Noise-free ranges by each caster (0: Bullet, 1: the exact 2D caster) on the classroom
+// (4 walls, 25 objects: 104 segments) and on mit_building31's occupancy-grid walls.
+void BM_LaserCaster(benchmark::State& state) {
+  const Scenario s = LoadScenario(std::string(SEMLOC_SOURCE_DIR) +
+                                  (state.range(1) ? "/scenarios/mit_building31.yaml" : "/scenarios/classroom.yaml"));
+  const FloorPlan sensed = SensedWorld(s);
+  const CollisionWorld world(sensed);
+  const LaserModel laser(s.sensors.laser, 1);
+  const Trajectory traj(s.trajectory, s.duration_s);
+  const auto caster = state.range(0) ? CollisionWorld::Caster::kPlanar : CollisionWorld::Caster::kBullet;
+  int k = 0;
+  for (auto _ : state) {
+    const MotionState m = traj.At(std::fmod(k++ * 0.1, s.duration_s));
+    benchmark::DoNotOptimize(laser.TrueRanges(world, {m.position.x(), m.position.y(), m.yaw}, caster));
+  }
+  state.SetItemsProcessed(state.iterations() * s.sensors.laser.beams);
+  state.SetLabel("items = beams");
+}
+BENCHMARK(BM_LaserCaster)->ArgNames({"planar", "real_map"})->ArgsProduct({{0, 1}, {0, 1}});
 
 void BM_Building1000Objects(benchmark::State& state) {
   const Scenario s = Building1000();

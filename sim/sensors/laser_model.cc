@@ -12,13 +12,14 @@ double LaserModel::angle_min() const { return -spec_.fov_deg / 2 * kPi / 180; }
 
 double LaserModel::angle_increment() const { return spec_.fov_deg * kPi / 180 / (spec_.beams - 1); }
 
-std::vector<float> LaserModel::TrueRanges(const CollisionWorld& world, const Eigen::Vector3d& pose) const {
+std::vector<float> LaserModel::TrueRanges(const CollisionWorld& world, const Eigen::Vector3d& pose,
+                                          CollisionWorld::Caster caster) const {
   std::vector<float> ranges(spec_.beams);
   const Eigen::Vector3d from(pose.x(), pose.y(), spec_.height_m);
   for (int i = 0; i < spec_.beams; ++i) {
     const double a = pose.z() + angle_min() + i * angle_increment();
     const Eigen::Vector3d to = from + spec_.range_max_m * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
-    const CollisionWorld::Hit hit = world.CastRay(from, to);
+    const CollisionWorld::Hit hit = world.CastRay(from, to, CollisionWorld::kIgnoreNone, caster);
     ranges[i] = static_cast<float>(hit.hit ? hit.distance : spec_.range_max_m);
   }
   return ranges;

@@ -3,7 +3,11 @@
 #include <btBulletCollisionCommon.h>
 
 #include <cmath>
+#include <optional>
+#include <stdexcept>
 #include <vector>
+
+#include "sim/world/segment_grid.h"
 
 namespace semloc::sim {
 namespace {
@@ -38,6 +42,7 @@ struct CollisionWorld::Impl {
   std::unique_ptr<btBvhTriangleMeshShape> shape;
   btCollisionObject object;
   std::vector<int> owners;  // per triangle
+  std::optional<SegmentGrid> planar;  // the same surfaces, for horizontal rays
 
   void AddQuad(const btVector3& a, const btVector3& b, const btVector3& c, const btVector3& d, int owner) {
     mesh.addTriangle(a, b, c);
@@ -60,6 +65,7 @@ std::array<Eigen::Vector3d, 8> CollisionWorld::Corners(const MapObject& o) {
 }
 
 CollisionWorld::CollisionWorld(const FloorPlan& plan) : impl_(std::make_unique<Impl>()) {
+  impl_->planar.emplace(plan, kWall);
   for (const Wall& w : plan.walls) {
     for (size_t i = 0; i + 1 < w.points.size(); ++i) {
       const Eigen::Vector2d& p = w.points[i];
@@ -89,8 +95,22 @@ CollisionWorld::~CollisionWorld() {
 }
 
 CollisionWorld::Hit CollisionWorld::CastRay(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                                            int ignore_owner) const {
+                                            int ignore_owner, Caster caster) const {
   Hit hit;
+  const bool horizontal = from.z() == to.z();
+  if (caster == Caster::kPlanar && !horizontal) throw std::invalid_argument("CastRay: the 2D caster takes horizontal rays");
+  if (caster != Caster::kBullet && horizontal) {
+    const Eigen::Vector2d d = (to - from).head<2>();
+    const double length = d.norm();
+    if (!(length > 0)) return hit;
+    const SegmentGrid::Hit h = impl_->planar->Cast(from.head<2>(), d / length, from.z(), length, ignore_owner);
+    if (!h.hit) return hit;
+    hit.hit = true;
+    hit.distance = h.distance;
+    hit.point = from + (h.distance / length) * (to - from);
+    hit.owner = h.owner;
+    return hit;
+  }
   if (!impl_->shape) return hit;
   FilteredClosestRay cb(&impl_->owners, ignore_owner);
   impl_->world.rayTest(Bt(from), Bt(to), cb);

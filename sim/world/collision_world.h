@@ -3,7 +3,9 @@
 // object as its 12-triangle box) is one btBvhTriangleMeshShape in a btCollisionWorld
 // with a btDbvtBroadphase: measured here, a ray costs ~0.9 us against such a mesh and
 // ~1.9 us against btBoxShape objects (docs/performance.md). A triangle -> owner table
-// lets a ray ignore the object it is aimed at.
+// lets a ray ignore the object it is aimed at. A horizontal ray (the 2D laser's: from and
+// to at one height) goes instead to the world's SegmentGrid, the exact 2D caster
+// (sim/world/segment_grid.h), 4-24x faster than Bullet's and without its float error.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,13 +28,19 @@ class CollisionWorld {
     int owner = kIgnoreNone;  // object index, or kWall
   };
 
+  // Which caster a ray takes: kAuto gives horizontal rays to the 2D caster and all others
+  // to Bullet; the other two force one (the tests and benchmarks compare them).
+  enum class Caster { kAuto, kBullet, kPlanar };
+
   explicit CollisionWorld(const FloorPlan& plan);
   ~CollisionWorld();
   CollisionWorld(const CollisionWorld&) = delete;
   CollisionWorld& operator=(const CollisionWorld&) = delete;
 
-  // First surface along from -> to, skipping triangles of ignore_owner.
-  Hit CastRay(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int ignore_owner = kIgnoreNone) const;
+  // First surface along from -> to, skipping triangles of ignore_owner. kPlanar takes a
+  // horizontal ray only (from.z() == to.z(); std::invalid_argument otherwise).
+  Hit CastRay(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int ignore_owner = kIgnoreNone,
+              Caster caster = Caster::kAuto) const;
   // True when nothing (except ignore_owner) lies strictly between from and to.
   bool LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int ignore_owner = kIgnoreNone) const;
 

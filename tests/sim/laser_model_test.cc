@@ -32,9 +32,9 @@ TEST(LaserModel, RangesEqualAnalyticWallDistances) {
     if (c < -1e-12) d = std::min(d, -pose.x() / c);
     if (s > 1e-12) d = std::min(d, (8 - pose.y()) / s);
     if (s < -1e-12) d = std::min(d, -pose.y() / s);
-    EXPECT_NEAR(ranges[i], d, 2e-4) << "beam " << i;
+    EXPECT_NEAR(ranges[i], d, 1e-6) << "beam " << i;  // exact but for the float it is stored in
   }
-  EXPECT_NEAR(ranges[540], 5.0 / std::cos(0.3), 2e-4);  // straight ahead
+  EXPECT_NEAR(ranges[540], 5.0 / std::cos(0.3), 1e-6);  // straight ahead
 }
 
 TEST(LaserModel, NoReturnBeyondRangeAndNoiseStatistics) {

@@ -1,0 +1,56 @@
+// Horizontal rays through a 2.5D world, exactly and fast. Every surface semloc's worlds
+// hold is vertical -- a wall is its polyline extruded from the floor to its height, an
+// object's sides its footprint's four edges extruded over [z, z + height] -- so a ray in a
+// horizontal plane (the 2D laser's) meets exactly the segments whose height interval
+// holds the plane's height, and the first of them is a 2D ray--segment intersection.
+// The segments are binned in a uniform grid over the world's bounding box (about one cell
+// per segment) and a ray walks the cells it crosses (Amanatides & Woo's traversal),
+// stopping at the first cell whose exit lies beyond the nearest hit so far. Doubles
+// throughout: exact to rounding, where Bullet's single-precision triangle test is off by up
+// to ~1e-4 m at 10 m (tests/sim/segment_grid_test.cc).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/floor_plan.h"
+
+namespace semloc::sim {
+
+class SegmentGrid {
+ public:
+  struct Hit {
+    bool hit = false;
+    double distance = 0;  // along the ray, from its origin
+    int owner = 0;        // object index, or the owner given for walls
+  };
+
+  // wall_owner: the owner walls' segments report (CollisionWorld::kWall).
+  SegmentGrid(const FloorPlan& plan, int wall_owner);
+
+  // The first segment the ray from `from` along the unit vector `dir` meets in the plane
+  // at `height`, before `length`, skipping those of ignore_owner.
+  Hit Cast(const Eigen::Vector2d& from, const Eigen::Vector2d& dir, double height, double length,
+           int ignore_owner) const;
+
+  size_t segment_count() const { return segments_.size(); }
+  Eigen::Vector2i cells() const { return {nx_, ny_}; }
+
+ private:
+  struct Segment {
+    Eigen::Vector2d a, e;  // from a to a + e
+    double z_lo, z_hi;
+    int owner;
+  };
+  void TestCell(int cell, const Eigen::Vector2d& from, const Eigen::Vector2d& dir, double height, double length,
+                int ignore_owner, Hit* best) const;
+
+  std::vector<Segment> segments_;
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  double cell_ = 1;
+  int nx_ = 0, ny_ = 0;
+  std::vector<int> cell_start_;  // CSR: cell c's segments are items_[cell_start_[c] .. cell_start_[c+1])
+  std::vector<int> items_;
+};
+
+}  // namespace semloc::sim
