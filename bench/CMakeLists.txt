@@ -9,6 +9,7 @@ add_library(semloc_harness
   harness/memory_estimate.cc
   harness/metrics.cc
   harness/options.cc
+  harness/pcrlb.cc
   harness/progress.cc
   harness/reloc_eval.cc
   harness/report.cc

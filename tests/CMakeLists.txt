@@ -55,6 +55,7 @@ semloc_test(bench LIBRARIES semloc_harness semloc_rosbag ZLIB::ZLIB nlohmann_jso
   bench/evaluator_test.cc
   bench/memory_estimate_test.cc
   bench/metrics_test.cc
+  bench/pcrlb_test.cc
   bench/plot_test.cc
   bench/progress_test.cc
   bench/report_test.cc

@@ -11,6 +11,7 @@
 #include "bench/harness/memory_estimate.h"
 #include "bench/harness/metrics.h"
 #include "bench/harness/options.h"
+#include "bench/harness/pcrlb.h"
 #include "bench/harness/plot.h"
 #include "bench/harness/progress.h"
 #include "bench/harness/statistics.h"
@@ -120,6 +121,9 @@ struct RunResult {
   // A live run: the streams simulated, and those the scenario enables that were left out
   // because nothing reads them ("" when none was).
   std::string simulated, left_out;
+  // The posterior Cramér-Rao bound per frame (bench/harness/pcrlb.h), or why there is none.
+  std::vector<PcrlbFrame> pcrlb;
+  std::string pcrlb_unsupported, pcrlb_motion;
 };
 
 // What the video shows of a frame: the filter's state after it, and what it weighed.
@@ -242,6 +246,12 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     localized.push_back(e.pose.localized);
   }
   r.eval = Evaluate(r.truth, est, r.kidnaps, covariances, localized);
+  const bool odometry_used = options.use_odometry && scenario.sensors.odometry.enabled;  // as ConsumedStreams
+  r.pcrlb_unsupported = PcrlbUnsupported(scenario, options.method == LocalizationMethod::kSemantic, odometry_used);
+  if (r.pcrlb_unsupported.empty()) {
+    r.pcrlb_motion = odometry_used ? "odometry" : "IMU";
+    r.pcrlb = SemanticPcrlb(scenario, r.eval.t, odometry_used ? PcrlbMotion::kOdometry : PcrlbMotion::kImu);
+  }
   if (simulator) {
     for (const sim::FaultSpec& f : scenario.faults) r.faults.emplace_back(f, EvaluateFault(r.eval, f.t, f.t + f.duration_s));
   }
@@ -283,6 +293,26 @@ nlohmann::json MetricsJson(const RunResult& r) {
   j["lost_frames"] = r.eval.lost_frames;
   j["frames_over_1m"] = r.eval.frames_over_1m;
   j["whole_run"]["lost_frames"] = r.eval.lost_frames_all;
+  // The bound's RMS over the frames from convergence on, and the efficiency: the RMS
+  // error after convergence over it (1: as good as any estimator could be).
+  auto bound_rms = [&](auto field) -> nlohmann::json {
+    if (r.pcrlb.empty() || !r.eval.convergence_time_s) return nullptr;
+    double sum = 0;
+    long n = 0;
+    for (const PcrlbFrame& b : r.pcrlb)
+      if (b.t >= r.pcrlb.front().t + *r.eval.convergence_time_s) sum += field(b) * field(b), ++n;
+    return n > 0 ? nlohmann::json(std::sqrt(sum / n)) : nlohmann::json();
+  };
+  const nlohmann::json pos_bound = bound_rms([](const PcrlbFrame& b) { return b.position_m; });
+  const nlohmann::json ori_bound = bound_rms([](const PcrlbFrame& b) { return b.orientation_rad; });
+  auto efficiency = [](const ErrorStats& e, const nlohmann::json& b) -> nlohmann::json {
+    return e.count > 0 && b.is_number() && b.get<double>() > 0 ? nlohmann::json(e.rmse / b.get<double>()) : nlohmann::json();
+  };
+  j["pcrlb"] = r.pcrlb_unsupported.empty() ? "semantic, " + r.pcrlb_motion + " motion model" : r.pcrlb_unsupported;
+  j["pcrlb_position_rms_m"] = pos_bound;
+  j["pcrlb_orientation_rms_rad"] = ori_bound;
+  j["efficiency_position"] = efficiency(r.eval.position, pos_bound);
+  j["efficiency_orientation"] = efficiency(r.eval.orientation, ori_bound);
   j["position_sigma_m"] = StatsJson(r.eval.position_sigma_stats, false);
   j["position_nees"] = StatsJson(r.eval.position_nees_stats, false);
   nlohmann::json rec = nlohmann::json::array();
@@ -333,7 +363,8 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
                   r.video->frames(), s, s / std::max(r.duration_s, 1e-9), r.duration_s);
     }
   }
-  std::string est_tum, truth_tum, errors = "t,position_error_m,orientation_error_rad,observations,spread_m,localized\n";
+  std::string est_tum, truth_tum, errors =
+      "t,position_error_m,orientation_error_rad,observations,spread_m,localized,pcrlb_position_m,pcrlb_orientation_rad\n";
   // estimate.tum's companion: the estimate's covariance (its mode's particles), frame by frame.
   std::string covariance = "t,xx_m2,xy_m2,xtheta_m_rad,yy_m2,ytheta_m_rad,thetatheta_rad2,mode_mass\n";
   Track truth{"ground truth", {}, {0, 90, 200}}, estimate{"estimate (MCL)", {}, {220, 40, 40}};
@@ -341,8 +372,13 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
     const FrameEstimate& e = r.estimates[i];
     AppendTumLine(&est_tum, e.t, {e.pose.x, e.pose.y, r.truth[i].position.z()}, e.pose.theta);
     AppendTumLine(&truth_tum, r.truth[i].t, r.truth[i].position, r.truth[i].yaw);
-    AppendF(&errors, "%.6f,%.6f,%.6f,%d,%.6f,%d\n", e.t, r.eval.position_error[i], r.eval.orientation_error[i],
+    AppendF(&errors, "%.6f,%.6f,%.6f,%d,%.6f,%d,", e.t, r.eval.position_error[i], r.eval.orientation_error[i],
             e.observations, e.pose.position_spread_m, e.pose.localized ? 1 : 0);
+    if (r.pcrlb.empty()) {
+      errors += ",\n";  // no bound for this run (metrics.json "pcrlb" says why)
+    } else {
+      AppendF(&errors, "%.6f,%.6f\n", r.pcrlb[i].position_m, r.pcrlb[i].orientation_rad);
+    }
     const Eigen::Matrix3d& c = e.pose.covariance;
     AppendF(&covariance, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6f\n", e.t, c(0, 0), c(0, 1), c(0, 2), c(1, 1),
             c(1, 2), c(2, 2), e.pose.mode_mass);
@@ -363,10 +399,17 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
   WriteFileAtomically(d / "scenario.yaml", r.scenario_as_run);
   WriteFloorPlanPng((d / "trajectory.png").string(), r.map, {truth, estimate},
                     r.scenario + ": true and estimated trajectories");
-  WriteLinePlotPng((d / "errors.png").string(),
-                   {{"position error (m)", r.eval.t, r.eval.position_error, PaletteColour(1), {}, {}},
-                    {"orientation error (rad)", r.eval.t, r.eval.orientation_error, PaletteColour(0), {}, {}}},
-                   r.scenario + ": error over time", {"time (s)", "error (m, rad)"});
+  std::vector<Series> error_series = {
+      {"position error (m)", r.eval.t, r.eval.position_error, PaletteColour(1), {}, {}},
+      {"orientation error (rad)", r.eval.t, r.eval.orientation_error, PaletteColour(0), {}, {}}};
+  if (!r.pcrlb.empty()) {  // the bound under the errors
+    std::vector<double> pos, ori;
+    for (const PcrlbFrame& b : r.pcrlb) pos.push_back(b.position_m), ori.push_back(b.orientation_rad);
+    error_series.push_back({"PCRLB position (m)", r.eval.t, pos, PaletteColour(3), {}, {}});
+    error_series.push_back({"PCRLB orientation (rad)", r.eval.t, ori, PaletteColour(2), {}, {}});
+  }
+  WriteLinePlotPng((d / "errors.png").string(), error_series, r.scenario + ": error over time",
+                   {"time (s)", "error (m, rad)"});
   out.Commit();
 }
 

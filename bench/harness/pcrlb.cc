@@ -1,0 +1,187 @@
+#include "bench/harness/pcrlb.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/angles.h"
+#include "sim/motion/trajectory.h"
+#include "sim/sensors/camera_model.h"
+#include "sim/world/collision_world.h"
+
+namespace semloc::harness {
+namespace {
+
+constexpr int kPose = 5;  // x, y, theta, vx, vy
+
+Eigen::MatrixXd InverseSpd(const Eigen::MatrixXd& a) {
+  const Eigen::MatrixXd s = 0.5 * (a + a.transpose());
+  return s.llt().solve(Eigen::MatrixXd::Identity(s.rows(), s.cols()));
+}
+
+}  // namespace
+
+PcrlbRecursion::PcrlbRecursion(const Eigen::MatrixXd& prior_covariance) : P_(prior_covariance) {}
+
+void PcrlbRecursion::Predict(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q) {
+  P_ = F * P_ * F.transpose() + Q;
+}
+
+void PcrlbRecursion::PredictLeading(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q) {
+  const int k = static_cast<int>(F.rows()), rest = static_cast<int>(P_.rows()) - k;
+  P_.topLeftCorner(k, k) = F * P_.topLeftCorner(k, k) * F.transpose() + Q;
+  P_.topRightCorner(k, rest) = F * P_.topRightCorner(k, rest);
+  P_.bottomLeftCorner(rest, k) = P_.topRightCorner(k, rest).transpose();
+}
+
+void PcrlbRecursion::Update(const Eigen::MatrixXd& information) { P_ = InverseSpd(InverseSpd(P_) + information); }
+
+std::optional<Eigen::Vector3d> BearingGradient(const MapObject& object, const EquirectCamera& camera,
+                                               const Eigen::Vector3d& pose, double camera_height) {
+  auto h = [&](const Eigen::Vector3d& p) -> std::optional<double> {
+    const auto box = sim::ProjectBox(object, camera, {p.x(), p.y(), camera_height}, p.z());
+    if (!box) return std::nullopt;
+    return camera.BearingFromU(box->u);
+  };
+  Eigen::Vector3d g;
+  for (int k = 0; k < 3; ++k) {
+    const double step = k < 2 ? 1e-5 : 1e-6;
+    Eigen::Vector3d plus = pose, minus = pose;
+    plus[k] += step, minus[k] -= step;
+    const auto a = h(plus), b = h(minus);
+    if (!a || !b) return std::nullopt;
+    g[k] = WrapAngle(*a - *b) / (2 * step);
+  }
+  return g;
+}
+
+std::string PcrlbUnsupported(const sim::Scenario& s, bool semantic, bool odometry_used) {
+  if (!semantic) return "the bound models the semantic method only";
+  if (!s.sensors.camera.enabled) return "the bound needs the camera";
+  if (!(odometry_used ? s.sensors.odometry.enabled : s.sensors.imu.enabled)) return "the bound needs the motion sensor";
+  if (!s.trajectory.kidnaps.empty()) return "the bound does not model kidnaps";
+  if (!s.faults.empty()) return "the bound does not model faults";
+  return "";
+}
+
+std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& s, const std::vector<double>& frame_times,
+                                      PcrlbMotion motion) {
+  const bool odometry = motion == PcrlbMotion::kOdometry;
+  if (const std::string why = PcrlbUnsupported(s, true, odometry); !why.empty()) throw std::invalid_argument(why);
+  const FloorPlan plan = sim::SensedWorld(s);
+  const sim::CollisionWorld world(plan);
+  const sim::Trajectory walk(s.trajectory, s.duration_s);
+  const sim::CameraSpec& cam = s.sensors.camera;
+  const EquirectCamera camera{cam.width, cam.height};
+  const sim::DetectionNoise detector(cam, plan, s.classes, s.seed);  // for its miss model only
+  const sim::ImuSpec& imu = s.sensors.imu;
+  const sim::OdometrySpec& odo = s.sensors.odometry;
+  const int pose_dims = odometry ? 3 : kPose;  // x, y, theta (, vx, vy)
+  const int objects = static_cast<int>(plan.objects.size());
+  const int n = pose_dims + objects;
+  const double rad_per_px = 2 * kPi / cam.width;
+  const double sigma_white = cam.center_white_px * rad_per_px, sigma_gm = cam.center_gm_px * rad_per_px;
+
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
+  for (const Wall& w : plan.walls)
+    for (const Eigen::Vector2d& p : w.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Eigen::Vector2d extent = (hi - lo).cwiseMax(1.0);
+  Eigen::VectorXd prior = Eigen::VectorXd::Constant(n, sigma_gm * sigma_gm);
+  prior.head<3>() << extent.x() * extent.x() / 12, extent.y() * extent.y() / 12, kPi * kPi / 3;
+  if (!odometry) prior.segment<2>(3).setOnes();
+  PcrlbRecursion bound(prior.asDiagonal().toDenseMatrix());
+
+  // One IMU step of dt from state m: F and Q of the pose block (Q does not depend on the
+  // heading: the accelerometer's noise is isotropic in the plane).
+  const double accel_var_rate = imu.accel_noise_density_m_s2_sqrt_hz * imu.accel_noise_density_m_s2_sqrt_hz;
+  const double gyro_var_rate = imu.gyro_noise_density_rad_s_sqrt_hz * imu.gyro_noise_density_rad_s_sqrt_hz;
+  auto predict_imu = [&](const sim::MotionState& m, double dt) {
+    Eigen::MatrixXd F = Eigen::MatrixXd::Identity(kPose, kPose), Q = Eigen::MatrixXd::Zero(kPose, kPose);
+    const Eigen::Vector2d sa(-m.acceleration.y(), m.acceleration.x());  // d(R(theta) a_body)/dtheta
+    F(0, 3) = F(1, 4) = dt;
+    F(0, 2) = 0.5 * dt * dt * sa.x(), F(1, 2) = 0.5 * dt * dt * sa.y();
+    F(3, 2) = dt * sa.x(), F(4, 2) = dt * sa.y();
+    const double qa = accel_var_rate / dt, qg = gyro_var_rate / dt;  // white noise of one sample
+    for (int k = 0; k < 2; ++k) {
+      Q(k, k) = 0.25 * dt * dt * dt * dt * qa;
+      Q(k, 3 + k) = Q(3 + k, k) = 0.5 * dt * dt * dt * qa;
+      Q(3 + k, 3 + k) = dt * dt * qa;
+    }
+    Q(2, 2) = dt * dt * qg;
+    bound.PredictLeading(F, Q);
+  };
+  // Odometry: the pose moves by the true body motion from a to b (F only); at each
+  // odometry sample the noise of its interval (Probabilistic Robotics Table 5.6, as
+  // sim/sensors/odometry_model.cc draws it) enters, mapped through the interval's motion.
+  // Entering at the interval's end rather than spread over it, it reaches a frame inside
+  // the interval late: less noise, so still a lower bound.
+  auto move = [&](double a, double b) {
+    const Eigen::Vector3d d = walk.BodyMotion(a, b);
+    const double th = walk.At(a).yaw, c = std::cos(th), sn = std::sin(th);
+    Eigen::MatrixXd F = Eigen::MatrixXd::Identity(3, 3);
+    F(0, 2) = -sn * d.x() - c * d.y();
+    F(1, 2) = c * d.x() - sn * d.y();
+    bound.PredictLeading(F, Eigen::MatrixXd::Zero(3, 3));
+  };
+  auto odometry_noise = [&](double a, double b) {
+    const Eigen::Vector3d d = walk.BodyMotion(a, b);
+    const double trans = std::hypot(d.x(), d.y());
+    const double rot1 = trans > 1e-6 ? std::atan2(d.y(), d.x()) : 0.0, rot2 = AngleDiff(d.z(), rot1);
+    const Eigen::Vector3d var(odo.alpha1 * rot1 * rot1 + odo.alpha2 * trans * trans,
+                              odo.alpha3 * trans * trans + odo.alpha4 * (rot1 * rot1 + rot2 * rot2),
+                              odo.alpha1 * rot2 * rot2 + odo.alpha2 * trans * trans);
+    const double h = walk.At(a).yaw + rot1;
+    Eigen::Matrix3d G;  // d(pose at b) / d(rot1, trans, rot2)
+    G << -trans * std::sin(h), std::cos(h), 0, trans * std::cos(h), std::sin(h), 0, 1, 0, 1;
+    bound.PredictLeading(Eigen::MatrixXd::Identity(3, 3), G * var.asDiagonal() * G.transpose());
+  };
+
+  std::vector<PcrlbFrame> out;
+  out.reserve(frame_times.size());
+  double t_prev = frame_times.empty() ? 0 : frame_times.front();
+  for (const double t : frame_times) {
+    if (t > t_prev && odometry) {
+      double a = t_prev;  // the odometry samples in (t_prev, t], then on to t
+      for (int64_t i = static_cast<int64_t>(std::floor(t_prev * odo.rate_hz)) + 1; i / odo.rate_hz <= t; ++i) {
+        const double sample = i / odo.rate_hz;
+        move(a, sample);
+        odometry_noise(std::max(0.0, (i - 1) / odo.rate_hz), sample);
+        a = sample;
+      }
+      if (a < t) move(a, t);
+    }
+    if (t > t_prev && !odometry) {
+      const int steps = std::max(1, static_cast<int>(std::lround((t - t_prev) * imu.rate_hz)));
+      const double dt = (t - t_prev) / steps;
+      for (int i = 0; i < steps; ++i) predict_imu(walk.At(t_prev + i * dt), dt);
+    }
+    if (t > t_prev) {
+      const double phi = std::exp(-(t - t_prev) / cam.gm_tau_s);  // the jitter states, per frame
+      Eigen::MatrixXd F = Eigen::MatrixXd::Identity(n, n), Q = Eigen::MatrixXd::Zero(n, n);
+      for (int j = 0; j < objects; ++j) {
+        F(pose_dims + j, pose_dims + j) = phi;
+        Q(pose_dims + j, pose_dims + j) = sigma_gm * sigma_gm * (1 - phi * phi);
+      }
+      bound.Predict(F, Q);
+    }
+    t_prev = t;
+    const sim::MotionState m = walk.At(t);
+    Eigen::MatrixXd information = Eigen::MatrixXd::Zero(n, n);
+    for (const sim::TrueBox& box : sim::VisibleBoxes(plan, world, cam, m.position, m.yaw)) {
+      const double detected = 1 - std::clamp(detector.MissProbability(box.apparent_size_deg, m.yaw_rate), 0.0, 1.0);
+      const auto g = BearingGradient(plan.objects[box.object], camera, {m.position.x(), m.position.y(), m.yaw},
+                                     m.position.z());
+      if (!g || detected <= 0) continue;
+      Eigen::VectorXd h = Eigen::VectorXd::Zero(n);
+      h.head<3>() = *g;
+      h[pose_dims + box.object] = 1;  // the object's jitter adds to its bearing
+      information += detected / (sigma_white * sigma_white) * h * h.transpose();
+    }
+    bound.Update(information);
+    const Eigen::MatrixXd& P = bound.covariance();
+    out.push_back({t, std::sqrt(std::max(0.0, P(0, 0) + P(1, 1))), std::sqrt(std::max(0.0, P(2, 2)))});
+  }
+  return out;
+}
+
+}  // namespace semloc::harness

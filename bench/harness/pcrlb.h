@@ -1,0 +1,78 @@
+// The posterior Cramér-Rao lower bound (PCRLB) of the pose along a run's true trajectory:
+// no estimator fed the same sensors can have a mean squared error below it (Tichavský,
+// Muravchik & Nehorai, IEEE TSP 1998). With additive Gaussian process noise and the
+// dynamics linearised along the truth, the recursion J_{k+1} = D22 - D21 (J_k + D11)^-1
+// D12 is the information filter's: J_{k+1} = (F J_k^-1 F^T + Q)^-1 + E[H^T R^-1 H].
+//
+// SemanticPcrlb models the data exactly as the simulator makes it, with these
+// simplifications, each of which can only lower the bound (the estimator is told more
+// than a real one knows), so it stays a lower bound:
+//  - the state is x, y, theta (with the IMU also vx, vy) and one Gauss-Markov jitter
+//    state per object (the detector's correlated box-centre drift,
+//    sim/sensors/camera_model.h), propagated through every IMU sample with the true
+//    specific force and yaw rate, or through every odometry interval with the true
+//    motion and the odometry model's noise (each interval's noise entering at its end);
+//  - IMU biases are known (their random walk is left out);
+//  - data association is known: each bearing's object is given (the filter only knows
+//    its class), and there are no false positives or class confusions;
+//  - a box is seen with probability 1 - miss (the simulator's size and blur model) when
+//    the object is visible from the true pose; the expected information is that
+//    probability times one bearing's (TMN's expectation over the detection events);
+//  - the bearing is the box centre's azimuth (not the object centre's, which is what
+//    the filter matches), differentiated numerically.
+// The prior: uniform over the walls' bounding box (variance extent^2 / 12), heading
+// uniform (pi^2 / 3), velocity N(0, 1 m/s) per axis (IMU).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/world/scenario.h"
+
+namespace semloc::harness {
+
+// The information-form recursion on a state of fixed size (covariance P = J^-1 kept).
+class PcrlbRecursion {
+ public:
+  explicit PcrlbRecursion(const Eigen::MatrixXd& prior_covariance);
+  // x_{k+1} = F x_k + w, w ~ N(0, Q).
+  void Predict(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q);
+  // The same for F = [F_a 0; 0 I], Q = [Q_a 0; 0 0] with F_a, Q_a the leading block: the
+  // rest of the state does not move (costs k^2 n, not n^3).
+  void PredictLeading(const Eigen::MatrixXd& F_a, const Eigen::MatrixXd& Q_a);
+  // J += J_z, the measurement's expected Fisher information.
+  void Update(const Eigen::MatrixXd& information);
+  const Eigen::MatrixXd& covariance() const { return P_; }
+
+ private:
+  Eigen::MatrixXd P_;
+};
+
+// The expected Fisher information about (x, y, theta) of one bearing to `object` from a
+// camera at (x, y, camera_height) with heading theta, noise sigma_rad: grad h grad h^T /
+// sigma^2, h the box centre's azimuth (numerical gradient). nullopt when the object
+// projects to no box from there.
+std::optional<Eigen::Vector3d> BearingGradient(const MapObject& object, const EquirectCamera& camera,
+                                               const Eigen::Vector3d& pose, double camera_height);
+
+struct PcrlbFrame {
+  double t = 0;
+  double position_m = 0;       // sqrt(P_xx + P_yy)
+  double orientation_rad = 0;  // sqrt(P_thetatheta)
+};
+
+enum class PcrlbMotion { kImu, kOdometry };
+
+// The bound at each frame time (ascending) of a semantic run with the given motion model;
+// throws std::invalid_argument where PcrlbUnsupported says why not.
+std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& scenario, const std::vector<double>& frame_times,
+                                      PcrlbMotion motion);
+
+// Why the bound is not computed for this run ("" when it is): the semantic method, with
+// a camera and the motion sensor it uses, and no kidnaps or faults, which it does not
+// model.
+std::string PcrlbUnsupported(const sim::Scenario& scenario, bool semantic, bool odometry_used);
+
+}  // namespace semloc::harness

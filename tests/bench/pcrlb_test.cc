@@ -1,0 +1,129 @@
+// The posterior Cramér-Rao lower bound (bench/harness/pcrlb.h): a Kalman filter meets it
+// on a linear-Gaussian problem, a bearing's gradient is the geometry's, and the bound of
+// a semantic run falls with more objects and rises with more noise.
+#include "bench/harness/pcrlb.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+
+#include <cmath>
+
+#include "core/angles.h"
+#include "core/rng.h"
+#include "test_util.h"
+
+namespace semloc::harness {
+namespace {
+
+// Constant velocity in 1D, position measured: the Kalman filter is the optimal
+// estimator and its covariance the bound, so over many runs its mean squared error
+// equals the bound's (and PcrlbRecursion's covariance, computed separately, is the same
+// as the filter's own).
+TEST(Pcrlb, AKalmanFilterMeetsTheBoundOnALinearGaussianProblem) {
+  const double dt = 0.1, q = 0.5, r = 0.04;
+  Eigen::Matrix2d F, Q, P0;
+  F << 1, dt, 0, 1;
+  Q << q * dt * dt * dt / 3, q * dt * dt / 2, q * dt * dt / 2, q * dt;
+  P0 << 4, 0, 0, 1;
+  const Eigen::RowVector2d H(1, 0);
+  constexpr int kSteps = 30, kRuns = 4000;
+  PcrlbRecursion bound(P0);
+  for (int k = 0; k < kSteps; ++k) {
+    bound.Predict(F, Q);
+    bound.Update(H.transpose() * H / r);
+  }
+  Rng rng(11, "pcrlb_test");
+  const Eigen::LLT<Eigen::Matrix2d> q_chol(Q), p0_chol(P0);
+  double sq_position = 0, sq_velocity = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    Eigen::Vector2d x = p0_chol.matrixL() * Eigen::Vector2d(rng.Normal(1), rng.Normal(1));
+    Eigen::Vector2d m = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d P = P0;
+    for (int k = 0; k < kSteps; ++k) {
+      x = F * x + q_chol.matrixL() * Eigen::Vector2d(rng.Normal(1), rng.Normal(1));
+      const double z = x[0] + rng.Normal(std::sqrt(r));
+      m = F * m;
+      P = F * P * F.transpose() + Q;
+      const Eigen::Vector2d K = P * H.transpose() / (H * P * H.transpose() + r);
+      m += K * (z - H * m);
+      P = (Eigen::Matrix2d::Identity() - K * H) * P;
+    }
+    sq_position += (m - x)[0] * (m - x)[0];
+    sq_velocity += (m - x)[1] * (m - x)[1];
+  }
+  // 4000 runs: the mean of squares is within 2.2% (one sigma) of its expectation.
+  EXPECT_NEAR(sq_position / kRuns / bound.covariance()(0, 0), 1.0, 0.08);
+  EXPECT_NEAR(sq_velocity / kRuns / bound.covariance()(1, 1), 1.0, 0.08);
+}
+
+TEST(Pcrlb, PredictLeadingIsPredictWithTheRestStill) {
+  Eigen::MatrixXd P(4, 4);
+  P << 4, 1, 0.5, 0.2, 1, 3, 0.1, 0.3, 0.5, 0.1, 2, 0.4, 0.2, 0.3, 0.4, 1;
+  Eigen::MatrixXd Fa(2, 2), Qa(2, 2);
+  Fa << 1, 0.1, 0.2, 0.9;
+  Qa << 0.01, 0.002, 0.002, 0.02;
+  PcrlbRecursion a(P), b(P);
+  a.PredictLeading(Fa, Qa);
+  Eigen::MatrixXd F = Eigen::MatrixXd::Identity(4, 4), Q = Eigen::MatrixXd::Zero(4, 4);
+  F.topLeftCorner(2, 2) = Fa;
+  Q.topLeftCorner(2, 2) = Qa;
+  b.Predict(F, Q);
+  EXPECT_LT((a.covariance() - b.covariance()).norm(), 1e-12);
+}
+
+// A small object far away: its box centre's azimuth is the centre's, whose gradient in
+// (x, y, theta) is (dy / r^2, -dx / r^2, -1).
+TEST(Pcrlb, BearingGradientIsTheGeometrys) {
+  const MapObject o{"chair", 6, 4, 0, 0.3, {0.02, 0.02, 2.0}};
+  const EquirectCamera camera{1920, 960};
+  const Eigen::Vector3d pose(1, 1, 0.4);
+  const auto g = BearingGradient(o, camera, pose, 1.2);
+  ASSERT_TRUE(g.has_value());
+  const double dx = 5, dy = 3, r2 = dx * dx + dy * dy;
+  EXPECT_NEAR(g->x(), dy / r2, 2e-4);
+  EXPECT_NEAR(g->y(), -dx / r2, 2e-4);
+  EXPECT_NEAR(g->z(), -1, 1e-6);
+}
+
+std::vector<double> Times(double rate, double duration) {
+  std::vector<double> t;
+  for (int k = 0; k / rate <= duration; ++k) t.push_back(k / rate);
+  return t;
+}
+
+class PcrlbMotionTest : public ::testing::TestWithParam<PcrlbMotion> {};
+
+TEST_P(PcrlbMotionTest, FallsWithMoreObjectsAndRisesWithMoreNoise) {
+  const PcrlbMotion motion = GetParam();
+  const sim::Scenario room = sim::ParseScenario(testing::RoomScenarioYaml(), "room.yaml");
+  const std::vector<double> t = Times(15, room.duration_s);
+  const auto base = SemanticPcrlb(room, t, motion);
+  ASSERT_EQ(base.size(), t.size());
+  // Below the prior (a 10 x 8 m room: 3.7 m; any heading: 1.8 rad) from the first
+  // frame's bearings on, and falling as the walk goes on (measured with the IMU: 0.73 m
+  // and 0.11 rad at the first frame, 0.38 m and 0.044 rad after 6 s).
+  EXPECT_LT(base.front().position_m, 1.0);
+  EXPECT_LT(base.front().orientation_rad, 0.2);
+  EXPECT_LT(base.back().position_m, 0.6 * base.front().position_m);
+  EXPECT_LT(base.back().orientation_rad, 0.5 * base.front().orientation_rad);
+  sim::Scenario noisier = room;
+  noisier.sensors.camera.center_white_px *= 2;
+  noisier.sensors.camera.center_gm_px *= 2;
+  sim::Scenario fewer = room;
+  fewer.world.objects.resize(2);
+  const auto n = SemanticPcrlb(noisier, t, motion), f = SemanticPcrlb(fewer, t, motion);
+  for (size_t k = 1; k < t.size(); ++k) {
+    EXPECT_GE(n[k].position_m, base[k].position_m) << t[k];
+    EXPECT_GE(f[k].position_m, base[k].position_m) << t[k];
+  }
+  EXPECT_GT(n.back().position_m, 1.5 * base.back().position_m);
+  sim::Scenario kidnapped = room;
+  kidnapped.trajectory.kidnaps.push_back({});
+  EXPECT_THROW(SemanticPcrlb(kidnapped, t, motion), std::invalid_argument);
+}
+
+INSTANTIATE_TEST_SUITE_P(ImuAndOdometry, PcrlbMotionTest, ::testing::Values(PcrlbMotion::kImu, PcrlbMotion::kOdometry));
+
+}  // namespace
+}  // namespace semloc::harness
