@@ -123,7 +123,7 @@ struct RunResult {
   std::string simulated, left_out;
   // The posterior Cramér-Rao bound per frame (bench/harness/pcrlb.h), or why there is none.
   std::vector<PcrlbFrame> pcrlb;
-  std::string pcrlb_unsupported, pcrlb_motion;
+  std::string pcrlb_unsupported, pcrlb_model;
 };
 
 // What the video shows of a frame: the filter's state after it, and what it weighed.
@@ -246,10 +246,14 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     localized.push_back(e.pose.localized);
   }
   r.eval = Evaluate(r.truth, est, r.kidnaps, covariances, localized);
-  const bool odometry_used = options.use_odometry && scenario.sensors.odometry.enabled;  // as ConsumedStreams
+  const bool odometry_used = options.method == LocalizationMethod::kLaser ||
+                             (options.use_odometry && scenario.sensors.odometry.enabled);  // as ConsumedStreams
   r.pcrlb_unsupported = PcrlbUnsupported(scenario, options.method == LocalizationMethod::kSemantic, odometry_used);
-  if (r.pcrlb_unsupported.empty()) {
-    r.pcrlb_motion = odometry_used ? "odometry" : "IMU";
+  if (r.pcrlb_unsupported.empty() && options.method == LocalizationMethod::kLaser) {
+    r.pcrlb_model = "laser, odometry motion model";
+    r.pcrlb = LaserPcrlb(scenario, r.eval.t);
+  } else if (r.pcrlb_unsupported.empty()) {
+    r.pcrlb_model = std::string("semantic, ") + (odometry_used ? "odometry" : "IMU") + " motion model";
     r.pcrlb = SemanticPcrlb(scenario, r.eval.t, odometry_used ? PcrlbMotion::kOdometry : PcrlbMotion::kImu);
   }
   if (simulator) {
@@ -308,7 +312,7 @@ nlohmann::json MetricsJson(const RunResult& r) {
   auto efficiency = [](const ErrorStats& e, const nlohmann::json& b) -> nlohmann::json {
     return e.count > 0 && b.is_number() && b.get<double>() > 0 ? nlohmann::json(e.rmse / b.get<double>()) : nlohmann::json();
   };
-  j["pcrlb"] = r.pcrlb_unsupported.empty() ? "semantic, " + r.pcrlb_motion + " motion model" : r.pcrlb_unsupported;
+  j["pcrlb"] = r.pcrlb_unsupported.empty() ? r.pcrlb_model : r.pcrlb_unsupported;
   j["pcrlb_position_rms_m"] = pos_bound;
   j["pcrlb_orientation_rms_rad"] = ori_bound;
   j["efficiency_position"] = efficiency(r.eval.position, pos_bound);

@@ -51,6 +51,14 @@ const std::vector<Metric>& Metrics() {
        "mean normalised estimation error squared of the position after convergence; 2 for a consistent filter, "
        "above 2 over-confident",
        "/position_nees/mean", false},
+      {"pcrlb_position_rms_m", "m",
+       "RMS of the posterior Cramér-Rao bound on the position from convergence on (semantic runs without kidnaps or "
+       "faults)",
+       "/pcrlb_position_rms_m", false},
+      {"efficiency_position", "1",
+       "RMS position error after convergence over the bound's RMS: 1 is as good as any estimator could be",
+       "/efficiency_position", true},
+      {"efficiency_orientation", "1", "the same for the orientation", "/efficiency_orientation", true},
   };
   return k;
 }

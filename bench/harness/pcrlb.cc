@@ -19,6 +19,57 @@ Eigen::MatrixXd InverseSpd(const Eigen::MatrixXd& a) {
   return s.llt().solve(Eigen::MatrixXd::Identity(s.rows(), s.cols()));
 }
 
+// The pose block (x, y, theta: the state's first three) from t_prev to t under the
+// odometry model: the pose moves by the true body motion (F only); at each odometry
+// sample the noise of its interval (Probabilistic Robotics Table 5.6, as
+// sim/sensors/odometry_model.cc draws it) enters, mapped through the interval's motion.
+// Entering at the interval's end rather than spread over it, it reaches a frame inside
+// the interval late: less noise, so still a lower bound.
+void PropagateOdometry(const sim::Trajectory& walk, const sim::OdometrySpec& odo, double t_prev, double t,
+                       PcrlbRecursion* bound) {
+  auto move = [&](double a, double b) {
+    const Eigen::Vector3d d = walk.BodyMotion(a, b);
+    const double th = walk.At(a).yaw, c = std::cos(th), sn = std::sin(th);
+    Eigen::MatrixXd F = Eigen::MatrixXd::Identity(3, 3);
+    F(0, 2) = -sn * d.x() - c * d.y();
+    F(1, 2) = c * d.x() - sn * d.y();
+    bound->PredictLeading(F, Eigen::MatrixXd::Zero(3, 3));
+  };
+  auto noise = [&](double a, double b) {
+    const Eigen::Vector3d d = walk.BodyMotion(a, b);
+    const double trans = std::hypot(d.x(), d.y());
+    const double rot1 = trans > 1e-6 ? std::atan2(d.y(), d.x()) : 0.0, rot2 = AngleDiff(d.z(), rot1);
+    const Eigen::Vector3d var(odo.alpha1 * rot1 * rot1 + odo.alpha2 * trans * trans,
+                              odo.alpha3 * trans * trans + odo.alpha4 * (rot1 * rot1 + rot2 * rot2),
+                              odo.alpha1 * rot2 * rot2 + odo.alpha2 * trans * trans);
+    const double h = walk.At(a).yaw + rot1;
+    Eigen::Matrix3d G;  // d(pose at b) / d(rot1, trans, rot2)
+    G << -trans * std::sin(h), std::cos(h), 0, trans * std::cos(h), std::sin(h), 0, 1, 0, 1;
+    bound->PredictLeading(Eigen::MatrixXd::Identity(3, 3), G * var.asDiagonal() * G.transpose());
+  };
+  double a = t_prev;  // the odometry samples in (t_prev, t], then on to t
+  for (int64_t i = static_cast<int64_t>(std::floor(t_prev * odo.rate_hz)) + 1; i / odo.rate_hz <= t; ++i) {
+    const double sample = i / odo.rate_hz;
+    move(a, sample);
+    noise(std::max(0.0, (i - 1) / odo.rate_hz), sample);
+    a = sample;
+  }
+  if (a < t) move(a, t);
+}
+
+// The prior's position variances: uniform over the walls' bounding box.
+Eigen::Vector2d PositionPrior(const FloorPlan& plan) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
+  for (const Wall& w : plan.walls)
+    for (const Eigen::Vector2d& p : w.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Eigen::Vector2d extent = (hi - lo).cwiseMax(1.0);
+  return extent.cwiseProduct(extent) / 12;
+}
+
+PcrlbFrame FrameOf(double t, const Eigen::MatrixXd& P) {
+  return {t, std::sqrt(std::max(0.0, P(0, 0) + P(1, 1))), std::sqrt(std::max(0.0, P(2, 2)))};
+}
+
 }  // namespace
 
 PcrlbRecursion::PcrlbRecursion(const Eigen::MatrixXd& prior_covariance) : P_(prior_covariance) {}
@@ -56,8 +107,8 @@ std::optional<Eigen::Vector3d> BearingGradient(const MapObject& object, const Eq
 }
 
 std::string PcrlbUnsupported(const sim::Scenario& s, bool semantic, bool odometry_used) {
-  if (!semantic) return "the bound models the semantic method only";
-  if (!s.sensors.camera.enabled) return "the bound needs the camera";
+  if (!semantic && !(s.sensors.laser.enabled && odometry_used)) return "the laser bound needs the laser and odometry";
+  if (semantic && !s.sensors.camera.enabled) return "the bound needs the camera";
   if (!(odometry_used ? s.sensors.odometry.enabled : s.sensors.imu.enabled)) return "the bound needs the motion sensor";
   if (!s.trajectory.kidnaps.empty()) return "the bound does not model kidnaps";
   if (!s.faults.empty()) return "the bound does not model faults";
@@ -82,12 +133,9 @@ std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& s, const std::vector<
   const double rad_per_px = 2 * kPi / cam.width;
   const double sigma_white = cam.center_white_px * rad_per_px, sigma_gm = cam.center_gm_px * rad_per_px;
 
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
-  for (const Wall& w : plan.walls)
-    for (const Eigen::Vector2d& p : w.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  const Eigen::Vector2d extent = (hi - lo).cwiseMax(1.0);
   Eigen::VectorXd prior = Eigen::VectorXd::Constant(n, sigma_gm * sigma_gm);
-  prior.head<3>() << extent.x() * extent.x() / 12, extent.y() * extent.y() / 12, kPi * kPi / 3;
+  prior.head<2>() = PositionPrior(plan);
+  prior[2] = kPi * kPi / 3;
   if (!odometry) prior.segment<2>(3).setOnes();
   PcrlbRecursion bound(prior.asDiagonal().toDenseMatrix());
 
@@ -110,46 +158,11 @@ std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& s, const std::vector<
     Q(2, 2) = dt * dt * qg;
     bound.PredictLeading(F, Q);
   };
-  // Odometry: the pose moves by the true body motion from a to b (F only); at each
-  // odometry sample the noise of its interval (Probabilistic Robotics Table 5.6, as
-  // sim/sensors/odometry_model.cc draws it) enters, mapped through the interval's motion.
-  // Entering at the interval's end rather than spread over it, it reaches a frame inside
-  // the interval late: less noise, so still a lower bound.
-  auto move = [&](double a, double b) {
-    const Eigen::Vector3d d = walk.BodyMotion(a, b);
-    const double th = walk.At(a).yaw, c = std::cos(th), sn = std::sin(th);
-    Eigen::MatrixXd F = Eigen::MatrixXd::Identity(3, 3);
-    F(0, 2) = -sn * d.x() - c * d.y();
-    F(1, 2) = c * d.x() - sn * d.y();
-    bound.PredictLeading(F, Eigen::MatrixXd::Zero(3, 3));
-  };
-  auto odometry_noise = [&](double a, double b) {
-    const Eigen::Vector3d d = walk.BodyMotion(a, b);
-    const double trans = std::hypot(d.x(), d.y());
-    const double rot1 = trans > 1e-6 ? std::atan2(d.y(), d.x()) : 0.0, rot2 = AngleDiff(d.z(), rot1);
-    const Eigen::Vector3d var(odo.alpha1 * rot1 * rot1 + odo.alpha2 * trans * trans,
-                              odo.alpha3 * trans * trans + odo.alpha4 * (rot1 * rot1 + rot2 * rot2),
-                              odo.alpha1 * rot2 * rot2 + odo.alpha2 * trans * trans);
-    const double h = walk.At(a).yaw + rot1;
-    Eigen::Matrix3d G;  // d(pose at b) / d(rot1, trans, rot2)
-    G << -trans * std::sin(h), std::cos(h), 0, trans * std::cos(h), std::sin(h), 0, 1, 0, 1;
-    bound.PredictLeading(Eigen::MatrixXd::Identity(3, 3), G * var.asDiagonal() * G.transpose());
-  };
-
   std::vector<PcrlbFrame> out;
   out.reserve(frame_times.size());
   double t_prev = frame_times.empty() ? 0 : frame_times.front();
   for (const double t : frame_times) {
-    if (t > t_prev && odometry) {
-      double a = t_prev;  // the odometry samples in (t_prev, t], then on to t
-      for (int64_t i = static_cast<int64_t>(std::floor(t_prev * odo.rate_hz)) + 1; i / odo.rate_hz <= t; ++i) {
-        const double sample = i / odo.rate_hz;
-        move(a, sample);
-        odometry_noise(std::max(0.0, (i - 1) / odo.rate_hz), sample);
-        a = sample;
-      }
-      if (a < t) move(a, t);
-    }
+    if (t > t_prev && odometry) PropagateOdometry(walk, odo, t_prev, t, &bound);
     if (t > t_prev && !odometry) {
       const int steps = std::max(1, static_cast<int>(std::lround((t - t_prev) * imu.rate_hz)));
       const double dt = (t - t_prev) / steps;
@@ -178,8 +191,73 @@ std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& s, const std::vector<
       information += detected / (sigma_white * sigma_white) * h * h.transpose();
     }
     bound.Update(information);
-    const Eigen::MatrixXd& P = bound.covariance();
-    out.push_back({t, std::sqrt(std::max(0.0, P(0, 0) + P(1, 1))), std::sqrt(std::max(0.0, P(2, 2)))});
+    out.push_back(FrameOf(t, bound.covariance()));
+  }
+  return out;
+}
+
+std::optional<Eigen::Vector3d> RangeGradient(const sim::CollisionWorld& world, const Eigen::Vector3d& pose,
+                                             double beam_angle, double height, double range_max) {
+  auto range = [&](const Eigen::Vector3d& p) -> std::optional<double> {
+    const Eigen::Vector3d from(p.x(), p.y(), height);
+    const double a = p.z() + beam_angle;
+    const auto hit = world.CastRay(from, from + range_max * Eigen::Vector3d(std::cos(a), std::sin(a), 0));
+    if (!hit.hit) return std::nullopt;
+    return hit.distance;
+  };
+  const auto r0 = range(pose);
+  if (!r0) return std::nullopt;
+  Eigen::Vector3d g;
+  for (int k = 0; k < 3; ++k) {
+    const double step = k < 2 ? 1e-4 : 1e-5;
+    Eigen::Vector3d plus = pose, minus = pose;
+    plus[k] += step, minus[k] -= step;
+    const auto a = range(plus), b = range(minus);
+    if (!a || !b) return std::nullopt;
+    const double forward = (*a - *r0) / step, backward = (*r0 - *b) / step;
+    // Across an edge (the beam leaves one surface for another) the range jumps: no
+    // derivative there, and no information counted.
+    if (std::abs(forward - backward) > 0.1 * std::max(std::abs(forward), std::abs(backward)) + 1e-3) {
+      return std::nullopt;
+    }
+    g[k] = (*a - *b) / (2 * step);
+  }
+  return g;
+}
+
+std::vector<PcrlbFrame> LaserPcrlb(const sim::Scenario& s, const std::vector<double>& frame_times) {
+  if (const std::string why = PcrlbUnsupported(s, false, true); !why.empty()) throw std::invalid_argument(why);
+  const FloorPlan plan = sim::SensedWorld(s);
+  const sim::CollisionWorld world(plan);
+  const sim::Trajectory walk(s.trajectory, s.duration_s);
+  const sim::LaserSpec& laser = s.sensors.laser;
+  const double angle_min = -laser.fov_deg / 2 * kPi / 180, increment = laser.fov_deg * kPi / 180 / (laser.beams - 1);
+  const double valid = std::max(0.0, 1 - laser.dropout_prob - laser.short_return_prob);
+  Eigen::VectorXd prior(3);
+  prior << PositionPrior(plan), kPi * kPi / 3;
+  PcrlbRecursion bound(prior.asDiagonal().toDenseMatrix());
+  std::vector<PcrlbFrame> out;
+  out.reserve(frame_times.size());
+  double t_prev = frame_times.empty() ? 0 : frame_times.front();
+  bool first = true;
+  for (const double t : frame_times) {
+    if (t > t_prev) PropagateOdometry(walk, s.sensors.odometry, t_prev, t, &bound);
+    // A scan taken since the previous frame (k / rate in (t_prev, t], or at t on the
+    // first), weighed at the frame's true pose.
+    const bool scan = first || std::floor(t * laser.rate_hz + 1e-9) > std::floor(t_prev * laser.rate_hz + 1e-9);
+    first = false;
+    t_prev = t;
+    if (scan) {
+      const sim::MotionState m = walk.At(t);
+      const Eigen::Vector3d pose(m.position.x(), m.position.y(), m.yaw);
+      Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+      for (int i = 0; i < laser.beams; ++i) {
+        const auto g = RangeGradient(world, pose, angle_min + i * increment, laser.height_m, laser.range_max_m);
+        if (g) information += valid / (laser.sigma_m * laser.sigma_m) * *g * g->transpose();
+      }
+      bound.Update(information);
+    }
+    out.push_back(FrameOf(t, bound.covariance()));
   }
   return out;
 }

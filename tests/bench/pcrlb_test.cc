@@ -123,6 +123,47 @@ TEST_P(PcrlbMotionTest, FallsWithMoreObjectsAndRisesWithMoreNoise) {
   EXPECT_THROW(SemanticPcrlb(kidnapped, t, motion), std::invalid_argument);
 }
 
+// A beam at angle a from (x, y, theta) to the wall x = 10: r = (10 - x) / cos(theta + a),
+// so dr/dx = -1 / cos, dr/dy = 0, dr/dtheta = r tan; a beam across a corner has none.
+TEST(Pcrlb, RangeGradientIsTheGeometrysAndNoneAtAnEdge) {
+  FloorPlan plan;
+  plan.walls.push_back({{{0, 0}, {10, 0}, {10, 8}, {0, 8}, {0, 0}}, 3.0});
+  const sim::CollisionWorld world(plan);
+  const Eigen::Vector3d pose(4, 3, 0.2);
+  const double a = 0.1, c = std::cos(0.3), r = 6 / c;
+  const auto g = RangeGradient(world, pose, a, 0.3, 30);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_NEAR(g->x(), -1 / c, 1e-6);
+  EXPECT_NEAR(g->y(), 0, 1e-6);
+  EXPECT_NEAR(g->z(), r * std::tan(0.3), 1e-4);
+  // Aimed at the corner (10, 8): the range jumps from one wall to the other.
+  EXPECT_FALSE(RangeGradient(world, {4, 3, 0}, std::atan2(5, 6), 0.3, 30).has_value());
+  EXPECT_FALSE(RangeGradient(world, pose, a, 0.3, 5).has_value());  // no return within 5 m
+}
+
+// The laser bound: about a millimetre with 181 beams of 1 cm noise in a room. Four times
+// the noise gives at most four times the bound (exactly four if the odometry told
+// nothing), a quarter of the beams at most twice.
+TEST(Pcrlb, LaserBoundScalesWithRangeNoiseAndBeams) {
+  const sim::Scenario room = sim::ParseScenario(testing::RoomScenarioYaml(), "room.yaml");
+  const std::vector<double> t = Times(10, room.duration_s);
+  const auto base = LaserPcrlb(room, t);
+  sim::Scenario noisier = room, fewer = room;
+  noisier.sensors.laser.sigma_m *= 4;
+  fewer.sensors.laser.beams = 46;  // a quarter, over the same field of view
+  const auto n = LaserPcrlb(noisier, t), f = LaserPcrlb(fewer, t);
+  EXPECT_LT(base.back().position_m, 2e-3);
+  const double noise_ratio = n.back().position_m / base.back().position_m;
+  const double beam_ratio = f.back().position_m / base.back().position_m;
+  EXPECT_GT(noise_ratio, 3.0);  // measured 3.41
+  EXPECT_LE(noise_ratio, 4.0 + 1e-9);
+  EXPECT_GT(beam_ratio, 1.5);
+  EXPECT_LE(beam_ratio, 2.0 * 1.05);  // 46 beams are not exactly a quarter of 181's information
+  sim::Scenario blind = room;
+  blind.sensors.laser.enabled = false;
+  EXPECT_THROW(LaserPcrlb(blind, t), std::invalid_argument);
+}
+
 INSTANTIATE_TEST_SUITE_P(ImuAndOdometry, PcrlbMotionTest, ::testing::Values(PcrlbMotion::kImu, PcrlbMotion::kOdometry));
 
 }  // namespace
