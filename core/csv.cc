@@ -12,6 +12,21 @@
 #include "core/error.h"
 
 namespace semloc {
+
+bool PathExists(const std::filesystem::path& path) {
+  std::error_code ec;
+  return std::filesystem::exists(path, ec);
+}
+
+bool IsDirectory(const std::filesystem::path& path) {
+  std::error_code ec;
+  return std::filesystem::is_directory(path, ec);
+}
+
+bool IsRegularFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec);
+}
 namespace {
 std::vector<std::string> Split(std::string_view line) {
   std::vector<std::string> out;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -41,6 +42,14 @@ class CsvReader {
   std::vector<std::string> header_;
   std::vector<std::string> fields_;
 };
+
+// std::filesystem's exists / is_directory / is_regular_file without their exception: a
+// path the system cannot even look up (a name too long, a component that is not a
+// directory) is simply not there. The throwing overloads turned such a user-given path
+// into std::terminate (found by tests/fuzz/sweep: a scenario name of 300 characters).
+bool PathExists(const std::filesystem::path& path);
+bool IsDirectory(const std::filesystem::path& path);
+bool IsRegularFile(const std::filesystem::path& path);
 
 // Appends to a string buffer with printf formatting; the writer owns the file.
 void AppendF(std::string* out, const char* format, ...) __attribute__((format(printf, 2, 3)));

@@ -258,7 +258,7 @@ std::string DatasetImagePath(const std::string& dir, int64_t index) {
 }
 
 DatasetReader::DatasetReader(const std::string& dir, ReadOptions options) : dir_(dir), options_(options) {
-  if (!fs::is_directory(dir)) throw InputError(dir, 0, "not a dataset directory");
+  if (!IsDirectory(dir)) throw InputError(dir, 0, "not a dataset directory");
   const std::string meta_path = (fs::path(dir) / "meta.json").string();
   meta_ = MetaFromJson(ReadFile(meta_path), meta_path);
   const std::string map_path = (fs::path(dir) / "map.json").string();

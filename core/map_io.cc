@@ -73,7 +73,7 @@ OccupancyGrid DecodeMapImage(const cv::Mat& image, const MapServerParams& p) {
 }
 
 OccupancyGrid LoadMapServerMap(const std::string& yaml_path) {
-  if (std::filesystem::is_directory(yaml_path)) throw InputError(yaml_path, 0, "is a directory, expected a map_server YAML file");
+  if (IsDirectory(yaml_path)) throw InputError(yaml_path, 0, "is a directory, expected a map_server YAML file");
   YAML::Node doc;
   try {
     doc = YAML::LoadFile(yaml_path);

@@ -240,7 +240,7 @@ std::string RunReport(const fs::path& dir, const fs::path& output) {
             Table({"fault", "t (s)", "duration (s)", "error during: mean (m)", "max (m)", "10 s after: mean (m)",
                    "recovery (s)"}, f);
   }
-  if (fs::exists(dir / "timings.csv")) {
+  if (PathExists(dir / "timings.csv")) {
     CsvReader csv((dir / "timings.csv").string(), {"stage", "mean_ms", "p50_ms", "p95_ms", "max_ms", "count"});
     std::vector<std::vector<std::string>> t;
     while (csv.Next()) {
@@ -258,13 +258,13 @@ std::string RunReport(const fs::path& dir, const fs::path& output) {
   }
   body += "<h2>Plots</h2>\n";
   for (const char* png : {"trajectory.png", "errors.png"})
-    if (fs::exists(dir / png)) body += Image(dir / png, png);
-  if (fs::exists(dir / "video.mp4")) {
+    if (PathExists(dir / png)) body += Image(dir / png, png);
+  if (PathExists(dir / "video.mp4")) {
     const fs::path rel = fs::relative(fs::absolute(dir / "video.mp4"), fs::absolute(output).parent_path());
     body += "<h2>Video</h2>\n<video controls preload=\"metadata\" src=\"" + Escape(rel.generic_string()) +
             "\"></video>\n<p>" + Escape(rel.generic_string()) + " (linked, next to this page's run)</p>\n";
   }
-  if (fs::exists(dir / "scenario.yaml")) {
+  if (PathExists(dir / "scenario.yaml")) {
     body += "<h2>Scenario and options as run</h2>\n<details open><summary>scenario.yaml</summary><pre>" +
             Escape(ReadOrThrow(dir / "scenario.yaml")) + "</pre></details>\n";
   }
@@ -272,7 +272,7 @@ std::string RunReport(const fs::path& dir, const fs::path& output) {
 }
 
 std::string SweepReport(const fs::path& dir) {
-  if (!fs::exists(dir / "summary.json")) {
+  if (!PathExists(dir / "summary.json")) {
     throw InputError((dir / "summary.json").string(), 0, "missing: run semloc sweep (or sweep merge) into this directory first");
   }
   const nlohmann::json s = ReadJsonFile(dir / "summary.json");
@@ -300,7 +300,7 @@ std::string SweepReport(const fs::path& dir) {
     rows.push_back(r);
   }
   body += "<h2>Configurations</h2>\n" + Table(header, rows);
-  if (fs::exists(dir / "summary.md")) {
+  if (PathExists(dir / "summary.md")) {
     const std::string md = ReadOrThrow(dir / "summary.md");
     const size_t paired = md.find("\nPaired against");
     if (paired != std::string::npos) body += "<h2>Paired comparisons</h2>\n" + MarkdownToHtml(md.substr(paired + 1));
@@ -323,7 +323,7 @@ std::string SweepReport(const fs::path& dir) {
     rows.push_back(r);
   }
   body += "<h2>Cells</h2>\n" + Table(header, rows);
-  if (fs::exists(dir / "sweep.json")) {
+  if (PathExists(dir / "sweep.json")) {
     body += "<h2>Sweep definition</h2>\n<details><summary>sweep.json: the cells and their options</summary><pre>" +
             Escape(ReadOrThrow(dir / "sweep.json")) + "</pre></details>\n";
   }
@@ -396,11 +396,11 @@ int RunReportCommand(const ReportArgs& a) {
   const fs::path in(a.input);
   std::string html;
   std::string kind;
-  if (fs::is_directory(in) && fs::exists(in / "metrics.json")) {
+  if (IsDirectory(in) && PathExists(in / "metrics.json")) {
     html = RunReport(in, a.output), kind = "run";
-  } else if (fs::is_directory(in) && fs::exists(in / "sweep.json")) {
+  } else if (IsDirectory(in) && PathExists(in / "sweep.json")) {
     html = SweepReport(in), kind = "sweep";
-  } else if (fs::is_regular_file(in)) {
+  } else if (IsRegularFile(in)) {
     const std::string md = ReadOrThrow(in);
     const size_t eol = md.find('\n');
     html = Page(md.substr(0, std::min<size_t>(eol == std::string::npos ? md.size() : eol, 80)), MarkdownToHtml(md));

@@ -328,7 +328,7 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
   int present = 0;
   for (const Cell& c : sw.cells) {
     const fs::path m = dir / "cells" / CellName(c.index) / "metrics.json";
-    if (!fs::exists(m)) continue;
+    if (!PathExists(m)) continue;
     ++present;
     const nlohmann::json j = ReadJson(m);
     const std::vector<double> v = CellMetrics(j);
@@ -353,7 +353,7 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
   nlohmann::json jrows = nlohmann::json::array();
   for (const Cell& c : sw.cells) {
     const fs::path m = dir / "cells" / CellName(c.index) / "metrics.json";
-    if (!fs::exists(m)) continue;
+    if (!PathExists(m)) continue;
     nlohmann::json row = {{"cell", CellName(c.index)}, {"config", c.config}, {"scenario", c.scenario_name}, {"seed", c.seed}};
     nlohmann::json opts = nlohmann::json::array(), vals = nlohmann::json::array();
     for (const std::string& k : sw.option_keys) opts.push_back(OptionValue(c, k));
@@ -527,7 +527,7 @@ int RunSweep(const SweepArgs& a) {
   fs::create_directories(dir / "cells", ec);
   if (ec) throw InputError(a.output, 0, "cannot create the sweep's output directory: " + ec.message());
   const std::string definition = SweepJson(sw).dump(1) + "\n";
-  if (fs::exists(dir / "sweep.json")) {
+  if (PathExists(dir / "sweep.json")) {
     std::ifstream f(dir / "sweep.json");
     const std::string old((std::istreambuf_iterator<char>(f)), {});
     if (old != definition) {
@@ -542,7 +542,7 @@ int RunSweep(const SweepArgs& a) {
   for (const Cell& c : sw.cells) {
     if (c.index % a.shard_count != a.shard_index) continue;
     ++mine;
-    if (!fs::exists(dir / "cells" / CellName(c.index) / "metrics.json")) todo.push_back(&c);
+    if (!PathExists(dir / "cells" / CellName(c.index) / "metrics.json")) todo.push_back(&c);
   }
   const int jobs = std::max(1, a.jobs > 0 ? a.jobs : static_cast<int>(std::thread::hardware_concurrency()));
   if (!a.quiet) {
@@ -601,7 +601,7 @@ int RunSweepMerge(const SweepMergeArgs& a) {
   for (const Cell& c : sw.cells) {
     for (const std::string& s : a.shards) {
       const fs::path p = fs::path(s) / "cells" / CellName(c.index);
-      if (fs::exists(p / "metrics.json")) {
+      if (PathExists(p / "metrics.json")) {
         from[c.index] = p;
         break;
       }

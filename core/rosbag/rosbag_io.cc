@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/angles.h"
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/rosbag/ros1_bag.h"
 
@@ -68,7 +69,7 @@ size_t FrameAtOrAfter(const std::vector<SensorFrame>& frames, double t) {
 }  // namespace
 
 RosbagImport ReadRosbag(const std::string& path, const RosbagTopics& topics, bool strict) {
-  if (!fs::is_regular_file(path)) throw InputError(path, 0, "no such bag file");
+  if (!IsRegularFile(path)) throw InputError(path, 0, "no such bag file");
   RosbagImport out;
   ros1::Contents bag;
   try {

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/csv.h"
 #include "core/error.h"
 
 namespace semloc {
@@ -241,7 +242,7 @@ void RelocationNet::Save(const std::string& path) const {
 }
 
 RelocationNet RelocationNet::Load(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path, 0, "no such model file");
+  if (!PathExists(path)) throw InputError(path, 0, "no such model file");
   auto impl = std::make_unique<Impl>();
   try {
     torch::serialize::InputArchive archive;

@@ -496,7 +496,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
 }
 
 Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
-  if (std::filesystem::is_directory(path)) throw InputError(path, 0, "is a directory, expected a scenario file");
+  if (IsDirectory(path)) throw InputError(path, 0, "is a directory, expected a scenario file");
   return ParseScenario(ReadFile(path), path, overrides);
 }
 

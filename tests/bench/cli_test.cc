@@ -139,6 +139,7 @@ TEST(Cli, InputCausedFailuresExitTwoNamingTheInput) {
                                         << "}\ntrajectory: {waypoints: [[0, 0], [1, 0]]}\nsensors: {laser: {}}\n";
   const std::string sweep = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/sweeps/seed1_table1.yaml";
   const std::string corridor = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/corridor_symmetric.yaml";
+  const std::string too_long = (dir / std::string(300, 'n')).string();
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"sweep " + sweep + " -q -o " + (dir / "a_file").string(), "error: " + (dir / "a_file").string() + ": "},
       {"bench-plot " + (dir / "bad.json").string() + " -o " + (dir / "plots").string(),
@@ -151,6 +152,12 @@ TEST(Cli, InputCausedFailuresExitTwoNamingTheInput) {
       {"reloc train " + corridor + " -o " + (dir / "m.pt").string() + " --m-per-px nan", "error: <command line>: --m-per-px: "},
       {"sim " + (dir / "room.yaml").string() + " -o " + (dir / "a_file").string(),
        "error: " + (dir / "a_file").string() + ": exists and is not a directory"},
+      // A name longer than the system's NAME_MAX: std::filesystem's throwing lookups
+      // aborted on it (found by tests/fuzz/sweep).
+      {"run " + too_long + ".yaml -o " + (dir / "out").string(), "error: " + too_long + ".yaml: cannot open file"},
+      {"run " + (dir / "room.yaml").string() + " --dataset " + too_long + " -o " + (dir / "out").string(),
+       "error: " + too_long + ": not a dataset directory"},
+      {"report " + too_long + " -o " + (dir / "r.html").string(), "error: " + too_long + ": expected a run directory"},
   };
   for (const auto& [args, expected] : cases) {
     std::string out;
