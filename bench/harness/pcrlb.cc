@@ -8,6 +8,7 @@
 #include "sim/motion/trajectory.h"
 #include "sim/sensors/camera_model.h"
 #include "sim/world/collision_world.h"
+#include "sim/world/segment_grid.h"
 
 namespace semloc::harness {
 namespace {
@@ -196,39 +197,28 @@ std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& s, const std::vector<
   return out;
 }
 
-std::optional<Eigen::Vector3d> RangeGradient(const sim::CollisionWorld& world, const Eigen::Vector3d& pose,
+std::optional<Eigen::Vector3d> RangeGradient(const sim::SegmentGrid& world, const Eigen::Vector3d& pose,
                                              double beam_angle, double height, double range_max) {
-  auto range = [&](const Eigen::Vector3d& p) -> std::optional<double> {
-    const Eigen::Vector3d from(p.x(), p.y(), height);
-    const double a = p.z() + beam_angle;
-    const auto hit = world.CastRay(from, from + range_max * Eigen::Vector3d(std::cos(a), std::sin(a), 0));
-    if (!hit.hit) return std::nullopt;
-    return hit.distance;
-  };
-  const auto r0 = range(pose);
-  if (!r0) return std::nullopt;
+  const double a = pose.z() + beam_angle;
+  const Eigen::Vector2d u(std::cos(a), std::sin(a)), u_perp(-u.y(), u.x());
+  const sim::SegmentGrid::Hit hit = world.Cast(pose.head<2>(), u, height, range_max, sim::CollisionWorld::kIgnoreNone);
+  // Within a millimetre of a segment's end the range jumps to another surface (or kinks
+  // at a corner): no derivative there, and no information counted.
+  if (!hit.hit || hit.from_end_m < 1e-3) return std::nullopt;
+  // The surface n . q = c met at q = p + r u: r = (c - n . p) / (n . u), so dr/dp =
+  // -n / (n . u), and u turning with theta, dr/dtheta = -r (n . u_perp) / (n . u).
+  const double nu = hit.normal.dot(u);
+  if (std::abs(nu) < 1e-9) return std::nullopt;  // grazing: the range is not differentiable
   Eigen::Vector3d g;
-  for (int k = 0; k < 3; ++k) {
-    const double step = k < 2 ? 1e-4 : 1e-5;
-    Eigen::Vector3d plus = pose, minus = pose;
-    plus[k] += step, minus[k] -= step;
-    const auto a = range(plus), b = range(minus);
-    if (!a || !b) return std::nullopt;
-    const double forward = (*a - *r0) / step, backward = (*r0 - *b) / step;
-    // Across an edge (the beam leaves one surface for another) the range jumps: no
-    // derivative there, and no information counted.
-    if (std::abs(forward - backward) > 0.1 * std::max(std::abs(forward), std::abs(backward)) + 1e-3) {
-      return std::nullopt;
-    }
-    g[k] = (*a - *b) / (2 * step);
-  }
+  g.head<2>() = -hit.normal / nu;
+  g.z() = -hit.distance * hit.normal.dot(u_perp) / nu;
   return g;
 }
 
 std::vector<PcrlbFrame> LaserPcrlb(const sim::Scenario& s, const std::vector<double>& frame_times) {
   if (const std::string why = PcrlbUnsupported(s, false, true); !why.empty()) throw std::invalid_argument(why);
   const FloorPlan plan = sim::SensedWorld(s);
-  const sim::CollisionWorld world(plan);
+  const sim::SegmentGrid world(plan, sim::CollisionWorld::kWall);  // the laser's exact 2D caster
   const sim::Trajectory walk(s.trajectory, s.duration_s);
   const sim::LaserSpec& laser = s.sensors.laser;
   const double angle_min = -laser.fov_deg / 2 * kPi / 180, increment = laser.fov_deg * kPi / 180 / (laser.beams - 1);

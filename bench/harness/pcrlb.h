@@ -29,8 +29,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"
+#include "sim/world/segment_grid.h"
 
 namespace semloc::harness {
 
@@ -74,15 +74,16 @@ std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& scenario, const std::
 // The bound of a laser run with the odometry motion model (state x, y, theta): every beam
 // of every scan, with the simulator's range noise sigma_m, returning with probability
 // 1 - dropout - short_return (a short return is treated as lost); the range's gradient
-// in the pose by finite differences through the exact 2D caster, and no information from
-// a beam at an edge, where the range jumps between surfaces and has no derivative (the
-// regularity the bound needs fails there). The laser at the robot's origin, as the
-// simulator puts it.
+// in the pose from the surface the exact 2D caster finds, and no information from a beam
+// within a millimetre of a surface's end, where the range jumps or kinks and has no
+// derivative (the regularity the bound needs fails there). The laser at the robot's
+// origin, as the simulator puts it.
 std::vector<PcrlbFrame> LaserPcrlb(const sim::Scenario& scenario, const std::vector<double>& frame_times);
 
 // The range of the beam at beam_angle (robot frame) from (x, y, theta) = pose, at the
-// scan's height, differentiated in the pose; nullopt for no return or at an edge.
-std::optional<Eigen::Vector3d> RangeGradient(const sim::CollisionWorld& world, const Eigen::Vector3d& pose,
+// scan's height, differentiated in the pose (analytically, from the surface the beam
+// meets); nullopt for no return, at an edge or grazing.
+std::optional<Eigen::Vector3d> RangeGradient(const sim::SegmentGrid& world, const Eigen::Vector3d& pose,
                                              double beam_angle, double height, double range_max);
 
 // Why the bound is not computed for this run ("" when it is): the semantic method with a

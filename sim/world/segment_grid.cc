@@ -87,7 +87,10 @@ void SegmentGrid::TestCell(int cell, const Eigen::Vector2d& from, const Eigen::V
     const double t = Cross(w, s.e) / denom;
     const double u = Cross(w, dir) / denom;
     if (u < 0 || u > 1 || t < 0 || t >= length || (best->hit && t >= best->distance)) continue;
-    *best = {true, t, s.owner};
+    const double len = s.e.norm();
+    Eigen::Vector2d n(-s.e.y() / len, s.e.x() / len);
+    if (n.dot(dir) > 0) n = -n;
+    *best = {true, t, s.owner, n, std::min(u, 1 - u) * len};
   }
 }
 

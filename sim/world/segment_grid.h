@@ -23,6 +23,8 @@ class SegmentGrid {
     bool hit = false;
     double distance = 0;  // along the ray, from its origin
     int owner = 0;        // object index, or the owner given for walls
+    Eigen::Vector2d normal = Eigen::Vector2d::Zero();  // of the segment hit, unit, facing the ray
+    double from_end_m = 0;  // from the hit point to the segment's nearer end
   };
 
   // wall_owner: the owner walls' segments report (CollisionWorld::kWall).

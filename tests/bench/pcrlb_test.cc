@@ -128,14 +128,14 @@ TEST_P(PcrlbMotionTest, FallsWithMoreObjectsAndRisesWithMoreNoise) {
 TEST(Pcrlb, RangeGradientIsTheGeometrysAndNoneAtAnEdge) {
   FloorPlan plan;
   plan.walls.push_back({{{0, 0}, {10, 0}, {10, 8}, {0, 8}, {0, 0}}, 3.0});
-  const sim::CollisionWorld world(plan);
+  const sim::SegmentGrid world(plan, -1);
   const Eigen::Vector3d pose(4, 3, 0.2);
   const double a = 0.1, c = std::cos(0.3), r = 6 / c;
   const auto g = RangeGradient(world, pose, a, 0.3, 30);
   ASSERT_TRUE(g.has_value());
-  EXPECT_NEAR(g->x(), -1 / c, 1e-6);
-  EXPECT_NEAR(g->y(), 0, 1e-6);
-  EXPECT_NEAR(g->z(), r * std::tan(0.3), 1e-4);
+  EXPECT_NEAR(g->x(), -1 / c, 1e-12);
+  EXPECT_NEAR(g->y(), 0, 1e-12);
+  EXPECT_NEAR(g->z(), r * std::tan(0.3), 1e-9);
   // Aimed at the corner (10, 8): the range jumps from one wall to the other.
   EXPECT_FALSE(RangeGradient(world, {4, 3, 0}, std::atan2(5, 6), 0.3, 30).has_value());
   EXPECT_FALSE(RangeGradient(world, pose, a, 0.3, 5).has_value());  // no return within 5 m
