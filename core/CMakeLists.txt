@@ -11,6 +11,7 @@ add_library(semloc_core
   image_read.cc
   map_io.cc
   occupancy_grid.cc
+  read_ahead.cc
   rng.cc
   stage_timer.cc
 )

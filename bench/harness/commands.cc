@@ -17,6 +17,7 @@
 #include "bench/harness/statistics.h"
 #include "core/dataset.h"
 #include "core/csv.h"
+#include "core/read_ahead.h"
 #include "core/error.h"
 #include "localization/pipeline.h"
 #include "sim/simulator.h"
@@ -205,6 +206,11 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   r.features = options.method == LocalizationMethod::kLaser ? "laser"
                : options.feature_points                       ? FeatureMethodName(options.features)
                                                               : "none";
+  // The source runs a few frames ahead on a thread of its own (core/read_ahead.h): the
+  // simulator or the dataset reader on one core, the pipeline on another.
+  ReadAhead ahead(source, simulator ? std::function<GroundTruthPose()>([&] { return simulator->truth(); })
+                                    : std::function<GroundTruthPose()>());
+  source = &ahead;
   SensorFrame frame;
   double pipeline_s = 0, obs = 0, keypoints = 0, correspondences = 0, inliers = 0;
   while (source->Next(&frame)) {
@@ -218,7 +224,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     correspondences += e.correspondences;
     inliers += e.inliers;
     if (e.relocalized) r.relocalizations.push_back(e.t);
-    if (simulator) r.truth.push_back(simulator->truth());
+    if (simulator) r.truth.push_back(ahead.truth());
     if (r.video && r.estimates.size() <= r.truth.size()) {
       r.video->Add(VideoFrameOf(frame, e, r.truth[r.estimates.size() - 1], pipeline, video->particles));
     }
