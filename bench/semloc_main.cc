@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--dump-particles", run.dump_particles, "write particles.bin for semloc video");
   run_cmd->add_flag("--simulate-all", run.simulate_all,
                     "simulate every sensor the scenario enables, not only those the pipeline reads (same results)");
+  run_cmd->add_flag("!--no-read-ahead", run.read_ahead,
+                    "simulate (or read) and localize in turn on one thread, not on two (same results)");
   run_cmd->add_option("--video-particles", run.video_options.particles, "particles kept per recorded frame")
       ->capture_default_str();
   run_cmd->add_option("--video-fps", run.video_options.fps, "video frames per second")->capture_default_str();

@@ -165,7 +165,7 @@ SensorStreams StreamsToSimulate(const sim::Scenario& scenario, const PipelineOpt
 // for a video or a particle dump.
 RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options, const std::string& dataset,
                   bool strict = false, Progress* progress = nullptr, const VideoOptions* video = nullptr,
-                  bool simulate_all = false) {
+                  bool simulate_all = false, bool read_ahead = true) {
   RunResult r;
   const auto start = std::chrono::steady_clock::now();
   std::optional<sim::Simulator> simulator;
@@ -208,9 +208,12 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
                                                               : "none";
   // The source runs a few frames ahead on a thread of its own (core/read_ahead.h): the
   // simulator or the dataset reader on one core, the pipeline on another.
-  ReadAhead ahead(source, simulator ? std::function<GroundTruthPose()>([&] { return simulator->truth(); })
+  std::optional<ReadAhead> ahead;
+  if (read_ahead) {
+    ahead.emplace(source, simulator ? std::function<GroundTruthPose()>([&] { return simulator->truth(); })
                                     : std::function<GroundTruthPose()>());
-  source = &ahead;
+    source = &*ahead;
+  }
   SensorFrame frame;
   double pipeline_s = 0, obs = 0, keypoints = 0, correspondences = 0, inliers = 0;
   while (source->Next(&frame)) {
@@ -224,7 +227,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     correspondences += e.correspondences;
     inliers += e.inliers;
     if (e.relocalized) r.relocalizations.push_back(e.t);
-    if (simulator) r.truth.push_back(ahead.truth());
+    if (simulator) r.truth.push_back(ahead ? ahead->truth() : simulator->truth());
     if (r.video && r.estimates.size() <= r.truth.size()) {
       r.video->Add(VideoFrameOf(frame, e, r.truth[r.estimates.size() - 1], pipeline, video->particles));
     }
@@ -546,7 +549,7 @@ int RunPipelineCommand(const RunArgs& args) {
   std::optional<Progress> progress;
   progress.emplace("semloc run", 0, "frames", args.quiet);
   RunResult r = RunOnce(scenario, options, args.dataset, args.strict, &*progress, record ? &args.video_options : nullptr,
-                        args.simulate_all);  // throws before anything is written
+                        args.simulate_all, args.read_ahead);  // throws before anything is written
   progress.reset();
   WriteRunOutputs(args.output_dir, r, &args);
   if (!args.quiet) PrintSummary(r);

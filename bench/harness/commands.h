@@ -33,6 +33,9 @@ struct RunArgs {
   // Live: simulate every stream the scenario enables, not only those the pipeline reads
   // (the results are the same bytes; it only costs the time of the unread streams).
   bool simulate_all = false;
+  // Read the frames on a thread of their own (core/read_ahead.h); false: the source and
+  // the pipeline take turns on one thread (the same bytes either way).
+  bool read_ahead = true;
 };
 int RunPipelineCommand(const RunArgs& args);
 

@@ -274,9 +274,14 @@ TEST(RunCommand, DeterministicAndReplaysARecordedDataset) {
   harness::RunArgs all{scenario, (root / "all").string(), set, "", false, true};
   all.simulate_all = true;
   ASSERT_EQ(harness::RunPipelineCommand(all), 0);
+  // Nor does reading the frames on the pipeline's own thread instead of ahead on another.
+  harness::RunArgs serial{scenario, (root / "serial").string(), set, "", false, true};
+  serial.read_ahead = false;
+  ASSERT_EQ(harness::RunPipelineCommand(serial), 0);
   for (const char* f : {"estimate.tum", "groundtruth.tum", "errors.csv", "trajectory.png", "errors.png"}) {
     EXPECT_EQ(Slurp(root / "a" / f), Slurp(root / "b" / f)) << f;
     EXPECT_EQ(Slurp(root / "a" / f), Slurp(root / "all" / f)) << f;
+    EXPECT_EQ(Slurp(root / "a" / f), Slurp(root / "serial" / f)) << f;
   }
   harness::SimArgs sim;
   sim.scenario = scenario;
