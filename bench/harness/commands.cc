@@ -258,6 +258,12 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   const bool odometry_used = options.method == LocalizationMethod::kLaser ||
                              (options.use_odometry && scenario.sensors.odometry.enabled);  // as ConsumedStreams
   r.pcrlb_unsupported = PcrlbUnsupported(scenario, options.method == LocalizationMethod::kSemantic, odometry_used);
+  // The bound follows the scenario's own walk: a recording of another (an imported log)
+  // has none.
+  if (reader && (reader->meta().scenario != scenario.name || reader->meta().seed != scenario.seed)) {
+    r.pcrlb_unsupported = "the recording is not this scenario's simulation (its meta.json names " +
+                          reader->meta().scenario + ", seed " + std::to_string(reader->meta().seed) + ")";
+  }
   if (r.pcrlb_unsupported.empty() && options.method == LocalizationMethod::kLaser) {
     r.pcrlb_model = "laser, odometry motion model";
     r.pcrlb = LaserPcrlb(scenario, r.eval.t);
