@@ -456,6 +456,14 @@ void PrintSummary(const RunResult& r) {
               e.lost_frames, e.frames_over_1m);
   std::printf("  whole run          position m:  mean %.3f   orient rad: mean %.3f   lost %zu of %zu frames\n",
               e.position_all.mean, e.orientation_all.mean, e.lost_frames_all, e.t.size());
+  const nlohmann::json m = MetricsJson(r);
+  if (m.at("efficiency_position").is_number() && m.at("efficiency_orientation").is_number()) {
+    std::printf("  Cramér-Rao bound   position m:  rms %.4f   orient rad: rms %.5f   the rmse is %.1f x / %.1f x it\n",
+                m.at("pcrlb_position_rms_m").get<double>(), m.at("pcrlb_orientation_rms_rad").get<double>(),
+                m.at("efficiency_position").get<double>(), m.at("efficiency_orientation").get<double>());
+  } else {
+    std::printf("  Cramér-Rao bound   none: %s\n", m.at("pcrlb").get<std::string>().c_str());
+  }
   for (size_t k = 0; k < e.kidnap_recovery_s.size(); ++k) {
     if (e.kidnap_recovery_s[k]) std::printf("  kidnap %zu at %.1f s: recovered after %.1f s\n", k, r.kidnaps[k].t, *e.kidnap_recovery_s[k]);
     else std::printf("  kidnap %zu at %.1f s: NOT recovered\n", k, r.kidnaps[k].t);
