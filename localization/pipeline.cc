@@ -8,13 +8,22 @@
 
 namespace semloc {
 
+const char* LocalizationMethodName(LocalizationMethod method) {
+  switch (method) {
+    case LocalizationMethod::kSemantic: return "semantic";
+    case LocalizationMethod::kLaser: return "laser";
+    case LocalizationMethod::kFused: return "fused";
+  }
+  return "semantic";
+}
+
 SensorStreams ConsumedStreams(const PipelineOptions& o, bool odometry_available) {
   SensorStreams s;
   if (o.method == LocalizationMethod::kLaser) {
     s.detections = s.features = s.images = s.imu = false;
     return s;
   }
-  s.laser = false;
+  s.laser = o.method == LocalizationMethod::kFused;
   s.features = o.feature_points && o.features == FeatureMethod::kSynthetic;
   s.images = o.feature_points && o.features != FeatureMethod::kSynthetic;
   s.odometry = o.use_odometry;
@@ -24,15 +33,21 @@ SensorStreams ConsumedStreams(const PipelineOptions& o, bool odometry_available)
 
 bool PipelineOptions::IsValid(std::string* error) const {
   if (!filter.IsValid(error)) return false;
-  if (method == LocalizationMethod::kLaser) {
-    if (!laser.IsValid(error) || !laser_verifier.IsValid(error) || !relocalizer.IsValid(error)) return false;
+  const bool laser_scans = method != LocalizationMethod::kSemantic, bearings = method != LocalizationMethod::kLaser;
+  if (laser_scans) {
+    if (!laser.IsValid(error)) return false;
     if (!(laser_height_m >= 0) || !std::isfinite(laser_height_m)) {
       return ViolatedConstraint(error, "pipeline", "laser_height_m >= 0");
     }
     if (!(laser_grid_resolution_m > 0) || !std::isfinite(laser_grid_resolution_m)) {
       return ViolatedConstraint(error, "pipeline", "laser_grid_resolution_m > 0");
     }
-  } else {
+  }
+  if (method == LocalizationMethod::kLaser && (!laser_verifier.IsValid(error) || !relocalizer.IsValid(error))) return false;
+  if (method == LocalizationMethod::kFused && laser_verifier.enabled) {
+    return ViolatedConstraint(error, "pipeline", "laser_verifier.enabled only with method laser");
+  }
+  if (bearings) {
     if (!semantic.IsValid(error) || !tracker.IsValid(error) || !ransac.IsValid(error)) return false;
     if (feature_points && features != FeatureMethod::kSynthetic && !image_features.IsValid(error)) return false;
   }
@@ -73,6 +88,10 @@ Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
     return;
   }
   mcl_.emplace(map, options_.filter, options_.semantic);
+  if (options_.method == LocalizationMethod::kFused) {
+    fused_laser_ = std::make_unique<LaserModel>(
+        RasterizeFloorPlan(map, options_.laser_grid_resolution_m, options_.laser_height_m), options_.laser);
+  }
   if (options_.feature_points && options_.features != FeatureMethod::kSynthetic) {
     image_tracker_ = std::make_unique<ImageFeatureTracker>(options_.features, options_.image_features);
   }
@@ -142,6 +161,7 @@ FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
     }
     if (updated) {
       est.observations = 1;
+      est.scan_weighed = true;
       {
         ScopedStageTimer timer(&times_, "laser_resample");
         laser_mcl_->ResampleIfNeeded();
@@ -253,6 +273,16 @@ FrameEstimate Pipeline::Process(const SensorFrame& frame) {
     }
     cam.image.release();  // only the features are needed from the previous frame
     previous_camera_ = std::move(cam);
+  }
+  if (fused_laser_ && frame.scan) {
+    {
+      ScopedStageTimer timer(&times_, "laser_update");
+      est.scan_weighed = fused_laser_->Weigh(*frame.scan, mcl_->cloud(), /*channel=*/1);
+    }
+    if (est.scan_weighed) {
+      ScopedStageTimer timer(&times_, "laser_resample");
+      mcl_->ResampleIfNeeded();
+    }
   }
   est.pose = last_pose_ ? mcl_->EstimateNear(*last_pose_) : mcl_->Estimate();
   last_pose_ = est.pose;

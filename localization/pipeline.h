@@ -7,7 +7,10 @@
 // It never sees ground truth: its inputs are the FloorPlan and SensorFrames.
 // method = kLaser instead runs AMCL-style laser MCL (localization/laser/) on the map's
 // occupancy grid (a map_server world's own grid, or the floor plan rasterised at the
-// laser's height) with wheel odometry.
+// laser's height) with wheel odometry. method = kFused runs the semantic pipeline and
+// weighs the same particles by every laser scan too (LaserModel on the floor plan
+// rasterised at the laser's height): one filter, both likelihoods, each tempered by its
+// own options (semantic.fusion / smoothing_lambda, laser.independent_beams).
 #pragma once
 
 #include <array>
@@ -30,7 +33,9 @@
 
 namespace semloc {
 
-enum class LocalizationMethod { kSemantic, kLaser };
+enum class LocalizationMethod { kSemantic, kLaser, kFused };
+// "semantic", "laser", "fused": the scenario's localization.method.
+const char* LocalizationMethodName(LocalizationMethod method);
 
 struct PipelineOptions {
   LocalizationMethod method = LocalizationMethod::kSemantic;
@@ -43,11 +48,11 @@ struct PipelineOptions {
   bool global_init = true;   // uniform over the free space; else the prior below
   double prior_x = 0, prior_y = 0, prior_theta = 0, prior_sigma_xy = 0.5, prior_sigma_theta = 0.2;
   FilterOptions filter;          // the particle filter, either method
-  SemanticMclOptions semantic;   // kSemantic: the bearing and IMU models
-  LaserMclOptions laser;         // kLaser: the likelihood field
+  SemanticMclOptions semantic;   // kSemantic, kFused: the bearing and IMU models
+  LaserMclOptions laser;         // kLaser, kFused: the likelihood field
   ModeVerifierOptions laser_verifier;  // kLaser: off unless enabled
-  double laser_height_m = 0.3;         // kLaser: the scan plane the floor plan is cut at
-  double laser_grid_resolution_m = 0.05;  // kLaser: cells of the rasterised floor plan
+  double laser_height_m = 0.3;         // kLaser, kFused: the scan plane the floor plan is cut at
+  double laser_grid_resolution_m = 0.05;  // kLaser, kFused: cells of the rasterised floor plan
   // kLaser: global relocalization (localization/laser/relocalizer.h); none without a
   // predictor. The harness plugs Relocation-Net in, so this library never links torch.
   Relocalizer::Predictor relocalizer_predictor;
@@ -62,7 +67,8 @@ struct PipelineOptions {
 struct FrameEstimate {
   double t = 0;
   PoseEstimate pose;
-  int observations = 0;     // bearings given to MCL this frame
+  int observations = 0;     // bearings given to MCL this frame (kLaser: 1 for a scan weighed)
+  bool scan_weighed = false;  // kLaser, kFused: a scan with a valid beam weighed the particles
   int keypoints = 0;        // image modes: keypoints kept this frame
   int correspondences = 0;  // feature pairs into RANSAC
   int inliers = 0;
@@ -74,13 +80,14 @@ struct FrameEstimate {
 // others (the simulator then does not simulate them). Semantic: the boxes, the feature
 // points (synthetic) or images (AKAZE / ORB) when feature_points is on, and odometry when
 // use_odometry -- the IMU only when there is no odometry to use (odometry_available: the
-// source has it). Laser: the scans and odometry.
+// source has it). Laser: the scans and odometry. Fused: the semantic streams and the scans.
 SensorStreams ConsumedStreams(const PipelineOptions& options, bool odometry_available);
 
 class Pipeline {
  public:
   Pipeline(const FloorPlan& map, const PipelineOptions& options);
   // kLaser on a given occupancy grid (instead of the map rasterised at laser_height_m).
+  // (kFused needs the floor plan: its bearings are matched to the plan's objects.)
   Pipeline(const OccupancyGrid& grid, const PipelineOptions& options);
   FrameEstimate Process(const SensorFrame& frame);
   LocalizationMethod method() const { return options_.method; }
@@ -88,7 +95,7 @@ class Pipeline {
   // The active filter's particles as (x, y, weight): every k-th of them, k the smallest
   // stride that keeps at most max_count; empty before the first frame.
   std::vector<std::array<float, 3>> SampleParticles(int max_count) const;
-  // kLaser: the filter (nullptr for kSemantic).
+  // kLaser: the filter (nullptr for kSemantic and kFused).
   const LaserMcl* laser_filter() const { return laser_mcl_.get(); }
   // kLaser with a relocalizer: the modes its rounds answered that were not finite or not
   // in the map's free space, and so seeded nothing.
@@ -102,7 +109,8 @@ class Pipeline {
   void StartLaser(const OccupancyGrid& grid);
 
   PipelineOptions options_;
-  std::optional<SemanticMcl> mcl_;  // kSemantic
+  std::optional<SemanticMcl> mcl_;  // kSemantic, kFused
+  std::unique_ptr<LaserModel> fused_laser_;  // kFused: weighs mcl_'s particles by the scans
   std::unique_ptr<LaserMcl> laser_mcl_;  // kLaser
   std::unique_ptr<ModeVerifier> verifier_;  // kLaser, when laser_verifier.enabled
   std::unique_ptr<Relocalizer> relocalizer_;  // kLaser, with a predictor

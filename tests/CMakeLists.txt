@@ -36,6 +36,7 @@ semloc_test(sim LIBRARIES semloc_sim SOURCES
 # The filters are exercised on the simulator's sensors: sim stands in for a recording.
 semloc_test(localization LIBRARIES semloc_localization semloc_sim SOURCES
   localization/box_tracker_test.cc
+  localization/fused_test.cc
   localization/laser_mcl_test.cc
   localization/mcl_index_test.cc
   localization/mode_verifier_test.cc

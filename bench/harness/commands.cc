@@ -112,6 +112,7 @@ struct RunResult {
   long glitches = 0;
   std::vector<std::pair<std::string, long>> glitch_list;
   double observations_per_frame = 0;
+  std::string method;    // LocalizationMethodName: "semantic", "laser", "fused"
   std::string features;  // "none" (raw boxes), "synthetic", "akaze", "orb"; "laser" (laser MCL)
   double keypoints_per_frame = 0, correspondences_per_frame = 0, inlier_ratio = 0;
   std::vector<double> relocalizations;  // times the laser relocalizer re-seeded the filter
@@ -140,7 +141,7 @@ VideoFrameData VideoFrameOf(const SensorFrame& frame, const FrameEstimate& e, co
   v.mode_mass = e.pose.mode_mass;
   v.particles = pipeline.SampleParticles(particles);
   for (const BearingObservation& b : e.bearings) v.bearings.emplace_back(b.class_name, static_cast<float>(b.bearing_rad));
-  if (frame.scan && pipeline.method() == LocalizationMethod::kLaser) {
+  if (frame.scan && pipeline.method() != LocalizationMethod::kSemantic) {
     const LaserScan& s = *frame.scan;
     for (size_t i = 0; i < s.ranges.size(); ++i) {
       const double r = s.ranges[i];
@@ -203,6 +204,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   r.scenario_as_run = scenario.as_run;
   Pipeline pipeline(r.map, options);
   if (video) r.video.emplace(r.map, *video, r.scenario);
+  r.method = LocalizationMethodName(options.method);
   r.features = options.method == LocalizationMethod::kLaser ? "laser"
                : options.feature_points                       ? FeatureMethodName(options.features)
                                                               : "none";
@@ -257,7 +259,9 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   r.eval = Evaluate(r.truth, est, r.kidnaps, covariances, localized);
   const bool odometry_used = options.method == LocalizationMethod::kLaser ||
                              (options.use_odometry && scenario.sensors.odometry.enabled);  // as ConsumedStreams
-  r.pcrlb_unsupported = PcrlbUnsupported(scenario, options.method == LocalizationMethod::kSemantic, odometry_used);
+  r.pcrlb_unsupported = options.method == LocalizationMethod::kFused
+                            ? "the bound of both sensors together is not computed (method: fused)"
+                            : PcrlbUnsupported(scenario, options.method == LocalizationMethod::kSemantic, odometry_used);
   // The bound follows the scenario's own walk: a recording of another (an imported log)
   // has none.
   if (reader && (reader->meta().scenario != scenario.name || reader->meta().seed != scenario.seed)) {
@@ -302,7 +306,7 @@ nlohmann::json MetricsJson(const RunResult& r) {
   j["seed"] = r.seed;
   j["frames"] = r.estimates.size();
   j["feature_points"] = r.features != "none" && r.features != "laser";
-  j["method"] = r.features == "laser" ? "laser" : "semantic";
+  j["method"] = r.method;
   j["features"] = r.features;
   j["position_error_m"] = StatsJson(r.eval.position, true);
   j["orientation_error_rad"] = StatsJson(r.eval.orientation, true);
@@ -437,8 +441,9 @@ void PrintSummary(const RunResult& r) {
   std::printf("semloc run: %s, seed %llu, %zu frames, %s\n", r.scenario.c_str(),
               static_cast<unsigned long long>(r.seed), r.estimates.size(),
               r.features == "laser" ? "laser MCL (likelihood field) with wheel odometry"
-              : r.features == "none" ? "raw boxes (no feature points)"
-                                     : ("boxes + " + r.features + " feature points (Kalman tracks)").c_str());
+              : r.features == "none" ? (r.method == "fused" ? "fused: raw boxes and laser scans" : "raw boxes (no feature points)")
+              : ((r.method == "fused" ? "fused: laser scans and boxes + " : "boxes + ") + r.features +
+                 " feature points (Kalman tracks)").c_str());
   if (r.features != "none" && r.features != "laser") {
     std::printf("  feature points: %.0f keypoints/frame, %.0f correspondences/frame, RANSAC inlier ratio %.3f\n",
                 r.keypoints_per_frame, r.correspondences_per_frame, r.inlier_ratio);

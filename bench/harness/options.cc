@@ -136,9 +136,9 @@ void ReadSemanticModel(sim::YamlSection sm, SemanticMclOptions* o, bool* use_odo
   sm.Finish();
 }
 
-// localization.filter: FilterOptions, then the chosen method's sensor model nested under
-// it. A method's block is an error under the other method.
-void ReadFilter(sim::YamlSection f, bool laser, bool allow_large, PipelineOptions* o) {
+// localization.filter: FilterOptions, then the chosen method's sensor models nested under
+// it (fused: both). A method's block is an error under a method without its sensor.
+void ReadFilter(sim::YamlSection f, LocalizationMethod method, bool allow_large, PipelineOptions* o) {
   FilterOptions& filter = o->filter;
   f.Get("particles", &filter.particles, 1);
   f.Get("initial_particles", &filter.initial_particles, 0);
@@ -194,14 +194,21 @@ void ReadFilter(sim::YamlSection f, bool laser, bool allow_large, PipelineOption
     const bool radius = error.find("mode_radius") != std::string::npos;
     f.Fail(augmented ? "augmented" : theta ? "cluster_cell_theta" : radius ? "mode_radius" : "cluster_cell_xy", error);
   }
-  if (laser) {
-    if (f.Has("semantic")) FailUnused(f, "semantic", "only with method: semantic (this scenario runs method: laser)");
-    ReadLaserModel(f.Child("laser"), &o->laser, &o->laser_verifier);
-    f.Take("semantic");
+  if (method != LocalizationMethod::kSemantic) {
+    sim::YamlSection lm = f.Child("laser");
+    if (method == LocalizationMethod::kFused && lm.Has("verify")) {
+      FailUnused(lm, "verify", "only with method: laser (this scenario runs method: fused)");
+    }
+    ReadLaserModel(lm, &o->laser, &o->laser_verifier);
   } else {
-    if (f.Has("laser")) FailUnused(f, "laser", "only with method: laser (this scenario runs method: semantic)");
-    ReadSemanticModel(f.Child("semantic"), &o->semantic, &o->use_odometry);
+    if (f.Has("laser")) FailUnused(f, "laser", "only with method: laser or fused (this scenario runs method: semantic)");
     f.Take("laser");
+  }
+  if (method != LocalizationMethod::kLaser) {
+    ReadSemanticModel(f.Child("semantic"), &o->semantic, &o->use_odometry);
+  } else {
+    if (f.Has("semantic")) FailUnused(f, "semantic", "only with method: semantic or fused (this scenario runs method: laser)");
+    f.Take("semantic");
   }
   f.Finish();
 }
@@ -230,14 +237,23 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
     o.laser.field.range_max_m = s.sensors.laser.range_max_m;
   } else if (method == "semantic") {
     if (!s.sensors.camera.enabled) l.Fail("method", "method: semantic needs sensors.camera");
+  } else if (method == "fused") {
+    if (!s.sensors.camera.enabled || !s.sensors.laser.enabled) {
+      l.Fail("method", "method: fused needs sensors.camera and sensors.laser");
+    }
+    o.method = LocalizationMethod::kFused;
+    o.laser_height_m = s.sensors.laser.height_m;
+    o.laser.field.range_max_m = s.sensors.laser.range_max_m;
   } else {
-    l.Fail("method", "expected 'semantic' or 'laser', found '" + method + "'");
+    l.Fail("method", "expected 'semantic', 'laser' or 'fused', found '" + method + "'");
   }
   const bool laser = o.method == LocalizationMethod::kLaser;
-  if (!laser && l.Has("reloc")) FailUnused(l, "reloc", "only with method: laser (this scenario runs method: semantic)");
+  if (!laser && l.Has("reloc")) {
+    FailUnused(l, "reloc", std::string("only with method: laser (this scenario runs method: ") + method + ")");
+  }
   for (const char* key : {"features", "image_features", "tracker", "ransac"})
-    if (laser && l.Has(key)) FailUnused(l, key, "only with method: semantic (this scenario runs method: laser)");
-  ReadFilter(l.Child("filter"), laser, s.allow_large, &o);
+    if (laser && l.Has(key)) FailUnused(l, key, "only with method: semantic or fused (this scenario runs method: laser)");
+  ReadFilter(l.Child("filter"), o.method, s.allow_large, &o);
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");
   RelocalizerOptions& reloc = o.relocalizer;

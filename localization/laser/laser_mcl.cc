@@ -139,15 +139,16 @@ bool LaserMclOptions::IsValid(std::string* error) const {
   return true;
 }
 
-LaserMcl::LaserMcl(const OccupancyGrid& grid, const FilterOptions& filter, const LaserMclOptions& options)
-    : grid_(grid),
-      options_(CheckedOptions(options)),
-      field_(grid, options.field),
-      cloud_(filter, /*velocity=*/false, "laser_mcl") {
+LaserModel::LaserModel(const OccupancyGrid& grid, const LaserMclOptions& options)
+    : options_(CheckedOptions(options)), field_(grid, options.field) {
   if (options.model == LaserSensorModel::kBeam) {
     beam_.emplace(grid, BeamModelOptions{options.field.z_hit, options.z_short, options.field.z_rand,
                                          options.field.sigma_hit_m, options.lambda_short, options.field.range_max_m});
   }
+}
+
+LaserMcl::LaserMcl(const OccupancyGrid& grid, const FilterOptions& filter, const LaserMclOptions& options)
+    : grid_(grid), model_(grid, options), cloud_(filter, /*velocity=*/false, "laser_mcl") {
   for (int i = 0; i < grid.width * grid.height; ++i)
     if (grid.cells[i] == OccupancyGrid::kFree) free_cells_.push_back(i);
 }
@@ -244,7 +245,7 @@ int ScanEndpoints(const LaserScan& scan, int max_beams, std::vector<int>* valid,
 
 }  // namespace
 
-LaserMcl::ScanBeams LaserMcl::Beams(const LaserScan& scan, int max_beams, double independent_beams) {
+LaserModel::ScanBeams LaserModel::Beams(const LaserScan& scan, int max_beams, double independent_beams) {
   ScanBeams b;
   std::vector<int> valid;
   const int n = ScanEndpoints(scan, max_beams, &valid, &b.ex, &b.ey);
@@ -253,11 +254,11 @@ LaserMcl::ScanBeams LaserMcl::Beams(const LaserScan& scan, int max_beams, double
   return b;
 }
 
-LaserMcl::ScanBeams LaserMcl::Beams(const LaserScan& scan) const {
+LaserModel::ScanBeams LaserModel::Beams(const LaserScan& scan) const {
   return Beams(scan, options_.max_beams, options_.independent_beams);
 }
 
-double LaserMcl::LogLikelihood(const ScanBeams& b, double x, double y, double theta) const {
+double LaserModel::LogLikelihood(const ScanBeams& b, double x, double y, double theta) const {
   if (b.ex.empty()) return NAN;
   const int n = static_cast<int>(b.ex.size());
   return b.scale * (beam_ ? beam_->LogLikelihood(x, y, theta, b.ex.data(), b.ey.data(), n, b.ox, b.oy)
@@ -265,18 +266,21 @@ double LaserMcl::LogLikelihood(const ScanBeams& b, double x, double y, double th
 }
 
 double LaserMcl::ScanLogLikelihood(const LaserScan& scan, double x, double y, double theta) const {
-  return LogLikelihood(Beams(scan), x, y, theta);
+  return model_.LogLikelihood(model_.Beams(scan), x, y, theta);
 }
 
-bool LaserMcl::Update(const LaserScan& scan) {
+bool LaserMcl::Update(const LaserScan& scan) { return model_.Weigh(scan, &cloud_); }
+
+bool LaserModel::Weigh(const LaserScan& scan, ParticleCloud* cloud, int channel) {
   const int n = ScanEndpoints(scan, options_.max_beams, &valid_beams_, &ex_, &ey_);  // reused: no allocation
   if (n == 0) return false;
-  mean_terms_.resize(size());
-  log_weights_.resize(size());
-  const std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta, &w = cloud_.w;
-  if (options_.beam_skip && !beam_ && cloud_.Estimate().localized) return UpdateSkippingBeams(n);
+  const int np = cloud->size();
+  mean_terms_.resize(np);
+  log_weights_.resize(np);
+  const std::vector<double>&x = cloud->x, &y = cloud->y, &theta = cloud->theta, &w = cloud->w;
+  if (options_.beam_skip && !beam_ && cloud->Estimate().localized) return WeighSkippingBeams(n, cloud, channel);
   const double scale = std::min(1.0, options_.independent_beams / n);
-  ParallelBlocks(size(), filter_options().threads, [&](int begin, int end) {
+  ParallelBlocks(np, cloud->options().threads, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
       const double ll = beam_ ? beam_->LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n, scan.mount_x,
                                                      scan.mount_y)
@@ -286,22 +290,22 @@ bool LaserMcl::Update(const LaserScan& scan) {
     }
   });
   double mean_like = 0;  // summed in particle order: the same for any thread count
-  for (int i = 0; i < size(); ++i) mean_like += mean_terms_[i];
+  for (int i = 0; i < np; ++i) mean_like += mean_terms_[i];
   mean_beam_likelihood_ = mean_like;
-  cloud_.SetLogWeights(log_weights_, mean_like);
+  cloud->SetLogWeights(log_weights_, mean_like, channel);
   return true;
 }
 
-bool LaserMcl::UpdateSkippingBeams(int n) {
+bool LaserModel::WeighSkippingBeams(int n, ParticleCloud* cloud, int channel) {
   // AMCL's likelihood_field_prob with do_beamskip: every particle's per-beam terms, the
   // share of particles for which each beam ends near an obstacle, then the sum over the
   // beams that enough particles agree on.
-  const int np = size();
+  const int np = cloud->size();
   beam_log_p_.resize(static_cast<size_t>(np) * n);
   beam_near_.resize(static_cast<size_t>(np) * n);
-  const std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta, &w = cloud_.w;
+  const std::vector<double>&x = cloud->x, &y = cloud->y, &theta = cloud->theta, &w = cloud->w;
   const float near_m = static_cast<float>(options_.beam_skip_distance_m);
-  ParallelBlocks(np, filter_options().threads, [&](int begin, int end) {
+  ParallelBlocks(np, cloud->options().threads, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
       const size_t row = static_cast<size_t>(i) * n;
       field_.Terms(x[i], y[i], theta[i], ex_.data(), ey_.data(), n, near_m, &beam_log_p_[row], &beam_near_[row]);
@@ -322,7 +326,7 @@ bool LaserMcl::UpdateSkippingBeams(int n) {
   }
   skipped_beams_ += n - used;
   const double scale = std::min(1.0, options_.independent_beams / used);
-  ParallelBlocks(np, filter_options().threads, [&](int begin, int end) {
+  ParallelBlocks(np, cloud->options().threads, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
       const float* terms = &beam_log_p_[static_cast<size_t>(i) * n];
       float sum = 0;
@@ -335,7 +339,7 @@ bool LaserMcl::UpdateSkippingBeams(int n) {
   double mean_like = 0;  // summed in particle order: the same for any thread count
   for (int i = 0; i < np; ++i) mean_like += mean_terms_[i];
   mean_beam_likelihood_ = mean_like;
-  cloud_.SetLogWeights(log_weights_, mean_like);
+  cloud->SetLogWeights(log_weights_, mean_like, channel);
   return true;
 }
 

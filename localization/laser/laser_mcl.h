@@ -110,6 +110,53 @@ struct LaserMclOptions {
   bool IsValid(std::string* error) const;  // "Violated constraint: laser.max_beams >= 1"
 };
 
+// The laser sensor model as a part of its own (Beluga's composition): the likelihood
+// field or the beam model over up to max_beams beams of each scan, scaled to
+// independent_beams, with AMCL's beam skipping. It weighs any ParticleCloud: LaserMcl's,
+// or the fused method's, which a SemanticMcl owns (localization/pipeline.h).
+class LaserModel {
+ public:
+  // Throws std::invalid_argument when an option is invalid.
+  LaserModel(const OccupancyGrid& grid, const LaserMclOptions& options);
+
+  // w_i *= p(scan | x_i)^scale, scale = min(1, independent_beams / beams); false (nothing
+  // changed) when the scan has no valid beam. The geometric-mean per-beam likelihood
+  // feeds the cloud's augmented MCL under `channel` (ParticleCloud::SetLogWeights).
+  bool Weigh(const LaserScan& scan, ParticleCloud* cloud, int channel = 0);
+
+  struct ScanBeams {
+    std::vector<float> ex, ey;  // endpoints in the robot frame; empty: no valid beam
+    double ox = 0, oy = 0;      // the laser's origin in the robot frame (its mounting)
+    double scale = 0;           // of the summed log-likelihood (independent_beams / beams)
+  };
+  ScanBeams Beams(const LaserScan& scan) const;
+  // The same with another beam count and weighting than the model's.
+  static ScanBeams Beams(const LaserScan& scan, int max_beams, double independent_beams);
+  // The scan's log-likelihood at a pose as Weigh weighs it; NaN without a valid beam.
+  double LogLikelihood(const ScanBeams& beams, double x, double y, double theta) const;
+  // Geometric-mean per-beam likelihood of the last Weigh, weighted over particles: a
+  // falling value says the robot may have been kidnapped.
+  double mean_beam_likelihood() const { return mean_beam_likelihood_; }
+  long skipped_beams() const { return skipped_beams_; }  // beam skipping: left out so far
+  const LikelihoodField& field() const { return field_; }
+  const LaserMclOptions& options() const { return options_; }
+
+ private:
+  // Weigh with beam skipping (the n endpoints in ex_, ey_; the cloud localized).
+  bool WeighSkippingBeams(int n, ParticleCloud* cloud, int channel);
+
+  LaserMclOptions options_;
+  LikelihoodField field_;
+  std::optional<BeamModel> beam_;  // kBeam
+  std::vector<float> ex_, ey_;
+  std::vector<double> mean_terms_, log_weights_;  // scratch of Weigh()
+  std::vector<int> valid_beams_;
+  double mean_beam_likelihood_ = 0;
+  std::vector<float> beam_log_p_;    // beam skipping: per particle, per beam (scratch)
+  std::vector<uint8_t> beam_near_;   // beam skipping: per particle, per beam (scratch)
+  long skipped_beams_ = 0;
+};
+
 class LaserMcl {
  public:
   // Throws std::invalid_argument when an option is invalid.
@@ -150,20 +197,18 @@ class LaserMcl {
   // independent_beams); NaN when the scan has no valid beam. To score one scan at many
   // poses, select its beams once (Beams) and score them (LogLikelihood).
   double ScanLogLikelihood(const LaserScan& scan, double x, double y, double theta) const;
-  struct ScanBeams {
-    std::vector<float> ex, ey;  // endpoints in the robot frame; empty: no valid beam
-    double ox = 0, oy = 0;      // the laser's origin in the robot frame (its mounting)
-    double scale = 0;           // of the summed log-likelihood (independent_beams / beams)
-  };
-  ScanBeams Beams(const LaserScan& scan) const;
+  using ScanBeams = LaserModel::ScanBeams;
+  ScanBeams Beams(const LaserScan& scan) const { return model_.Beams(scan); }
   // The same with another beam count and weighting than the filter's.
-  static ScanBeams Beams(const LaserScan& scan, int max_beams, double independent_beams);
-  double LogLikelihood(const ScanBeams& beams, double x, double y, double theta) const;
-  // Geometric-mean per-beam likelihood of the last update, weighted over particles:
-  // a falling value says the robot may have been kidnapped.
-  double mean_beam_likelihood() const { return mean_beam_likelihood_; }
-  // Beam skipping: the beams left out so far.
-  long skipped_beams() const { return skipped_beams_; }
+  static ScanBeams Beams(const LaserScan& scan, int max_beams, double independent_beams) {
+    return LaserModel::Beams(scan, max_beams, independent_beams);
+  }
+  double LogLikelihood(const ScanBeams& beams, double x, double y, double theta) const {
+    return model_.LogLikelihood(beams, x, y, theta);
+  }
+  // LaserModel's, of the last update.
+  double mean_beam_likelihood() const { return model_.mean_beam_likelihood(); }
+  long skipped_beams() const { return model_.skipped_beams(); }
   // Weights uniform, the states kept (the micro-benchmarks start every update from here).
   void ResetWeights() { cloud_.ResetWeights(); }
   int size() const { return cloud_.size(); }
@@ -171,30 +216,19 @@ class LaserMcl {
   const std::vector<double>& y() const { return cloud_.y; }
   const std::vector<double>& theta() const { return cloud_.theta; }
   const std::vector<double>& weights() const { return cloud_.w; }
-  const LikelihoodField& field() const { return field_; }
+  const LikelihoodField& field() const { return model_.field(); }
   const OccupancyGrid& grid() const { return grid_; }
   const FilterOptions& filter_options() const { return cloud_.options(); }
-  const LaserMclOptions& options() const { return options_; }
+  const LaserMclOptions& options() const { return model_.options(); }
 
  private:
   void SampleFree(int i);
   void SampleAround(int i, const PoseHypothesis& h, double radius_m, double half_angle_rad);
 
   OccupancyGrid grid_;
-  LaserMclOptions options_;
-  LikelihoodField field_;
-  std::optional<BeamModel> beam_;  // kBeam
-  // Update with beam skipping (the n endpoints in ex_, ey_; the cloud localized).
-  bool UpdateSkippingBeams(int n);
+  LaserModel model_;
   ParticleCloud cloud_;
   std::vector<int> free_cells_;
-  std::vector<float> ex_, ey_;
-  std::vector<double> mean_terms_, log_weights_;  // scratch of Update()
-  std::vector<int> valid_beams_;
-  double mean_beam_likelihood_ = 0;
-  std::vector<float> beam_log_p_;    // beam skipping: per particle, per beam (scratch)
-  std::vector<uint8_t> beam_near_;   // beam skipping: per particle, per beam (scratch)
-  long skipped_beams_ = 0;
 };
 
 }  // namespace semloc

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -61,8 +62,19 @@ ParticleCloud::ParticleCloud(const FilterOptions& options, bool velocity, const 
     : options_(CheckedOptions(options)),
       velocity_(velocity),
       rng_(options.seed, stream),
-      augmented_(options.alpha_slow, options.alpha_fast) {
+      augmented_{AugmentedMcl(options.alpha_slow, options.alpha_fast), AugmentedMcl(options.alpha_slow, options.alpha_fast)} {
   Resize(options.particles);
+}
+
+AugmentedMcl& ParticleCloud::Channel(int channel) {
+  if (channel < 0 || channel >= kChannels) throw std::invalid_argument("ParticleCloud: no augmented-MCL channel " + std::to_string(channel));
+  return augmented_[static_cast<size_t>(channel)];
+}
+
+double ParticleCloud::InjectionProbability() const {
+  double p = 0;
+  for (const AugmentedMcl& a : augmented_) p = std::max(p, a.InjectionProbability());
+  return p;
 }
 
 void ParticleCloud::Resize(int n) {
@@ -74,7 +86,7 @@ void ParticleCloud::Resize(int n) {
 void ParticleCloud::ResetWeights() {
   injected_ = false;
   std::fill(w.begin(), w.end(), 1.0 / size());
-  augmented_.Reset();
+  for (AugmentedMcl& a : augmented_) a.Reset();
 }
 
 void ParticleCloud::Initialize(const StateSampler& sample) {
@@ -83,7 +95,8 @@ void ParticleCloud::Initialize(const StateSampler& sample) {
   ResetWeights();
 }
 
-void ParticleCloud::MultiplyWeights(const std::vector<double>& lw, double mean_likelihood) {
+void ParticleCloud::MultiplyWeights(const std::vector<double>& lw, double mean_likelihood, int channel) {
+  AugmentedMcl& augmented = Channel(channel);
   injected_ = false;
   const int n = size();
   double max_lw = -INFINITY;
@@ -98,12 +111,13 @@ void ParticleCloud::MultiplyWeights(const std::vector<double>& lw, double mean_l
   } else {
     for (double& v : w) v /= total;
   }
-  augmented_.Observe(mean_likelihood);
+  augmented.Observe(mean_likelihood);
 }
 
-void ParticleCloud::SetLogWeights(const std::vector<double>& log_weights, double mean_likelihood) {
+void ParticleCloud::SetLogWeights(const std::vector<double>& log_weights, double mean_likelihood, int channel) {
+  AugmentedMcl& augmented = Channel(channel);
   injected_ = false;
-  augmented_.Observe(mean_likelihood);
+  augmented.Observe(mean_likelihood);
   NormalizeFromLog(log_weights, &w, options_.threads);
 }
 
@@ -114,7 +128,7 @@ bool ParticleCloud::ResampleIfNeeded(const StateSampler& random_state) {
   }
   if (EffectiveSampleSize() >= options_.resample_ess_fraction * size()) return false;
   const double inject =
-      options_.inject_only_when_lost && Estimate().localized ? 0.0 : augmented_.InjectionProbability();
+      options_.inject_only_when_lost && Estimate().localized ? 0.0 : InjectionProbability();
   ResampleTo(options_.kld ? KldSize() : size());
   if (!(inject > 0)) return true;
   // The estimate's weights: the resampled particles', without the injected ones (all of

@@ -128,13 +128,18 @@ class ParticleCloud {
   void Resize(int n);
   // The size a full (re-)initialisation gives: max(particles, initial_particles).
   int initial_size() const { return std::max(options_.particles, options_.initial_particles); }
+  // Augmented MCL keeps its short- and long-term averages per channel, one per kind of
+  // measurement, since their likelihoods are on different scales (bearings against a
+  // uniform bearing, laser beams per metre); the injection probability is the largest
+  // channel's. One sensor: channel 0 only.
+  static constexpr int kChannels = 2;
   // w_i *= exp(log_likelihood_i - max), then normalised (uniform when every weight
-  // vanishes); mean_likelihood feeds augmented MCL.
-  void MultiplyWeights(const std::vector<double>& log_likelihood, double mean_likelihood);
+  // vanishes); mean_likelihood feeds augmented MCL's `channel` (0 <= channel < kChannels).
+  void MultiplyWeights(const std::vector<double>& log_likelihood, double mean_likelihood, int channel = 0);
   // The same product in log space, for a filter that computes log w_i + log p_i in its
   // own (parallel) loop: w = normalised exp(log_weights) (max-shifted; uniform when all
-  // are -inf); mean_likelihood feeds augmented MCL.
-  void SetLogWeights(const std::vector<double>& log_weights, double mean_likelihood);
+  // are -inf); mean_likelihood feeds augmented MCL's `channel`.
+  void SetLogWeights(const std::vector<double>& log_weights, double mean_likelihood, int channel = 0);
   // The resampling policy: a cloud larger than `particles` (the first update after
   // Initialize with initial_particles) keeps `particles` of them; otherwise systematic
   // when ESS < resample_ess_fraction * N, to N particles (with kld, to KldSize()), then
@@ -159,7 +164,7 @@ class ParticleCloud {
   std::vector<int> HeaviestMode() const;
 
   double EffectiveSampleSize() const { return semloc::EffectiveSampleSize(w); }
-  double InjectionProbability() const { return augmented_.InjectionProbability(); }
+  double InjectionProbability() const;
   int size() const { return static_cast<int>(x.size()); }
   bool has_velocity() const { return velocity_; }
   const FilterOptions& options() const { return options_; }
@@ -208,7 +213,9 @@ class ParticleCloud {
   FilterOptions options_;
   bool velocity_;
   Rng rng_;
-  AugmentedMcl augmented_;
+  std::array<AugmentedMcl, kChannels> augmented_;
+  // augmented_[channel], or std::invalid_argument for a channel out of range.
+  AugmentedMcl& Channel(int channel);
   bool injected_ = false;           // the last resampling injected states no measurement has weighed
   std::vector<double> weighed_w_;   // then: EstimateWeights()
   std::vector<int> resample_index_;             // scratch of resampling

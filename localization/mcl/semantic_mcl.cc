@@ -42,7 +42,6 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const FilterOptions& filter, cons
   hi_ = Eigen::Vector2d::Constant(-INFINITY);
   for (const Wall& w : map_.walls)
     for (const auto& p : w.points) lo_ = lo_.cwiseMin(p), hi_ = hi_.cwiseMax(p);
-  log_weights_.resize(size());
 }
 
 void SemanticMcl::BuildIndex() {
@@ -271,7 +270,8 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
   for (int c : cls)
     if (c >= 0) needed[c] = 1;
   const double scale = options_.fusion == Fusion::kProduct ? 1.0 : options_.smoothing_lambda / z.size();
-  std::vector<double>& lw = log_weights_;  // reused: no allocation per update
+  std::vector<double>& lw = log_weights_;  // reused: no allocation once grown
+  lw.resize(size());  // the cloud's size changes (initial_particles, KLD)
   // Particles ordered by index cell (counting sort), scored run by run of one cell.
   const int n = size();
   const int keys = (grid_w_ + 4) * (grid_h_ + 4);

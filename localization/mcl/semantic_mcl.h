@@ -12,7 +12,9 @@
 // mean, and smoothing_lambda tempers it further: (prod p_k)^(lambda / K)).
 // Resampling, augmented MCL's injection of uniform free-space states when the
 // measurement likelihood collapses (kidnap), and the pose estimate are the shared
-// ParticleCloud's (localization/mcl/particle_cloud.h).
+// ParticleCloud's (localization/mcl/particle_cloud.h). Another sensor model may weigh
+// the same particles (the fused method: LaserModel::Weigh on cloud(), augmented MCL's
+// channel 1; the bearings feed channel 0).
 #pragma once
 
 #include <Eigen/Core>
@@ -82,6 +84,8 @@ class SemanticMcl {
   const std::vector<double>& theta() const { return cloud_.theta; }
   const std::vector<double>& weights() const { return cloud_.w; }
   const FilterOptions& filter_options() const { return cloud_.options(); }
+  // The particles, for another sensor model to weigh (its own augmented-MCL channel).
+  ParticleCloud* cloud() { return &cloud_; }
 
  private:
   void SampleFree(int i);

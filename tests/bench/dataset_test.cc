@@ -12,6 +12,8 @@
 #include <tuple>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "bench/harness/commands.h"
 #include "core/error.h"
 #include "test_util.h"
@@ -291,6 +293,26 @@ TEST(RunCommand, DeterministicAndReplaysARecordedDataset) {
   ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "replay").string(), set, (root / "data").string(), false, true}), 0);
   EXPECT_EQ(Slurp(root / "replay" / "groundtruth.tum"), Slurp(root / "a" / "groundtruth.tum"));
   EXPECT_TRUE(fs::exists(root / "replay" / "metrics.json"));
+  fs::remove_all(root);
+}
+
+// method: fused reads the camera and the laser, weighs one cloud by both, and gives the
+// same bytes for any thread count and when replayed from its recording.
+TEST(RunCommand, FusedMethodReadsBothSensorsWithTheSameBytesForAnyThreadCount) {
+  const fs::path root = testing::FreshTempDir("semloc_fused_run_test");
+  std::ofstream(root / "room.yaml") << testing::RoomScenarioYaml();
+  const std::string scenario = (root / "room.yaml").string();
+  const std::vector<std::string> set = {"localization.method=fused", "localization.filter.particles=500"};
+  std::vector<std::string> threads = set;
+  threads.push_back("localization.filter.threads=2");
+  ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "a").string(), set, "", false, true}), 0);
+  ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "b").string(), threads, "", false, true}), 0);
+  for (const char* f : {"estimate.tum", "errors.csv"}) EXPECT_EQ(Slurp(root / "a" / f), Slurp(root / "b" / f)) << f;
+  const nlohmann::json m = nlohmann::json::parse(Slurp(root / "a" / "metrics.json"));
+  EXPECT_EQ(m["method"], "fused");
+  EXPECT_EQ(m["features"], "synthetic");
+  EXPECT_TRUE(m["stages_ms"].contains("laser_update") && m["stages_ms"].contains("mcl_update")) << m["stages_ms"].dump();
+  EXPECT_NE(m["pcrlb"].get<std::string>().find("fused"), std::string::npos);
   fs::remove_all(root);
 }
 

@@ -148,6 +148,35 @@ TEST(ParticleCloud, InjectionReplacesTheStatedShareOfParticles) {
   EXPECT_EQ(cloud.InjectionProbability(), 0.0);
 }
 
+TEST(ParticleCloud, EachMeasurementKindHasItsOwnAugmentedMclAveragesAndTheLargestInjects) {
+  // Two sensors whose mean likelihoods differ by a factor 100 (bearings against a uniform
+  // bearing, laser beams per metre) interleaved: kept apart, neither looks like a collapse.
+  FilterOptions o;
+  o.particles = 100;
+  o.alpha_slow = 0.1, o.alpha_fast = 0.5;
+  ParticleCloud cloud(o, false, "channels");
+  cloud.Initialize([&](int i) { cloud.x[i] = cloud.y[i] = cloud.theta[i] = 0; });
+  const std::vector<double> zero(o.particles, 0.0);
+  for (int k = 0; k < 10; ++k) {
+    cloud.MultiplyWeights(zero, 1.0, 0);
+    cloud.SetLogWeights(zero, 0.01, 1);
+  }
+  EXPECT_EQ(cloud.InjectionProbability(), 0.0);
+  // In one channel they would: 1 - w_fast / w_slow after the same sequence.
+  AugmentedMcl mixed(0.1, 0.5);
+  for (int k = 0; k < 10; ++k) mixed.Observe(1.0), mixed.Observe(0.01);
+  EXPECT_GT(mixed.InjectionProbability(), 0.3);
+  // One channel collapsing is enough: the largest probability of the two.
+  cloud.SetLogWeights(zero, 0.002, 1);
+  AugmentedMcl laser(0.1, 0.5);
+  for (int k = 0; k < 10; ++k) laser.Observe(0.01);
+  laser.Observe(0.002);
+  EXPECT_NEAR(cloud.InjectionProbability(), laser.InjectionProbability(), 1e-15);
+  EXPECT_GT(cloud.InjectionProbability(), 0.2);
+  EXPECT_THROW(cloud.MultiplyWeights(zero, 1.0, ParticleCloud::kChannels), std::invalid_argument);
+  EXPECT_THROW(cloud.SetLogWeights(zero, 1.0, -1), std::invalid_argument);
+}
+
 TEST(ParticleCloud, InjectedStatesJoinTheEstimateOnceAMeasurementWeighsThem) {
   // A cloud at the origin whose likelihood collapses: augmented MCL replaces 88 % of it
   // with states at x = 100. Until a measurement weighs them they are not the posterior:

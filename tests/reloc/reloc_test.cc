@@ -447,6 +447,36 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   fs::remove_all(dir);
 }
 
+TEST(FusedMethod, ReadsBothModelsAndNamesWhatItCannotDo) {
+  auto read = [](const std::vector<std::string>& overrides) {
+    return harness::ReadPipelineOptions(sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides));
+  };
+  auto error_of = [&](const std::vector<std::string>& overrides) {
+    try {
+      read(overrides);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const PipelineOptions o = read({"localization.method=fused", "localization.filter.laser.max_beams=30",
+                                  "localization.filter.semantic.bearing_sigma=0.1"});
+  EXPECT_EQ(o.method, LocalizationMethod::kFused);
+  EXPECT_EQ(o.laser.max_beams, 30);
+  EXPECT_EQ(o.semantic.bearing_sigma_rad, 0.1);
+  EXPECT_TRUE(o.feature_points);  // the room has synthetic features
+  EXPECT_NE(error_of({"localization.method=fused", "sensors.laser.enabled=false"}).find("sensors.camera and sensors.laser"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.method=fused", "sensors.camera.enabled=false", "sensors.features.enabled=false"}).find("sensors.camera and sensors.laser"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.method=fused", "localization.filter.laser.verify.enabled=true"})
+                .find("localization.filter.laser.verify.enabled': only with method: laser (this scenario runs method: fused)"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.method=fused", "localization.reloc.model=none.pt"})
+                .find("only with method: laser (this scenario runs method: fused)"),
+            std::string::npos);
+}
+
 TEST(LaserMethod, OptionErrorsNameTheKey) {
   auto error_of = [](const std::vector<std::string>& overrides) {
     try {
