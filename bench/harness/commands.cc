@@ -208,12 +208,38 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   r.features = options.method == LocalizationMethod::kLaser ? "laser"
                : options.feature_points                       ? FeatureMethodName(options.features)
                                                               : "none";
+  // The Cramér-Rao bound (bench/harness/pcrlb.h), where it applies to this run.
+  const bool odometry_used = options.method == LocalizationMethod::kLaser ||
+                             (options.use_odometry && scenario.sensors.odometry.enabled);  // as ConsumedStreams
+  r.pcrlb_unsupported = options.method == LocalizationMethod::kFused
+                            ? "the bound of both sensors together is not computed (method: fused)"
+                            : PcrlbUnsupported(scenario, options.method == LocalizationMethod::kSemantic, odometry_used);
+  // The bound follows the scenario's own walk: a recording of another (an imported log)
+  // has none.
+  if (reader && (reader->meta().scenario != scenario.name || reader->meta().seed != scenario.seed)) {
+    r.pcrlb_unsupported = "the recording is not this scenario's simulation (its meta.json names " +
+                          reader->meta().scenario + ", seed " + std::to_string(reader->meta().seed) + ")";
+  }
+  std::unique_ptr<PcrlbTracker> pcrlb;
+  if (r.pcrlb_unsupported.empty() && options.method == LocalizationMethod::kLaser) {
+    r.pcrlb_model = "laser, odometry motion model";
+    pcrlb = MakeLaserPcrlb(scenario);
+  } else if (r.pcrlb_unsupported.empty()) {
+    r.pcrlb_model = std::string("semantic, ") + (odometry_used ? "odometry" : "IMU") + " motion model";
+    pcrlb = MakeSemanticPcrlb(scenario, odometry_used ? PcrlbMotion::kOdometry : PcrlbMotion::kImu);
+  }
+  // A live run's truth, frame by frame, with the bound stepped to its time: on the
+  // source's thread with read-ahead, whose spare time then computes the bound.
+  const std::function<GroundTruthPose()> truth_of = [&] {
+    GroundTruthPose g = simulator->truth();
+    if (pcrlb) r.pcrlb.push_back(pcrlb->Step(g.t));
+    return g;
+  };
   // The source runs a few frames ahead on a thread of its own (core/read_ahead.h): the
   // simulator or the dataset reader on one core, the pipeline on another.
   std::optional<ReadAhead> ahead;
   if (read_ahead) {
-    ahead.emplace(source, simulator ? std::function<GroundTruthPose()>([&] { return simulator->truth(); })
-                                    : std::function<GroundTruthPose()>());
+    ahead.emplace(source, simulator ? truth_of : std::function<GroundTruthPose()>());
     source = &*ahead;
   }
   SensorFrame frame;
@@ -229,7 +255,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     correspondences += e.correspondences;
     inliers += e.inliers;
     if (e.relocalized) r.relocalizations.push_back(e.t);
-    if (simulator) r.truth.push_back(ahead ? ahead->truth() : simulator->truth());
+    if (simulator) r.truth.push_back(ahead ? ahead->truth() : truth_of());
     if (r.video && r.estimates.size() <= r.truth.size()) {
       r.video->Add(VideoFrameOf(frame, e, r.truth[r.estimates.size() - 1], pipeline, video->particles));
     }
@@ -257,23 +283,10 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     localized.push_back(e.pose.localized);
   }
   r.eval = Evaluate(r.truth, est, r.kidnaps, covariances, localized);
-  const bool odometry_used = options.method == LocalizationMethod::kLaser ||
-                             (options.use_odometry && scenario.sensors.odometry.enabled);  // as ConsumedStreams
-  r.pcrlb_unsupported = options.method == LocalizationMethod::kFused
-                            ? "the bound of both sensors together is not computed (method: fused)"
-                            : PcrlbUnsupported(scenario, options.method == LocalizationMethod::kSemantic, odometry_used);
-  // The bound follows the scenario's own walk: a recording of another (an imported log)
-  // has none.
-  if (reader && (reader->meta().scenario != scenario.name || reader->meta().seed != scenario.seed)) {
-    r.pcrlb_unsupported = "the recording is not this scenario's simulation (its meta.json names " +
-                          reader->meta().scenario + ", seed " + std::to_string(reader->meta().seed) + ")";
-  }
-  if (r.pcrlb_unsupported.empty() && options.method == LocalizationMethod::kLaser) {
-    r.pcrlb_model = "laser, odometry motion model";
-    r.pcrlb = LaserPcrlb(scenario, r.eval.t);
-  } else if (r.pcrlb_unsupported.empty()) {
-    r.pcrlb_model = std::string("semantic, ") + (odometry_used ? "odometry" : "IMU") + " motion model";
-    r.pcrlb = SemanticPcrlb(scenario, r.eval.t, odometry_used ? PcrlbMotion::kOdometry : PcrlbMotion::kImu);
+  // A replayed recording's bound, from its frames' times (a live run's was stepped frame
+  // by frame above).
+  if (pcrlb && r.pcrlb.empty()) {
+    for (const double t : r.eval.t) r.pcrlb.push_back(pcrlb->Step(t));
   }
   if (simulator) {
     for (const sim::FaultSpec& f : scenario.faults) r.faults.emplace_back(f, EvaluateFault(r.eval, f.t, f.t + f.duration_s));

@@ -1,7 +1,10 @@
 #include "bench/harness/pcrlb.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "core/angles.h"
@@ -116,35 +119,60 @@ std::string PcrlbUnsupported(const sim::Scenario& s, bool semantic, bool odometr
   return "";
 }
 
-std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& s, const std::vector<double>& frame_times,
-                                      PcrlbMotion motion) {
-  const bool odometry = motion == PcrlbMotion::kOdometry;
-  if (const std::string why = PcrlbUnsupported(s, true, odometry); !why.empty()) throw std::invalid_argument(why);
-  const FloorPlan plan = sim::SensedWorld(s);
-  const sim::CollisionWorld world(plan);
-  const sim::Trajectory walk(s.trajectory, s.duration_s);
-  const sim::CameraSpec& cam = s.sensors.camera;
-  const EquirectCamera camera{cam.width, cam.height};
-  const sim::DetectionNoise detector(cam, plan, s.classes, s.seed);  // for its miss model only
-  const sim::ImuSpec& imu = s.sensors.imu;
-  const sim::OdometrySpec& odo = s.sensors.odometry;
-  const int pose_dims = odometry ? 3 : kPose;  // x, y, theta (, vx, vy)
-  const int objects = static_cast<int>(plan.objects.size());
-  const int n = pose_dims + objects;
-  const double rad_per_px = 2 * kPi / cam.width;
-  const double sigma_white = cam.center_white_px * rad_per_px, sigma_gm = cam.center_gm_px * rad_per_px;
+namespace {
 
-  Eigen::VectorXd prior = Eigen::VectorXd::Constant(n, sigma_gm * sigma_gm);
-  prior.head<2>() = PositionPrior(plan);
-  prior[2] = kPi * kPi / 3;
-  if (!odometry) prior.segment<2>(3).setOnes();
-  PcrlbRecursion bound(prior.asDiagonal().toDenseMatrix());
+class SemanticPcrlbTracker : public PcrlbTracker {
+ public:
+  SemanticPcrlbTracker(const sim::Scenario& s, PcrlbMotion motion)
+      : odometry_(motion == PcrlbMotion::kOdometry),
+        plan_(sim::SensedWorld(s)),
+        world_(plan_),
+        walk_(s.trajectory, s.duration_s),
+        cam_(s.sensors.camera),
+        camera_{cam_.width, cam_.height},
+        detector_(cam_, plan_, s.classes, s.seed),  // for its miss model only
+        imu_(s.sensors.imu),
+        odo_(s.sensors.odometry),
+        pose_dims_(odometry_ ? 3 : kPose),  // x, y, theta (, vx, vy)
+        objects_(static_cast<int>(plan_.objects.size())),
+        n_(pose_dims_ + objects_),
+        sigma_white_(cam_.center_white_px * 2 * kPi / cam_.width),
+        sigma_gm_(cam_.center_gm_px * 2 * kPi / cam_.width),
+        bound_(Prior()) {}
+
+  PcrlbFrame Step(double t) override {
+    if (t_prev_ && t > *t_prev_) Predict(*t_prev_, t);
+    t_prev_ = t;
+    const sim::MotionState m = walk_.At(t);
+    Eigen::MatrixXd information = Eigen::MatrixXd::Zero(n_, n_);
+    for (const sim::TrueBox& box : sim::VisibleBoxes(plan_, world_, cam_, m.position, m.yaw)) {
+      const double detected = 1 - std::clamp(detector_.MissProbability(box.apparent_size_deg, m.yaw_rate), 0.0, 1.0);
+      const auto g = BearingGradient(plan_.objects[box.object], camera_, {m.position.x(), m.position.y(), m.yaw},
+                                     m.position.z());
+      if (!g || detected <= 0) continue;
+      Eigen::VectorXd h = Eigen::VectorXd::Zero(n_);
+      h.head<3>() = *g;
+      h[pose_dims_ + box.object] = 1;  // the object's jitter adds to its bearing
+      information += detected / (sigma_white_ * sigma_white_) * h * h.transpose();
+    }
+    bound_.Update(information);
+    return FrameOf(t, bound_.covariance());
+  }
+
+ private:
+  Eigen::MatrixXd Prior() const {
+    Eigen::VectorXd prior = Eigen::VectorXd::Constant(n_, sigma_gm_ * sigma_gm_);
+    prior.head<2>() = PositionPrior(plan_);
+    prior[2] = kPi * kPi / 3;
+    if (!odometry_) prior.segment<2>(3).setOnes();
+    return prior.asDiagonal().toDenseMatrix();
+  }
 
   // One IMU step of dt from state m: F and Q of the pose block (Q does not depend on the
   // heading: the accelerometer's noise is isotropic in the plane).
-  const double accel_var_rate = imu.accel_noise_density_m_s2_sqrt_hz * imu.accel_noise_density_m_s2_sqrt_hz;
-  const double gyro_var_rate = imu.gyro_noise_density_rad_s_sqrt_hz * imu.gyro_noise_density_rad_s_sqrt_hz;
-  auto predict_imu = [&](const sim::MotionState& m, double dt) {
+  void PredictImu(const sim::MotionState& m, double dt) {
+    const double accel_var_rate = imu_.accel_noise_density_m_s2_sqrt_hz * imu_.accel_noise_density_m_s2_sqrt_hz;
+    const double gyro_var_rate = imu_.gyro_noise_density_rad_s_sqrt_hz * imu_.gyro_noise_density_rad_s_sqrt_hz;
     Eigen::MatrixXd F = Eigen::MatrixXd::Identity(kPose, kPose), Q = Eigen::MatrixXd::Zero(kPose, kPose);
     const Eigen::Vector2d sa(-m.acceleration.y(), m.acceleration.x());  // d(R(theta) a_body)/dtheta
     F(0, 3) = F(1, 4) = dt;
@@ -157,44 +185,118 @@ std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& s, const std::vector<
       Q(3 + k, 3 + k) = dt * dt * qa;
     }
     Q(2, 2) = dt * dt * qg;
-    bound.PredictLeading(F, Q);
-  };
+    bound_.PredictLeading(F, Q);
+  }
+
+  void Predict(double t_prev, double t) {
+    if (odometry_) {
+      PropagateOdometry(walk_, odo_, t_prev, t, &bound_);
+    } else {
+      const int steps = std::max(1, static_cast<int>(std::lround((t - t_prev) * imu_.rate_hz)));
+      const double dt = (t - t_prev) / steps;
+      for (int i = 0; i < steps; ++i) PredictImu(walk_.At(t_prev + i * dt), dt);
+    }
+    const double phi = std::exp(-(t - t_prev) / cam_.gm_tau_s);  // the jitter states, per frame
+    Eigen::MatrixXd F = Eigen::MatrixXd::Identity(n_, n_), Q = Eigen::MatrixXd::Zero(n_, n_);
+    for (int j = 0; j < objects_; ++j) {
+      F(pose_dims_ + j, pose_dims_ + j) = phi;
+      Q(pose_dims_ + j, pose_dims_ + j) = sigma_gm_ * sigma_gm_ * (1 - phi * phi);
+    }
+    bound_.Predict(F, Q);
+  }
+
+  const bool odometry_;
+  const FloorPlan plan_;
+  const sim::CollisionWorld world_;
+  const sim::Trajectory walk_;
+  const sim::CameraSpec cam_;
+  const EquirectCamera camera_;
+  const sim::DetectionNoise detector_;
+  const sim::ImuSpec imu_;
+  const sim::OdometrySpec odo_;
+  const int pose_dims_, objects_, n_;
+  const double sigma_white_, sigma_gm_;
+  PcrlbRecursion bound_;
+  std::optional<double> t_prev_;
+};
+
+class LaserPcrlbTracker : public PcrlbTracker {
+ public:
+  explicit LaserPcrlbTracker(const sim::Scenario& s)
+      : plan_(sim::SensedWorld(s)),
+        world_(plan_, sim::CollisionWorld::kWall),  // the laser's exact 2D caster
+        walk_(s.trajectory, s.duration_s),
+        laser_(s.sensors.laser),
+        odo_(s.sensors.odometry),
+        angle_min_(-laser_.fov_deg / 2 * kPi / 180),
+        increment_(laser_.fov_deg * kPi / 180 / (laser_.beams - 1)),
+        valid_(std::max(0.0, 1 - laser_.dropout_prob - laser_.short_return_prob)),
+        bound_(Prior()) {}
+
+  PcrlbFrame Step(double t) override {
+    if (t_prev_ && t > *t_prev_) PropagateOdometry(walk_, odo_, *t_prev_, t, &bound_);
+    // A scan taken since the previous frame (k / rate in (t_prev, t], or at t on the
+    // first), weighed at the frame's true pose.
+    const bool scan = !t_prev_ || std::floor(t * laser_.rate_hz + 1e-9) > std::floor(*t_prev_ * laser_.rate_hz + 1e-9);
+    t_prev_ = t;
+    if (scan) {
+      const sim::MotionState m = walk_.At(t);
+      const Eigen::Vector3d pose(m.position.x(), m.position.y(), m.yaw);
+      Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+      for (int i = 0; i < laser_.beams; ++i) {
+        const auto g = RangeGradient(world_, pose, angle_min_ + i * increment_, laser_.height_m, laser_.range_max_m);
+        if (g) information += valid_ / (laser_.sigma_m * laser_.sigma_m) * *g * g->transpose();
+      }
+      bound_.Update(information);
+    }
+    return FrameOf(t, bound_.covariance());
+  }
+
+ private:
+  Eigen::MatrixXd Prior() const {
+    Eigen::VectorXd prior(3);
+    prior << PositionPrior(plan_), kPi * kPi / 3;
+    return prior.asDiagonal().toDenseMatrix();
+  }
+
+  const FloorPlan plan_;
+  const sim::SegmentGrid world_;
+  const sim::Trajectory walk_;
+  const sim::LaserSpec laser_;
+  const sim::OdometrySpec odo_;
+  const double angle_min_, increment_, valid_;
+  PcrlbRecursion bound_;
+  std::optional<double> t_prev_;
+};
+
+std::vector<PcrlbFrame> StepAll(PcrlbTracker* tracker, const std::vector<double>& frame_times) {
   std::vector<PcrlbFrame> out;
   out.reserve(frame_times.size());
-  double t_prev = frame_times.empty() ? 0 : frame_times.front();
-  for (const double t : frame_times) {
-    if (t > t_prev && odometry) PropagateOdometry(walk, odo, t_prev, t, &bound);
-    if (t > t_prev && !odometry) {
-      const int steps = std::max(1, static_cast<int>(std::lround((t - t_prev) * imu.rate_hz)));
-      const double dt = (t - t_prev) / steps;
-      for (int i = 0; i < steps; ++i) predict_imu(walk.At(t_prev + i * dt), dt);
-    }
-    if (t > t_prev) {
-      const double phi = std::exp(-(t - t_prev) / cam.gm_tau_s);  // the jitter states, per frame
-      Eigen::MatrixXd F = Eigen::MatrixXd::Identity(n, n), Q = Eigen::MatrixXd::Zero(n, n);
-      for (int j = 0; j < objects; ++j) {
-        F(pose_dims + j, pose_dims + j) = phi;
-        Q(pose_dims + j, pose_dims + j) = sigma_gm * sigma_gm * (1 - phi * phi);
-      }
-      bound.Predict(F, Q);
-    }
-    t_prev = t;
-    const sim::MotionState m = walk.At(t);
-    Eigen::MatrixXd information = Eigen::MatrixXd::Zero(n, n);
-    for (const sim::TrueBox& box : sim::VisibleBoxes(plan, world, cam, m.position, m.yaw)) {
-      const double detected = 1 - std::clamp(detector.MissProbability(box.apparent_size_deg, m.yaw_rate), 0.0, 1.0);
-      const auto g = BearingGradient(plan.objects[box.object], camera, {m.position.x(), m.position.y(), m.yaw},
-                                     m.position.z());
-      if (!g || detected <= 0) continue;
-      Eigen::VectorXd h = Eigen::VectorXd::Zero(n);
-      h.head<3>() = *g;
-      h[pose_dims + box.object] = 1;  // the object's jitter adds to its bearing
-      information += detected / (sigma_white * sigma_white) * h * h.transpose();
-    }
-    bound.Update(information);
-    out.push_back(FrameOf(t, bound.covariance()));
-  }
+  for (const double t : frame_times) out.push_back(tracker->Step(t));
   return out;
+}
+
+}  // namespace
+
+std::unique_ptr<PcrlbTracker> MakeSemanticPcrlb(const sim::Scenario& s, PcrlbMotion motion) {
+  if (const std::string why = PcrlbUnsupported(s, true, motion == PcrlbMotion::kOdometry); !why.empty()) {
+    throw std::invalid_argument(why);
+  }
+  return std::make_unique<SemanticPcrlbTracker>(s, motion);
+}
+
+std::unique_ptr<PcrlbTracker> MakeLaserPcrlb(const sim::Scenario& s) {
+  if (const std::string why = PcrlbUnsupported(s, false, true); !why.empty()) throw std::invalid_argument(why);
+  return std::make_unique<LaserPcrlbTracker>(s);
+}
+
+std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& s, const std::vector<double>& frame_times,
+                                      PcrlbMotion motion) {
+  return StepAll(MakeSemanticPcrlb(s, motion).get(), frame_times);
+}
+
+std::vector<PcrlbFrame> LaserPcrlb(const sim::Scenario& s, const std::vector<double>& frame_times) {
+  return StepAll(MakeLaserPcrlb(s).get(), frame_times);
 }
 
 std::optional<Eigen::Vector3d> RangeGradient(const sim::SegmentGrid& world, const Eigen::Vector3d& pose,
@@ -213,43 +315,6 @@ std::optional<Eigen::Vector3d> RangeGradient(const sim::SegmentGrid& world, cons
   g.head<2>() = -hit.normal / nu;
   g.z() = -hit.distance * hit.normal.dot(u_perp) / nu;
   return g;
-}
-
-std::vector<PcrlbFrame> LaserPcrlb(const sim::Scenario& s, const std::vector<double>& frame_times) {
-  if (const std::string why = PcrlbUnsupported(s, false, true); !why.empty()) throw std::invalid_argument(why);
-  const FloorPlan plan = sim::SensedWorld(s);
-  const sim::SegmentGrid world(plan, sim::CollisionWorld::kWall);  // the laser's exact 2D caster
-  const sim::Trajectory walk(s.trajectory, s.duration_s);
-  const sim::LaserSpec& laser = s.sensors.laser;
-  const double angle_min = -laser.fov_deg / 2 * kPi / 180, increment = laser.fov_deg * kPi / 180 / (laser.beams - 1);
-  const double valid = std::max(0.0, 1 - laser.dropout_prob - laser.short_return_prob);
-  Eigen::VectorXd prior(3);
-  prior << PositionPrior(plan), kPi * kPi / 3;
-  PcrlbRecursion bound(prior.asDiagonal().toDenseMatrix());
-  std::vector<PcrlbFrame> out;
-  out.reserve(frame_times.size());
-  double t_prev = frame_times.empty() ? 0 : frame_times.front();
-  bool first = true;
-  for (const double t : frame_times) {
-    if (t > t_prev) PropagateOdometry(walk, s.sensors.odometry, t_prev, t, &bound);
-    // A scan taken since the previous frame (k / rate in (t_prev, t], or at t on the
-    // first), weighed at the frame's true pose.
-    const bool scan = first || std::floor(t * laser.rate_hz + 1e-9) > std::floor(t_prev * laser.rate_hz + 1e-9);
-    first = false;
-    t_prev = t;
-    if (scan) {
-      const sim::MotionState m = walk.At(t);
-      const Eigen::Vector3d pose(m.position.x(), m.position.y(), m.yaw);
-      Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
-      for (int i = 0; i < laser.beams; ++i) {
-        const auto g = RangeGradient(world, pose, angle_min + i * increment, laser.height_m, laser.range_max_m);
-        if (g) information += valid / (laser.sigma_m * laser.sigma_m) * *g * g->transpose();
-      }
-      bound.Update(information);
-    }
-    out.push_back(FrameOf(t, bound.covariance()));
-  }
-  return out;
 }
 
 }  // namespace semloc::harness

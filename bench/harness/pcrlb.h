@@ -25,6 +25,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -65,6 +66,20 @@ struct PcrlbFrame {
 };
 
 enum class PcrlbMotion { kImu, kOdometry };
+
+// The bound frame by frame: Step(t) for each frame's time, ascending, gives the bound at
+// t (the recursion is sequential, so a run can step it as its frames come, on the
+// simulator's thread: semloc run does, and the bound then costs the run little time of
+// its own).
+class PcrlbTracker {
+ public:
+  virtual ~PcrlbTracker() = default;
+  virtual PcrlbFrame Step(double t) = 0;
+};
+// The trackers of SemanticPcrlb and LaserPcrlb below; throw std::invalid_argument where
+// PcrlbUnsupported says why not.
+std::unique_ptr<PcrlbTracker> MakeSemanticPcrlb(const sim::Scenario& scenario, PcrlbMotion motion);
+std::unique_ptr<PcrlbTracker> MakeLaserPcrlb(const sim::Scenario& scenario);
 
 // The bound at each frame time (ascending) of a semantic run with the given motion model;
 // throws std::invalid_argument where PcrlbUnsupported says why not.
