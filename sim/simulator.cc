@@ -94,12 +94,13 @@ bool Simulator::Next(SensorFrame* f) {
     }
   }
   const MotionState m = trajectory_.At(t);
+  visible_.reset();
   if (produced_.detections || produced_.features || produced_.images) {
     CameraFrame cam;
     cam.camera = EquirectCamera{sp.camera.width, sp.camera.height};
     if (detection_noise_) {
-      const auto boxes = VisibleBoxes(sensed_world_, world_, sp.camera, m.position, m.yaw);
-      cam.detections = detection_noise_->Apply(boxes, t, m.yaw_rate);
+      visible_ = VisibleBoxes(sensed_world_, world_, sp.camera, m.position, m.yaw);
+      cam.detections = detection_noise_->Apply(*visible_, t, m.yaw_rate);
     }
     if (feature_camera_) cam.features = feature_camera_->Observe(world_, m.position, m.yaw);
     const bool blackout = ActiveFault(FaultSpec::Type::kCameraBlackout, t) != nullptr;

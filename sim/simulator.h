@@ -34,6 +34,9 @@ class Simulator : public FrameSource {
 
   // Ground truth of the frame Next() returned last.
   const GroundTruthPose& truth() const { return truth_; }
+  // Also truth: the boxes visible from that frame's true pose, as the detector got them
+  // before its noise (VisibleBoxes); nullptr when the frame simulated no detections.
+  const std::vector<TrueBox>* visible_boxes() const { return visible_ ? &*visible_ : nullptr; }
   const Scenario& scenario() const { return scenario_; }
   const Trajectory& trajectory() const { return trajectory_; }
   const CollisionWorld& world() const { return world_; }
@@ -59,6 +62,7 @@ class Simulator : public FrameSource {
   int64_t imu_k_ = 0, odom_k_ = 0, laser_k_ = 0;
   double last_odom_t_ = 0;
   GroundTruthPose truth_;
+  std::optional<std::vector<TrueBox>> visible_;
   // The faults: the first active at `time` of a type, or nullptr; their own random
   // streams, drawn from only while one is active (a run without faults is unchanged):
   // the camera's faults and the laser's apart, so that either sensor's values do not

@@ -232,7 +232,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   // source's thread with read-ahead, whose spare time then computes the bound.
   const std::function<GroundTruthPose()> truth_of = [&] {
     GroundTruthPose g = simulator->truth();
-    if (pcrlb) r.pcrlb.push_back(pcrlb->Step(g.t));
+    if (pcrlb) r.pcrlb.push_back(pcrlb->Step(g.t, simulator->visible_boxes()));
     return g;
   };
   // The source runs a few frames ahead on a thread of its own (core/read_ahead.h): the
@@ -286,7 +286,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   // A replayed recording's bound, from its frames' times (a live run's was stepped frame
   // by frame above).
   if (pcrlb && r.pcrlb.empty()) {
-    for (const double t : r.eval.t) r.pcrlb.push_back(pcrlb->Step(t));
+    for (const double t : r.eval.t) r.pcrlb.push_back(pcrlb->Step(t, nullptr));
   }
   if (simulator) {
     for (const sim::FaultSpec& f : scenario.faults) r.faults.emplace_back(f, EvaluateFault(r.eval, f.t, f.t + f.duration_s));

@@ -99,14 +99,15 @@ std::optional<Eigen::Vector3d> BearingGradient(const MapObject& object, const Eq
     return camera.BearingFromU(box->u);
   };
   Eigen::Vector3d g;
-  for (int k = 0; k < 3; ++k) {
-    const double step = k < 2 ? 1e-5 : 1e-6;
+  for (int k = 0; k < 2; ++k) {
+    constexpr double kStep = 1e-5;
     Eigen::Vector3d plus = pose, minus = pose;
-    plus[k] += step, minus[k] -= step;
+    plus[k] += kStep, minus[k] -= kStep;
     const auto a = h(plus), b = h(minus);
     if (!a || !b) return std::nullopt;
-    g[k] = WrapAngle(*a - *b) / (2 * step);
+    g[k] = WrapAngle(*a - *b) / (2 * kStep);
   }
+  g[2] = -1;  // every azimuth turns with the camera
   return g;
 }
 
@@ -140,12 +141,14 @@ class SemanticPcrlbTracker : public PcrlbTracker {
         sigma_gm_(cam_.center_gm_px * 2 * kPi / cam_.width),
         bound_(Prior()) {}
 
-  PcrlbFrame Step(double t) override {
+  PcrlbFrame Step(double t, const std::vector<sim::TrueBox>* visible) override {
     if (t_prev_ && t > *t_prev_) Predict(*t_prev_, t);
     t_prev_ = t;
     const sim::MotionState m = walk_.At(t);
     Eigen::MatrixXd information = Eigen::MatrixXd::Zero(n_, n_);
-    for (const sim::TrueBox& box : sim::VisibleBoxes(plan_, world_, cam_, m.position, m.yaw)) {
+    std::vector<sim::TrueBox> found;
+    if (!visible) found = sim::VisibleBoxes(plan_, world_, cam_, m.position, m.yaw);
+    for (const sim::TrueBox& box : visible ? *visible : found) {
       const double detected = 1 - std::clamp(detector_.MissProbability(box.apparent_size_deg, m.yaw_rate), 0.0, 1.0);
       const auto g = BearingGradient(plan_.objects[box.object], camera_, {m.position.x(), m.position.y(), m.yaw},
                                      m.position.z());
@@ -233,7 +236,7 @@ class LaserPcrlbTracker : public PcrlbTracker {
         valid_(std::max(0.0, 1 - laser_.dropout_prob - laser_.short_return_prob)),
         bound_(Prior()) {}
 
-  PcrlbFrame Step(double t) override {
+  PcrlbFrame Step(double t, const std::vector<sim::TrueBox>* /*visible*/) override {
     if (t_prev_ && t > *t_prev_) PropagateOdometry(walk_, odo_, *t_prev_, t, &bound_);
     // A scan taken since the previous frame (k / rate in (t_prev, t], or at t on the
     // first), weighed at the frame's true pose.
@@ -272,7 +275,7 @@ class LaserPcrlbTracker : public PcrlbTracker {
 std::vector<PcrlbFrame> StepAll(PcrlbTracker* tracker, const std::vector<double>& frame_times) {
   std::vector<PcrlbFrame> out;
   out.reserve(frame_times.size());
-  for (const double t : frame_times) out.push_back(tracker->Step(t));
+  for (const double t : frame_times) out.push_back(tracker->Step(t, nullptr));
   return out;
 }
 

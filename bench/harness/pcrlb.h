@@ -19,7 +19,8 @@
 //    the object is visible from the true pose; the expected information is that
 //    probability times one bearing's (TMN's expectation over the detection events);
 //  - the bearing is the box centre's azimuth (not the object centre's, which is what
-//    the filter matches), differentiated numerically.
+//    the filter matches), differentiated numerically in position; its derivative in the
+//    heading is exactly -1 (a 360-degree camera turning turns every azimuth with it).
 // The prior: uniform over the walls' bounding box (variance extent^2 / 12), heading
 // uniform (pi^2 / 3), velocity N(0, 1 m/s) per axis (IMU).
 #pragma once
@@ -30,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/sensors/camera_model.h"
 #include "sim/world/scenario.h"
 #include "sim/world/segment_grid.h"
 
@@ -54,8 +56,8 @@ class PcrlbRecursion {
 
 // The expected Fisher information about (x, y, theta) of one bearing to `object` from a
 // camera at (x, y, camera_height) with heading theta, noise sigma_rad: grad h grad h^T /
-// sigma^2, h the box centre's azimuth (numerical gradient). nullopt when the object
-// projects to no box from there.
+// sigma^2, h the box centre's azimuth (numerical gradient in x, y; -1 in theta).
+// nullopt when the object projects to no box from there.
 std::optional<Eigen::Vector3d> BearingGradient(const MapObject& object, const EquirectCamera& camera,
                                                const Eigen::Vector3d& pose, double camera_height);
 
@@ -67,14 +69,17 @@ struct PcrlbFrame {
 
 enum class PcrlbMotion { kImu, kOdometry };
 
-// The bound frame by frame: Step(t) for each frame's time, ascending, gives the bound at
+// The bound frame by frame: Step(t, visible) for each frame's time, ascending, gives the bound at
 // t (the recursion is sequential, so a run can step it as its frames come, on the
 // simulator's thread: semloc run does, and the bound then costs the run little time of
 // its own).
+// visible: the boxes visible from the true pose at t (sim::Simulator::visible_boxes(),
+// which the simulator computed for its detector anyway); nullptr: the tracker finds them
+// itself. Only the semantic bound uses them.
 class PcrlbTracker {
  public:
   virtual ~PcrlbTracker() = default;
-  virtual PcrlbFrame Step(double t) = 0;
+  virtual PcrlbFrame Step(double t, const std::vector<sim::TrueBox>* visible) = 0;
 };
 // The trackers of SemanticPcrlb and LaserPcrlb below; throw std::invalid_argument where
 // PcrlbUnsupported says why not.

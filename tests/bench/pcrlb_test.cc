@@ -11,6 +11,7 @@
 
 #include "core/angles.h"
 #include "core/rng.h"
+#include "sim/simulator.h"
 #include "test_util.h"
 
 namespace semloc::harness {
@@ -121,6 +122,25 @@ TEST_P(PcrlbMotionTest, FallsWithMoreObjectsAndRisesWithMoreNoise) {
   sim::Scenario kidnapped = room;
   kidnapped.trajectory.kidnaps.push_back({});
   EXPECT_THROW(SemanticPcrlb(kidnapped, t, motion), std::invalid_argument);
+}
+
+TEST_P(PcrlbMotionTest, TheSimulatorsVisibleBoxesGiveTheBoundItsOwnWouldGive) {
+  // semloc run steps the bound with the boxes the simulator made for its detector; they
+  // are the tracker's own, frame by frame, bit for bit.
+  const sim::Scenario room = sim::ParseScenario(testing::RoomScenarioYaml(), "room.yaml");
+  sim::Simulator simulator(room);
+  const auto shared = MakeSemanticPcrlb(room, GetParam()), own = MakeSemanticPcrlb(room, GetParam());
+  SensorFrame frame;
+  int frames = 0;
+  while (simulator.Next(&frame)) {
+    ASSERT_NE(simulator.visible_boxes(), nullptr);
+    const double t = simulator.truth().t;
+    const PcrlbFrame a = shared->Step(t, simulator.visible_boxes()), b = own->Step(t, nullptr);
+    ASSERT_EQ(a.position_m, b.position_m) << t;
+    ASSERT_EQ(a.orientation_rad, b.orientation_rad) << t;
+    ++frames;
+  }
+  EXPECT_EQ(frames, 91);  // 6 s at 15 Hz
 }
 
 // A beam at angle a from (x, y, theta) to the wall x = 10: r = (10 - x) / cos(theta + a),
