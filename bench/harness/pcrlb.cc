@@ -122,6 +122,28 @@ std::string PcrlbUnsupported(const sim::Scenario& s, bool semantic, bool odometr
 
 namespace {
 
+// One frame's bearings as the bound counts them: each visible box's object, its bearing's
+// gradient in the pose and its weight (detection probability / white variance).
+struct BearingTerm {
+  int object = 0;
+  Eigen::Vector3d gradient;
+  double weight = 0;
+};
+
+std::vector<BearingTerm> FrameBearings(const FloorPlan& plan, const std::vector<sim::TrueBox>& visible,
+                                       const EquirectCamera& camera, const sim::DetectionNoise& detector,
+                                       const sim::CameraSpec& cam, const sim::MotionState& m) {
+  const double sigma_white = cam.center_white_px * 2 * kPi / cam.width;
+  std::vector<BearingTerm> out;
+  for (const sim::TrueBox& box : visible) {
+    const double detected = 1 - std::clamp(detector.MissProbability(box.apparent_size_deg, m.yaw_rate), 0.0, 1.0);
+    const auto g = BearingGradient(plan.objects[box.object], camera, {m.position.x(), m.position.y(), m.yaw},
+                                   m.position.z());
+    if (g && detected > 0) out.push_back({box.object, *g, detected / (sigma_white * sigma_white)});
+  }
+  return out;
+}
+
 class SemanticPcrlbTracker : public PcrlbTracker {
  public:
   SemanticPcrlbTracker(const sim::Scenario& s, PcrlbMotion motion)
@@ -148,15 +170,11 @@ class SemanticPcrlbTracker : public PcrlbTracker {
     Eigen::MatrixXd information = Eigen::MatrixXd::Zero(n_, n_);
     std::vector<sim::TrueBox> found;
     if (!visible) found = sim::VisibleBoxes(plan_, world_, cam_, m.position, m.yaw);
-    for (const sim::TrueBox& box : visible ? *visible : found) {
-      const double detected = 1 - std::clamp(detector_.MissProbability(box.apparent_size_deg, m.yaw_rate), 0.0, 1.0);
-      const auto g = BearingGradient(plan_.objects[box.object], camera_, {m.position.x(), m.position.y(), m.yaw},
-                                     m.position.z());
-      if (!g || detected <= 0) continue;
+    for (const BearingTerm& b : FrameBearings(plan_, visible ? *visible : found, camera_, detector_, cam_, m)) {
       Eigen::VectorXd h = Eigen::VectorXd::Zero(n_);
-      h.head<3>() = *g;
-      h[pose_dims_ + box.object] = 1;  // the object's jitter adds to its bearing
-      information += detected / (sigma_white_ * sigma_white_) * h * h.transpose();
+      h.head<3>() = b.gradient;
+      h[pose_dims_ + b.object] = 1;  // the object's jitter adds to its bearing
+      information += b.weight * h * h.transpose();
     }
     bound_.Update(information);
     return FrameOf(t, bound_.covariance());
@@ -291,6 +309,19 @@ std::unique_ptr<PcrlbTracker> MakeSemanticPcrlb(const sim::Scenario& s, PcrlbMot
 std::unique_ptr<PcrlbTracker> MakeLaserPcrlb(const sim::Scenario& s) {
   if (const std::string why = PcrlbUnsupported(s, false, true); !why.empty()) throw std::invalid_argument(why);
   return std::make_unique<LaserPcrlbTracker>(s);
+}
+
+Eigen::Matrix3d BearingPoseInformation(const sim::Scenario& s, const sim::MotionState& m) {
+  const FloorPlan plan = sim::SensedWorld(s);
+  const sim::CollisionWorld world(plan);
+  const sim::CameraSpec& cam = s.sensors.camera;
+  const sim::DetectionNoise detector(cam, plan, s.classes, s.seed);
+  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+  for (const BearingTerm& b : FrameBearings(plan, sim::VisibleBoxes(plan, world, cam, m.position, m.yaw),
+                                            EquirectCamera{cam.width, cam.height}, detector, cam, m)) {
+    information += b.weight * b.gradient * b.gradient.transpose();
+  }
+  return information;
 }
 
 std::vector<PcrlbFrame> SemanticPcrlb(const sim::Scenario& s, const std::vector<double>& frame_times,

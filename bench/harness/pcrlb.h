@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/motion/trajectory.h"
 #include "sim/sensors/camera_model.h"
 #include "sim/world/scenario.h"
 #include "sim/world/segment_grid.h"
@@ -60,6 +61,13 @@ class PcrlbRecursion {
 // nullopt when the object projects to no box from there.
 std::optional<Eigen::Vector3d> BearingGradient(const MapObject& object, const EquirectCamera& camera,
                                                const Eigen::Vector3d& pose, double camera_height);
+
+// The expected Fisher information about (x, y, theta) that the bearings of one frame
+// taken at m (the camera at m.position, heading m.yaw, turning at m.yaw_rate) hold, as
+// SemanticPcrlb counts it: over the boxes visible there, (1 - miss) grad h grad h^T /
+// sigma_white^2 (the detector's correlated drift, a state of its own in the bound, left
+// out).
+Eigen::Matrix3d BearingPoseInformation(const sim::Scenario& scenario, const sim::MotionState& m);
 
 struct PcrlbFrame {
   double t = 0;

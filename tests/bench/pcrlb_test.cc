@@ -8,10 +8,15 @@
 #include <Eigen/Cholesky>
 
 #include <cmath>
+#include <map>
+#include <string>
 
 #include "core/angles.h"
 #include "core/rng.h"
+#include "sim/motion/trajectory.h"
+#include "sim/sensors/camera_model.h"
 #include "sim/simulator.h"
+#include "sim/world/collision_world.h"
 #include "test_util.h"
 
 namespace semloc::harness {
@@ -85,6 +90,58 @@ TEST(Pcrlb, BearingGradientIsTheGeometrys) {
   EXPECT_NEAR(g->x(), dy / r2, 2e-4);
   EXPECT_NEAR(g->y(), -dx / r2, 2e-4);
   EXPECT_NEAR(g->z(), -1, 1e-6);
+}
+
+TEST(Pcrlb, BearingInformationIsTheSimulatedDetectorsByMonteCarlo) {
+  // Brute force: the detector's boxes drawn 20 000 times at one pose (its white jitter
+  // and its misses; drift, false positives and confusion off), and the Fisher
+  // information estimated as the mean outer product of the score, d/dpose of the
+  // detected bearings' Gaussian log-density, each bearing's model differentiated here
+  // by its own central differences of the projection. It is the bound's.
+  sim::Scenario room = sim::ParseScenario(testing::RoomScenarioYaml(), "room.yaml");
+  sim::CameraSpec& cam = room.sensors.camera;
+  cam.center_gm_px = 0, cam.size_gm_frac = 0, cam.false_positives_per_frame = 0, cam.confusion_rate = 0;
+  const sim::MotionState m = sim::Trajectory(room.trajectory, room.duration_s).At(2.0);
+  const Eigen::Matrix3d bound = BearingPoseInformation(room, m);
+
+  const FloorPlan plan = sim::SensedWorld(room);
+  const sim::CollisionWorld world(plan);
+  const std::vector<sim::TrueBox> boxes = sim::VisibleBoxes(plan, world, cam, m.position, m.yaw);
+  ASSERT_GE(boxes.size(), 3u);
+  const EquirectCamera camera{cam.width, cam.height};
+  const double sigma = cam.center_white_px * kTwoPi / cam.width;
+  std::map<std::string, std::pair<double, Eigen::Vector3d>> model;  // by class: each is unique in the room
+  for (const sim::TrueBox& box : boxes) {
+    const MapObject& o = plan.objects[box.object];
+    auto h = [&](const Eigen::Vector3d& p) {
+      return camera.BearingFromU(sim::ProjectBox(o, camera, {p.x(), p.y(), m.position.z()}, p.z())->u);
+    };
+    const Eigen::Vector3d pose(m.position.x(), m.position.y(), m.yaw);
+    Eigen::Vector3d g;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d step = 1e-4 * Eigen::Vector3d::Unit(k);
+      g[k] = WrapAngle(h(pose + step) - h(pose - step)) / 2e-4;
+    }
+    ASSERT_TRUE(model.emplace(o.class_name, std::make_pair(h(pose), g)).second) << o.class_name;
+  }
+  sim::DetectionNoise detector(cam, plan, room.classes, 99);
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  constexpr int kDraws = 20000;
+  for (int k = 0; k < kDraws; ++k) {
+    Eigen::Vector3d score = Eigen::Vector3d::Zero();
+    for (const Detection& d : detector.Apply(boxes, k * 0.1, m.yaw_rate)) {
+      const auto& [h, g] = model.at(d.class_name);
+      score += WrapAngle(camera.BearingFromU(d.u) - h) / (sigma * sigma) * g;
+    }
+    sum += score * score.transpose();
+  }
+  const Eigen::Matrix3d brute = sum / kDraws;
+  // Each entry's Monte-Carlo error is about sqrt(2 / 20000) = 1 % of the diagonal's scale.
+  const double scale = bound.diagonal().maxCoeff();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(brute(i, j), bound(i, j), 0.04 * scale) << i << "," << j;
+  EXPECT_NEAR(brute.trace() / bound.trace(), 1.0, 0.03);
+  EXPECT_NEAR(brute.determinant() / bound.determinant(), 1.0, 0.1);
 }
 
 std::vector<double> Times(double rate, double duration) {
