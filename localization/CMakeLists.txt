@@ -10,6 +10,7 @@ add_library(semloc_localization
   laser/relocalizer.cc
   mcl/particle_cloud.cc
   mcl/particles.cc
+  mcl/bearing_resection.cc
   mcl/semantic_mcl.cc
   pipeline.cc
 )

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "core/angles.h"
 #include "core/error.h"
 
 namespace semloc {
@@ -48,7 +49,9 @@ bool PipelineOptions::IsValid(std::string* error) const {
     return ViolatedConstraint(error, "pipeline", "laser_verifier.enabled only with method laser");
   }
   if (bearings) {
-    if (!semantic.IsValid(error) || !tracker.IsValid(error) || !ransac.IsValid(error)) return false;
+    if (!semantic.IsValid(error) || !tracker.IsValid(error) || !ransac.IsValid(error) || !resection.IsValid(error)) {
+      return false;
+    }
     if (feature_points && features != FeatureMethod::kSynthetic && !image_features.IsValid(error)) return false;
   }
   for (const double v : {prior_x, prior_y, prior_theta})
@@ -94,6 +97,10 @@ Pipeline::Pipeline(const FloorPlan& map, const PipelineOptions& options)
   }
   if (options_.feature_points && options_.features != FeatureMethod::kSynthetic) {
     image_tracker_ = std::make_unique<ImageFeatureTracker>(options_.features, options_.image_features);
+  }
+  if (options_.resection.enabled) {
+    plan_ = map;
+    bearing_reloc_ = std::make_unique<BearingRelocalizer>(*plan_, *mcl_, options_.resection, options_.global_init);
   }
   if (options_.global_init) {
     mcl_->InitializeUniform();
@@ -262,9 +269,43 @@ FrameEstimate Pipeline::Process(const SensorFrame& frame) {
       for (const Detection& d : cam.detections) z.push_back({d.class_name, BoxBearing(d, cam.camera)});
     }
     est.observations = static_cast<int>(z.size());
+    bool updated;
     {
       ScopedStageTimer timer(&times_, "mcl_update");
-      mcl_->Update(z);
+      updated = mcl_->Update(z);
+    }
+    // Resection: at the first frame that resects (global initialisation) every particle
+    // is seeded around this frame's hypotheses and the frame's bearings weigh them. When
+    // the bearings later stop fitting, the cloud is resampled (its evidence kept as
+    // particle density, as augmented MCL's injection does) and lost_fraction of it is
+    // re-seeded, for the next frames to weigh -- unless the filter is localized at a pose
+    // that explains the bearings within confirm_nats of the strongest hypothesis: then
+    // they do not contradict it, and nothing moves.
+    if (bearing_reloc_ && updated && bearing_reloc_->ShouldSeed(mcl_->mean_bearing_likelihood())) {
+      ScopedStageTimer timer(&times_, "mcl_resection");
+      const std::vector<PoseHypothesis> modes = bearing_reloc_->Hypotheses(z);
+      if (!modes.empty()) {
+        const ResectionOptions& r = options_.resection;
+        const PoseEstimate now = mcl_->Estimate();
+        // A localized filter whose pose explains the frame's bearings within confirm_nats
+        // of the strongest hypothesis: the bearings do not contradict it.
+        const bool confirmed =
+            bearing_reloc_->seeded_once() && now.localized &&
+            mcl_->LogLikelihood(z, now.x, now.y, now.theta) >=
+                mcl_->LogLikelihood(z, modes[0].x, modes[0].y, modes[0].theta) - r.confirm_nats;
+        if (!bearing_reloc_->seeded_once()) {
+          mcl_->InitializeAround(modes, r.radius_m, r.half_angle_rad, 1.0);
+          mcl_->Update(z);
+        } else if (!confirmed) {
+          mcl_->ResampleTo(mcl_->size());
+          mcl_->InitializeAround(modes, r.radius_m, r.half_angle_rad, r.lost_fraction);
+        }
+        if (!confirmed) {
+          last_pose_.reset();  // the new guess may be the heavier mode: no hysteresis against it
+          est.relocalized = true;
+        }
+        bearing_reloc_->Seeded();
+      }
     }
     est.bearings = std::move(z);
     {

@@ -29,6 +29,7 @@
 #include "localization/laser/laser_mcl.h"
 #include "localization/laser/mode_verifier.h"
 #include "localization/laser/relocalizer.h"
+#include "localization/mcl/bearing_resection.h"
 #include "localization/mcl/semantic_mcl.h"
 
 namespace semloc {
@@ -59,6 +60,9 @@ struct PipelineOptions {
   RelocalizerOptions relocalizer;
   TrackerOptions tracker;
   RansacOptions ransac;
+  // kSemantic, kFused: camera-only global relocalization by bearing resection, off
+  // unless enabled (localization/mcl/bearing_resection.h).
+  ResectionOptions resection;
 
   // Every part's own IsValid (the method's), then the pipeline's own fields.
   bool IsValid(std::string* error) const;
@@ -72,7 +76,7 @@ struct FrameEstimate {
   int keypoints = 0;        // image modes: keypoints kept this frame
   int correspondences = 0;  // feature pairs into RANSAC
   int inliers = 0;
-  bool relocalized = false;  // laser method: particles re-seeded around a relocalizer guess
+  bool relocalized = false;  // particles re-seeded around a relocalizer's guesses (laser: Relocation-Net; semantic: resection)
   std::vector<BearingObservation> bearings;  // kSemantic: what MCL weighed this frame
 };
 
@@ -86,6 +90,9 @@ SensorStreams ConsumedStreams(const PipelineOptions& options, bool odometry_avai
 class Pipeline {
  public:
   Pipeline(const FloorPlan& map, const PipelineOptions& options);
+  // Parts refer to each other (the resection relocalizer to the filter and map): fixed in place.
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
   // kLaser on a given occupancy grid (instead of the map rasterised at laser_height_m).
   // (kFused needs the floor plan: its bearings are matched to the plan's objects.)
   Pipeline(const OccupancyGrid& grid, const PipelineOptions& options);
@@ -111,6 +118,8 @@ class Pipeline {
   PipelineOptions options_;
   std::optional<SemanticMcl> mcl_;  // kSemantic, kFused
   std::unique_ptr<LaserModel> fused_laser_;  // kFused: weighs mcl_'s particles by the scans
+  std::optional<FloorPlan> plan_;             // kSemantic, kFused: the map bearing_reloc_ reads
+  std::unique_ptr<BearingRelocalizer> bearing_reloc_;  // with resection.enabled
   std::unique_ptr<LaserMcl> laser_mcl_;  // kLaser
   std::unique_ptr<ModeVerifier> verifier_;  // kLaser, when laser_verifier.enabled
   std::unique_ptr<Relocalizer> relocalizer_;  // kLaser, with a predictor

@@ -35,6 +35,7 @@ semloc_test(sim LIBRARIES semloc_sim SOURCES
   sim/yaml_section_test.cc)
 # The filters are exercised on the simulator's sensors: sim stands in for a recording.
 semloc_test(localization LIBRARIES semloc_localization semloc_sim SOURCES
+  localization/bearing_resection_test.cc
   localization/box_tracker_test.cc
   localization/fused_test.cc
   localization/laser_mcl_test.cc

@@ -346,6 +346,29 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   r.Get("threshold_rad", &o.ransac.threshold_rad, 0.0);
   if (std::string error; !o.ransac.IsValid(&error)) r.Fail("iterations", error);
   r.Finish();
+  // Camera-only relocalization by bearing resection (localization/mcl/bearing_resection.h).
+  if (laser && l.Has("resection")) FailUnused(l, "resection", "only with method: semantic or fused (this scenario runs method: laser)");
+  sim::YamlSection rs = l.Child("resection");
+  ResectionOptions& res = o.resection;
+  rs.Get("enabled", &res.enabled);
+  rs.Get("max_candidates", &res.max_candidates, 1);
+  rs.Get("refit_candidates", &res.refit_candidates, 0);
+  rs.Get("refit_gate", &res.refit_gate_rad, 0.0);
+  rs.Get("modes", &res.modes, 1);
+  rs.Get("min_separation", &res.min_separation_m, 0.0);
+  rs.Get("min_separation_angle", &res.min_separation_rad, 0.0);
+  rs.Get("radius", &res.radius_m, 0.0);
+  rs.Get("half_angle", &res.half_angle_rad, 0.0);
+  rs.GetProbability("trigger", &res.trigger);
+  rs.Get("cooldown_frames", &res.cooldown_frames, 0);
+  rs.GetNonNegative("confirm_nats", &res.confirm_nats);
+  rs.GetProbability("lost_fraction", &res.lost_fraction);
+  if (std::string error; !res.IsValid(&error)) {
+    for (const char* key : {"half_angle", "trigger", "lost_fraction"})
+      if (error.find(key) != std::string::npos) rs.Fail(key, error);
+    rs.Fail("enabled", error);
+  }
+  rs.Finish();
   l.Finish();
   return o;
 }

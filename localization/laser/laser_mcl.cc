@@ -177,23 +177,8 @@ void LaserMcl::InitializeAround(double x, double y, double theta, double radius_
 
 void LaserMcl::InitializeAround(const std::vector<PoseHypothesis>& hypotheses, double radius_m,
                                 double half_angle_rad, double fraction) {
-  if (hypotheses.empty()) throw std::invalid_argument("LaserMcl::InitializeAround: no hypothesis");
-  std::vector<double> cdf;
-  double total = 0;
-  for (const PoseHypothesis& h : hypotheses) cdf.push_back(total += std::max(0.0, h.weight));
-  if (!(total > 0)) throw std::invalid_argument("LaserMcl::InitializeAround: weights sum to zero");
-  if (fraction >= 1) cloud_.Resize(cloud_.initial_size());  // every particle: a fresh cloud
-  Rng& rng = *cloud_.rng();
-  for (int i = 0; i < size(); ++i) {
-    if (fraction < 1 && !(rng.Uniform() < fraction)) continue;  // this particle stays
-    size_t k = 0;
-    if (hypotheses.size() > 1) {
-      const double u = rng.Uniform() * total;
-      k = std::min(hypotheses.size() - 1, static_cast<size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()));
-    }
-    SampleAround(i, hypotheses[k], radius_m, half_angle_rad);
-  }
-  cloud_.ResetWeights();
+  cloud_.SeedAround(hypotheses, fraction,
+                    [&](int i, const PoseHypothesis& h) { SampleAround(i, h, radius_m, half_angle_rad); });
 }
 
 void LaserMcl::SampleAround(int i, const PoseHypothesis& h, double radius_m, double half_angle_rad) {

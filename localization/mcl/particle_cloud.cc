@@ -83,6 +83,26 @@ void ParticleCloud::Resize(int n) {
   if (velocity_) vx.resize(n), vy.resize(n);
 }
 
+void ParticleCloud::SeedAround(const std::vector<PoseHypothesis>& hypotheses, double fraction,
+                               const HypothesisSampler& sample) {
+  if (hypotheses.empty()) throw std::invalid_argument("ParticleCloud::SeedAround: no hypothesis");
+  std::vector<double> cdf;
+  double total = 0;
+  for (const PoseHypothesis& h : hypotheses) cdf.push_back(total += std::max(0.0, h.weight));
+  if (!(total > 0)) throw std::invalid_argument("ParticleCloud::SeedAround: weights sum to zero");
+  if (fraction >= 1) Resize(initial_size());  // every particle: a fresh cloud
+  for (int i = 0; i < size(); ++i) {
+    if (fraction < 1 && !(rng_.Uniform() < fraction)) continue;  // this particle stays
+    size_t k = 0;
+    if (hypotheses.size() > 1) {
+      const double u = rng_.Uniform() * total;
+      k = std::min(hypotheses.size() - 1, static_cast<size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()));
+    }
+    sample(i, hypotheses[k]);
+  }
+  ResetWeights();
+}
+
 void ParticleCloud::ResetWeights() {
   injected_ = false;
   std::fill(w.begin(), w.end(), 1.0 / size());

@@ -121,6 +121,13 @@ class ParticleCloud {
   // The cloud resized to initial_particles (particles when 0), every particle from
   // `sample`, uniform weights, augmented MCL's averages reset.
   void Initialize(const StateSampler& sample);
+  // Seeding around pose hypotheses: with fraction >= 1 a fresh cloud (resized to
+  // initial_size()); else each particle, with probability `fraction`. A seeded particle
+  // goes to hypothesis k with probability weight_k / sum of weights (sample(i, h) writes
+  // its state); then weights uniform and augmented MCL reset. Throws
+  // std::invalid_argument for no hypothesis or weights that do not sum to more than 0.
+  using HypothesisSampler = std::function<void(int i, const PoseHypothesis& h)>;
+  void SeedAround(const std::vector<PoseHypothesis>& hypotheses, double fraction, const HypothesisSampler& sample);
   // Weights uniform and augmented MCL reset, the states as the caller left them.
   void ResetWeights();
   // n particles (new ones' states unspecified until the caller samples them), weights

@@ -110,6 +110,19 @@ void SemanticMcl::InitializeGaussian(double x, double y, double theta, double sx
   });
 }
 
+void SemanticMcl::InitializeAround(const std::vector<PoseHypothesis>& hypotheses, double radius_m,
+                                   double half_angle_rad, double fraction) {
+  Rng& rng = *cloud_.rng();
+  cloud_.SeedAround(hypotheses, fraction, [&](int i, const PoseHypothesis& h) {
+    const double r = radius_m * std::sqrt(rng.Uniform()), a = rng.Uniform(-kPi, kPi);
+    cloud_.x[i] = h.x + r * std::cos(a);
+    cloud_.y[i] = h.y + r * std::sin(a);
+    cloud_.theta[i] = WrapAngle(h.theta + rng.Uniform(-half_angle_rad, half_angle_rad));
+    cloud_.vx[i] = rng.Normal(options_.initial_speed_sigma_m_s);
+    cloud_.vy[i] = rng.Normal(options_.initial_speed_sigma_m_s);
+  });
+}
+
 void SemanticMcl::PredictImu(const std::vector<ImuSample>& samples, double t_from, double t_to) {
   // Preintegrate in the body frame at t_from: heading change, velocity and position
   // increments (2D, level IMU: the horizontal specific force is the acceleration).
@@ -256,16 +269,55 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
   }
 }
 
-bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
-  if (z.empty()) return false;
-  std::vector<int> cls(z.size());
-  std::vector<double> ca(z.size()), sa(z.size());
+void SemanticMcl::Classify(const std::vector<BearingObservation>& z, std::vector<int>* cls, std::vector<double>* ca,
+                           std::vector<double>* sa) const {
+  cls->resize(z.size()), ca->resize(z.size()), sa->resize(z.size());
   for (size_t k = 0; k < z.size(); ++k) {
     auto it = std::find(class_names_.begin(), class_names_.end(), z[k].class_name);
-    cls[k] = it == class_names_.end() ? -1 : static_cast<int>(it - class_names_.begin());
-    ca[k] = std::cos(z[k].bearing_rad);
-    sa[k] = std::sin(z[k].bearing_rad);
+    (*cls)[k] = it == class_names_.end() ? -1 : static_cast<int>(it - class_names_.begin());
+    (*ca)[k] = std::cos(z[k].bearing_rad);
+    (*sa)[k] = std::sin(z[k].bearing_rad);
   }
+}
+
+double SemanticMcl::TableLogLikelihood(double best) const {
+  const double t = std::max(0.0, (best - floor_) * table_step_inv_);
+  const int at = std::min(static_cast<int>(t), kLikelihoodNodes);
+  return table_[at] + (t - at) * (table_[at + 1] - table_[at]);
+}
+
+double SemanticMcl::BestCosine(int c, double dx, double dy, double x, double y) const {
+  if (c < 0) return -1.0;
+  const double r2max = options_.max_range_m * options_.max_range_m;
+  double best = -1.0;
+  for (size_t j = 0; j < obj_x_[c].size(); ++j) {
+    const double mx = obj_x_[c][j] - x, my = obj_y_[c][j] - y;
+    const double r2 = mx * mx + my * my;
+    const double inv = 1.0 / std::sqrt(std::max(r2, 1e-12));
+    const double keep = ((r2 <= r2max) & (r2 >= 1e-12)) ? 1.0 : 0.0;  // out of range: a 90-degree error
+    best = std::max(best, dx * (mx * inv * keep) + dy * (my * inv * keep));
+  }
+  return best;
+}
+
+double SemanticMcl::LogLikelihood(const std::vector<BearingObservation>& z, double x, double y, double theta) const {
+  std::vector<int> cls;
+  std::vector<double> ca, sa;
+  Classify(z, &cls, &ca, &sa);
+  const double ct = std::cos(theta), st = std::sin(theta);
+  double sum = 0;
+  for (size_t k = 0; k < z.size(); ++k) {
+    sum += TableLogLikelihood(BestCosine(cls[k], ct * ca[k] - st * sa[k], st * ca[k] + ct * sa[k], x, y));
+  }
+  const double scale = options_.fusion == Fusion::kProduct ? 1.0 : options_.smoothing_lambda / z.size();
+  return scale * sum;
+}
+
+bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
+  if (z.empty()) return false;
+  std::vector<int> cls;
+  std::vector<double> ca, sa;
+  Classify(z, &cls, &ca, &sa);
   std::vector<char> needed(class_names_.size(), 0);
   for (int c : cls)
     if (c >= 0) needed[c] = 1;
@@ -305,6 +357,7 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
   });
   double mean_like = 0;
   for (int i = 0; i < n; ++i) mean_like += mean_terms_[i];
+  mean_bearing_likelihood_ = mean_like;
   cloud_.MultiplyWeights(lw, mean_like);
   return true;
 }

@@ -59,6 +59,11 @@ class SemanticMcl {
 
   void InitializeUniform();
   void InitializeGaussian(double x, double y, double theta, double sigma_xy, double sigma_theta);
+  // Uniform within radius_m and +-half_angle_rad of the hypotheses, shared by weight; with
+  // fraction < 1 only that share of the particles moves (ParticleCloud::SeedAround).
+  // Velocities (IMU) drawn as at initialisation.
+  void InitializeAround(const std::vector<PoseHypothesis>& hypotheses, double radius_m, double half_angle_rad,
+                        double fraction = 1.0);
 
   // IMU samples since the previous call, t_from < t_i <= t_to (2D preintegration:
   // heading from gyro z, horizontal specific force rotated into the map frame).
@@ -67,6 +72,13 @@ class SemanticMcl {
   void PredictOdometry(const OdomSample& previous, const OdomSample& current);
   // Weight update; returns false (and changes nothing) for an empty Z.
   bool Update(const std::vector<BearingObservation>& z);
+  // The log-likelihood Update weighs a particle at (x, y, theta) by (to rounding).
+  double LogLikelihood(const std::vector<BearingObservation>& z, double x, double y, double theta) const;
+  // Of the last update: the weighted mean over particles of the per-bearing likelihood
+  // relative to a uniform bearing (what augmented MCL averages); a falling value says
+  // the robot may have been kidnapped. 0 with augmented MCL off.
+  double mean_bearing_likelihood() const { return mean_bearing_likelihood_; }
+  const SemanticMclOptions& options() const { return options_; }
   // The cloud's resampling policy, injecting uniform free-space states; true when it
   // resampled.
   bool ResampleIfNeeded();
@@ -77,6 +89,8 @@ class SemanticMcl {
   PoseEstimate EstimateNear(const PoseEstimate& previous) const;
   // Weights uniform, the states kept (the micro-benchmarks start every update from here).
   void ResetWeights() { cloud_.ResetWeights(); }
+  // Systematic resampling to n particles, whatever the ESS.
+  void ResampleTo(int n) { cloud_.ResampleTo(n); }
   double EffectiveSampleSize() const { return cloud_.EffectiveSampleSize(); }
   int size() const { return cloud_.size(); }
   const std::vector<double>& x() const { return cloud_.x; }
@@ -89,6 +103,13 @@ class SemanticMcl {
 
  private:
   void SampleFree(int i);
+  // The best cosine of observation k's bearing error over the map objects of class c
+  // (ScoreRun's rule: out of range scores 0, an unknown class -1).
+  double BestCosine(int c, double dx, double dy, double x, double y) const;
+  // Per observation: its class index (-1: not in the map), cos and sin of its bearing.
+  void Classify(const std::vector<BearingObservation>& z, std::vector<int>* cls, std::vector<double>* ca,
+                std::vector<double>* sa) const;
+  double TableLogLikelihood(double best) const;  // the table's value, as ScoreRun interpolates it
   // Log-likelihoods (times scale) of the m particles idx[0..m), which share an index
   // cell, into lw[idx[i]].
   void ScoreRun(const int* idx, int m, const std::vector<int>& class_ids, const std::vector<double>& cos_a,
@@ -122,6 +143,7 @@ class SemanticMcl {
   std::vector<double> log_weights_;                    // scratch of Update()
   std::vector<int> particle_key_, order_, key_begin_;  // scratch of Update(): particles by cell
   std::vector<double> mean_terms_;                     // scratch of Update()
+  double mean_bearing_likelihood_ = 0;
 };
 
 }  // namespace semloc

@@ -296,6 +296,27 @@ TEST(RunCommand, DeterministicAndReplaysARecordedDataset) {
   fs::remove_all(root);
 }
 
+// Resection seeds the semantic filter at its first frame (global initialisation), and the
+// run reports it; the same bytes with read-ahead or without.
+TEST(RunCommand, ResectionSeedsTheFilterAtTheStartAndIsDeterministic) {
+  const fs::path root = testing::FreshTempDir("semloc_resection_run_test");
+  std::ofstream(root / "room.yaml") << testing::RoomScenarioYaml();
+  const std::string scenario = (root / "room.yaml").string();
+  const std::vector<std::string> set = {"localization.resection.enabled=true", "localization.filter.particles=500"};
+  ASSERT_EQ(harness::RunPipelineCommand({scenario, (root / "a").string(), set, "", false, true}), 0);
+  harness::RunArgs serial{scenario, (root / "b").string(), set, "", false, true};
+  serial.read_ahead = false;
+  ASSERT_EQ(harness::RunPipelineCommand(serial), 0);
+  EXPECT_EQ(Slurp(root / "a" / "estimate.tum"), Slurp(root / "b" / "estimate.tum"));
+  const nlohmann::json m = nlohmann::json::parse(Slurp(root / "a" / "metrics.json"));
+  ASSERT_FALSE(m["relocalizations_s"].empty());
+  EXPECT_LT(m["relocalizations_s"][0].get<double>(), 0.5);  // the first frame with three bearings
+  ASSERT_TRUE(m["convergence_time_s"].is_number());
+  EXPECT_LT(m["convergence_time_s"].get<double>(), 1.0);
+  EXPECT_TRUE(m["stages_ms"].contains("mcl_resection"));
+  fs::remove_all(root);
+}
+
 // method: fused reads the camera and the laser, weighs one cloud by both, and gives the
 // same bytes for any thread count and when replayed from its recording.
 TEST(RunCommand, FusedMethodReadsBothSensorsWithTheSameBytesForAnyThreadCount) {

@@ -477,6 +477,32 @@ TEST(FusedMethod, ReadsBothModelsAndNamesWhatItCannotDo) {
             std::string::npos);
 }
 
+TEST(ResectionOptions, ReadForTheCameraMethodsAndNamedWhenWrong) {
+  auto read = [](const std::vector<std::string>& overrides) {
+    return harness::ReadPipelineOptions(sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides));
+  };
+  auto error_of = [&](const std::vector<std::string>& overrides) {
+    try {
+      read(overrides);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const PipelineOptions o = read({"localization.resection.enabled=true", "localization.resection.modes=4",
+                                  "localization.resection.confirm_nats=0"});
+  EXPECT_TRUE(o.resection.enabled);
+  EXPECT_EQ(o.resection.modes, 4);
+  EXPECT_EQ(o.resection.confirm_nats, 0.0);
+  EXPECT_TRUE(read({"localization.method=fused", "localization.resection.enabled=true"}).resection.enabled);
+  EXPECT_NE(error_of({"localization.method=laser", "localization.resection.enabled=true"})
+                .find("localization.resection.enabled': only with method: semantic or fused"),
+            std::string::npos);
+  EXPECT_NE(error_of({"localization.resection.modes=0"}).find("localization.resection.modes"), std::string::npos);
+  EXPECT_NE(error_of({"localization.resection.lost_fraction=0"}).find("localization.resection.lost_fraction"),
+            std::string::npos);
+}
+
 TEST(LaserMethod, OptionErrorsNameTheKey) {
   auto error_of = [](const std::vector<std::string>& overrides) {
     try {

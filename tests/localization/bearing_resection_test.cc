@@ -1,0 +1,174 @@
+// Camera-only relocalization: the closed-form resection on known geometry, the filter's
+// per-pose bearing likelihood against its update, and pose hypotheses from one frame's
+// class-labelled bearings.
+#include "localization/mcl/bearing_resection.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <tuple>
+#include <vector>
+#include <algorithm>
+
+#include "core/angles.h"
+#include "core/rng.h"
+
+namespace semloc {
+namespace {
+
+double BearingTo(const Eigen::Vector2d& m, const Eigen::Vector3d& pose) {
+  return AngleDiff(std::atan2(m.y() - pose.y(), m.x() - pose.x()), pose.z());
+}
+
+TEST(ResectBearings, RecoversThePoseFromThreeOrMoreExactBearings) {
+  Rng rng(3, "resection");
+  int solved = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const Eigen::Vector3d pose(rng.Uniform(-5, 5), rng.Uniform(-5, 5), rng.Uniform(-kPi, kPi));
+    const int k = 3 + trial % 3;
+    std::vector<Eigen::Vector2d> points;
+    std::vector<double> bearings;
+    for (int i = 0; i < k; ++i) {
+      points.emplace_back(rng.Uniform(-8, 8), rng.Uniform(-8, 8));
+      bearings.push_back(BearingTo(points.back(), pose));
+    }
+    const auto r = ResectBearings(points, bearings);
+    if (!r) continue;  // near the danger circle
+    ++solved;
+    EXPECT_NEAR(r->x(), pose.x(), 1e-6) << trial;
+    EXPECT_NEAR(r->y(), pose.y(), 1e-6) << trial;
+    EXPECT_NEAR(AngleDiff(r->z(), pose.z()), 0, 1e-6) << trial;
+  }
+  EXPECT_GT(solved, 480);  // random points are rarely near-degenerate
+}
+
+TEST(ResectBearings, NoPoseOnTheDangerCircleOrFromTwoBearings) {
+  // The robot on the circle through the three points: every place on its arc sees the
+  // same angles between them (inscribed angles), so no single pose.
+  const Eigen::Vector3d pose(0, -5, 0.3);
+  std::vector<Eigen::Vector2d> points;
+  std::vector<double> bearings;
+  for (const double a : {0.3, 1.6, 2.9}) {
+    points.emplace_back(5 * std::cos(a), 5 * std::sin(a));
+    bearings.push_back(BearingTo(points.back(), pose));
+  }
+  EXPECT_FALSE(ResectBearings(points, bearings).has_value());
+  points.pop_back(), bearings.pop_back();
+  EXPECT_FALSE(ResectBearings(points, bearings).has_value());
+}
+
+TEST(ResectBearings, ThePointsAreAheadAlongTheirBearings) {
+  // Bearings that no pose sees all three points along (each one turned by pi): the fit's
+  // heading puts some point behind, and there is no pose.
+  const Eigen::Vector3d pose(1, 2, 0.5);
+  const std::vector<Eigen::Vector2d> points = {{6, 2}, {1, 7}, {-4, -1}};
+  std::vector<double> bearings;
+  for (const auto& p : points) bearings.push_back(BearingTo(p, pose));
+  ASSERT_TRUE(ResectBearings(points, bearings).has_value());
+  bearings[1] = WrapAngle(bearings[1] + kPi);
+  EXPECT_FALSE(ResectBearings(points, bearings).has_value());
+}
+
+// A 14 x 10 m room; classes repeat (four chairs, two doors), as in a real one.
+FloorPlan Room() {
+  FloorPlan p;
+  p.walls.push_back({{{0, 0}, {14, 0}, {14, 10}, {0, 10}, {0, 0}}, 3.0});
+  const std::vector<std::tuple<const char*, double, double>> objects = {
+      {"door", 0, 2}, {"door", 14, 8}, {"board", 7, 10}, {"window", 3, 0}, {"window", 11, 0},
+      {"chair", 4, 4}, {"chair", 5, 6}, {"chair", 9, 4}, {"chair", 10, 6}, {"table", 7, 5}};
+  for (const auto& [name, x, y] : objects) {
+    MapObject o;
+    o.class_name = name;
+    o.x = x, o.y = y;
+    p.objects.push_back(o);
+  }
+  return p;
+}
+
+// The bearings of the objects within the camera's range (the filter's max_range, 12 m).
+std::vector<BearingObservation> Observe(const FloorPlan& map, const Eigen::Vector3d& pose) {
+  std::vector<BearingObservation> z;
+  for (const MapObject& o : map.objects)
+    if (std::hypot(o.x - pose.x(), o.y - pose.y()) <= 12) z.push_back({o.class_name, BearingTo({o.x, o.y}, pose)});
+  return z;
+}
+
+TEST(SemanticMcl, LogLikelihoodIsWhatUpdateWeighsParticlesBy) {
+  const FloorPlan map = Room();
+  FilterOptions f;
+  f.particles = 3000;
+  f.alpha_fast = 0;  // no augmented MCL: the weights are the likelihoods alone
+  for (const Fusion fusion : {Fusion::kProduct, Fusion::kGeometricMean}) {
+    SemanticMclOptions o;
+    o.fusion = fusion;
+    o.smoothing_lambda = 0.5;
+    o.max_range_m = 6;  // some objects out of range of some particles
+    SemanticMcl mcl(map, f, o);
+    mcl.InitializeUniform();
+    std::vector<BearingObservation> z = Observe(map, {4, 7, 0.3});
+    z.push_back({"plant", 1.0});  // a class the map does not have
+    std::vector<double> ll(mcl.size());
+    for (int i = 0; i < mcl.size(); ++i) ll[i] = mcl.LogLikelihood(z, mcl.x()[i], mcl.y()[i], mcl.theta()[i]);
+    ASSERT_TRUE(mcl.Update(z));
+    const double best = *std::max_element(ll.begin(), ll.end());
+    double total = 0;
+    for (double& v : ll) total += v = std::exp(v - best);
+    for (int i = 0; i < mcl.size(); ++i) ASSERT_NEAR(ll[i] / total, mcl.weights()[i], 1e-12 + 1e-9 * mcl.weights()[i]) << i;
+  }
+}
+
+TEST(BearingRelocalizer, TheStrongestHypothesisOfOneFrameIsTheTruePose) {
+  const FloorPlan map = Room();
+  FilterOptions f;
+  f.particles = 100;
+  const SemanticMcl mcl(map, f, SemanticMclOptions{});
+  ResectionOptions o;
+  o.enabled = true;
+  const BearingRelocalizer reloc(map, mcl, o);
+  Rng rng(8, "poses");
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector3d pose(rng.Uniform(1, 13), rng.Uniform(1, 9), rng.Uniform(-kPi, kPi));
+    std::vector<BearingObservation> z = Observe(map, pose);
+    for (BearingObservation& b : z) b.bearing_rad += rng.Normal(0.01);  // a little jitter
+    const std::vector<PoseHypothesis> h = reloc.Hypotheses(z);
+    ASSERT_FALSE(h.empty()) << trial;
+    EXPECT_LT(std::hypot(h[0].x - pose.x(), h[0].y - pose.y()), 0.2) << trial;
+    EXPECT_LT(std::abs(AngleDiff(h[0].theta, pose.z())), 0.05) << trial;
+    double total = 0;
+    for (const PoseHypothesis& m : h) total += m.weight;
+    EXPECT_NEAR(total, 1.0, 1e-12);
+    EXPECT_LE(static_cast<int>(h.size()), o.modes);
+  }
+  // Fewer than three bearings of classes the map has: nothing to resect.
+  EXPECT_TRUE(reloc.Hypotheses({{"door", 0.1}, {"board", 1.0}, {"plant", 2.0}}).empty());
+}
+
+TEST(BearingRelocalizer, SeedsAtTheStartThenWhenTheBearingsStopFitting) {
+  const FloorPlan map = Room();
+  const SemanticMcl mcl(map, FilterOptions{}, SemanticMclOptions{});
+  ResectionOptions o;
+  o.cooldown_frames = 5;
+  BearingRelocalizer reloc(map, mcl, o);
+  EXPECT_TRUE(reloc.ShouldSeed(1.0));  // the start: no seeding yet
+  reloc.Seeded();
+  for (int k = 0; k < 20; ++k) EXPECT_FALSE(reloc.ShouldSeed(1.0)) << k;  // the bearings fit
+  // They stop fitting: within two frames w_fast falls below half w_slow (1 - 0.5 * 0.99
+  // = 0.505 against 0.95 after one; 0.26 against 0.90 after two).
+  EXPECT_FALSE(reloc.ShouldSeed(0.01));
+  EXPECT_TRUE(reloc.ShouldSeed(0.01));
+  reloc.Seeded();
+  for (int k = 0; k < 5; ++k) EXPECT_FALSE(reloc.ShouldSeed(0.01)) << k;  // the cooldown
+  // A filter started from a prior waits for the trigger.
+  BearingRelocalizer prior(map, mcl, o, /*seed_at_start=*/false);
+  EXPECT_FALSE(prior.ShouldSeed(1.0));
+  ResectionOptions bad = o;
+  bad.modes = 0;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("resection.modes"), std::string::npos) << error;
+  EXPECT_THROW(BearingRelocalizer(map, mcl, bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace semloc
