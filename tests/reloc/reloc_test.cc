@@ -447,18 +447,23 @@ TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes)
   fs::remove_all(dir);
 }
 
+// The room scenario's pipeline options under overrides, and the error they give ("" for none).
+PipelineOptions ReadRoomOptions(const std::vector<std::string>& overrides) {
+  return harness::ReadPipelineOptions(sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides));
+}
+
+std::string RoomOptionsError(const std::vector<std::string>& overrides) {
+  try {
+    ReadRoomOptions(overrides);
+  } catch (const InputError& e) {
+    return std::string(e.what());
+  }
+  return std::string();
+}
+
 TEST(FusedMethod, ReadsBothModelsAndNamesWhatItCannotDo) {
-  auto read = [](const std::vector<std::string>& overrides) {
-    return harness::ReadPipelineOptions(sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides));
-  };
-  auto error_of = [&](const std::vector<std::string>& overrides) {
-    try {
-      read(overrides);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  const auto read = ReadRoomOptions;
+  const auto error_of = RoomOptionsError;
   const PipelineOptions o = read({"localization.method=fused", "localization.filter.laser.max_beams=30",
                                   "localization.filter.semantic.bearing_sigma=0.1"});
   EXPECT_EQ(o.method, LocalizationMethod::kFused);
@@ -478,17 +483,8 @@ TEST(FusedMethod, ReadsBothModelsAndNamesWhatItCannotDo) {
 }
 
 TEST(ResectionOptions, ReadForTheCameraMethodsAndNamedWhenWrong) {
-  auto read = [](const std::vector<std::string>& overrides) {
-    return harness::ReadPipelineOptions(sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides));
-  };
-  auto error_of = [&](const std::vector<std::string>& overrides) {
-    try {
-      read(overrides);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  const auto read = ReadRoomOptions;
+  const auto error_of = RoomOptionsError;
   const PipelineOptions o = read({"localization.resection.enabled=true", "localization.resection.modes=4",
                                   "localization.resection.confirm_nats=0"});
   EXPECT_TRUE(o.resection.enabled);
@@ -504,14 +500,7 @@ TEST(ResectionOptions, ReadForTheCameraMethodsAndNamedWhenWrong) {
 }
 
 TEST(LaserMethod, OptionErrorsNameTheKey) {
-  auto error_of = [](const std::vector<std::string>& overrides) {
-    try {
-      harness::ReadPipelineOptions(sim::ParseScenario(semloc::testing::RoomScenarioYaml(), "room.yaml", overrides));
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  const auto error_of = RoomOptionsError;
   EXPECT_EQ(error_of({"localization.method=laser"}), "");
   EXPECT_NE(error_of({"localization.method=sonar"}).find("localization.method"), std::string::npos);
   EXPECT_NE(error_of({"localization.method=laser", "sensors.odometry.enabled=false"}).find("wheel odometry"),
