@@ -4,7 +4,6 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "core/angles.h"
 #include "core/error.h"
 
 namespace semloc {
@@ -214,6 +213,37 @@ FrameEstimate Pipeline::ProcessLaser(const SensorFrame& frame) {
   return est;
 }
 
+// At the first frame that resects (global initialisation) every particle is seeded around
+// this frame's hypotheses and the frame's bearings weigh them. When the bearings later
+// stop fitting, the cloud is resampled (its evidence kept as particle density, as
+// augmented MCL's injection does) and lost_fraction of it is re-seeded, for the next
+// frames to weigh -- unless the filter is localized at a pose that explains the bearings
+// within confirm_nats of the strongest hypothesis: then they do not contradict it, and
+// nothing moves.
+void Pipeline::Resect(const std::vector<BearingObservation>& z, FrameEstimate* est) {
+  if (!bearing_reloc_->ShouldSeed(mcl_->mean_bearing_likelihood())) return;
+  ScopedStageTimer timer(&times_, "mcl_resection");
+  const std::vector<PoseHypothesis> modes = bearing_reloc_->Hypotheses(z);
+  if (modes.empty()) return;  // no three bearings resect: the next frame tries
+  const ResectionOptions& r = options_.resection;
+  const bool start = !bearing_reloc_->seeded_once();
+  const PoseEstimate now = mcl_->Estimate();
+  const bool confirmed = !start && now.localized &&
+                         mcl_->LogLikelihood(z, now.x, now.y, now.theta) >=
+                             mcl_->LogLikelihood(z, modes[0].x, modes[0].y, modes[0].theta) - r.confirm_nats;
+  bearing_reloc_->Seeded();
+  if (confirmed) return;
+  if (start) {
+    mcl_->InitializeAround(modes, r.radius_m, r.half_angle_rad, 1.0);
+    mcl_->Update(z);
+  } else {
+    mcl_->ResampleTo(mcl_->size());
+    mcl_->InitializeAround(modes, r.radius_m, r.half_angle_rad, r.lost_fraction);
+  }
+  last_pose_.reset();  // the new guess may be the heavier mode: no hysteresis against it
+  est->relocalized = true;
+}
+
 std::vector<std::array<float, 3>> Pipeline::SampleParticles(int max_count) const {
   std::vector<std::array<float, 3>> out;
   const std::vector<double>* xs = nullptr;
@@ -274,39 +304,7 @@ FrameEstimate Pipeline::Process(const SensorFrame& frame) {
       ScopedStageTimer timer(&times_, "mcl_update");
       updated = mcl_->Update(z);
     }
-    // Resection: at the first frame that resects (global initialisation) every particle
-    // is seeded around this frame's hypotheses and the frame's bearings weigh them. When
-    // the bearings later stop fitting, the cloud is resampled (its evidence kept as
-    // particle density, as augmented MCL's injection does) and lost_fraction of it is
-    // re-seeded, for the next frames to weigh -- unless the filter is localized at a pose
-    // that explains the bearings within confirm_nats of the strongest hypothesis: then
-    // they do not contradict it, and nothing moves.
-    if (bearing_reloc_ && updated && bearing_reloc_->ShouldSeed(mcl_->mean_bearing_likelihood())) {
-      ScopedStageTimer timer(&times_, "mcl_resection");
-      const std::vector<PoseHypothesis> modes = bearing_reloc_->Hypotheses(z);
-      if (!modes.empty()) {
-        const ResectionOptions& r = options_.resection;
-        const PoseEstimate now = mcl_->Estimate();
-        // A localized filter whose pose explains the frame's bearings within confirm_nats
-        // of the strongest hypothesis: the bearings do not contradict it.
-        const bool confirmed =
-            bearing_reloc_->seeded_once() && now.localized &&
-            mcl_->LogLikelihood(z, now.x, now.y, now.theta) >=
-                mcl_->LogLikelihood(z, modes[0].x, modes[0].y, modes[0].theta) - r.confirm_nats;
-        if (!bearing_reloc_->seeded_once()) {
-          mcl_->InitializeAround(modes, r.radius_m, r.half_angle_rad, 1.0);
-          mcl_->Update(z);
-        } else if (!confirmed) {
-          mcl_->ResampleTo(mcl_->size());
-          mcl_->InitializeAround(modes, r.radius_m, r.half_angle_rad, r.lost_fraction);
-        }
-        if (!confirmed) {
-          last_pose_.reset();  // the new guess may be the heavier mode: no hysteresis against it
-          est.relocalized = true;
-        }
-        bearing_reloc_->Seeded();
-      }
-    }
+    if (bearing_reloc_ && updated) Resect(z, &est);
     est.bearings = std::move(z);
     {
       ScopedStageTimer timer(&times_, "mcl_resample");

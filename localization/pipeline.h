@@ -113,6 +113,8 @@ class Pipeline {
  private:
   std::vector<std::optional<Eigen::Vector2d>> FeatureVelocities(const CameraFrame& cam, double dt, FrameEstimate* est);
   FrameEstimate ProcessLaser(const SensorFrame& frame);
+  // Resection (bearing_reloc_): after a camera update with bearings z.
+  void Resect(const std::vector<BearingObservation>& z, FrameEstimate* est);
   void StartLaser(const OccupancyGrid& grid);
 
   PipelineOptions options_;
