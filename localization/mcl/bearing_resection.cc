@@ -80,6 +80,13 @@ std::vector<PoseHypothesis> BearingRelocalizer::Hypotheses(const std::vector<Bea
   for (size_t k = 0; k < z.size(); ++k)
     if (objects.count(z[k].class_name)) known.push_back(static_cast<int>(k));
   if (known.size() < 3) return {};
+  auto count = [&](int k) { return static_cast<double>(objects.at(z[k].class_name).size()); };
+  // At most kMaxBearings of them, those of the rarest classes (a frame of many false
+  // positives must not make the triplets below grow as its cube).
+  constexpr size_t kMaxBearings = 40;
+  std::stable_sort(known.begin(), known.end(), [&](int p, int q) { return count(p) < count(q); });
+  if (known.size() > kMaxBearings) known.resize(kMaxBearings);
+  std::sort(known.begin(), known.end());
   // Triplets of bearings, those with the fewest object triples first (rare classes pin the
   // pose down with few candidates), ties in index order: a fixed order, so the cap on
   // candidates cuts the same ones every time.
@@ -88,7 +95,6 @@ std::vector<PoseHypothesis> BearingRelocalizer::Hypotheses(const std::vector<Bea
     double combinations;
   };
   std::vector<Triplet> triplets;
-  auto count = [&](int k) { return static_cast<double>(objects.at(z[k].class_name).size()); };
   for (size_t i = 0; i < known.size(); ++i)
     for (size_t j = i + 1; j < known.size(); ++j)
       for (size_t l = j + 1; l < known.size(); ++l) {

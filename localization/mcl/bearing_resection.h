@@ -12,7 +12,8 @@
 // stands on the circle through the three points (the "danger circle") or they are
 // collinear with it.
 //
-// Hypotheses: every triplet of the frame's bearings (of known classes), each matched to
+// Hypotheses: every triplet of the frame's bearings (of known classes; at most 40 of
+// them, the rarest classes'), each matched to
 // every triple of same-class map objects within range (three distinct objects), is
 // resected; a pose in the map's free space is scored by the filter's own likelihood of
 // all the frame's bearings (SemanticMcl::LogLikelihood); the strongest are refitted to

@@ -140,6 +140,11 @@ TEST(BearingRelocalizer, TheStrongestHypothesisOfOneFrameIsTheTruePose) {
     EXPECT_NEAR(total, 1.0, 1e-12);
     EXPECT_LE(static_cast<int>(h.size()), o.modes);
   }
+  // A frame of 3000 boxes (a burst of false positives) is cut to 40 bearings: about ten
+  // thousand triplets, not 4.5e9; the answer is still at most `modes` hypotheses.
+  std::vector<BearingObservation> burst = Observe(map, {7, 3, 0.2});
+  for (int k = 0; k < 3000; ++k) burst.push_back({k % 2 ? "chair" : "window", rng.Uniform(-kPi, kPi)});
+  EXPECT_LE(static_cast<int>(reloc.Hypotheses(burst).size()), o.modes);
   // Fewer than three bearings of classes the map has: nothing to resect.
   EXPECT_TRUE(reloc.Hypotheses({{"door", 0.1}, {"board", 1.0}, {"plant", 2.0}}).empty());
 }
