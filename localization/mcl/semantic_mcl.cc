@@ -17,6 +17,7 @@ bool SemanticMclOptions::IsValid(std::string* error) const {
   if (!(outlier_prob > 0 && outlier_prob < 1)) return fail("outlier_prob in (0, 1)");
   if (!(max_range_m > 0) || !std::isfinite(max_range_m)) return fail("max_range_m > 0");
   if (!(smoothing_lambda > 0) || !std::isfinite(smoothing_lambda)) return fail("smoothing_lambda > 0");
+  if (!(occlusion_cell_m >= 0.01) || !std::isfinite(occlusion_cell_m)) return fail("occlusion_cell_m >= 0.01");
   for (const double v : {gyro_noise_rad_sqrt_s, velocity_noise_m_s_sqrt_s, position_noise_m_sqrt_s,
                          initial_speed_sigma_m_s})
     if (!(v >= 0) || !std::isfinite(v)) return fail("IMU motion noise and initial_speed_sigma_m_s >= 0");
@@ -42,11 +43,65 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const FilterOptions& filter, cons
   hi_ = Eigen::Vector2d::Constant(-INFINITY);
   for (const Wall& w : map_.walls)
     for (const auto& p : w.points) lo_ = lo_.cwiseMin(p), hi_ = hi_.cwiseMax(p);
+  if (options_.occlusion) BuildVisibility();
+}
+
+void SemanticMcl::BuildVisibility() {
+  if (!std::isfinite(lo_.x()) || objects_ == 0) return;  // no walls: nothing hides anything
+  vis_cell_m_ = options_.occlusion_cell_m;
+  vis_x0_ = lo_.x(), vis_y0_ = lo_.y();
+  const double w = std::ceil((hi_.x() - lo_.x()) / vis_cell_m_), h = std::ceil((hi_.y() - lo_.y()) / vis_cell_m_);
+  // A bound on the table, so that a fine cell over a large map is an error, not an
+  // allocation that never ends.
+  constexpr double kMaxEntries = 1 << 28;
+  if ((w + 1) * (h + 1) * objects_ > kMaxEntries) {
+    throw std::invalid_argument("Violated constraint: semantic.occlusion_cell_m: a visibility table of " +
+                                std::to_string(static_cast<long long>((w + 1) * (h + 1))) + " cells x " +
+                                std::to_string(objects_) + " objects is over 2^28 entries; take a larger cell");
+  }
+  vis_w_ = static_cast<int>(w) + 1, vis_h_ = static_cast<int>(h) + 1;
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> segments;
+  for (const Wall& wall : map_.walls)
+    for (size_t k = 1; k < wall.points.size(); ++k) segments.emplace_back(wall.points[k - 1], wall.points[k]);
+  std::vector<Eigen::Vector2d> objects(objects_);
+  for (size_t c = 0; c < obj_x_.size(); ++c)
+    for (size_t j = 0; j < obj_x_[c].size(); ++j) objects[class_offset_[c] + j] = {obj_x_[c][j], obj_y_[c][j]};
+  const double r2max = options_.max_range_m * options_.max_range_m;
+  visible_.assign(static_cast<size_t>(vis_w_) * vis_h_ * objects_, 0);
+  for (int cy = 0; cy < vis_h_; ++cy)
+    for (int cx = 0; cx < vis_w_; ++cx) {
+      const Eigen::Vector2d p(vis_x0_ + (cx + 0.5) * vis_cell_m_, vis_y0_ + (cy + 0.5) * vis_cell_m_);
+      uint8_t* row = &visible_[(static_cast<size_t>(cy) * vis_w_ + cx) * objects_];
+      for (int id = 0; id < objects_; ++id) {
+        const Eigen::Vector2d d = objects[id] - p;
+        const double length = d.norm();
+        if (length * length > r2max) continue;  // out of range: no candidate anyway
+        if (length <= SemanticMclOptions::kOcclusionEndM) {
+          row[id] = 1;
+          continue;
+        }
+        const Eigen::Vector2d end = p + d * (1 - SemanticMclOptions::kOcclusionEndM / length);
+        bool hidden = false;
+        for (const auto& [a, b] : segments)
+          if ((hidden = SegmentsIntersect(p, end, a, b))) break;
+        row[id] = !hidden;
+      }
+    }
+}
+
+int SemanticMcl::VisibilityRow(double x, double y) const {
+  const double fx = std::floor((x - vis_x0_) / vis_cell_m_), fy = std::floor((y - vis_y0_) / vis_cell_m_);
+  const int cx = static_cast<int>(std::clamp(fx, 0.0, vis_w_ - 1.0));
+  const int cy = static_cast<int>(std::clamp(fy, 0.0, vis_h_ - 1.0));
+  return cy * vis_w_ + cx;
 }
 
 void SemanticMcl::BuildIndex() {
   const int C = static_cast<int>(class_names_.size());
   class_count_.assign(C, 0);
+  class_offset_.assign(C, 0);
+  objects_ = 0;
+  for (int c = 0; c < C; ++c) class_offset_[c] = objects_, objects_ += static_cast<int>(obj_x_[c].size());
   double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
   for (int c = 0; c < C; ++c) {
     class_count_[c] = static_cast<int>(obj_x_[c].size());
@@ -73,11 +128,13 @@ void SemanticMcl::BuildIndex() {
   cell_class_begin_ = count;
   sorted_x_.resize(count.back());
   sorted_y_.resize(count.back());
+  sorted_id_.resize(count.back());
   for (int c = 0; c < C; ++c)
     for (size_t j = 0; j < obj_x_[c].size(); ++j) {
       const int at = count[static_cast<size_t>(cell_of(obj_x_[c][j], obj_y_[c][j])) * C + c]++;
       sorted_x_[at] = obj_x_[c][j];
       sorted_y_[at] = obj_y_[c][j];
+      sorted_id_[at] = class_offset_[c] + static_cast<int>(j);
     }
 }
 
@@ -202,8 +259,8 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
   const int key = CellKey(x[idx[0]], y[idx[0]]);
   const int gx = key % (grid_w_ + 4) - 2, gy = key / (grid_w_ + 4) - 2;
   thread_local std::vector<double> ox, oy, ux, uy;
-  thread_local std::vector<int> begin;
-  ox.clear(), oy.clear();
+  thread_local std::vector<int> begin, oid;
+  ox.clear(), oy.clear(), oid.clear();
   begin.assign(C + 1, 0);
   for (int c = 0; c < C; ++c) {
     begin[c] = static_cast<int>(ox.size());
@@ -213,6 +270,7 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
         const size_t k = static_cast<size_t>(cy * grid_w_ + cx) * C + c;
         ox.insert(ox.end(), sorted_x_.begin() + cell_class_begin_[k], sorted_x_.begin() + cell_class_begin_[k + 1]);
         oy.insert(oy.end(), sorted_y_.begin() + cell_class_begin_[k], sorted_y_.begin() + cell_class_begin_[k + 1]);
+        oid.insert(oid.end(), sorted_id_.begin() + cell_class_begin_[k], sorted_id_.begin() + cell_class_begin_[k + 1]);
       }
   }
   begin[C] = static_cast<int>(ox.size());
@@ -229,6 +287,24 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
     }
     // Unit directions to every candidate (0 when out of range, which scores as a
     // 90-degree error), once for all observations.
+    if (!visible_.empty()) {  // occlusion: a hidden candidate is as one out of range
+      int row[kBlock];
+      for (int i = 0; i < kBlock; ++i) row[i] = VisibilityRow(px[i], py[i]) * objects_;
+      for (int j = 0; j < n; ++j) {
+        double* __restrict vx = &ux[static_cast<size_t>(j) * kBlock];
+        double* __restrict vy = &uy[static_cast<size_t>(j) * kBlock];
+        const double oxj = ox[j], oyj = oy[j];
+        const int id = oid[j];
+        for (int i = 0; i < kBlock; ++i) {
+          const double mx = oxj - px[i], my = oyj - py[i];
+          const double r2 = mx * mx + my * my;
+          const double inv = 1.0 / std::sqrt(std::max(r2, 1e-12));
+          const double keep = ((r2 <= r2max) & (r2 >= 1e-12) & (visible_[row[i] + id] != 0)) ? 1.0 : 0.0;
+          vx[i] = mx * inv * keep;
+          vy[i] = my * inv * keep;
+        }
+      }
+    } else {
     for (int j = 0; j < n; ++j) {
       double* __restrict vx = &ux[static_cast<size_t>(j) * kBlock];
       double* __restrict vy = &uy[static_cast<size_t>(j) * kBlock];
@@ -242,6 +318,7 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
         vx[i] = mx * inv * keep;
         vy[i] = my * inv * keep;
       }
+    }
     }
     for (size_t k = 0; k < cls.size(); ++k) {
       // max cos(error) over same-class objects (Eq. 4). Objects outside the
@@ -290,11 +367,13 @@ double SemanticMcl::BestCosine(int c, double dx, double dy, double x, double y) 
   if (c < 0) return -1.0;
   const double r2max = options_.max_range_m * options_.max_range_m;
   double best = -1.0;
+  const uint8_t* seen = visible_.empty() ? nullptr : &visible_[static_cast<size_t>(VisibilityRow(x, y)) * objects_];
   for (size_t j = 0; j < obj_x_[c].size(); ++j) {
     const double mx = obj_x_[c][j] - x, my = obj_y_[c][j] - y;
     const double r2 = mx * mx + my * my;
     const double inv = 1.0 / std::sqrt(std::max(r2, 1e-12));
-    const double keep = ((r2 <= r2max) & (r2 >= 1e-12)) ? 1.0 : 0.0;  // out of range: a 90-degree error
+    // Out of range (or hidden): a 90-degree error.
+    const double keep = ((r2 <= r2max) & (r2 >= 1e-12) & (!seen || seen[class_offset_[c] + j] != 0)) ? 1.0 : 0.0;
     best = std::max(best, dx * (mx * inv * keep) + dy * (my * inv * keep));
   }
   return best;

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,14 @@ struct SemanticMclOptions {
   double bearing_sigma_rad = 0.05;
   double outlier_prob = 0.1;
   double max_range_m = 12.0;  // map objects farther than this are not candidates
+  // Walls hide objects: a map object behind a wall, seen from the particle's square cell
+  // of side occlusion_cell_m (the sight line from the cell's centre to the object's
+  // centre, shortened by kOcclusionEndM at the object so that objects on and in walls
+  // stay visible), is no candidate -- as if out of range. Off: the seed's model, in which
+  // a bearing matches every same-class object within max_range, walls or not.
+  bool occlusion = false;
+  double occlusion_cell_m = 0.25;
+  static constexpr double kOcclusionEndM = 0.15;
   // IMU motion model noise
   double gyro_noise_rad_sqrt_s = 0.02;
   double velocity_noise_m_s_sqrt_s = 0.25;
@@ -119,6 +128,9 @@ class SemanticMcl {
   static constexpr int kBlock = 32;       // particles scored together
   void BuildIndex();
   void BuildLikelihoodTable();
+  void BuildVisibility();  // with options_.occlusion
+  // The visibility table's row of the cell holding (x, y) (clamped to the table).
+  int VisibilityRow(double x, double y) const;
 
   FloorPlan map_;
   SemanticMclOptions options_;
@@ -133,7 +145,14 @@ class SemanticMcl {
   double cell_m_ = 12, grid_x0_ = 0, grid_y0_ = 0;
   int grid_w_ = 1, grid_h_ = 1;
   std::vector<double> sorted_x_, sorted_y_;
+  std::vector<int> sorted_id_;     // object ids (class_offset_[c] + index in class c)
+  std::vector<int> class_offset_;  // the first id of each class
   std::vector<int> cell_class_begin_;
+  // Occlusion (options_.occlusion): visible_[row * objects_ + id] is 1 when the object is
+  // in sight from the cell of that row; empty without occlusion (or without walls).
+  std::vector<uint8_t> visible_;
+  double vis_x0_ = 0, vis_y0_ = 0, vis_cell_m_ = 1;
+  int vis_w_ = 0, vis_h_ = 0, objects_ = 0;
   // The per-observation log-likelihood as a function of the best cosine (BuildLikelihoodTable).
   static constexpr int kLikelihoodNodes = 4096;
   double floor_ = -1, table_step_inv_ = 1, log_uniform_ = 0;

@@ -99,12 +99,16 @@ TEST(SemanticMcl, LogLikelihoodIsWhatUpdateWeighsParticlesBy) {
   FilterOptions f;
   f.particles = 3000;
   f.alpha_fast = 0;  // no augmented MCL: the weights are the likelihoods alone
+  FloorPlan walled = map;  // with occlusion: an inner wall hides some objects from some particles
+  walled.walls.push_back({{{7, 2}, {7, 8}}, 3.0});
+  for (const bool occlusion : {false, true})
   for (const Fusion fusion : {Fusion::kProduct, Fusion::kGeometricMean}) {
     SemanticMclOptions o;
     o.fusion = fusion;
     o.smoothing_lambda = 0.5;
     o.max_range_m = 6;  // some objects out of range of some particles
-    SemanticMcl mcl(map, f, o);
+    o.occlusion = occlusion;
+    SemanticMcl mcl(occlusion ? walled : map, f, o);
     mcl.InitializeUniform();
     std::vector<BearingObservation> z = Observe(map, {4, 7, 0.3});
     z.push_back({"plant", 1.0});  // a class the map does not have
@@ -116,6 +120,63 @@ TEST(SemanticMcl, LogLikelihoodIsWhatUpdateWeighsParticlesBy) {
     for (double& v : ll) total += v = std::exp(v - best);
     for (int i = 0; i < mcl.size(); ++i) ASSERT_NEAR(ll[i] / total, mcl.weights()[i], 1e-12 + 1e-9 * mcl.weights()[i]) << i;
   }
+}
+
+// Two rooms side by side, split by a wall at x = 6 with a doorway at y in [4, 6]; a
+// plant in each (at (3, 2) and (9, 8)) and a board on the dividing wall itself.
+FloorPlan TwoRooms() {
+  FloorPlan p;
+  p.walls.push_back({{{0, 0}, {12, 0}, {12, 10}, {0, 10}, {0, 0}}, 3.0});
+  p.walls.push_back({{{6, 0}, {6, 4}}, 3.0});
+  p.walls.push_back({{{6, 6}, {6, 10}}, 3.0});
+  for (const auto& [name, x, y] : std::vector<std::tuple<const char*, double, double>>{
+           {"plant", 3, 2}, {"plant", 9, 8}, {"board", 6, 8}}) {
+    MapObject o;
+    o.class_name = name;
+    o.x = x, o.y = y;
+    p.objects.push_back(o);
+  }
+  return p;
+}
+
+TEST(SemanticMcl, WithOcclusionAnObjectBehindAWallIsNoCandidate) {
+  const FloorPlan map = TwoRooms();
+  FilterOptions f;
+  f.particles = 10;
+  SemanticMclOptions seed_model, occluding;
+  occluding.occlusion = true;
+  const SemanticMcl open(map, f, seed_model), walls(map, f, occluding);
+  // From (3, 8) in the left room, a plant bearing toward the right room's plant
+  // (through the wall at x = 6); the left room's own plant is 90 degrees away from it.
+  const Eigen::Vector3d at(3, 8, 0);
+  const std::vector<BearingObservation> through_wall = {{"plant", BearingTo({9, 8}, at)}};
+  SemanticMclOptions short_range;
+  short_range.max_range_m = 5.5;  // both plants (6 m away) out of range
+  const SemanticMcl near(map, f, short_range);
+  // Without occlusion the bearing matches the hidden plant exactly; with it, the plant
+  // scores as an object out of range: the 90-degree error to the left room's plant.
+  EXPECT_GT(open.LogLikelihood(through_wall, at.x(), at.y(), at.z()),
+            walls.LogLikelihood(through_wall, at.x(), at.y(), at.z()) + 5);
+  EXPECT_NEAR(walls.LogLikelihood(through_wall, at.x(), at.y(), at.z()),
+              near.LogLikelihood(through_wall, at.x(), at.y(), at.z()), 1e-12);
+  // Through the doorway the right room's plant is in sight: the line from (3, 3) to
+  // (9, 8) crosses x = 6 at y = 5.5.
+  const Eigen::Vector3d door(3, 3, 0.4);
+  const std::vector<BearingObservation> via_door = {{"plant", BearingTo({9, 8}, door)}};
+  EXPECT_NEAR(walls.LogLikelihood(via_door, door.x(), door.y(), door.z()),
+              open.LogLikelihood(via_door, door.x(), door.y(), door.z()), 1e-12);
+  // An object on the wall is seen from both sides.
+  for (const Eigen::Vector3d& side : {Eigen::Vector3d(3, 8, 0.2), Eigen::Vector3d(9, 7, -1.0)}) {
+    const std::vector<BearingObservation> board = {{"board", BearingTo({6, 8}, side)}};
+    EXPECT_NEAR(walls.LogLikelihood(board, side.x(), side.y(), side.z()),
+                open.LogLikelihood(board, side.x(), side.y(), side.z()), 1e-12);
+  }
+  // A cell too fine for the map: an error, not an allocation without bound.
+  SemanticMclOptions fine = occluding;
+  fine.occlusion_cell_m = 0.01;
+  FloorPlan large = map;
+  large.walls.push_back({{{0, 0}, {5000, 5000}}, 3.0});
+  EXPECT_THROW(SemanticMcl(large, f, fine), std::invalid_argument);
 }
 
 TEST(BearingRelocalizer, TheStrongestHypothesisOfOneFrameIsTheTruePose) {
