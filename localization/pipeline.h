@@ -104,6 +104,8 @@ class Pipeline {
   std::vector<std::array<float, 3>> SampleParticles(int max_count) const;
   // kLaser: the filter (nullptr for kSemantic and kFused).
   const LaserMcl* laser_filter() const { return laser_mcl_.get(); }
+  // kSemantic, kFused: the bearing filter (nullptr for kLaser).
+  const SemanticMcl* semantic_filter() const { return mcl_ ? &*mcl_ : nullptr; }
   // kLaser with a relocalizer: the modes its rounds answered that were not finite or not
   // in the map's free space, and so seeded nothing.
   long rejected_relocalizer_modes() const { return rejected_relocalizer_modes_; }

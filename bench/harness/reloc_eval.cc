@@ -29,20 +29,34 @@ int RunRelocEval(const RelocEvalArgs& a) {
     throw InputError("<command line>", 0, "--sites, --trials, --trial-s, --particles and --queries: expected > 0");
   }
   if (a.jobs < 0) throw InputError("<command line>", 0, "-j/--jobs: expected >= 0 (0: all cores)");
-  if (!a.baselines_only && a.model.empty()) {
+  const auto scenes = LoadScenes(a.scenarios, a.overrides, /*allow_camera=*/true);
+  // Camera scenes relocalize by bearing resection, which needs no model.
+  const bool camera = scenes.front()->camera;
+  if (camera && !a.model.empty()) {
+    throw InputError(a.model, 0, "--model: '" + scenes.front()->scenario.name +
+                                     "' is a camera scene (localization.method: semantic): its relocalizer is bearing "
+                                     "resection, which needs no model");
+  }
+  if (camera && a.queries != 1) throw InputError("<command line>", 0, "--queries: Relo-Net's; camera scenes have no CNN");
+  if (!camera && !a.baselines_only && a.model.empty()) {
     throw InputError("<command line>", 0, "--model: required (a model from semloc reloc train), unless --baselines");
   }
   // The baselines (kGlobal, kAugmented: the methods before kReloNet) need no model; the others read it.
-  const int methods = a.baselines_only ? kReloNet : kMethods;
+  const int methods = a.baselines_only ? kReloNet : camera ? kCameraMethods : kMethods;
   std::optional<RelocationNet> net;
-  if (!a.baselines_only) net.emplace(LoadModel(a.model));
+  if (!camera && !a.baselines_only) {
+    net.emplace(LoadModel(a.model));
+    CheckScenesOfModel(scenes, *net, a.model);
+  }
   SetTorchThreads(a.threads);
-  const auto scenes = net ? ScenesOfModel(a.scenarios, a.overrides, *net, a.model) : LoadScenes(a.scenarios, a.overrides);
   std::string t;
   AppendF(&t, "Relocation trials (Table II/III analog): %d sites per scene, %d trials each, rotating in place at "
               "0.5 rad/s for %.0f s; %d particles per filter; success = within 0.5 m and 10 deg over the last second. ",
           a.sites, a.trials, a.trial_s, a.particles);
-  if (net) {
+  if (camera) {
+    t += methods > kReloNet ? "Camera scenes: bearing resection is the relocalizer.\n\n"
+                            : "Camera scenes; the two baselines only (--baselines).\n\n";
+  } else if (net) {
     AppendF(&t, "Relo-Net seeds within %.1f m and +-%.2f rad of its prediction%s. Model %s (%d channels, %d mode(s)).\n\n",
             a.seed_radius_m, a.seed_half_angle_rad,
             net->modes() > 1 || a.queries > 1
@@ -51,7 +65,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
   } else {
     t += "The two baselines only (--baselines): no model.\n\n";
   }
-  AppendProtocol(&t, net ? a.queries : 0, a.particles, a.initial_particles);
+  AppendProtocol(&t, net ? a.queries : 0, a.particles, a.initial_particles, camera);
   const MethodSettings settings{a.particles, a.initial_particles, a.seed_radius_m,
                                 a.seed_half_angle_rad, a.min_mode_weight, a.queries, a.seed};
   // Every trial (scene, site, trial) is independent -- its own random stream, its own
@@ -86,13 +100,20 @@ int RunRelocEval(const RelocEvalArgs& a) {
         const Scene& sc = *scenes[job.scene];
         const std::string stream = "reloc.trial." + sc.scenario.name + "." + std::to_string(job.site) + "." +
                                    std::to_string(job.trial);
-        const sim::ScanSequence q = SiteTrial(sc, sites[job.scene][job.site], job.trial, a.seed, stream, a.trial_s);
-        const TrialInput in{q.scans, q.odom, q.truth, sc.scenario.sensors.laser.rate_hz};
-        for (int m = 0; m < methods; ++m) {
-          done[i].outcome[m] = RunMethod(static_cast<Method>(m), sc, static_cast<int>(job.scene), in,
-                                         net ? &*net : nullptr, settings, stream, &done[i].cnn);
+        if (camera) {
+          const CameraTrial q = SimulateCameraTrial(sc, sites[job.scene][job.site], job.trial, a.seed, stream, a.trial_s);
+          if (q.frames.empty()) throw InputError(sc.scenario.file, 0, "--trial-s: shorter than one camera frame");
+          for (int m = 0; m < methods; ++m) done[i].outcome[m] = RunCameraMethod(static_cast<Method>(m), sc, q, settings, stream);
+          done[i].truth = q.truth.back();
+        } else {
+          const sim::ScanSequence q = SiteTrial(sc, sites[job.scene][job.site], job.trial, a.seed, stream, a.trial_s);
+          const TrialInput in{q.scans, q.odom, q.truth, sc.scenario.sensors.laser.rate_hz};
+          for (int m = 0; m < methods; ++m) {
+            done[i].outcome[m] = RunMethod(static_cast<Method>(m), sc, static_cast<int>(job.scene), in,
+                                           net ? &*net : nullptr, settings, stream, &done[i].cnn);
+          }
+          done[i].truth = q.truth.back();
         }
-        done[i].truth = q.truth.back();
         const std::lock_guard<std::mutex> lock(progress_mutex);
         progress.Advance();
       }
@@ -129,7 +150,7 @@ int RunRelocEval(const RelocEvalArgs& a) {
           CountFailure(r, &failed[m]);
           if (a.verbose && !r.success) {
             std::fprintf(stderr, "    %s trial %d, %s: truth (%.2f, %.2f, %.2f), ",
-                         SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), j, kMethodNames[m], truth.x(),
+                         SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), j, MethodName(m, camera), truth.x(),
                          truth.y(), truth.z());
             if (r.wrong_scene) {
               std::fprintf(stderr, "the CNN classified its scans as another scene's\n");
@@ -148,14 +169,15 @@ int RunRelocEval(const RelocEvalArgs& a) {
                    SiteName(static_cast<int>(k), static_cast<int>(si)).c_str(), success[0][k], a.trials, success[1][k],
                    a.trials);
       if (net) std::fprintf(stderr, ", Relo-Net %d/%d, true-pose seed %d/%d", success[2][k], a.trials, success[3][k], a.trials);
+      if (camera && methods > kReloNet) std::fprintf(stderr, ", resection %d/%d", success[kReloNet][k], a.trials);
       std::fprintf(stderr, "\n");
     }
     AppendF(&t, "Scene %zu: %s\n\n", si + 1, sc.scenario.name.c_str());
     AppendVerifier(&t, sc);
-    AppendSceneTable(&t, static_cast<int>(si), success, converged, static_cast<int>(sites[si].size()), a.trials);
+    AppendSceneTable(&t, static_cast<int>(si), success, converged, static_cast<int>(sites[si].size()), a.trials, camera);
     t += "\n";
-    if (net) AppendPairedByTrial(&t, outcomes);
-    AppendFailures(&t, failed);
+    if (methods > kReloNet) AppendPairedByTrial(&t, outcomes, camera);
+    AppendFailures(&t, failed, camera);
   }
   if (net) AppendCnnSummary(&t, &cnn, a.threads, settings);
   PrintAndWrite(t, a.output);

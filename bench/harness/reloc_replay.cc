@@ -85,7 +85,7 @@ int RunRelocReplay(const RelocReplayArgs& a) {
     double mean = 0;
     for (double c : converged[m]) mean += c / converged[m].size();
     const Interval share = WilsonInterval(success[m], a.kidnaps);
-    AppendF(&t, "| %s | %d/%d (%s) |", kMethodNames[m], success[m], a.kidnaps,
+    AppendF(&t, "| %s | %d/%d (%s) |", MethodName(m), success[m], a.kidnaps,
             FormatInterval({100 * share.estimate, 100 * share.lo, 100 * share.hi, share.n}, "%.1f").c_str());
     AppendF(&t, converged[m].empty() ? " - |\n" : " %.1f |\n", mean);
   }

@@ -10,18 +10,30 @@
 namespace semloc::harness {
 
 std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& files,
-                                               const std::vector<std::string>& overrides) {
+                                               const std::vector<std::string>& overrides, bool allow_camera) {
   if (files.empty()) throw InputError("<command line>", 0, "expected at least one scenario");
   std::vector<std::unique_ptr<Scene>> scenes;
   for (const std::string& f : files) {
     auto s = std::make_unique<Scene>();
     s->scenario = sim::LoadScenario(f, overrides);
-    if (!s->scenario.sensors.laser.enabled) {
-      throw InputError(f, 0, "relocation needs a laser (sensors.laser)");
-    }
     const PipelineOptions pipeline = ReadPipelineOptions(s->scenario);
     s->pipeline = pipeline;
-    if (s->pipeline.method != LocalizationMethod::kLaser) throw InputError(f, 0, "relocation needs localization.method: laser");
+    s->camera = allow_camera && pipeline.method == LocalizationMethod::kSemantic;
+    if (s->camera && !s->scenario.sensors.camera.enabled) {
+      throw InputError(f, 0, "camera relocation (localization.method: semantic) needs a camera (sensors.camera)");
+    }
+    if (!s->camera && pipeline.method != LocalizationMethod::kLaser) {
+      throw InputError(f, 0, allow_camera ? "relocation needs localization.method: laser (Relo-Net) or semantic "
+                                            "(bearing resection)"
+                                          : "Relo-Net needs localization.method: laser");
+    }
+    if (!s->camera && !s->scenario.sensors.laser.enabled) {
+      throw InputError(f, 0, "relocation needs a laser (sensors.laser)");
+    }
+    if (!scenes.empty() && s->camera != scenes.front()->camera) {
+      throw InputError(f, 0, std::string("a ") + (s->camera ? "camera" : "laser") + " scene among " +
+                                 (s->camera ? "laser" : "camera") + " scenes: one eval takes scenes of one kind");
+    }
     s->grid = RasterizeFloorPlan(s->scenario.world, pipeline.laser_grid_resolution_m, pipeline.laser_height_m);
     s->world = std::make_unique<sim::CollisionWorld>(s->scenario.world);
     s->free = std::make_unique<sim::FreeSpace>(s->grid, kSampleClearanceM);
@@ -41,6 +53,16 @@ std::vector<std::unique_ptr<Scene>> ScenesOfModel(const std::vector<std::string>
                                                   const std::vector<std::string>& overrides, const RelocationNet& net,
                                                   const std::string& model) {
   auto scenes = LoadScenes(files, overrides);
+  CheckScenesOfModel(scenes, net, model);
+  return scenes;
+}
+
+void CheckScenesOfModel(const std::vector<std::unique_ptr<Scene>>& scenes, const RelocationNet& net,
+                        const std::string& model) {
+  if (scenes.front()->camera) {
+    throw InputError(model, 0, "a Relo-Net model is for laser scenes; '" + scenes.front()->scenario.name +
+                                   "' runs localization.method: semantic");
+  }
   if (net.scenes().size() != scenes.size()) {
     throw InputError(model, 0, "the model knows " + std::to_string(net.scenes().size()) + " scene(s), " +
                                    std::to_string(scenes.size()) + " scenario(s) given");
@@ -51,7 +73,6 @@ std::vector<std::unique_ptr<Scene>> ScenesOfModel(const std::vector<std::string>
                                      "', the scenario given is '" + scenes[i]->scenario.name + "'");
     }
   }
-  return scenes;
 }
 
 std::vector<Eigen::Vector2d> Sites(const Scene& s, int count) {

@@ -34,10 +34,19 @@ struct Scene {
   // The scenario's localization settings, as semloc run reads them (the filter, the
   // laser model, localization.filter.laser.verify): every trial runs this pipeline.
   PipelineOptions pipeline;
+  // localization.method: semantic -- the trials run the camera pipeline on the
+  // scenario's camera and IMU (or odometry), and bearing resection is the relocalizer;
+  // else the laser pipeline and Relo-Net.
+  bool camera = false;
 };
 
+// Laser scenes (localization.method: laser); with allow_camera, camera scenes
+// (semantic) too, all of one kind: a mix is an error naming the first of the other kind.
 std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& files,
-                                               const std::vector<std::string>& overrides);
+                                               const std::vector<std::string>& overrides, bool allow_camera = false);
+// The scenes must be the model's scenes, in order (an error naming the model if not).
+void CheckScenesOfModel(const std::vector<std::unique_ptr<Scene>>& scenes, const RelocationNet& net,
+                        const std::string& model);
 // The scenarios' scenes, which must be the model's scenes in order.
 std::vector<std::unique_ptr<Scene>> ScenesOfModel(const std::vector<std::string>& files,
                                                   const std::vector<std::string>& overrides, const RelocationNet& net,

@@ -9,15 +9,18 @@
 
 namespace semloc::harness {
 
-void AppendFailures(std::string* t, const std::vector<std::array<int, 3>>& failed) {
-  *t += "Failed trials by what the scans say (advantage: the filter's scan log-likelihood summed over the trial at "
-        "the truth's place minus at the place the filter ended, the true motion moved there, each at its best fit "
-        "within a few cm):\n\n"
-        "| Method | Failed | ended within the bound, not for the last second | at a look-alike the scans cannot "
-        "rule out (advantage < ln 99) | at a place the scans rule out |\n|---|---|---|---|---|\n";
+void AppendFailures(std::string* t, const std::vector<std::array<int, 3>>& failed, bool camera) {
+  const char* what = camera ? "bearings" : "scans";
+  AppendF(t, "Failed trials by what the %s say (advantage: the filter's %s log-likelihood summed over the trial at "
+             "the truth's place minus at the place the filter ended, the true motion moved there, each at its best "
+             "fit within a few cm):\n\n"
+             "| Method | Failed | ended within the bound, not for the last second | at a look-alike the %s cannot "
+             "rule out (advantage < ln 99) | at a place the %s rule out |\n|---|---|---|---|---|\n",
+          what, camera ? "bearing" : "scan", what, what);
   for (size_t m = 0; m < failed.size(); ++m) {  // the methods run, in Method order
     const std::array<int, 3>& f = failed[m];
-    AppendF(t, "| %s | %d | %d | %d | %d |\n", kMethodNames[m], f[0] + f[1] + f[2], f[0], f[1], f[2]);
+    AppendF(t, "| %s | %d | %d | %d | %d |\n", MethodName(static_cast<int>(m), camera), f[0] + f[1] + f[2], f[0],
+            f[1], f[2]);
   }
   *t += "\n";
 }
@@ -28,9 +31,16 @@ void AppendVerifier(std::string* t, const Scene& sc) {
              "ModeVerifier).\n\n", sc.pipeline.laser_verifier.sigma_hit_m);
 }
 
-void AppendProtocol(std::string* t, int queries, int particles, int initial) {
-  *t += "Every trial runs semloc run's laser pipeline on the trial's scans and odometry, with the scenario's "
-        "localization options.";
+void AppendProtocol(std::string* t, int queries, int particles, int initial, bool camera) {
+  if (camera) {
+    *t += "Every trial runs semloc run's semantic pipeline on the frames semloc run's simulator makes of the "
+          "scenario's camera and motion sensors while the camera turns in place (one smooth turn of 0.5 rad/s on "
+          "average, peak 0.94 rad/s), with the scenario's localization options. Bearing resection + PF: the "
+          "pipeline's resection relocalizer (localization.resection) seeds the filter.";
+  } else {
+    *t += "Every trial runs semloc run's laser pipeline on the trial's scans and odometry, with the scenario's "
+          "localization options.";
+  }
   if (queries > 0) {
     AppendF(t, " Relo-Net + PF: the pipeline's relocalizer asks the CNN at %d scan(s) 1 s apart, and at the last the "
                "filter is seeded anew around the modes of all of them carried there by the odometry (Relocalizer).",
@@ -67,7 +77,7 @@ void AppendCnnSummary(std::string* t, CnnStats* c, int threads, const MethodSett
 }
 
 void AppendSceneTable(std::string* t, int scene_index, const std::vector<std::vector<int>>& success,
-                      const std::vector<std::vector<double>>& converged, int sites, int trials) {
+                      const std::vector<std::vector<double>>& converged, int sites, int trials, bool camera) {
   const char* paper[2][2] = {{"2/140", "139/140"}, {"6/160", "158/160"}};
   AppendF(t, "| Method | Success (%%, Wilson 95 %% interval) | paper (env. %s) |", scene_index == 0 ? "I" : "II");
   for (int k = 0; k < sites; ++k) AppendF(t, " %s |", SiteName(k, scene_index).c_str());
@@ -77,9 +87,10 @@ void AppendSceneTable(std::string* t, int scene_index, const std::vector<std::ve
   for (int m = 0; m < static_cast<int>(success.size()); ++m) {  // the methods run, in Method order
     int total = 0;
     for (int v : success[m]) total += v;
-    const char* ref = m == kAugmented || m == kOracle || scene_index > 1 ? "-" : paper[scene_index][m == kReloNet ? 1 : 0];
+    const char* ref =
+        camera || m == kAugmented || m == kOracle || scene_index > 1 ? "-" : paper[scene_index][m == kReloNet ? 1 : 0];
     const Interval rate = WilsonInterval(total, static_cast<long>(sites) * trials);
-    AppendF(t, "| %s | %d/%ld (%s) | %s |", kMethodNames[m], total, rate.n,
+    AppendF(t, "| %s | %d/%ld (%s) | %s |", MethodName(m, camera), total, rate.n,
             FormatInterval({100 * rate.estimate, 100 * rate.lo, 100 * rate.hi, rate.n}, "%.1f").c_str(), ref);
     for (int v : success[m]) AppendF(t, " %d/%d |", v, trials);
     double mean = 0;
@@ -88,18 +99,20 @@ void AppendSceneTable(std::string* t, int scene_index, const std::vector<std::ve
   }
 }
 
-void AppendPairedByTrial(std::string* t, const std::vector<std::vector<bool>>& outcomes) {
-  *t += "Paired by trial against Relo-Net + particle filter (the same scans and odometry): trials only Relo-Net + PF "
-        "succeeded in, trials only the method did, and McNemar's exact two-sided p:\n\n"
-        "| Method | only Relo-Net + PF | only this method | p |\n|---|---|---|---|\n";
-  for (int m = 0; m < kMethods; ++m) {
+void AppendPairedByTrial(std::string* t, const std::vector<std::vector<bool>>& outcomes, bool camera) {
+  const char* reloc = camera ? "resection + PF" : "Relo-Net + PF";
+  AppendF(t, "Paired by trial against %s (the same %s): trials only %s succeeded in, trials only the method did, "
+             "and McNemar's exact two-sided p:\n\n"
+             "| Method | only %s | only this method | p |\n|---|---|---|---|\n",
+          MethodName(kReloNet, camera), camera ? "frames" : "scans and odometry", reloc, reloc);
+  for (int m = 0; m < static_cast<int>(outcomes.size()); ++m) {
     if (m == kReloNet) continue;
     long reloc_only = 0, method_only = 0;
     for (size_t i = 0; i < outcomes[m].size() && i < outcomes[kReloNet].size(); ++i) {
       reloc_only += outcomes[kReloNet][i] && !outcomes[m][i];
       method_only += outcomes[m][i] && !outcomes[kReloNet][i];
     }
-    AppendF(t, "| %s | %ld | %ld | %.2g |\n", kMethodNames[m], reloc_only, method_only,
+    AppendF(t, "| %s | %ld | %ld | %.2g |\n", MethodName(m, camera), reloc_only, method_only,
             McNemarExactP(reloc_only, method_only));
   }
   *t += "\n";

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 
@@ -13,6 +14,7 @@
 #include "localization/laser/laser_mcl.h"
 #include "sim/sensors/laser_model.h"
 #include "sim/sensors/odometry_model.h"
+#include "sim/simulator.h"
 
 namespace semloc::harness {
 namespace {
@@ -25,18 +27,20 @@ bool Within(const PoseEstimate& e, const Eigen::Vector3d& truth) {
   return std::hypot(e.x - truth.x(), e.y - truth.y()) <= 0.5 && std::abs(AngleDiff(e.theta, truth.z())) <= 10 * kPi / 180;
 }
 
-// The filter's own scan log-likelihood (LaserMcl::LogLikelihood of each scan's beams)
-// summed over the scans from `start`, along the true trajectory moved rigidly so that its
-// last pose becomes `end`.
-double TrajectoryLogLikelihood(const LaserMcl& mcl, const std::vector<LaserMcl::ScanBeams>& beams,
-                               const std::vector<Eigen::Vector3d>& truth, size_t start, const Eigen::Vector3d& end) {
+// A filter's own log-likelihood of frame k's measurements at a pose (x, y, theta).
+using FrameLogLikelihood = std::function<double(size_t k, double x, double y, double theta)>;
+
+// The frames' log-likelihoods summed from frame `start`, along the true trajectory moved
+// rigidly so that its last pose becomes `end`.
+double TrajectoryLogLikelihood(const FrameLogLikelihood& frame_ll, const std::vector<Eigen::Vector3d>& truth,
+                               size_t start, const Eigen::Vector3d& end) {
   const Eigen::Vector3d& t_end = truth.back();
   const double turn = AngleDiff(end.z(), t_end.z());
   const Eigen::Rotation2Dd rotate(turn);
   double sum = 0;
-  for (size_t k = start; k < beams.size(); ++k) {
+  for (size_t k = start; k < truth.size(); ++k) {
     const Eigen::Vector2d p = end.head<2>() + rotate * (truth[k].head<2>() - t_end.head<2>());
-    const double ll = mcl.LogLikelihood(beams[k], p.x(), p.y(), WrapAngle(truth[k].z() + turn));
+    const double ll = frame_ll(k, p.x(), p.y(), WrapAngle(truth[k].z() + turn));
     if (std::isfinite(ll)) sum += ll;
   }
   return sum;
@@ -44,9 +48,9 @@ double TrajectoryLogLikelihood(const LaserMcl& mcl, const std::vector<LaserMcl::
 
 // The best TrajectoryLogLikelihood near `end` (pattern search from 5 cm and 0.02 rad
 // steps down to 5 mm): the fit of a place, not of one pose on the map's raster.
-double BestFitNear(const LaserMcl& mcl, const std::vector<LaserMcl::ScanBeams>& beams,
-                   const std::vector<Eigen::Vector3d>& truth, size_t start, Eigen::Vector3d end) {
-  double best = TrajectoryLogLikelihood(mcl, beams, truth, start, end);
+double BestFitNear(const FrameLogLikelihood& frame_ll, const std::vector<Eigen::Vector3d>& truth, size_t start,
+                   Eigen::Vector3d end) {
+  double best = TrajectoryLogLikelihood(frame_ll, truth, start, end);
   Eigen::Vector3d step(0.05, 0.05, 0.02);
   while (step.x() >= 0.005) {
     bool moved = false;
@@ -54,7 +58,7 @@ double BestFitNear(const LaserMcl& mcl, const std::vector<LaserMcl::ScanBeams>& 
       for (double sign : {-1.0, 1.0}) {
         Eigen::Vector3d trial = end;
         trial[d] += sign * step[d];
-        const double ll = TrajectoryLogLikelihood(mcl, beams, truth, start, trial);
+        const double ll = TrajectoryLogLikelihood(frame_ll, truth, start, trial);
         if (ll > best) best = ll, end = trial, moved = true;
       }
     }
@@ -63,19 +67,50 @@ double BestFitNear(const LaserMcl& mcl, const std::vector<LaserMcl::ScanBeams>& 
   return best;
 }
 
-// How much better the truth's place explains a trial's scans than the place a filter
-// ended at, each at its best fit nearby (BestFitNear), in the filter's own likelihood:
-// near 0, that likelihood cannot tell the two places apart. Scoring only: it reads the
-// truth. Each scan's beams are selected once, not once per pose scored.
-double TruthAdvantage(const LaserMcl& mcl, const std::vector<LaserScan>& scans,
-                      const std::vector<Eigen::Vector3d>& truth, size_t start, const PoseEstimate& end) {
-  std::vector<LaserMcl::ScanBeams> beams(scans.size());
-  for (size_t k = start; k < scans.size(); ++k) beams[k] = mcl.Beams(scans[k]);
-  return BestFitNear(mcl, beams, truth, start, truth.back()) -
-         BestFitNear(mcl, beams, truth, start, Eigen::Vector3d(end.x, end.y, end.theta));
+// How much better the truth's place explains a trial's measurements than the place a
+// filter ended at, each at its best fit nearby (BestFitNear), in the filter's own
+// likelihood: near 0, that likelihood cannot tell the two places apart. Scoring only:
+// it reads the truth.
+double TruthAdvantage(const FrameLogLikelihood& frame_ll, const std::vector<Eigen::Vector3d>& truth, size_t start,
+                      const PoseEstimate& end) {
+  return BestFitNear(frame_ll, truth, start, truth.back()) -
+         BestFitNear(frame_ll, truth, start, Eigen::Vector3d(end.x, end.y, end.theta));
+}
+
+// Success: within the bound at every frame of the last second (rate_hz frames).
+void Score(const std::vector<char>& ok, size_t start, double rate_hz, TrialOutcome* out) {
+  const size_t n = ok.size();
+  const size_t hold = static_cast<size_t>(std::ceil(rate_hz));
+  size_t first_good = n;
+  for (size_t k = n; k-- > start && ok[k];) first_good = k;
+  out->success = n - first_good >= hold;
+  if (first_good < n) out->converged_s = first_good / rate_hz;
+  if (!out->success) out->ended_within = n > 0 && ok.back();
+}
+
+// The protocol's part of method m's options: the particles, the filter's own stream,
+// augmented MCL for kAugmented only, global initialisation.
+PipelineOptions BaseOptions(Method m, const Scene& sc, const MethodSettings& ms, const std::string& stream) {
+  PipelineOptions o = sc.pipeline;
+  o.filter.particles = ms.particles;
+  o.filter.initial_particles = ms.initial_particles;
+  o.filter.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
+  // The protocol's methods differ in augmented MCL only: the scenario's rates
+  // (localization.filter.augmented, default 0.001 / 0.1) for that method, none for the others.
+  if (m != kAugmented) o.filter.alpha_slow = o.filter.alpha_fast = 0;
+  o.global_init = true;
+  return o;
 }
 
 }  // namespace
+
+const char* MethodName(int m, bool camera) {
+  static constexpr const char* kNames[kMethods] = {"Particle filter, global init", "Augmented MCL (alpha_slow/alpha_fast)",
+                                                   "Relo-Net + particle filter",
+                                                   "True pose as the seed + particle filter (upper bound)"};
+  if (m < 0 || m >= kMethods) throw std::logic_error("MethodName: no method " + std::to_string(m));
+  return camera && m == kReloNet ? "Bearing resection + particle filter" : kNames[m];
+}
 
 sim::ScanSequence SiteTrial(const Scene& sc, const Eigen::Vector2d& site, int trial, uint64_t seed,
                             const std::string& stream, double trial_s) {
@@ -92,7 +127,6 @@ sim::ScanSequence SiteTrial(const Scene& sc, const Eigen::Vector2d& site, int tr
 TrialOutcome RunTrial(Pipeline* pipeline, const TrialInput& in, size_t start) {
   TrialOutcome out;
   const size_t n = in.scans.size();
-  const size_t hold = static_cast<size_t>(std::ceil(in.rate_hz));
   std::vector<char> ok(n, 0);
   for (size_t k = start; k < n; ++k) {
     SensorFrame frame;
@@ -103,15 +137,74 @@ TrialOutcome RunTrial(Pipeline* pipeline, const TrialInput& in, size_t start) {
     out.last = pipeline->Process(frame).pose;
     ok[k] = Within(out.last, in.truth[k]);
   }
-  size_t first_good = n;
-  for (size_t k = n; k-- > start && ok[k];) first_good = k;
-  out.success = n - first_good >= hold;
-  if (first_good < n) out.converged_s = first_good / in.rate_hz;
-  if (!out.success) {
-    out.ended_within = ok.back();
-    if (!out.ended_within) {
-      out.truth_advantage = TruthAdvantage(*pipeline->laser_filter(), in.scans, in.truth, start, out.last);
-    }
+  Score(ok, start, in.rate_hz, &out);
+  if (!out.success && !out.ended_within) {
+    // Each scan's beams are selected once, not once per pose scored.
+    const LaserMcl& mcl = *pipeline->laser_filter();
+    std::vector<LaserMcl::ScanBeams> beams(n);
+    for (size_t k = start; k < n; ++k) beams[k] = mcl.Beams(in.scans[k]);
+    const FrameLogLikelihood scan_ll = [&](size_t k, double x, double y, double theta) {
+      return mcl.LogLikelihood(beams[k], x, y, theta);
+    };
+    out.truth_advantage = TruthAdvantage(scan_ll, in.truth, start, out.last);
+  }
+  return out;
+}
+
+CameraTrial SimulateCameraTrial(const Scene& sc, const Eigen::Vector2d& site, int trial, uint64_t seed,
+                                const std::string& stream, double trial_s) {
+  Rng rng(seed, stream);
+  sim::Scenario s = sc.scenario;
+  s.seed = rng.Bits();  // the trial's sensor noise
+  s.duration_s = trial_s;
+  sim::TrajectorySpec& tr = s.trajectory;
+  sim::Waypoint w;
+  w.position = site;
+  w.has_heading = true;
+  w.heading_rad = rng.Uniform(-kPi, kPi);
+  tr.waypoints = {w};
+  const double mean_rate = 0.5;
+  tr.rotations = {{0, (trial % 2 ? -1 : 1) * mean_rate * trial_s}};
+  tr.max_yaw_rate_rad_s = 1.875 * mean_rate;  // the quintic turn's peak: it then lasts trial_s
+  tr.pauses.clear();
+  tr.kidnaps.clear();
+  tr.loop = false;
+  tr.gait = sim::GaitSpec{};
+  s.faults.clear();
+  const bool odometry = s.sensors.odometry.enabled;
+  sim::Simulator simulator(s, sim::EnabledStreams(s).And(ConsumedStreams(sc.pipeline, odometry)));
+  CameraTrial out;
+  out.rate_hz = simulator.frame_rate_hz();
+  for (SensorFrame frame; simulator.Next(&frame);) {
+    const GroundTruthPose& g = simulator.truth();
+    out.frames.push_back(frame);
+    out.truth.emplace_back(g.position.x(), g.position.y(), g.yaw);
+  }
+  return out;
+}
+
+TrialOutcome RunCameraMethod(Method m, const Scene& sc, const CameraTrial& in, const MethodSettings& ms,
+                             const std::string& stream) {
+  if (m == kOracle) throw std::logic_error("RunCameraMethod: camera scenes have no true-pose seed");
+  PipelineOptions o = BaseOptions(m, sc, ms, stream);
+  o.resection.enabled = m == kReloNet;
+  Pipeline pipeline(sc.scenario.world, o);
+  TrialOutcome out;
+  std::vector<char> ok(in.frames.size(), 0);
+  std::vector<std::vector<BearingObservation>> bearings(in.frames.size());
+  for (size_t k = 0; k < in.frames.size(); ++k) {
+    FrameEstimate e = pipeline.Process(in.frames[k]);
+    out.last = e.pose;
+    ok[k] = Within(e.pose, in.truth[k]);
+    bearings[k] = std::move(e.bearings);
+  }
+  Score(ok, 0, in.rate_hz, &out);
+  if (!out.success && !out.ended_within) {
+    const SemanticMcl& mcl = *pipeline.semantic_filter();
+    const FrameLogLikelihood bearing_ll = [&](size_t k, double x, double y, double theta) {
+      return bearings[k].empty() ? 0.0 : mcl.LogLikelihood(bearings[k], x, y, theta);
+    };
+    out.truth_advantage = TruthAdvantage(bearing_ll, in.truth, 0, out.last);
   }
   return out;
 }
@@ -120,15 +213,8 @@ TrialOutcome RunTrial(Pipeline* pipeline, const TrialInput& in, size_t start) {
 // (truth only scores it).
 PipelineOptions MethodOptions(Method m, const Scene& sc, int scene_index, const TrialInput& in,
                               const RelocationNet* net, const MethodSettings& ms, const std::string& stream) {
-  PipelineOptions o = sc.pipeline;
-  o.filter.particles = ms.particles;
-  o.filter.initial_particles = ms.initial_particles;
-  o.filter.seed = DeriveSeed(ms.seed, stream + ".mcl" + std::to_string(m));
-  // The protocol's methods differ in augmented MCL only: the scenario's rates
-  // (localization.filter.augmented, default 0.001 / 0.1) for that method, none for the others.
-  if (m != kAugmented) o.filter.alpha_slow = o.filter.alpha_fast = 0;
+  PipelineOptions o = BaseOptions(m, sc, ms, stream);
   o.relocalizer_predictor = nullptr;
-  o.global_init = true;
   if (m != kOracle && m != kReloNet) return o;
   if (!net) throw std::logic_error("MethodOptions: Relo-Net and the true-pose seed need the model");
   const size_t need = static_cast<size_t>(ScansForChannels(net->image_options().channels));

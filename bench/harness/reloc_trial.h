@@ -17,10 +17,11 @@
 
 namespace semloc::harness {
 
+// The protocol's methods. In camera scenes (Scene::camera) the relocalizer kReloNet is
+// bearing resection instead, and there is no kOracle (resection needs no model).
 enum Method { kGlobal = 0, kAugmented = 1, kReloNet = 2, kOracle = 3, kMethods = 4 };
-inline constexpr const char* kMethodNames[kMethods] = {"Particle filter, global init", "Augmented MCL (alpha_slow/alpha_fast)",
-                                      "Relo-Net + particle filter",
-                                      "True pose as the seed + particle filter (upper bound)"};
+inline constexpr int kCameraMethods = 3;
+const char* MethodName(int m, bool camera = false);
 
 struct TrialOutcome {
   bool success = false;
@@ -73,8 +74,27 @@ sim::ScanSequence SiteTrial(const Scene& sc, const Eigen::Vector2d& site, int tr
 // `start`. Success: within 0.5 m and 10 degrees for the last second.
 TrialOutcome RunTrial(Pipeline* pipeline, const TrialInput& in, size_t start);
 
+// A camera scene's trial: the frames semloc run's simulator makes of the scenario's
+// world and sensors (the streams its pipeline reads) while the camera turns in place at
+// `site` from a random heading -- one quintic turn of 0.5 rad/s on average over trial_s
+// (peak 0.94 rad/s; clockwise on odd trials), no gait, no kidnaps, no faults -- and the
+// truth of each frame.
+struct CameraTrial {
+  std::vector<SensorFrame> frames;
+  std::vector<Eigen::Vector3d> truth;  // x, y, yaw of each frame
+  double rate_hz = 0;
+};
+CameraTrial SimulateCameraTrial(const Scene& sc, const Eigen::Vector2d& site, int trial, uint64_t seed,
+                                const std::string& stream, double trial_s);
+// One camera trial of method m (kGlobal, kAugmented, or kReloNet: resection + MCL), the
+// semantic pipeline from nothing; scored as RunTrial scores, the failures by the filter's
+// own bearing log-likelihood along the true motion.
+TrialOutcome RunCameraMethod(Method m, const Scene& sc, const CameraTrial& in, const MethodSettings& ms,
+                             const std::string& stream);
+
 // The pipeline options of method m for a trial (the scene's, with the protocol's
-// particles, seed, augmented MCL and relocalizer) -- what RunMethod runs; predictor: the
+// particles, seed, augmented MCL and relocalizer: in a camera scene, resection for
+// kReloNet and for no other method) -- what RunMethod runs; predictor: the
 // CNN, for kReloNet. net: the model; only kReloNet and kOracle read it (null for the others).
 PipelineOptions MethodOptions(Method m, const Scene& sc, int scene_index, const TrialInput& in,
                               const RelocationNet* net, const MethodSettings& ms, const std::string& stream);

@@ -301,8 +301,8 @@ namespace {
 
 // Below a table of `trials` trials per method: each method's failed trials by what the
 // scans say -- as many as it failed, split into late / look-alike / ruled out.
-void ExpectFailuresAddUp(const std::string& table, int trials) {
-  ASSERT_NE(table.find("Failed trials by what the scans say"), std::string::npos) << table;
+void ExpectFailuresAddUp(const std::string& table, int trials, size_t methods = 4, const char* what = "scans") {
+  ASSERT_NE(table.find(std::string("Failed trials by what the ") + what + " say"), std::string::npos) << table;
   std::istringstream lines(table);
   std::map<std::string, int> successes, failed, classes;
   const std::regex success_row(R"(\| ([^|]+) \| (\d+)/)" + std::to_string(trials) + R"( \(.*)");
@@ -315,12 +315,94 @@ void ExpectFailuresAddUp(const std::string& table, int trials) {
       classes[m[1]] = std::stoi(m[3]) + std::stoi(m[4]) + std::stoi(m[5]);
     }
   }
-  ASSERT_EQ(successes.size(), 4u) << table;
+  ASSERT_EQ(successes.size(), methods) << table;
   for (const auto& [method, ok] : successes) {
     ASSERT_EQ(failed.count(method), 1u) << method;
     EXPECT_EQ(failed[method], trials - ok) << method;
     EXPECT_EQ(classes[method], failed[method]) << method;
   }
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+// A table's row of a method, from its name to the end of the line.
+std::string MethodRow(const std::string& table, const std::string& method) {
+  const size_t at = table.find("| " + method + " |");
+  return at == std::string::npos ? std::string("missing") : table.substr(at, table.find('\n', at) - at);
+}
+
+// The site protocol in a camera scene: the semantic pipeline from nothing, with global
+// initialisation, augmented MCL, and bearing resection as the relocalizer; no model.
+TEST(RelocCommands, CameraScenesRunTheSiteProtocolWithBearingResection) {
+  const fs::path dir = fs::temp_directory_path() / ("semloc_reloc_camera_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string rooms = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/rooms_semantic.yaml";
+  harness::RelocEvalArgs eval;
+  eval.scenarios = {rooms};
+  eval.overrides = {"localization.filter.semantic.occlusion=true"};
+  eval.sites = 2;
+  eval.trials = 3;
+  eval.trial_s = 6;
+  eval.particles = 1000;
+  eval.output = (dir / "camera.md").string();
+  ASSERT_EQ(harness::RunRelocEval(eval), 0);
+  const std::string table = ReadText(eval.output);
+  EXPECT_NE(table.find("semloc run's semantic pipeline"), std::string::npos) << table;
+  EXPECT_EQ(table.find("Relo-Net"), std::string::npos) << table;
+  ExpectFailuresAddUp(table, 6, 3, "bearings");
+  // Resection seeds the filter where the bearings put it: it succeeds at least as often
+  // as the same filter from a uniform start, in the same trials.
+  auto successes = [&](const std::string& method) {
+    const std::string row = MethodRow(table, method);
+    return row == "missing" ? -1 : std::stoi(row.substr(row.find(" | ") + 3));
+  };
+  EXPECT_GE(successes("Bearing resection + particle filter"), successes("Particle filter, global init")) << table;
+  EXPECT_GE(successes("Particle filter, global init"), 0) << table;
+  // On 2 workers: the same bytes.
+  harness::RelocEvalArgs parallel = eval;
+  parallel.jobs = 2;
+  parallel.output = (dir / "camera_j2.md").string();
+  ASSERT_EQ(harness::RunRelocEval(parallel), 0);
+  EXPECT_EQ(ReadText(parallel.output), table);
+  // The baselines alone: their rows, the same trial for trial.
+  harness::RelocEvalArgs baselines = eval;
+  baselines.baselines_only = true;
+  baselines.output = (dir / "camera_baselines.md").string();
+  ASSERT_EQ(harness::RunRelocEval(baselines), 0);
+  const std::string b = ReadText(baselines.output);
+  for (const char* method : {"Particle filter, global init", "Augmented MCL (alpha_slow/alpha_fast)"})
+    EXPECT_EQ(MethodRow(b, method), MethodRow(table, method)) << method;
+  EXPECT_EQ(MethodRow(b, "Bearing resection + particle filter"), "missing") << b;
+  // A model, CNN queries or a laser scene beside the camera scene: errors that say why.
+  auto error_of = [](const harness::RelocEvalArgs& args) {
+    try {
+      harness::RunRelocEval(args);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  harness::RelocEvalArgs with_model = eval;
+  with_model.model = (dir / "none.pt").string();
+  EXPECT_NE(error_of(with_model).find("needs no model"), std::string::npos) << error_of(with_model);
+  harness::RelocEvalArgs queries = eval;
+  queries.queries = 3;
+  EXPECT_NE(error_of(queries).find("--queries"), std::string::npos) << error_of(queries);
+  harness::RelocEvalArgs mixed = eval;
+  mixed.overrides.clear();  // (a semantic key would be an error in the laser scene first)
+  mixed.scenarios.push_back(std::string(SEMLOC_SOURCE_DIR) + "/scenarios/hall_symmetric.yaml");
+  EXPECT_NE(error_of(mixed).find("hall_symmetric.yaml"), std::string::npos) << error_of(mixed);
+  EXPECT_NE(error_of(mixed).find("one kind"), std::string::npos) << error_of(mixed);
+  // Relo-Net trains on laser scenes only.
+  harness::RelocTrainArgs train;
+  train.scenarios = {rooms};
+  train.output = (dir / "m.pt").string();
+  EXPECT_THROW(harness::RunRelocTrain(train), InputError);
+  EXPECT_FALSE(fs::exists(train.output));
+  fs::remove_all(dir);
 }
 
 TEST(RelocCommands, TrainThenEvaluateWithTheTruePoseUpperBoundAndCheckTheScenes) {
