@@ -31,7 +31,13 @@ target_compile_options(semloc_localization PRIVATE -fno-math-errno -fno-trapping
 find_package(Torch REQUIRED)
 add_library(semloc_reloc reloc/laser_image.cc reloc/relocation_net.cc)
 semloc_warnings(semloc_reloc)
-target_link_libraries(semloc_reloc PUBLIC semloc_localization PRIVATE ${TORCH_LIBRARIES} opencv_imgproc ZLIB::ZLIB)
+# minizip (Debian's libminizip-dev): a model file's zip entries are read through and their
+# CRC-32s checked before libtorch parses any of them (RelocationNet::Load).
+find_path(MINIZIP_INCLUDE_DIR minizip/unzip.h REQUIRED)
+find_library(MINIZIP_LIBRARY minizip REQUIRED)
+target_include_directories(semloc_reloc SYSTEM PRIVATE ${MINIZIP_INCLUDE_DIR})
+target_link_libraries(semloc_reloc PUBLIC semloc_localization PRIVATE ${TORCH_LIBRARIES} opencv_imgproc ZLIB::ZLIB
+                      ${MINIZIP_LIBRARY})
 # clang 14 with libstdc++ 12 rejects libtorch 1.13's headers in C++20 (std::vector of the
 # incomplete c10::IValue in a constexpr context); they compile as C++17, which this
 # folder's two files are. Only the sanitizer/fuzz build (scripts/lib/clang-sanitize.sh)

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake ccache pkg-config
           libeigen3-dev libopencv-dev libbullet-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
-          libtorch-dev zlib1g-dev libboost-math-dev
+          libtorch-dev zlib1g-dev libminizip-dev libboost-math-dev
           librosbag-storage-dev libsensor-msgs-dev libnav-msgs-dev libtf2-msgs-dev libstd-msgs-dev
           clang libclang-rt-14-dev
           libgtest-dev libbenchmark-dev python3 chromium parallel)

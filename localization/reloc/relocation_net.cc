@@ -1,5 +1,6 @@
 #include "localization/reloc/relocation_net.h"
 
+#include <minizip/unzip.h>
 #include <torch/torch.h>
 #include <zlib.h>
 
@@ -241,8 +242,49 @@ void RelocationNet::Save(const std::string& path) const {
   if (ec) throw InputError(path, 0, "cannot write the model: " + ec.message());
 }
 
+namespace {
+
+// Every entry of a model file's zip archive read through and its CRC-32 checked (minizip),
+// before libtorch parses any of it: libtorch reads the archive without checking the CRCs
+// and hands damaged bytes to its TorchScript parser, which can crash on them (a SEGV in
+// ScriptTypeParser::parseClassConstant, found by tests/fuzz/model_fuzz.cc). An archive
+// without entries is rejected here too (libtorch leaks its reader on one).
+void CheckArchive(const std::string& path) {
+  unzFile zip = unzOpen64(path.c_str());
+  if (!zip) throw InputError(path, 0, "truncated or damaged model file: not a zip archive");
+  struct Closer {
+    unzFile zip;
+    ~Closer() { unzClose(zip); }
+  } closer{zip};
+  std::vector<char> buffer(1 << 16);
+  int entries = 0;
+  int at = unzGoToFirstFile(zip);
+  for (; at == UNZ_OK; at = unzGoToNextFile(zip), ++entries) {
+    char name[256] = "";
+    unz_file_info64 info;
+    if (unzGetCurrentFileInfo64(zip, &info, name, sizeof name, nullptr, 0, nullptr, 0) != UNZ_OK ||
+        unzOpenCurrentFile(zip) != UNZ_OK) {
+      throw InputError(path, 0, "truncated or damaged model file: entry " + std::to_string(entries + 1) +
+                                    " of its archive cannot be read");
+    }
+    int read;
+    while ((read = unzReadCurrentFile(zip, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0) {
+    }
+    const int closed = unzCloseCurrentFile(zip);  // UNZ_CRCERROR when the bytes read do not match the CRC
+    if (read < 0 || closed != UNZ_OK) {
+      throw InputError(path, 0, std::string("damaged model file: entry '") + name +
+                                    "' of its archive does not match its CRC-32");
+    }
+  }
+  if (at != UNZ_END_OF_LIST_OF_FILE) throw InputError(path, 0, "truncated or damaged model file: its archive's directory");
+  if (entries == 0) throw InputError(path, 0, "not a semloc relocation model: an empty archive");
+}
+
+}  // namespace
+
 RelocationNet RelocationNet::Load(const std::string& path) {
   if (!PathExists(path)) throw InputError(path, 0, "no such model file");
+  CheckArchive(path);
   auto impl = std::make_unique<Impl>();
   try {
     torch::serialize::InputArchive archive;

@@ -280,8 +280,9 @@ TEST_F(RelocNetTest, LossFallsAndASavedModelPredictsIdentically) {
   EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "text.pt").string()); }).find("truncated or damaged"),
             std::string::npos);
   EXPECT_NE(message([&] { loaded.Predict(std::vector<float>(10)); }).find("wrong size"), std::string::npos);
-  // A saved model carries the checksum of its parameters; flipped bytes in them are an
-  // error, not a network that answers garbage.
+  // A saved model carries the checksum of its parameters, and its archive the CRC-32 of
+  // every entry; flipped bytes are an error before libtorch parses anything, not a
+  // network that answers garbage (nor a crash in libtorch's parser).
   EXPECT_TRUE(loaded.checksum_verified());
   {
     std::ifstream in(path, std::ios::binary);
@@ -289,8 +290,9 @@ TEST_F(RelocNetTest, LossFallsAndASavedModelPredictsIdentically) {
     for (size_t i = 0; i < 64; ++i) bytes[bytes.size() / 2 + i] = static_cast<char>(bytes[bytes.size() / 2 + i] ^ 0x5a);
     std::ofstream((dir_ / "flipped.pt").string(), std::ios::binary) << bytes;
   }
-  EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "flipped.pt").string()); }).find("do not match the checksum"),
-            std::string::npos);
+  EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "flipped.pt").string()); }).find("does not match its CRC-32"),
+            std::string::npos)
+      << message([&] { RelocationNet::Load((dir_ / "flipped.pt").string()); });
 }
 
 }  // namespace
