@@ -124,6 +124,8 @@ void ReadSemanticModel(sim::YamlSection sm, SemanticMclOptions* o, bool* use_odo
   sm.Get("max_range", &o->max_range_m, 0.0);
   sm.Get("occlusion", &o->occlusion);
   sm.Get("occlusion_cell", &o->occlusion_cell_m, 0.0);
+  sm.Get("detection_prob", &o->detection_prob);
+  sm.Get("miss_gate", &o->miss_gate_rad, 0.0);
   sm.Get("use_odometry", use_odometry);
   sim::YamlSection imu = sm.Child("imu");
   imu.GetNonNegative("gyro_noise", &o->gyro_noise_rad_sqrt_s);
@@ -131,7 +133,8 @@ void ReadSemanticModel(sim::YamlSection sm, SemanticMclOptions* o, bool* use_odo
   imu.GetNonNegative("position_noise", &o->position_noise_m_sqrt_s);
   imu.Finish();
   if (std::string error; !o->IsValid(&error)) {
-    for (const char* key : {"bearing_sigma", "outlier_prob", "max_range", "smoothing_lambda", "occlusion_cell"})
+    for (const char* key : {"bearing_sigma", "outlier_prob", "max_range", "smoothing_lambda", "occlusion_cell",
+                            "detection_prob", "miss_gate"})
       if (error.find(key) != std::string::npos) sm.Fail(key, error);
     sm.Fail("imu", error);
   }

@@ -18,6 +18,8 @@ bool SemanticMclOptions::IsValid(std::string* error) const {
   if (!(max_range_m > 0) || !std::isfinite(max_range_m)) return fail("max_range_m > 0");
   if (!(smoothing_lambda > 0) || !std::isfinite(smoothing_lambda)) return fail("smoothing_lambda > 0");
   if (!(occlusion_cell_m >= 0.01) || !std::isfinite(occlusion_cell_m)) return fail("occlusion_cell_m >= 0.01");
+  if (!(detection_prob >= 0 && detection_prob < 1)) return fail("detection_prob in [0, 1)");
+  if (!(miss_gate_rad > 0 && miss_gate_rad <= kPi)) return fail("miss_gate_rad in (0, pi]");
   for (const double v : {gyro_noise_rad_sqrt_s, velocity_noise_m_s_sqrt_s, position_noise_m_sqrt_s,
                          initial_speed_sigma_m_s})
     if (!(v >= 0) || !std::isfinite(v)) return fail("IMU motion noise and initial_speed_sigma_m_s >= 0");
@@ -305,20 +307,20 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
         }
       }
     } else {
-    for (int j = 0; j < n; ++j) {
-      double* __restrict vx = &ux[static_cast<size_t>(j) * kBlock];
-      double* __restrict vy = &uy[static_cast<size_t>(j) * kBlock];
-      const double oxj = ox[j], oyj = oy[j];
-      for (int i = 0; i < kBlock; ++i) {
-        const double mx = oxj - px[i], my = oyj - py[i];
-        const double r2 = mx * mx + my * my;
-        // Computed for every lane, then masked: no branch, so it vectorises.
-        const double inv = 1.0 / std::sqrt(std::max(r2, 1e-12));
-        const double keep = ((r2 <= r2max) & (r2 >= 1e-12)) ? 1.0 : 0.0;
-        vx[i] = mx * inv * keep;
-        vy[i] = my * inv * keep;
+      for (int j = 0; j < n; ++j) {
+        double* __restrict vx = &ux[static_cast<size_t>(j) * kBlock];
+        double* __restrict vy = &uy[static_cast<size_t>(j) * kBlock];
+        const double oxj = ox[j], oyj = oy[j];
+        for (int i = 0; i < kBlock; ++i) {
+          const double mx = oxj - px[i], my = oyj - py[i];
+          const double r2 = mx * mx + my * my;
+          // Computed for every lane, then masked: no branch, so it vectorises.
+          const double inv = 1.0 / std::sqrt(std::max(r2, 1e-12));
+          const double keep = ((r2 <= r2max) & (r2 >= 1e-12)) ? 1.0 : 0.0;
+          vx[i] = mx * inv * keep;
+          vy[i] = my * inv * keep;
+        }
       }
-    }
     }
     for (size_t k = 0; k < cls.size(); ++k) {
       // max cos(error) over same-class objects (Eq. 4). Objects outside the
@@ -340,6 +342,31 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
         const double t = std::max(0.0, (best[i] - floor_) * table_step_inv_);
         const int at = std::min(static_cast<int>(t), kLikelihoodNodes);
         sum[i] += table_[at] + (t - at) * (table_[at + 1] - table_[at]);
+      }
+    }
+    if (options_.detection_prob > 0) {
+      // Negative information: every candidate in range (and sight) that no bearing of its
+      // class points at within the gate costs log(1 - detection_prob). Candidates of
+      // every class are gathered (needed_classes: all).
+      const double cos_gate = std::cos(options_.miss_gate_rad), log_miss = std::log1p(-options_.detection_prob);
+      for (int c = 0; c < C; ++c) {
+        for (int j = begin[c]; j < begin[c + 1]; ++j) {
+          const double* __restrict vx = &ux[static_cast<size_t>(j) * kBlock];
+          const double* __restrict vy = &uy[static_cast<size_t>(j) * kBlock];
+          double best[kBlock];
+          for (int i = 0; i < kBlock; ++i) best[i] = -1.0;
+          for (size_t k = 0; k < cls.size(); ++k) {
+            if (cls[k] != c) continue;
+            for (int i = 0; i < kBlock; ++i) {
+              const double dx = ct[i] * ca[k] - st[i] * sa[k], dy = st[i] * ca[k] + ct[i] * sa[k];
+              best[i] = std::max(best[i], dx * vx[i] + dy * vy[i]);
+            }
+          }
+          for (int i = 0; i < kBlock; ++i) {
+            const bool expected = vx[i] * vx[i] + vy[i] * vy[i] > 0.5;  // unit, or 0 when not a candidate
+            sum[i] += (expected & (best[i] < cos_gate)) ? log_miss : 0.0;
+          }
+        }
       }
     }
     for (int i = 0; i < kBlock && b + i < m; ++i) lw[idx[b + i]] = scale * sum[i];
@@ -379,6 +406,33 @@ double SemanticMcl::BestCosine(int c, double dx, double dy, double x, double y) 
   return best;
 }
 
+double SemanticMcl::MissedLogLikelihood(const std::vector<int>& cls, const std::vector<double>& ca,
+                                        const std::vector<double>& sa, double x, double y, double ct,
+                                        double st) const {
+  // ScoreRun's negative information, object by object (the same products and tests).
+  const double r2max = options_.max_range_m * options_.max_range_m;
+  const double cos_gate = std::cos(options_.miss_gate_rad), log_miss = std::log1p(-options_.detection_prob);
+  const uint8_t* seen = visible_.empty() ? nullptr : &visible_[static_cast<size_t>(VisibilityRow(x, y)) * objects_];
+  double sum = 0;
+  for (size_t c = 0; c < obj_x_.size(); ++c) {
+    for (size_t j = 0; j < obj_x_[c].size(); ++j) {
+      const double mx = obj_x_[c][j] - x, my = obj_y_[c][j] - y;
+      const double r2 = mx * mx + my * my;
+      if (!((r2 <= r2max) & (r2 >= 1e-12)) || (seen && !seen[class_offset_[c] + j])) continue;
+      const double inv = 1.0 / std::sqrt(std::max(r2, 1e-12));
+      const double vx = mx * inv, vy = my * inv;
+      double best = -1.0;
+      for (size_t k = 0; k < cls.size(); ++k) {
+        if (cls[k] != static_cast<int>(c)) continue;
+        const double dx = ct * ca[k] - st * sa[k], dy = st * ca[k] + ct * sa[k];
+        best = std::max(best, dx * vx + dy * vy);
+      }
+      if (best < cos_gate) sum += log_miss;
+    }
+  }
+  return sum;
+}
+
 double SemanticMcl::LogLikelihood(const std::vector<BearingObservation>& z, double x, double y, double theta) const {
   std::vector<int> cls;
   std::vector<double> ca, sa;
@@ -388,6 +442,7 @@ double SemanticMcl::LogLikelihood(const std::vector<BearingObservation>& z, doub
   for (size_t k = 0; k < z.size(); ++k) {
     sum += TableLogLikelihood(BestCosine(cls[k], ct * ca[k] - st * sa[k], st * ca[k] + ct * sa[k], x, y));
   }
+  if (options_.detection_prob > 0) sum += MissedLogLikelihood(cls, ca, sa, x, y, ct, st);
   const double scale = options_.fusion == Fusion::kProduct ? 1.0 : options_.smoothing_lambda / z.size();
   return scale * sum;
 }
@@ -397,7 +452,8 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
   std::vector<int> cls;
   std::vector<double> ca, sa;
   Classify(z, &cls, &ca, &sa);
-  std::vector<char> needed(class_names_.size(), 0);
+  // The candidates of the observed classes; with negative information, of every class.
+  std::vector<char> needed(class_names_.size(), options_.detection_prob > 0 ? 1 : 0);
   for (int c : cls)
     if (c >= 0) needed[c] = 1;
   const double scale = options_.fusion == Fusion::kProduct ? 1.0 : options_.smoothing_lambda / z.size();

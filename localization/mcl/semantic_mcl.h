@@ -46,7 +46,14 @@ struct SemanticMclOptions {
   // a bearing matches every same-class object within max_range, walls or not.
   bool occlusion = false;
   double occlusion_cell_m = 0.25;
-  static constexpr double kOcclusionEndM = 0.15;
+  static constexpr double kOcclusionEndM = 0.02;
+  // Negative information: a map object in range (with occlusion: in sight) that no bearing
+  // of its class points at within miss_gate_rad was missed, by a detector that reports an
+  // object with detection_prob; each such object costs log(1 - detection_prob). 0: off (the
+  // seed's model, in which an object not seen says nothing). Meant with occlusion: without
+  // it, objects behind walls count as missed.
+  double detection_prob = 0;
+  double miss_gate_rad = 0.2;
   // IMU motion model noise
   double gyro_noise_rad_sqrt_s = 0.02;
   double velocity_noise_m_s_sqrt_s = 0.25;
@@ -119,6 +126,9 @@ class SemanticMcl {
   void Classify(const std::vector<BearingObservation>& z, std::vector<int>* cls, std::vector<double>* ca,
                 std::vector<double>* sa) const;
   double TableLogLikelihood(double best) const;  // the table's value, as ScoreRun interpolates it
+  // The negative information at (x, y) with heading (ct, st) = (cos, sin) theta, as ScoreRun adds it.
+  double MissedLogLikelihood(const std::vector<int>& cls, const std::vector<double>& ca, const std::vector<double>& sa,
+                             double x, double y, double ct, double st) const;
   // Log-likelihoods (times scale) of the m particles idx[0..m), which share an index
   // cell, into lw[idx[i]].
   void ScoreRun(const int* idx, int m, const std::vector<int>& class_ids, const std::vector<double>& cos_a,

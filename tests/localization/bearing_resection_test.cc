@@ -102,16 +102,19 @@ TEST(SemanticMcl, LogLikelihoodIsWhatUpdateWeighsParticlesBy) {
   FloorPlan walled = map;  // with occlusion: an inner wall hides some objects from some particles
   walled.walls.push_back({{{7, 2}, {7, 8}}, 3.0});
   for (const bool occlusion : {false, true})
+  for (const double detection_prob : {0.0, 0.6})
   for (const Fusion fusion : {Fusion::kProduct, Fusion::kGeometricMean}) {
     SemanticMclOptions o;
     o.fusion = fusion;
     o.smoothing_lambda = 0.5;
     o.max_range_m = 6;  // some objects out of range of some particles
     o.occlusion = occlusion;
+    o.detection_prob = detection_prob;  // negative information: objects in sight not seen
     SemanticMcl mcl(occlusion ? walled : map, f, o);
     mcl.InitializeUniform();
     std::vector<BearingObservation> z = Observe(map, {4, 7, 0.3});
     z.push_back({"plant", 1.0});  // a class the map does not have
+    z.erase(z.begin());  // an object not seen: with negative information, a miss where it is in sight
     std::vector<double> ll(mcl.size());
     for (int i = 0; i < mcl.size(); ++i) ll[i] = mcl.LogLikelihood(z, mcl.x()[i], mcl.y()[i], mcl.theta()[i]);
     ASSERT_TRUE(mcl.Update(z));
@@ -139,7 +142,7 @@ FloorPlan TwoRooms() {
   return p;
 }
 
-TEST(SemanticMcl, WithOcclusionAnObjectBehindAWallIsNoCandidate) {
+TEST(SemanticMcl, WithOcclusionAnObjectBehindAWallIsNoCandidateAndAMissedOneInSightCosts) {
   const FloorPlan map = TwoRooms();
   FilterOptions f;
   f.particles = 10;
@@ -171,6 +174,26 @@ TEST(SemanticMcl, WithOcclusionAnObjectBehindAWallIsNoCandidate) {
     EXPECT_NEAR(walls.LogLikelihood(board, side.x(), side.y(), side.z()),
                 open.LogLikelihood(board, side.x(), side.y(), side.z()), 1e-12);
   }
+  // Negative information: each object in sight that no bearing of its class points at
+  // (within the gate) costs log(1 - detection_prob); a hidden one costs nothing.
+  SemanticMclOptions negative = occluding;
+  negative.detection_prob = 0.75;
+  const SemanticMcl missing(map, f, negative);
+  const double miss = std::log(0.25);
+  // At (3, 8): the left plant is in sight, the right plant hidden, the board in sight.
+  const std::vector<BearingObservation> board_only = {{"board", BearingTo({6, 8}, at)}};
+  EXPECT_NEAR(missing.LogLikelihood(board_only, at.x(), at.y(), at.z()),
+              walls.LogLikelihood(board_only, at.x(), at.y(), at.z()) + miss, 1e-12);
+  const std::vector<BearingObservation> both = {{"board", BearingTo({6, 8}, at)}, {"plant", BearingTo({3, 2}, at) + 0.1}};
+  EXPECT_NEAR(missing.LogLikelihood(both, at.x(), at.y(), at.z()), walls.LogLikelihood(both, at.x(), at.y(), at.z()),
+              1e-12);  // 0.1 rad off: within the 0.2 rad gate
+  const std::vector<BearingObservation> far_off = {{"board", BearingTo({6, 8}, at)}, {"plant", BearingTo({3, 2}, at) + 0.3}};
+  EXPECT_NEAR(missing.LogLikelihood(far_off, at.x(), at.y(), at.z()),
+              walls.LogLikelihood(far_off, at.x(), at.y(), at.z()) + miss, 1e-12);  // outside it: still missed
+  // Through the doorway both plants are in sight: two misses.
+  const std::vector<BearingObservation> board_from_door = {{"board", BearingTo({6, 8}, door)}};
+  EXPECT_NEAR(missing.LogLikelihood(board_from_door, door.x(), door.y(), door.z()),
+              walls.LogLikelihood(board_from_door, door.x(), door.y(), door.z()) + 2 * miss, 1e-12);
   // A cell too fine for the map: an error, not an allocation without bound.
   SemanticMclOptions fine = occluding;
   fine.occlusion_cell_m = 0.01;
