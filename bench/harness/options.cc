@@ -124,6 +124,7 @@ void ReadSemanticModel(sim::YamlSection sm, SemanticMclOptions* o, bool* use_odo
   sm.Get("max_range", &o->max_range_m, 0.0);
   sm.Get("occlusion", &o->occlusion);
   sm.Get("occlusion_cell", &o->occlusion_cell_m, 0.0);
+  sm.Get("occlusion_height", &o->occlusion_height_m);
   sm.Get("detection_prob", &o->detection_prob);
   sm.Get("miss_gate", &o->miss_gate_rad, 0.0);
   sm.Get("use_odometry", use_odometry);

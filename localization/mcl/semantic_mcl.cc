@@ -18,6 +18,7 @@ bool SemanticMclOptions::IsValid(std::string* error) const {
   if (!(max_range_m > 0) || !std::isfinite(max_range_m)) return fail("max_range_m > 0");
   if (!(smoothing_lambda > 0) || !std::isfinite(smoothing_lambda)) return fail("smoothing_lambda > 0");
   if (!(occlusion_cell_m >= 0.01) || !std::isfinite(occlusion_cell_m)) return fail("occlusion_cell_m >= 0.01");
+  if (std::isnan(occlusion_height_m)) return fail("occlusion_height_m a number");
   if (!(detection_prob >= 0 && detection_prob < 1)) return fail("detection_prob in [0, 1)");
   if (!(miss_gate_rad > 0 && miss_gate_rad <= kPi)) return fail("miss_gate_rad in (0, pi]");
   for (const double v : {gyro_noise_rad_sqrt_s, velocity_noise_m_s_sqrt_s, position_noise_m_sqrt_s,
@@ -62,12 +63,23 @@ void SemanticMcl::BuildVisibility() {
                                 std::to_string(objects_) + " objects is over 2^28 entries; take a larger cell");
   }
   vis_w_ = static_cast<int>(w) + 1, vis_h_ = static_cast<int>(h) + 1;
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> segments;
+  struct Occluder {
+    Eigen::Vector2d a, b;
+    int owner;  // the object's id; -1: a wall
+  };
+  std::vector<Occluder> segments;
   for (const Wall& wall : map_.walls)
-    for (size_t k = 1; k < wall.points.size(); ++k) segments.emplace_back(wall.points[k - 1], wall.points[k]);
+    for (size_t k = 1; k < wall.points.size(); ++k) segments.push_back({wall.points[k - 1], wall.points[k], -1});
   std::vector<Eigen::Vector2d> objects(objects_);
-  for (size_t c = 0; c < obj_x_.size(); ++c)
-    for (size_t j = 0; j < obj_x_[c].size(); ++j) objects[class_offset_[c] + j] = {obj_x_[c][j], obj_y_[c][j]};
+  std::vector<int> in_class(obj_x_.size(), 0);
+  for (const MapObject& o : map_.objects) {  // ids in the map's order within each class, as in the constructor
+    const int c = static_cast<int>(std::find(class_names_.begin(), class_names_.end(), o.class_name) - class_names_.begin());
+    const int id = class_offset_[c] + in_class[c]++;
+    objects[id] = {o.x, o.y};
+    if (o.z + o.size.z() <= options_.occlusion_height_m) continue;
+    const std::vector<Eigen::Vector2d> f = Footprint(o);
+    for (size_t k = 0; k < f.size(); ++k) segments.push_back({f[k], f[(k + 1) % f.size()], id});
+  }
   const double r2max = options_.max_range_m * options_.max_range_m;
   visible_.assign(static_cast<size_t>(vis_w_) * vis_h_ * objects_, 0);
   for (int cy = 0; cy < vis_h_; ++cy)
@@ -84,8 +96,8 @@ void SemanticMcl::BuildVisibility() {
         }
         const Eigen::Vector2d end = p + d * (1 - SemanticMclOptions::kOcclusionEndM / length);
         bool hidden = false;
-        for (const auto& [a, b] : segments)
-          if ((hidden = SegmentsIntersect(p, end, a, b))) break;
+        for (const Occluder& seg : segments)
+          if (seg.owner != id && (hidden = SegmentsIntersect(p, end, seg.a, seg.b))) break;
         row[id] = !hidden;
       }
     }

@@ -42,10 +42,13 @@ struct SemanticMclOptions {
   // Walls hide objects: a map object behind a wall, seen from the particle's square cell
   // of side occlusion_cell_m (the sight line from the cell's centre to the object's
   // centre, shortened by kOcclusionEndM at the object so that objects on and in walls
-  // stay visible), is no candidate -- as if out of range. Off: the seed's model, in which
-  // a bearing matches every same-class object within max_range, walls or not.
+  // stay visible), is no candidate -- as if out of range. So do the footprints of the map
+  // objects whose top is above occlusion_height_m (a closed door, a cupboard: taller than
+  // the camera). Off: the seed's model, in which a bearing matches every same-class object
+  // within max_range, walls or not.
   bool occlusion = false;
   double occlusion_cell_m = 0.25;
+  double occlusion_height_m = 1.2;
   static constexpr double kOcclusionEndM = 0.02;
   // Negative information: a map object in range (with occlusion: in sight) that no bearing
   // of its class points at within miss_gate_rad was missed, by a detector that reports an

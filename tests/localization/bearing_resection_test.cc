@@ -174,6 +174,27 @@ TEST(SemanticMcl, WithOcclusionAnObjectBehindAWallIsNoCandidateAndAMissedOneInSi
     EXPECT_NEAR(walls.LogLikelihood(board, side.x(), side.y(), side.z()),
                 open.LogLikelihood(board, side.x(), side.y(), side.z()), 1e-12);
   }
+  // Objects taller than occlusion_height hide what is behind their footprint (a closed
+  // door in the doorway), shorter ones do not (a table's height), and none hides itself.
+  const double hidden_ll = walls.LogLikelihood(through_wall, at.x(), at.y(), at.z());  // as out of range
+  for (const double height : {2.1, 0.75}) {
+    FloorPlan with_door = map;
+    MapObject d;
+    d.class_name = "door";
+    d.x = 6, d.y = 5, d.size = Eigen::Vector3d(0.05, 2.0, height);
+    with_door.objects.push_back(d);
+    const SemanticMcl closed(with_door, f, occluding), seed(with_door, f, seed_model);
+    const double plant = closed.LogLikelihood(via_door, door.x(), door.y(), door.z());
+    if (height > occluding.occlusion_height_m) {
+      EXPECT_NEAR(plant, hidden_ll, 1e-12);
+    } else {
+      EXPECT_NEAR(plant, seed.LogLikelihood(via_door, door.x(), door.y(), door.z()), 1e-12);
+    }
+    const std::vector<BearingObservation> the_door = {{"door", BearingTo({6, 5}, door)}};
+    EXPECT_NEAR(closed.LogLikelihood(the_door, door.x(), door.y(), door.z()),
+                seed.LogLikelihood(the_door, door.x(), door.y(), door.z()), 1e-12)
+        << height;
+  }
   // Negative information: each object in sight that no bearing of its class points at
   // (within the gate) costs log(1 - detection_prob); a hidden one costs nothing.
   SemanticMclOptions negative = occluding;
