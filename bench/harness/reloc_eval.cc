@@ -24,11 +24,28 @@
 
 namespace semloc::harness {
 
+constexpr double kMaxTrialS = 600;
+constexpr double kMaxTrials = 1e6;
+
 int RunRelocEval(const RelocEvalArgs& a) {
   if (a.sites < 1 || a.trials < 1 || a.trial_s <= 0 || a.particles < 1 || a.queries < 1) {
     throw InputError("<command line>", 0, "--sites, --trials, --trial-s, --particles and --queries: expected > 0");
   }
   if (a.jobs < 0) throw InputError("<command line>", 0, "-j/--jobs: expected >= 0 (0: all cores)");
+  // A trial's frames or scans, and the list of trials, are held in memory: bounded, as
+  // every size from input is.
+  if (a.trial_s > kMaxTrialS) {
+    throw InputError("<command line>", 0, "--trial-s: expected at most " + std::to_string(static_cast<int>(kMaxTrialS)) +
+                                              " s of turning at a site");
+  }
+  if (static_cast<double>(a.sites) * a.trials > kMaxTrials) {
+    throw InputError("<command line>", 0, "--sites x --trials: expected at most " +
+                                              std::to_string(static_cast<int>(kMaxTrials)) + " trials per scene");
+  }
+  if (a.particles > sim::kScenarioLimits.particles || a.initial_particles > sim::kScenarioLimits.particles) {
+    throw InputError("<command line>", 0, "--particles, --initial-particles: expected at most " +
+                                              std::to_string(sim::kScenarioLimits.particles));
+  }
   const auto scenes = LoadScenes(a.scenarios, a.overrides, /*allow_camera=*/true);
   // Camera scenes relocalize by bearing resection, which needs no model.
   const bool camera = scenes.front()->camera;

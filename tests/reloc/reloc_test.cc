@@ -390,6 +390,12 @@ TEST(RelocCommands, CameraScenesRunTheSiteProtocolWithBearingResection) {
   harness::RelocEvalArgs with_model = eval;
   with_model.model = (dir / "none.pt").string();
   EXPECT_NE(error_of(with_model).find("needs no model"), std::string::npos) << error_of(with_model);
+  harness::RelocEvalArgs endless = eval;
+  endless.trial_s = 1e6;  // held in memory: bounded
+  EXPECT_NE(error_of(endless).find("--trial-s"), std::string::npos) << error_of(endless);
+  harness::RelocEvalArgs many = eval;
+  many.sites = 100000, many.trials = 100000;
+  EXPECT_NE(error_of(many).find("--sites x --trials"), std::string::npos) << error_of(many);
   harness::RelocEvalArgs queries = eval;
   queries.queries = 3;
   EXPECT_NE(error_of(queries).find("--queries"), std::string::npos) << error_of(queries);
