@@ -112,7 +112,7 @@ void ReadLaserModel(sim::YamlSection lm, LaserMclOptions* laser, ModeVerifierOpt
 }
 
 // localization.filter.semantic: SemanticMclOptions (bearing likelihood, IMU motion model).
-void ReadSemanticModel(sim::YamlSection sm, SemanticMclOptions* o, bool* use_odometry) {
+void ReadSemanticModel(sim::YamlSection sm, const FloorPlan& world, SemanticMclOptions* o, bool* use_odometry) {
   std::string fusion = "product";
   sm.Get("fusion", &fusion);
   if (fusion == "product") o->fusion = Fusion::kProduct;
@@ -139,12 +139,18 @@ void ReadSemanticModel(sim::YamlSection sm, SemanticMclOptions* o, bool* use_odo
       if (error.find(key) != std::string::npos) sm.Fail(key, error);
     sm.Fail("imu", error);
   }
+  if (const double n = SemanticMcl::VisibilityTableEntries(world, *o); o->occlusion && n > SemanticMcl::kMaxVisibilityEntries) {
+    sm.Fail(sm.Has("occlusion_cell") ? "occlusion_cell" : "occlusion",
+            "the occlusion table would hold " + std::to_string(static_cast<long long>(n)) +
+                " entries (cells x objects), over 2^28: take a larger occlusion_cell");
+  }
   sm.Finish();
 }
 
 // localization.filter: FilterOptions, then the chosen method's sensor models nested under
 // it (fused: both). A method's block is an error under a method without its sensor.
-void ReadFilter(sim::YamlSection f, LocalizationMethod method, bool allow_large, PipelineOptions* o) {
+void ReadFilter(sim::YamlSection f, LocalizationMethod method, bool allow_large, const FloorPlan& world,
+                PipelineOptions* o) {
   FilterOptions& filter = o->filter;
   f.Get("particles", &filter.particles, 1);
   f.Get("initial_particles", &filter.initial_particles, 0);
@@ -211,7 +217,7 @@ void ReadFilter(sim::YamlSection f, LocalizationMethod method, bool allow_large,
     f.Take("laser");
   }
   if (method != LocalizationMethod::kLaser) {
-    ReadSemanticModel(f.Child("semantic"), &o->semantic, &o->use_odometry);
+    ReadSemanticModel(f.Child("semantic"), world, &o->semantic, &o->use_odometry);
   } else {
     if (f.Has("semantic")) FailUnused(f, "semantic", "only with method: semantic or fused (this scenario runs method: laser)");
     f.Take("semantic");
@@ -259,7 +265,7 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   }
   for (const char* key : {"features", "image_features", "tracker", "ransac"})
     if (laser && l.Has(key)) FailUnused(l, key, "only with method: semantic or fused (this scenario runs method: laser)");
-  ReadFilter(l.Child("filter"), o.method, s.allow_large, &o);
+  ReadFilter(l.Child("filter"), o.method, s.allow_large, s.world, &o);
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");
   RelocalizerOptions& reloc = o.relocalizer;

@@ -49,20 +49,30 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const FilterOptions& filter, cons
   if (options_.occlusion) BuildVisibility();
 }
 
+double SemanticMcl::VisibilityTableEntries(const FloorPlan& map, const SemanticMclOptions& options) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
+  for (const Wall& w : map.walls)
+    for (const auto& p : w.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  if (!std::isfinite(lo.x()) || map.objects.empty()) return 0;
+  const double w = std::ceil((hi.x() - lo.x()) / options.occlusion_cell_m) + 1;
+  const double h = std::ceil((hi.y() - lo.y()) / options.occlusion_cell_m) + 1;
+  return w * h * static_cast<double>(map.objects.size());
+}
+
 void SemanticMcl::BuildVisibility() {
-  if (!std::isfinite(lo_.x()) || objects_ == 0) return;  // no walls: nothing hides anything
-  vis_cell_m_ = options_.occlusion_cell_m;
-  vis_x0_ = lo_.x(), vis_y0_ = lo_.y();
-  const double w = std::ceil((hi_.x() - lo_.x()) / vis_cell_m_), h = std::ceil((hi_.y() - lo_.y()) / vis_cell_m_);
+  const double entries = VisibilityTableEntries(map_, options_);
+  if (entries == 0) return;  // no walls: nothing hides anything
   // A bound on the table, so that a fine cell over a large map is an error, not an
   // allocation that never ends.
-  constexpr double kMaxEntries = 1 << 28;
-  if ((w + 1) * (h + 1) * objects_ > kMaxEntries) {
+  if (entries > kMaxVisibilityEntries) {
     throw std::invalid_argument("Violated constraint: semantic.occlusion_cell_m: a visibility table of " +
-                                std::to_string(static_cast<long long>((w + 1) * (h + 1))) + " cells x " +
-                                std::to_string(objects_) + " objects is over 2^28 entries; take a larger cell");
+                                std::to_string(static_cast<long long>(entries)) + " entries (cells x objects) is " +
+                                "over 2^28; take a larger cell");
   }
-  vis_w_ = static_cast<int>(w) + 1, vis_h_ = static_cast<int>(h) + 1;
+  vis_cell_m_ = options_.occlusion_cell_m;
+  vis_x0_ = lo_.x(), vis_y0_ = lo_.y();
+  vis_w_ = static_cast<int>(std::ceil((hi_.x() - lo_.x()) / vis_cell_m_)) + 1;
+  vis_h_ = static_cast<int>(std::ceil((hi_.y() - lo_.y()) / vis_cell_m_)) + 1;
   struct Occluder {
     Eigen::Vector2d a, b;
     int owner;  // the object's id; -1: a wall
@@ -284,7 +294,8 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
         const size_t k = static_cast<size_t>(cy * grid_w_ + cx) * C + c;
         ox.insert(ox.end(), sorted_x_.begin() + cell_class_begin_[k], sorted_x_.begin() + cell_class_begin_[k + 1]);
         oy.insert(oy.end(), sorted_y_.begin() + cell_class_begin_[k], sorted_y_.begin() + cell_class_begin_[k + 1]);
-        oid.insert(oid.end(), sorted_id_.begin() + cell_class_begin_[k], sorted_id_.begin() + cell_class_begin_[k + 1]);
+        if (!visible_.empty())
+          oid.insert(oid.end(), sorted_id_.begin() + cell_class_begin_[k], sorted_id_.begin() + cell_class_begin_[k + 1]);
       }
   }
   begin[C] = static_cast<int>(ox.size());

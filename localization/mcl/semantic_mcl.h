@@ -76,6 +76,11 @@ class SemanticMcl {
   // Throws std::invalid_argument when an option is invalid.
   SemanticMcl(const FloorPlan& map, const FilterOptions& filter, const SemanticMclOptions& options);
 
+  // The occlusion table's entries for a map (cells x objects; 0 without walls or objects),
+  // and the most a filter builds (more is std::invalid_argument at construction).
+  static double VisibilityTableEntries(const FloorPlan& map, const SemanticMclOptions& options);
+  static constexpr double kMaxVisibilityEntries = 1 << 28;
+
   void InitializeUniform();
   void InitializeGaussian(double x, double y, double theta, double sigma_xy, double sigma_theta);
   // Uniform within radius_m and +-half_angle_rad of the hypotheses, shared by weight; with

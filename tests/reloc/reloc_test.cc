@@ -610,6 +610,35 @@ TEST(ResectionOptions, ReadForTheCameraMethodsAndNamedWhenWrong) {
             std::string::npos);
 }
 
+TEST(SemanticOptions, TheBearingLikelihoodsWallsAndMissesAreReadAndNamedWhenWrong) {
+  const auto read = ReadRoomOptions;
+  const auto error_of = RoomOptionsError;
+  const PipelineOptions o =
+      read({"localization.filter.semantic.occlusion=true", "localization.filter.semantic.occlusion_cell=0.5",
+            "localization.filter.semantic.occlusion_height=2", "localization.filter.semantic.detection_prob=0.4",
+            "localization.filter.semantic.miss_gate=0.1"});
+  EXPECT_TRUE(o.semantic.occlusion);
+  EXPECT_EQ(o.semantic.occlusion_cell_m, 0.5);
+  EXPECT_EQ(o.semantic.occlusion_height_m, 2.0);
+  EXPECT_EQ(o.semantic.detection_prob, 0.4);
+  EXPECT_EQ(o.semantic.miss_gate_rad, 0.1);
+  EXPECT_FALSE(read({}).semantic.occlusion);  // off by default: the seed's model
+  EXPECT_EQ(read({}).semantic.detection_prob, 0.0);
+  for (const std::string key : {"occlusion_cell=0.001", "detection_prob=1", "miss_gate=4"}) {
+    EXPECT_NE(error_of({"localization.filter.semantic." + key}).find("localization.filter.semantic." +
+                                                                      key.substr(0, key.find('='))),
+              std::string::npos)
+        << key;
+  }
+  // A table too large for the map is an error naming the key, before any filter is built.
+  EXPECT_NE(error_of({"localization.filter.semantic.occlusion=true", "localization.filter.semantic.occlusion_cell=0.01",
+                      "world.walls=[{points: [[-1, -1], [3000, -1], [3000, 3000], [-1, 3000], [-1, -1]]}]"})
+                .find("localization.filter.semantic.occlusion_cell': the occlusion table"),
+            std::string::npos)
+      << error_of({"localization.filter.semantic.occlusion=true", "localization.filter.semantic.occlusion_cell=0.01",
+                   "world.walls=[{points: [[-1, -1], [3000, -1], [3000, 3000], [-1, 3000], [-1, -1]]}]"});
+}
+
 TEST(LaserMethod, OptionErrorsNameTheKey) {
   const auto error_of = RoomOptionsError;
   EXPECT_EQ(error_of({"localization.method=laser"}), "");
