@@ -59,10 +59,6 @@ std::vector<std::unique_ptr<Scene>> ScenesOfModel(const std::vector<std::string>
 
 void CheckScenesOfModel(const std::vector<std::unique_ptr<Scene>>& scenes, const RelocationNet& net,
                         const std::string& model) {
-  if (scenes.front()->camera) {
-    throw InputError(model, 0, "a Relo-Net model is for laser scenes; '" + scenes.front()->scenario.name +
-                                   "' runs localization.method: semantic");
-  }
   if (net.scenes().size() != scenes.size()) {
     throw InputError(model, 0, "the model knows " + std::to_string(net.scenes().size()) + " scene(s), " +
                                    std::to_string(scenes.size()) + " scenario(s) given");
