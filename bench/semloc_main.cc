@@ -7,6 +7,7 @@
 #include <exception>
 #include <functional>
 #include <string>
+#include <map>
 #include <vector>
 
 #include "bench/harness/bench_plot.h"
@@ -15,6 +16,7 @@
 #include "bench/harness/maps.h"
 #include "bench/harness/reloc.h"
 #include "bench/harness/sweep.h"
+#include "core/dataset.h"
 #include "core/error.h"
 
 namespace {
@@ -23,6 +25,18 @@ namespace {
 // arguments after it stay positional (`semloc run --set seed=2 X.yaml -o D`).
 void AddSet(CLI::App* command, std::vector<std::string>* overrides, const std::string& what) {
   command->add_option("--set", *overrides, what + ": section.key=value (repeatable)")->allow_extra_args(false);
+}
+
+// `--format csv|binary`: where a written dataset's sensor streams go.
+void AddFormat(CLI::App* command, semloc::DatasetMeta::Storage* format) {
+  static const std::map<std::string, semloc::DatasetMeta::Storage> kNames = {
+      {"csv", semloc::DatasetMeta::Storage::kCsv}, {"binary", semloc::DatasetMeta::Storage::kBinary}};
+  command
+      ->add_option("--format", *format,
+                   "sensor streams as CSV files (readable) or as one chunked, compressed sensors.bin (for long "
+                   "recordings; docs/dataset-format.md)")
+      ->transform(CLI::CheckedTransformer(kNames, CLI::ignore_case))
+      ->default_str("csv");
 }
 
 }  // namespace
@@ -48,6 +62,7 @@ int main(int argc, char** argv) {
   sim_cmd->add_flag("--images", sim.images,
                     "render the camera's equirectangular images (sensors.images, default 1024x512) and write "
                     "them as images/NNNNNN.png, with detections.png showing one frame's boxes");
+  AddFormat(sim_cmd, &sim.format);
   sim_cmd->add_flag("-q,--quiet", sim.quiet, "print nothing on success");
 
   semloc::harness::RunArgs run;
@@ -202,6 +217,7 @@ int main(int argc, char** argv) {
   carmen_cmd->add_option("--range-max", carmen.range_max_m,
                          "no-return at or beyond this, m (default: PARAM robot_front_laser_max, else 80)");
   carmen_cmd->add_option("--seed", carmen.seed, "seed of simulated odometry");
+  AddFormat(carmen_cmd, &carmen.format);
   carmen_cmd->add_flag("-q,--quiet", carmen.quiet, "print nothing on success");
 
   semloc::harness::ImportRosbagArgs rosbag_in;
@@ -219,6 +235,7 @@ int main(int argc, char** argv) {
   };
   topic_options(rosbag_in_cmd, &rosbag_in.topics);
   rosbag_in_cmd->add_flag("--strict", rosbag_in.strict, "a damaged sample is an error (default: skipped and counted)");
+  AddFormat(rosbag_in_cmd, &rosbag_in.format);
   rosbag_in_cmd->add_flag("-q,--quiet", rosbag_in.quiet, "print nothing on success");
   CLI::App* export_data_cmd = app.add_subcommand("export", "write a dataset in another format");
   export_data_cmd->require_subcommand(1);

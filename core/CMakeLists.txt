@@ -4,6 +4,7 @@
 add_library(semloc_core
   angles.cc
   carmen_log.cc
+  columnar.cc
   csv.cc
   dataset.cc
   equirect.cc

@@ -3,12 +3,14 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "core/columnar.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/image_read.h"
@@ -58,6 +60,7 @@ json MetaToJson(const DatasetMeta& m) {
   j["imu"] = m.imu;
   j["odometry"] = m.odometry;
   j["classes"] = m.classes;
+  if (m.storage != DatasetMeta::Storage::kCsv) j["storage"] = StorageName(m.storage);  // absent: CSV
   return j;
 }
 
@@ -106,6 +109,13 @@ DatasetMeta MetaFromJson(const std::string& text, const std::string& path) {
     m.imu = j.at("imu").get<bool>();
     m.odometry = j.at("odometry").get<bool>();
     m.classes = j.at("classes").get<std::vector<std::string>>();
+    if (j.contains("storage")) {
+      const std::string storage = j["storage"].get<std::string>();
+      if (storage != "csv" && storage != "binary") {
+        throw InputError(path, 0, "key 'storage': expected \"csv\" or \"binary\", found \"" + storage + "\"");
+      }
+      m.storage = StorageFromName(storage);
+    }
     return m;
   } catch (const json::exception& e) {
     throw InputError(path, 0, std::string("bad meta.json: ") + e.what());
@@ -179,18 +189,86 @@ FloorPlan FloorPlanFromJson(const std::string& text, const std::string& path) {
   }
 }
 
+// ---------------------------------------------------------------- storage
+
+const char* StorageName(DatasetMeta::Storage storage) {
+  return storage == DatasetMeta::Storage::kBinary ? "binary" : "csv";
+}
+
+DatasetMeta::Storage StorageFromName(const std::string& name) {
+  if (name == "csv") return DatasetMeta::Storage::kCsv;
+  if (name == "binary") return DatasetMeta::Storage::kBinary;
+  throw std::invalid_argument("expected csv or binary, found '" + name + "'");
+}
+
+namespace {
+constexpr const char* kBinaryFile = "sensors.bin";
+enum BinaryStream { kFrames, kImu, kOdom, kDetections, kFeatures, kLaser };
+
+// sensors.bin's streams: the CSV files' columns, each typed as its CSV text is printed
+// (DatasetWriter::Add), so that a value reads back as the same double from either.
+std::vector<StreamSpec> BinaryStreams(int beams) {
+  const ColumnType integer{ColumnType::kInt, 0}, text{ColumnType::kString, 0};
+  auto fixed = [](int digits) { return ColumnType{ColumnType::kFixed, digits}; };
+  const ColumnType significant{ColumnType::kSignificant, 9};
+  std::vector<ColumnSpec> laser = {{"frame", integer}, {"t", fixed(6)}};
+  for (int i = 0; i < beams; ++i) laser.push_back({"r" + std::to_string(i), fixed(3)});
+  return {
+      {"frames", {{"frame", integer}, {"t", fixed(6)}}},
+      {"imu", {{"t", fixed(6)}, {"gx", significant}, {"gy", significant}, {"gz", significant},
+               {"ax", significant}, {"ay", significant}, {"az", significant}}},
+      {"odometry", {{"t", fixed(6)}, {"x", fixed(6)}, {"y", fixed(6)}, {"theta", fixed(6)}}},
+      {"detections", {{"frame", integer}, {"class", text}, {"u", fixed(3)}, {"v", fixed(3)}, {"w", fixed(3)},
+                      {"h", fixed(3)}, {"score", fixed(4)}}},
+      // A bearing is stored as its difference from the direction of its pixel (in units of
+      // 1e-7, see PixelDirection), flagged per component; where that does not apply, as its
+      // value in b*.
+      {"features", {{"frame", integer}, {"id", integer}, {"u", fixed(3)}, {"v", fixed(3)}, {"predicted", integer},
+                    {"dbx", integer}, {"dby", integer}, {"dbz", integer}, {"bx", fixed(7)}, {"by", fixed(7)},
+                    {"bz", fixed(7)}}},
+      {"laser", laser},
+  };
+}
+// A feature's bearing is the direction of its pixel (the simulator makes it so), to the
+// pixel's rounding: predicted from the stored pixel, the bearing's digits cost about one
+// byte instead of four. p[k]: the direction's component k in units of 1e-7, rounded; bit k
+// of the result is set where that rounding is decided by a margin (1e-3 of a unit) no
+// libm or compiler difference between the writing and the reading machine comes near.
+int PixelDirection(const EquirectCamera& camera, double u, double v, int64_t p[3]) {
+  if (!std::isfinite(u) || !std::isfinite(v)) return 0;
+  const Eigen::Vector3d d = camera.DirectionFromPixel(u, v);
+  int ok = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double scaled = d[k] * 1e7;
+    p[k] = std::llround(scaled);
+    if (std::fabs(scaled - static_cast<double>(p[k])) < 0.5 - 1e-3) ok |= 1 << k;
+  }
+  return ok;
+}
+}  // namespace
+
 // ---------------------------------------------------------------- writer
 
-DatasetWriter::DatasetWriter(DatasetMeta meta, FloorPlan map)
-    : meta_(std::move(meta)), map_(std::move(map)) {
-  frames_ = Header(kFramesHeader);
-  imu_ = Header(kImuHeader);
-  odom_ = Header(kOdomHeader);
-  detections_ = Header(kDetHeader);
-  features_ = Header(kFeatHeader);
+DatasetWriter::DatasetWriter(DatasetMeta meta, FloorPlan map, std::string dir)
+    : meta_(std::move(meta)), map_(std::move(map)), dir_(std::move(dir)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw InputError(dir_, 0, "cannot create output directory: " + ec.message());
+  if (meta_.storage == DatasetMeta::Storage::kBinary) {
+    binary_ = std::make_unique<ColumnarWriter>((fs::path(dir_) / kBinaryFile).string(),
+                                               BinaryStreams(meta_.laser ? meta_.laser->beams : 0));
+  } else {
+    frames_ = Header(kFramesHeader);
+    imu_ = Header(kImuHeader);
+    odom_ = Header(kOdomHeader);
+    detections_ = Header(kDetHeader);
+    features_ = Header(kFeatHeader);
+    if (meta_.laser) laser_ = LaserHeader(meta_.laser->beams);
+  }
   events_ = Header(kEventsHeader);
-  if (meta_.laser) laser_ = LaserHeader(meta_.laser->beams);
 }
+
+DatasetWriter::~DatasetWriter() = default;
 
 void DatasetWriter::Add(const SensorFrame& f, const GroundTruthPose& truth, const Eigen::Quaterniond* orientation) {
   Add(f);
@@ -203,6 +281,53 @@ void DatasetWriter::Add(const SensorFrame& f, const GroundTruthPose& truth, cons
 
 void DatasetWriter::Add(const SensorFrame& f) {
   const long long k = f.index;
+  if (binary_) {
+    ColumnarWriter& b = *binary_;
+    b.Int(kFrames, k), b.Double(kFrames, f.t), b.EndRow(kFrames);
+    for (const ImuSample& s : f.imu) {
+      b.Double(kImu, s.t);
+      for (int i = 0; i < 3; ++i) b.Double(kImu, s.gyro_rad_s[i]);
+      for (int i = 0; i < 3; ++i) b.Double(kImu, s.accel_m_s2[i]);
+      b.EndRow(kImu);
+    }
+    for (const OdomSample& o : f.odom) {
+      b.Double(kOdom, o.t), b.Double(kOdom, o.x), b.Double(kOdom, o.y), b.Double(kOdom, o.theta), b.EndRow(kOdom);
+    }
+    if (f.camera) {
+      for (const Detection& d : f.camera->detections) {
+        b.Int(kDetections, k), b.String(kDetections, d.class_name);
+        for (double v : {d.u, d.v, d.w, d.h, d.score}) b.Double(kDetections, v);
+        b.EndRow(kDetections);
+      }
+      for (const FeatureObservation& o : f.camera->features) {
+        b.Int(kFeatures, k), b.Int(kFeatures, static_cast<long long>(o.id));
+        b.Double(kFeatures, o.u), b.Double(kFeatures, o.v);
+        // The pixel as it reads back, and the bearing's digits against its direction.
+        int64_t nu = 0, nv = 0, p[3], digits[3] = {0, 0, 0};
+        int predicted = 0;
+        if (FixedDigits(o.u, 3, &nu) && FixedDigits(o.v, 3, &nv)) {
+          const int ok = PixelDirection(f.camera->camera, static_cast<double>(nu) / 1e3,
+                                        static_cast<double>(nv) / 1e3, p);
+          for (int c = 0; c < 3; ++c)
+            if ((ok >> c & 1) && FixedDigits(o.bearing[c], 7, &digits[c])) predicted |= 1 << c;
+        }
+        b.Int(kFeatures, predicted);
+        for (int c = 0; c < 3; ++c) b.Int(kFeatures, predicted >> c & 1 ? digits[c] - p[c] : 0);
+        for (int c = 0; c < 3; ++c) b.Double(kFeatures, predicted >> c & 1 ? 0.0 : o.bearing[c]);
+        b.EndRow(kFeatures);
+      }
+    }
+    if (f.scan && meta_.laser) {
+      if (static_cast<int>(f.scan->ranges.size()) != meta_.laser->beams) {
+        throw std::logic_error("DatasetWriter: a scan of " + std::to_string(f.scan->ranges.size()) +
+                               " beams, the dataset's have " + std::to_string(meta_.laser->beams));
+      }
+      b.Int(kLaser, k), b.Double(kLaser, f.scan->t);
+      for (float r : f.scan->ranges) b.Double(kLaser, r);
+      b.EndRow(kLaser);
+    }
+    return;
+  }
   AppendF(&frames_, "%lld,%.6f\n", k, f.t);
   for (const ImuSample& s : f.imu) {
     AppendF(&imu_, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", s.t, s.gyro_rad_s.x(), s.gyro_rad_s.y(),
@@ -230,16 +355,15 @@ void DatasetWriter::AddEvent(const KidnapEvent& e) {
   AppendF(&events_, "%.6f,kidnap,%.6f,%.6f,%.6f\n", e.t, e.x, e.y, e.theta);
 }
 
-void DatasetWriter::Write(const std::string& dir) const {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir, 0, "cannot create output directory: " + ec.message());
-  const fs::path d(dir);
+void DatasetWriter::Finish() {
+  const fs::path d(dir_);
+  if (binary_) binary_->Finish();
   WriteFileAtomically(d / "meta.json", DatasetMetaToJson(meta_));
   WriteFileAtomically(d / "map.json", FloorPlanToJson(map_));
-  WriteFileAtomically(d / "frames.csv", frames_);
   WriteFileAtomically(d / "groundtruth.tum", truth_);
   WriteFileAtomically(d / "events.csv", events_);
+  if (binary_) return;
+  WriteFileAtomically(d / "frames.csv", frames_);
   if (meta_.imu) WriteFileAtomically(d / "imu.csv", imu_);
   if (meta_.odometry) WriteFileAtomically(d / "odometry.csv", odom_);
   if (meta_.camera) {
@@ -257,25 +381,405 @@ std::string DatasetImagePath(const std::string& dir, int64_t index) {
   return (fs::path(dir) / "images" / name).string();
 }
 
+namespace {
+// One stream's rows, from its CSV file or from a stream of sensors.bin: the reader's
+// checks below see the same fields either way.
+class Rows {
+ public:
+  virtual ~Rows() = default;
+  virtual bool Next() = 0;
+  virtual void ExpectColumns(size_t n) const = 0;
+  virtual double Double(size_t column) const = 0;
+  virtual long long Int(size_t column) const = 0;
+  virtual const std::string& String(size_t column) const = 0;
+  // The stream's name in glitch counts: "imu.csv", "imu (sensors.bin)".
+  virtual const std::string& name() const = 0;
+  [[noreturn]] virtual void Fail(const std::string& what) const = 0;
+};
+
+class CsvRows : public Rows {
+ public:
+  CsvRows(const std::string& path, const std::vector<std::string>& header)
+      : csv_(path, header), name_(fs::path(path).filename().string()) {}
+  bool Next() override { return csv_.Next(); }
+  void ExpectColumns(size_t n) const override { csv_.ExpectColumns(n); }
+  double Double(size_t c) const override { return csv_.Double(c); }
+  long long Int(size_t c) const override { return csv_.Int(c); }
+  const std::string& String(size_t c) const override { return csv_.String(c); }
+  const std::string& name() const override { return name_; }
+  [[noreturn]] void Fail(const std::string& what) const override { csv_.Fail(what); }
+
+ private:
+  CsvReader csv_;
+  std::string name_;
+};
+
+class BinaryRows : public Rows {
+ public:
+  BinaryRows(const ColumnarReader& file, const StreamSpec& expected)
+      : path_(file.path()), stream_(expected.name), name_(expected.name + " (" + kBinaryFile + ")"),
+        cursor_(Open(file, expected)) {}
+  bool Next() override { return cursor_.Next(); }
+  void ExpectColumns(size_t) const override {}  // the stream's columns were checked when it was opened
+  double Double(size_t c) const override { return cursor_.Double(c); }
+  long long Int(size_t c) const override { return cursor_.Int(c); }
+  const std::string& String(size_t c) const override { return cursor_.String(c); }
+  const std::string& name() const override { return name_; }
+  [[noreturn]] void Fail(const std::string& what) const override {
+    throw InputError(path_, 0, stream_ + " row " + std::to_string(cursor_.row()) + ": " + what);
+  }
+
+ private:
+  static ColumnarReader::Cursor Open(const ColumnarReader& file, const StreamSpec& expected) {
+    const int s = file.Find(expected.name);
+    if (s < 0) throw InputError(file.path(), 0, "no stream '" + expected.name + "'");
+    const StreamSpec& found = file.streams()[s];
+    bool same = found.columns.size() == expected.columns.size();
+    for (size_t c = 0; same && c < found.columns.size(); ++c) {
+      same = found.columns[c].name == expected.columns[c].name &&
+             found.columns[c].type.kind == expected.columns[c].type.kind &&
+             found.columns[c].type.digits == expected.columns[c].type.digits;
+    }
+    if (!same) {
+      throw InputError(file.path(), 0, "stream '" + expected.name + "' has " + std::to_string(found.columns.size()) +
+                                           " columns, not the " + std::to_string(expected.columns.size()) +
+                                           " meta.json's dataset has, with their types");
+    }
+    return file.Open(s);
+  }
+  std::string path_, stream_, name_;
+  ColumnarReader::Cursor cursor_;
+};
+
+// sensors.bin's features as the CSV file's columns: each bearing component from the
+// direction of the pixel plus its stored difference, or from its own column.
+class FeatureRows : public Rows {
+ public:
+  FeatureRows(std::unique_ptr<Rows> stored, const EquirectCamera& camera)
+      : stored_(std::move(stored)), camera_(camera) {}
+  bool Next() override {
+    if (!stored_->Next()) return false;
+    values_[2] = stored_->Double(2), values_[3] = stored_->Double(3);
+    const long long predicted = stored_->Int(4);
+    if (predicted < 0 || predicted > 7) Fail("column 'predicted': expected 0 to 7");
+    int64_t p[3];
+    const int ok = PixelDirection(camera_, values_[2], values_[3], p);
+    if ((predicted & ok) != predicted) Fail("a bearing is marked predicted where its pixel does not predict it");
+    for (int c = 0; c < 3; ++c) {
+      values_[4 + c] = predicted >> c & 1 ? static_cast<double>(p[c] + stored_->Int(5 + c)) / 1e7
+                                          : stored_->Double(8 + c);
+    }
+    return true;
+  }
+  void ExpectColumns(size_t) const override {}
+  double Double(size_t c) const override { return values_.at(c); }
+  long long Int(size_t c) const override { return stored_->Int(c); }  // frame, id
+  const std::string& String(size_t c) const override { return stored_->String(c); }
+  const std::string& name() const override { return stored_->name(); }
+  [[noreturn]] void Fail(const std::string& what) const override { stored_->Fail(what); }
+
+ private:
+  std::unique_ptr<Rows> stored_;
+  EquirectCamera camera_;
+  std::array<double, 7> values_{};
+};
+
+// Tracks the glitch policy for one stream: strict -> error, else skip and count.
+class Glitches {
+ public:
+  Glitches(const Rows& rows, bool strict, GlitchCounts* counts) : rows_(rows), strict_(strict), counts_(counts) {}
+  // Returns true when the row must be skipped.
+  bool Check(bool ok, const std::string& what) {
+    if (ok) return false;
+    if (strict_) rows_.Fail(what);
+    ++counts_->skipped[rows_.name() + ": " + what];
+    return true;
+  }
+
+ private:
+  const Rows& rows_;
+  bool strict_;
+  GlitchCounts* counts_;
+};
+
+bool AllFinite(const Rows& rows, size_t from, size_t to) {
+  for (size_t i = from; i < to; ++i)
+    if (!std::isfinite(rows.Double(i))) return false;
+  return true;
+}
+
+std::vector<std::string> LaserColumns(int beams) {
+  std::vector<std::string> header = {"frame", "t"};
+  for (int i = 0; i < beams; ++i) header.push_back(std::string("r").append(std::to_string(i)));
+  return header;
+}
+}  // namespace
+
+// One sensor stream, read a sample ahead of the frames: Fill(frame) adds every sample
+// that belongs to that frame. The frame a sample belongs to never decreases along a
+// stream (times increase; frame columns do not go backwards), so one pass suffices.
+class DatasetReader::Stream {
+ public:
+  Stream(std::unique_ptr<Rows> rows, const std::vector<double>& frame_times, bool strict, GlitchCounts* counts)
+      : rows_(std::move(rows)), frame_times_(frame_times), glitches_(*rows_, strict, counts), strict_(strict),
+        counts_(counts) {}
+  virtual ~Stream() = default;
+  void Fill(SensorFrame* frame) {
+    if (!started_) started_ = true, more_ = Read();
+    while (more_ && frame_ == static_cast<size_t>(frame->index)) {
+      Attach(frame);
+      more_ = Read();
+    }
+  }
+
+ protected:
+  // The next accepted sample (into the subclass) and its frame (frame_); false at the end.
+  virtual bool Read() = 0;
+  virtual void Attach(SensorFrame* frame) = 0;
+
+  // The frame that receives a sample at time t: the first with t_frame >= t (the last
+  // frame for a later one).
+  size_t FrameFor(double t) const {
+    const auto it = std::lower_bound(frame_times_.begin(), frame_times_.end(), t);
+    return it == frame_times_.end() ? frame_times_.size() - 1 : static_cast<size_t>(it - frame_times_.begin());
+  }
+  // A sample this far after the recording's end is a damaged timestamp (1e300): skipped
+  // and counted, so that it cannot make every later sample "not increase".
+  double LatestSampleTime() const { return frame_times_.back() + 1.0; }
+  // The row's frame number (column 0): a frame of frames.csv, never going backwards.
+  size_t FrameColumn() {
+    const long long k = rows_->Int(0);
+    if (k < 0 || k >= static_cast<long long>(frame_times_.size())) {
+      rows_->Fail("column 'frame': " + std::to_string(k) + " is not a frame of frames.csv");
+    }
+    if (k < last_frame_) rows_->Fail("column 'frame': frames go backwards");
+    last_frame_ = k;
+    return static_cast<size_t>(k);
+  }
+  // A timed sample: skipped when non-finite, far after the end or not after the last.
+  bool Timed(double t) {
+    if (glitches_.Check(t <= LatestSampleTime(), "time more than 1 s after the last frame")) return false;
+    if (glitches_.Check(t > last_t_, "time does not increase")) return false;
+    last_t_ = t;
+    return true;
+  }
+
+  std::unique_ptr<Rows> rows_;
+  const std::vector<double>& frame_times_;
+  Glitches glitches_;
+  bool strict_;
+  GlitchCounts* counts_;
+  size_t frame_ = 0;
+
+ private:
+  bool started_ = false, more_ = false;
+  long long last_frame_ = 0;
+  double last_t_ = -INFINITY;
+};
+
+namespace {
+class ImuStream : public DatasetReader::Stream {
+ public:
+  using Stream::Stream;
+
+ private:
+  bool Read() override {
+    while (rows_->Next()) {
+      rows_->ExpectColumns(7);
+      if (glitches_.Check(AllFinite(*rows_, 0, 7), "non-finite value")) continue;
+      const double t = rows_->Double(0);
+      if (!Timed(t)) continue;
+      sample_.t = t;
+      sample_.gyro_rad_s = {rows_->Double(1), rows_->Double(2), rows_->Double(3)};
+      sample_.accel_m_s2 = {rows_->Double(4), rows_->Double(5), rows_->Double(6)};
+      frame_ = FrameFor(t);
+      return true;
+    }
+    return false;
+  }
+  void Attach(SensorFrame* f) override { f->imu.push_back(sample_); }
+  ImuSample sample_;
+};
+
+class OdometryStream : public DatasetReader::Stream {
+ public:
+  using Stream::Stream;
+
+ private:
+  bool Read() override {
+    while (rows_->Next()) {
+      rows_->ExpectColumns(4);
+      if (glitches_.Check(AllFinite(*rows_, 0, 4), "non-finite value")) continue;
+      sample_ = {rows_->Double(0), rows_->Double(1), rows_->Double(2), rows_->Double(3)};
+      if (!Timed(sample_.t)) continue;
+      frame_ = FrameFor(sample_.t);
+      return true;
+    }
+    return false;
+  }
+  void Attach(SensorFrame* f) override { f->odom.push_back(sample_); }
+  OdomSample sample_;
+};
+
+class DetectionStream : public DatasetReader::Stream {
+ public:
+  DetectionStream(std::unique_ptr<Rows> rows, const std::vector<double>& times, bool strict, GlitchCounts* counts,
+                  const std::vector<std::string>& classes)
+      : Stream(std::move(rows), times, strict, counts), classes_(classes.begin(), classes.end()) {}
+
+ private:
+  bool Read() override {
+    while (rows_->Next()) {
+      rows_->ExpectColumns(7);
+      frame_ = FrameColumn();
+      if (glitches_.Check(AllFinite(*rows_, 2, 7), "non-finite value")) continue;
+      if (glitches_.Check(classes_.count(rows_->String(1)) > 0, "unknown class")) continue;
+      sample_ = {rows_->String(1), rows_->Double(2), rows_->Double(3), rows_->Double(4), rows_->Double(5),
+                 rows_->Double(6)};
+      if (sample_.w <= 0 || sample_.h <= 0) rows_->Fail("box size must be positive");
+      return true;
+    }
+    return false;
+  }
+  void Attach(SensorFrame* f) override { f->camera->detections.push_back(sample_); }
+  std::set<std::string> classes_;
+  Detection sample_;
+};
+
+class FeatureStream : public DatasetReader::Stream {
+ public:
+  using Stream::Stream;
+
+ private:
+  bool Read() override {
+    while (rows_->Next()) {
+      rows_->ExpectColumns(7);
+      frame_ = FrameColumn();
+      if (glitches_.Check(AllFinite(*rows_, 2, 7), "non-finite value")) continue;
+      sample_.id = rows_->Int(1);
+      sample_.u = rows_->Double(2);
+      sample_.v = rows_->Double(3);
+      sample_.bearing = Eigen::Vector3d(rows_->Double(4), rows_->Double(5), rows_->Double(6)).normalized();
+      return true;
+    }
+    return false;
+  }
+  void Attach(SensorFrame* f) override { f->camera->features.push_back(sample_); }
+  FeatureObservation sample_;
+};
+
+class LaserStream : public DatasetReader::Stream {
+ public:
+  LaserStream(std::unique_ptr<Rows> rows, const std::vector<double>& times, bool strict, GlitchCounts* counts,
+              const LaserInfo& info)
+      : Stream(std::move(rows), times, strict, counts), info_(info) {}
+
+ private:
+  bool Read() override {
+    while (rows_->Next()) {
+      rows_->ExpectColumns(2 + info_.beams);
+      frame_ = FrameColumn();
+      LaserScan& scan = sample_;
+      scan.t = rows_->Double(1);
+      if (!std::isfinite(scan.t)) rows_->Fail("column 't': expected a finite time");
+      if (!Timed(scan.t)) continue;
+      scan.angle_min = info_.angle_min;
+      scan.angle_increment = info_.angle_increment;
+      scan.range_min = info_.range_min;
+      scan.range_max = info_.range_max;
+      scan.mount_x = info_.mount_x, scan.mount_y = info_.mount_y, scan.mount_yaw = info_.mount_yaw;
+      scan.ranges.resize(info_.beams);
+      for (int i = 0; i < info_.beams; ++i) {
+        double r = rows_->Double(2 + i);
+        if (!std::isfinite(r)) {
+          if (strict_) rows_->Fail("column 'r" + std::to_string(i) + "': non-finite range");
+          ++counts_->skipped[rows_->name() + ": non-finite range read as no return"];
+          r = info_.range_max;
+        }
+        scan.ranges[i] = static_cast<float>(r);
+      }
+      return true;
+    }
+    return false;
+  }
+  void Attach(SensorFrame* f) override { f->scan = sample_; }
+  LaserInfo info_;
+  LaserScan sample_;
+};
+}  // namespace
+
 DatasetReader::DatasetReader(const std::string& dir, ReadOptions options) : dir_(dir), options_(options) {
   if (!IsDirectory(dir)) throw InputError(dir, 0, "not a dataset directory");
   const std::string meta_path = (fs::path(dir) / "meta.json").string();
   meta_ = MetaFromJson(ReadFile(meta_path), meta_path);
   const std::string map_path = (fs::path(dir) / "map.json").string();
   map_ = FloorPlanFromJson(ReadFile(map_path), map_path);
-  ReadFrames(dir);
-  if (meta_.imu) ReadImu(dir);
-  if (meta_.odometry) ReadOdometry(dir);
-  if (meta_.camera) {
-    ReadDetections(dir);
-    ReadFeatures(dir);
+  // The rows of one stream, from its CSV file or from sensors.bin.
+  std::vector<StreamSpec> specs;
+  if (meta_.storage == DatasetMeta::Storage::kBinary) {
+    binary_ = std::make_unique<ColumnarReader>((fs::path(dir) / kBinaryFile).string());
+    specs = BinaryStreams(meta_.laser ? meta_.laser->beams : 0);
   }
-  if (meta_.laser) ReadLaser(dir);
+  auto rows = [&](BinaryStream s, const char* csv, const std::vector<std::string>& header) -> std::unique_ptr<Rows> {
+    if (binary_) return std::make_unique<BinaryRows>(*binary_, specs[s]);
+    return std::make_unique<CsvRows>((fs::path(dir) / csv).string(), header);
+  };
+  {
+    const std::unique_ptr<Rows> frames = rows(kFrames, "frames.csv", kFramesHeader);
+    while (frames->Next()) {
+      frames->ExpectColumns(2);
+      const long long index = frames->Int(0);
+      const double t = frames->Double(1);
+      if (!std::isfinite(t)) frames->Fail("column 't': expected a finite time");
+      if (index != static_cast<long long>(frame_times_.size())) {
+        frames->Fail("column 'frame': expected " + std::to_string(frame_times_.size()));
+      }
+      if (!frame_times_.empty() && t <= frame_times_.back()) frames->Fail("column 't': time does not increase");
+      frame_times_.push_back(t);
+    }
+    if (frame_times_.empty()) frames->Fail("no frames");
+  }
+  const bool strict = options_.strict;
+  if (meta_.imu) {
+    streams_.push_back(std::make_unique<ImuStream>(rows(kImu, "imu.csv", kImuHeader), frame_times_, strict, &glitches_));
+  }
+  if (meta_.odometry) {
+    streams_.push_back(
+        std::make_unique<OdometryStream>(rows(kOdom, "odometry.csv", kOdomHeader), frame_times_, strict, &glitches_));
+  }
+  if (meta_.camera) {
+    streams_.push_back(std::make_unique<DetectionStream>(rows(kDetections, "detections.csv", kDetHeader), frame_times_,
+                                                         strict, &glitches_, meta_.classes));
+    std::unique_ptr<Rows> features = rows(kFeatures, "features.csv", kFeatHeader);
+    if (binary_) features = std::make_unique<FeatureRows>(std::move(features), *meta_.camera);
+    streams_.push_back(std::make_unique<FeatureStream>(std::move(features), frame_times_, strict, &glitches_));
+  }
+  if (meta_.laser) {
+    streams_.push_back(std::make_unique<LaserStream>(rows(kLaser, "laser.csv", LaserColumns(meta_.laser->beams)),
+                                                     frame_times_, strict, &glitches_, *meta_.laser));
+  }
 }
 
+DatasetReader::~DatasetReader() = default;
+
 bool DatasetReader::Next(SensorFrame* frame) {
-  if (next_ >= frames_.size()) return false;
-  *frame = frames_[next_++];
+  if (next_ >= frame_times_.size()) return false;
+  // The caller's frame is refilled in place: its vectors keep their capacity.
+  frame->index = static_cast<int64_t>(next_);
+  frame->t = frame_times_[next_++];
+  frame->imu.clear();
+  frame->odom.clear();
+  frame->scan.reset();
+  if (meta_.camera) {
+    if (!frame->camera) frame->camera.emplace();
+    frame->camera->camera = *meta_.camera;
+    frame->camera->detections.clear();
+    frame->camera->features.clear();
+    frame->camera->image = cv::Mat();
+  } else {
+    frame->camera.reset();
+  }
+  for (const auto& s : streams_) s->Fill(frame);
   if (meta_.images && frame->camera) {
     // Loaded frame by frame: a recording's images do not all fit in memory.
     const std::string path = DatasetImagePath(dir_, frame->index);
@@ -292,181 +796,9 @@ bool DatasetReader::Next(SensorFrame* frame) {
       frame->camera->image = image;
     }
   }
+  // Every sample after the last frame's time belongs to it: its Fill reads each stream to
+  // the end, so every damaged row is reported (or counted) by the time Next returns false.
   return true;
-}
-
-double DatasetReader::LatestSampleTime() const {
-  // A sample this far after the recording's end is a damaged timestamp (1e300): skipped
-  // and counted, so that it cannot make every later sample "not increase".
-  return frames_.empty() ? INFINITY : frames_.back().t + 1.0;
-}
-
-size_t DatasetReader::FrameFor(double t) const {
-  auto it = std::lower_bound(frames_.begin(), frames_.end(), t,
-                             [](const SensorFrame& f, double v) { return f.t < v; });
-  return it == frames_.end() ? frames_.size() - 1 : static_cast<size_t>(it - frames_.begin());
-}
-
-void DatasetReader::ReadFrames(const std::string& dir) {
-  CsvReader csv((fs::path(dir) / "frames.csv").string(), kFramesHeader);
-  while (csv.Next()) {
-    csv.ExpectColumns(2);
-    SensorFrame f;
-    f.index = csv.Int(0);
-    f.t = csv.Double(1);
-    if (!std::isfinite(f.t)) csv.Fail("column 't': expected a finite time");
-    if (f.index != static_cast<long long>(frames_.size())) {
-      csv.Fail("column 'frame': expected " + std::to_string(frames_.size()));
-    }
-    if (!frames_.empty() && f.t <= frames_.back().t) csv.Fail("column 't': time does not increase");
-    if (meta_.camera) {
-      f.camera.emplace();
-      f.camera->camera = *meta_.camera;
-    }
-    frames_.push_back(std::move(f));
-  }
-  if (frames_.empty()) csv.Fail("no frames");
-}
-
-namespace {
-// Tracks the glitch policy for one stream: strict -> error, else skip and count.
-class Glitches {
- public:
-  Glitches(const CsvReader& csv, bool strict, GlitchCounts* counts)
-      : csv_(csv), strict_(strict), counts_(counts) {}
-  // Returns true when the row must be skipped.
-  bool Check(bool ok, const std::string& what) {
-    if (ok) return false;
-    if (strict_) csv_.Fail(what);
-    const std::string file = fs::path(csv_.path()).filename().string();
-    ++counts_->skipped[file + ": " + what];
-    return true;
-  }
-
- private:
-  const CsvReader& csv_;
-  bool strict_;
-  GlitchCounts* counts_;
-};
-
-// The row's frame number (column 0): a frame of frames.csv, never going backwards.
-long long FrameColumn(const CsvReader& csv, size_t frames, long long* last_frame) {
-  const long long k = csv.Int(0);
-  if (k < 0 || k >= static_cast<long long>(frames)) {
-    csv.Fail("column 'frame': " + std::to_string(k) + " is not a frame of frames.csv");
-  }
-  if (k < *last_frame) csv.Fail("column 'frame': frames go backwards");
-  *last_frame = k;
-  return k;
-}
-
-bool AllFinite(const CsvReader& csv, size_t from, size_t to) {
-  for (size_t i = from; i < to; ++i)
-    if (!std::isfinite(csv.Double(i))) return false;
-  return true;
-}
-}  // namespace
-
-void DatasetReader::ReadImu(const std::string& dir) {
-  CsvReader csv((fs::path(dir) / "imu.csv").string(), kImuHeader);
-  Glitches g(csv, options_.strict, &glitches_);
-  double last_t = -INFINITY;
-  while (csv.Next()) {
-    csv.ExpectColumns(7);
-    if (g.Check(AllFinite(csv, 0, 7), "non-finite value")) continue;
-    ImuSample s;
-    s.t = csv.Double(0);
-    if (g.Check(s.t <= LatestSampleTime(), "time more than 1 s after the last frame")) continue;
-    if (g.Check(s.t > last_t, "time does not increase")) continue;
-    last_t = s.t;
-    s.gyro_rad_s = {csv.Double(1), csv.Double(2), csv.Double(3)};
-    s.accel_m_s2 = {csv.Double(4), csv.Double(5), csv.Double(6)};
-    frames_[FrameFor(s.t)].imu.push_back(s);
-  }
-}
-
-void DatasetReader::ReadOdometry(const std::string& dir) {
-  CsvReader csv((fs::path(dir) / "odometry.csv").string(), kOdomHeader);
-  Glitches g(csv, options_.strict, &glitches_);
-  double last_t = -INFINITY;
-  while (csv.Next()) {
-    csv.ExpectColumns(4);
-    if (g.Check(AllFinite(csv, 0, 4), "non-finite value")) continue;
-    OdomSample o{csv.Double(0), csv.Double(1), csv.Double(2), csv.Double(3)};
-    if (g.Check(o.t <= LatestSampleTime(), "time more than 1 s after the last frame")) continue;
-    if (g.Check(o.t > last_t, "time does not increase")) continue;
-    last_t = o.t;
-    frames_[FrameFor(o.t)].odom.push_back(o);
-  }
-}
-
-void DatasetReader::ReadDetections(const std::string& dir) {
-  CsvReader csv((fs::path(dir) / "detections.csv").string(), kDetHeader);
-  Glitches g(csv, options_.strict, &glitches_);
-  const std::set<std::string> classes(meta_.classes.begin(), meta_.classes.end());
-  long long last_frame = 0;
-  while (csv.Next()) {
-    csv.ExpectColumns(7);
-    const long long k = FrameColumn(csv, frames_.size(), &last_frame);
-    if (g.Check(AllFinite(csv, 2, 7), "non-finite value")) continue;
-    if (g.Check(classes.count(csv.String(1)) > 0, "unknown class")) continue;
-    Detection d{csv.String(1), csv.Double(2), csv.Double(3), csv.Double(4), csv.Double(5), csv.Double(6)};
-    if (d.w <= 0 || d.h <= 0) csv.Fail("box size must be positive");
-    frames_[k].camera->detections.push_back(std::move(d));
-  }
-}
-
-void DatasetReader::ReadFeatures(const std::string& dir) {
-  CsvReader csv((fs::path(dir) / "features.csv").string(), kFeatHeader);
-  Glitches g(csv, options_.strict, &glitches_);
-  long long last_frame = 0;
-  while (csv.Next()) {
-    csv.ExpectColumns(7);
-    const long long k = FrameColumn(csv, frames_.size(), &last_frame);
-    if (g.Check(AllFinite(csv, 2, 7), "non-finite value")) continue;
-    FeatureObservation o;
-    o.id = csv.Int(1);
-    o.u = csv.Double(2);
-    o.v = csv.Double(3);
-    o.bearing = Eigen::Vector3d(csv.Double(4), csv.Double(5), csv.Double(6)).normalized();
-    frames_[k].camera->features.push_back(o);
-  }
-}
-
-void DatasetReader::ReadLaser(const std::string& dir) {
-  const LaserInfo& info = *meta_.laser;
-  std::vector<std::string> header = {"frame", "t"};
-  for (int i = 0; i < info.beams; ++i) header.push_back(std::string("r").append(std::to_string(i)));
-  CsvReader csv((fs::path(dir) / "laser.csv").string(), header);
-  Glitches g(csv, options_.strict, &glitches_);
-  double last_t = -INFINITY;
-  long long last_frame = 0;
-  while (csv.Next()) {
-    csv.ExpectColumns(2 + info.beams);
-    const long long k = FrameColumn(csv, frames_.size(), &last_frame);
-    LaserScan scan;
-    scan.t = csv.Double(1);
-    if (!std::isfinite(scan.t)) csv.Fail("column 't': expected a finite time");
-    if (g.Check(scan.t <= LatestSampleTime(), "time more than 1 s after the last frame")) continue;
-    if (g.Check(scan.t > last_t, "time does not increase")) continue;
-    last_t = scan.t;
-    scan.angle_min = info.angle_min;
-    scan.angle_increment = info.angle_increment;
-    scan.range_min = info.range_min;
-    scan.range_max = info.range_max;
-    scan.mount_x = info.mount_x, scan.mount_y = info.mount_y, scan.mount_yaw = info.mount_yaw;
-    scan.ranges.resize(info.beams);
-    for (int i = 0; i < info.beams; ++i) {
-      double r = csv.Double(2 + i);
-      if (!std::isfinite(r)) {
-        if (options_.strict) csv.Fail("column 'r" + std::to_string(i) + "': non-finite range");
-        ++glitches_.skipped["laser.csv: non-finite range read as no return"];
-        r = info.range_max;
-      }
-      scan.ranges[i] = static_cast<float>(r);
-    }
-    frames_[k].scan = std::move(scan);
-  }
 }
 
 std::vector<GroundTruthPose> ReadTum(const std::string& path, std::vector<Eigen::Quaterniond>* orientations) {

@@ -1,11 +1,14 @@
 // semloc's recorded dataset: a directory of CSV / TUM / JSON files described in
-// docs/dataset-format.md. `semloc sim` writes it; DatasetReader replays it through the
-// same FrameSource interface as the live simulator, so a real recording converted to
-// this format runs the same pipeline.
+// docs/dataset-format.md, or the same with its sensor streams in one chunked, compressed
+// binary file (sensors.bin, core/columnar.h) for long recordings. `semloc sim` writes it;
+// DatasetReader replays either through the same FrameSource interface as the live
+// simulator, streaming, so a real recording converted to this format runs the same
+// pipeline.
 #pragma once
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,11 +36,25 @@ struct DatasetMeta {
   bool imu = false;
   bool odometry = false;
   std::vector<std::string> classes;  // every class a detection may carry
+  // Where the sensor streams are: CSV files, or sensors.bin (meta.json "storage": "binary";
+  // absent: CSV). The values are the same either way, to the digit.
+  enum class Storage { kCsv, kBinary } storage = Storage::kCsv;
 };
+
+// "csv" / "binary", and back (throws std::invalid_argument on another name).
+const char* StorageName(DatasetMeta::Storage storage);
+DatasetMeta::Storage StorageFromName(const std::string& name);
+
+class ColumnarReader;
+class ColumnarWriter;
 
 class DatasetWriter {
  public:
-  DatasetWriter(DatasetMeta meta, FloorPlan map);
+  // Writes into dir (created if needed; a staging directory, see StagedDirectory). CSV
+  // streams are kept in memory and written by Finish; binary ones go to dir/sensors.bin
+  // as the frames come, so memory does not grow with the recording.
+  DatasetWriter(DatasetMeta meta, FloorPlan map, std::string dir);
+  ~DatasetWriter();
   // orientation: the truth's full orientation for groundtruth.tum (a recording's own
   // quaternion, kept as given); null: the rotation about z by truth.yaw.
   void Add(const SensorFrame& frame, const GroundTruthPose& truth, const Eigen::Quaterniond* orientation = nullptr);
@@ -45,13 +62,16 @@ class DatasetWriter {
   // line for it.
   void Add(const SensorFrame& frame);
   void AddEvent(const KidnapEvent& event);
-  // Writes every file into dir (created if needed), each via a temporary name.
-  void Write(const std::string& dir) const;
+  // Writes the rest of the files, each via a temporary name. Throws InputError on a
+  // write failure.
+  void Finish();
 
  private:
   DatasetMeta meta_;
   FloorPlan map_;
+  std::string dir_;
   std::string frames_, imu_, odom_, detections_, features_, laser_, truth_, events_;
+  std::unique_ptr<ColumnarWriter> binary_;
 };
 
 // Counts of samples a real sensor would glitch on, skipped by the tolerant reader.
@@ -69,34 +89,32 @@ struct ReadOptions {
 // images/NNNNNN.png: the camera image of frame `index`.
 std::string DatasetImagePath(const std::string& dir, int64_t index);
 
+// Reads the frame times at construction and every other stream as the frames are asked
+// for, a sample ahead: memory stays flat in the recording's length. A damaged sample is
+// reported (or skipped and counted) when its frame is read.
 class DatasetReader : public FrameSource {
  public:
   DatasetReader(const std::string& dir, ReadOptions options = {});
+  ~DatasetReader() override;
   bool Next(SensorFrame* frame) override;
 
   const DatasetMeta& meta() const { return meta_; }
   const FloorPlan& map() const { return map_; }
+  // Complete once Next has returned false.
   const GlitchCounts& glitches() const { return glitches_; }
-  size_t size() const { return frames_.size(); }
+  size_t size() const { return frame_times_.size(); }
+
+  class Stream;  // one sensor stream (dataset.cc)
 
  private:
-  void ReadFrames(const std::string& dir);
-  void ReadImu(const std::string& dir);
-  void ReadOdometry(const std::string& dir);
-  void ReadDetections(const std::string& dir);
-  void ReadFeatures(const std::string& dir);
-  void ReadLaser(const std::string& dir);
-  // Index of the frame that receives a sample at time t (first frame with t_frame >= t).
-  size_t FrameFor(double t) const;
-  // The latest time a sample may have: the last frame's + 1 s.
-  double LatestSampleTime() const;
-
   std::string dir_;
   ReadOptions options_;
   DatasetMeta meta_;
   FloorPlan map_;
   GlitchCounts glitches_;
-  std::vector<SensorFrame> frames_;
+  std::vector<double> frame_times_;
+  std::unique_ptr<ColumnarReader> binary_;  // sensors.bin, when the streams are there
+  std::vector<std::unique_ptr<Stream>> streams_;
   size_t next_ = 0;
 };
 

@@ -35,10 +35,12 @@ int RunSimCommand(const SimArgs& args) {
   scenario.sensors.images.enabled = args.images;
   WarnIfOverBudget("semloc sim " + args.scenario, EstimateSimMemory(scenario));
   sim::Simulator simulator(scenario);
-  DatasetWriter writer(simulator.Meta(), scenario.world);
-  // Everything goes into OUTPUT.partial/ (images as they are rendered) and becomes
-  // OUTPUT at the end: a failed run leaves an existing OUTPUT as it was.
+  // Everything goes into OUTPUT.partial/ (sensors.bin and images as they are made) and
+  // becomes OUTPUT at the end: a failed run leaves an existing OUTPUT as it was.
   StagedDirectory out(args.output_dir);
+  DatasetMeta meta = simulator.Meta();
+  meta.storage = args.format;
+  DatasetWriter writer(meta, scenario.world, out.path());
   const fs::path image_dir = fs::path(out.path()) / "images";
   if (args.images) {
     std::error_code ec;
@@ -73,7 +75,7 @@ int RunSimCommand(const SimArgs& args) {
   }
   progress.Finish();
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  writer.Write(out.path());
+  writer.Finish();
   WriteFloorPlanPng((fs::path(out.path()) / "floorplan.png").string(), scenario.world, {truth},
                     scenario.name + " (" + std::to_string(scenario.world.objects.size()) + " objects)");
   out.Commit();
@@ -85,7 +87,8 @@ int RunSimCommand(const SimArgs& args) {
                 frames ? double(features) / frames : 0.0);
     std::printf("  imu samples %ld  odometry samples %ld  laser scans %ld  kidnaps %zu\n", imu, odom, scans,
                 simulator.trajectory().kidnaps().size());
-    std::printf("  wrote %s/ (docs/dataset-format.md) and %s/floorplan.png\n", args.output_dir.c_str(),
+    std::printf("  wrote %s/ (docs/dataset-format.md; sensor streams as %s) and %s/floorplan.png\n",
+                args.output_dir.c_str(), args.format == DatasetMeta::Storage::kBinary ? "sensors.bin" : "CSV",
                 args.output_dir.c_str());
     if (args.images) {
       std::printf("  images %ld (%dx%d) in %s/, frame %ld with its boxes in %s/detections.png\n", frames,

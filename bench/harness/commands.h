@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bench/harness/video.h"
+#include "core/dataset.h"
 
 namespace semloc::harness {
 
@@ -16,6 +17,8 @@ struct SimArgs {
   std::vector<std::string> overrides;  // --set key=value
   bool images = false;  // render and write images/NNNNNN.png and detections.png
   bool quiet = false;
+  // Where the sensor streams go: CSV files or sensors.bin (docs/dataset-format.md).
+  DatasetMeta::Storage format = DatasetMeta::Storage::kCsv;
 };
 int RunSimCommand(const SimArgs& args);
 

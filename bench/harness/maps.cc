@@ -212,7 +212,9 @@ int RunImportCarmen(const ImportCarmenArgs& a) {
   meta.duration_s = log.scans.back().t - log.scans.front().t;
   meta.laser = LaserInfo{log.angle_min, log.angle_increment, 0.0, log.range_max, log.beams};
   meta.odometry = true;
-  DatasetWriter writer(meta, FloorPlan{});
+  meta.storage = a.format;
+  StagedDirectory out(a.output);  // the dataset appears whole or not at all
+  DatasetWriter writer(meta, FloorPlan{}, out.path());
   sim::OdometrySpec spec;
   spec.alpha1 = a.alpha1, spec.alpha2 = a.alpha2, spec.alpha3 = a.alpha3, spec.alpha4 = a.alpha4;
   sim::OdometryModel odometry(spec, a.seed);
@@ -254,8 +256,7 @@ int RunImportCarmen(const ImportCarmenArgs& a) {
     truth.yaw = c.theta;
     writer.Add(frame, truth);
   }
-  StagedDirectory out(a.output);  // the dataset appears whole or not at all
-  writer.Write(out.path());
+  writer.Finish();
   out.Commit();
   if (!a.quiet) {
     std::printf("semloc import carmen: %s -> %s\n", a.log.c_str(), a.output.c_str());
@@ -282,7 +283,10 @@ int RunImportCarmen(const ImportCarmenArgs& a) {
 
 int RunImportRosbag(const ImportRosbagArgs& a) {
   const RosbagImport in = ReadRosbag(a.bag, a.topics, a.strict);
-  DatasetWriter writer(in.meta, FloorPlan{});
+  StagedDirectory out(a.output);  // the dataset appears whole or not at all
+  DatasetMeta meta = in.meta;
+  meta.storage = a.format;
+  DatasetWriter writer(meta, FloorPlan{}, out.path());
   for (size_t k = 0; k < in.frames.size(); ++k) {
     if (in.truth.empty()) {
       writer.Add(in.frames[k]);
@@ -290,8 +294,7 @@ int RunImportRosbag(const ImportRosbagArgs& a) {
       writer.Add(in.frames[k], in.truth[k], &in.truth_orientation[k]);
     }
   }
-  StagedDirectory out(a.output);  // the dataset appears whole or not at all
-  writer.Write(out.path());
+  writer.Finish();
   out.Commit();
   if (in.mount_rule.rfind("NO tf", 0) == 0) std::fprintf(stderr, "warning: %s: %s\n", a.bag.c_str(), in.mount_rule.c_str());
   if (in.truth.empty()) {

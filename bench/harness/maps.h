@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/carmen_log.h"
+#include "core/dataset.h"
 #include "core/rosbag/rosbag_io.h"
 
 namespace semloc::harness {
@@ -45,6 +46,7 @@ struct ImportCarmenArgs {
   bool estimate_geometry = false;
   // Simulated odometry (logs without raw odometry): Probabilistic Robotics' alphas.
   double alpha1 = 0.02, alpha2 = 0.01, alpha3 = 0.02, alpha4 = 0.01;
+  DatasetMeta::Storage format = DatasetMeta::Storage::kCsv;  // CSV files or sensors.bin
   uint64_t seed = 1;
   bool quiet = false;
 };
@@ -56,6 +58,7 @@ struct ImportRosbagArgs {
   RosbagTopics topics;
   bool strict = false;  // a damaged sample is an error, not skipped and counted
   bool quiet = false;
+  DatasetMeta::Storage format = DatasetMeta::Storage::kCsv;  // CSV files or sensors.bin
 };
 int RunImportRosbag(const ImportRosbagArgs& args);
 

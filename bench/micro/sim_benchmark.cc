@@ -3,7 +3,10 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <filesystem>
+#include <unistd.h>
 
+#include "core/dataset.h"
 #include "core/rng.h"
 #include "sim/simulator.h"
 #include "sim/world/scenario.h"
@@ -150,6 +153,78 @@ void BM_SimulateClassroom(benchmark::State& state) {
   state.SetLabel("180 s: camera 15 Hz + features, IMU 200 Hz, laser 10 Hz");
 }
 BENCHMARK(BM_SimulateClassroom)->Unit(benchmark::kSecond)->Iterations(3);
+
+// The classroom's 3 minutes as `semloc sim` records them (every stream), simulated once.
+struct Recording {
+  DatasetMeta meta;
+  std::vector<SensorFrame> frames;
+  std::vector<GroundTruthPose> truth;
+};
+const Recording& ClassroomRecording() {
+  static const Recording r = [] {
+    Recording out;
+    Simulator sim(Classroom());
+    out.meta = sim.Meta();
+    for (SensorFrame f; sim.Next(&f);) {
+      out.frames.push_back(f);
+      out.truth.push_back(sim.truth());
+    }
+    return out;
+  }();
+  return r;
+}
+
+std::filesystem::path BenchDir(const char* name) {
+  return std::filesystem::temp_directory_path() / ("semloc_bench_" + std::to_string(::getpid()) + "_" + name);
+}
+
+uintmax_t DirectoryBytes(const std::filesystem::path& dir) {
+  uintmax_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) n += e.is_regular_file() ? e.file_size() : 0;
+  return n;
+}
+
+void WriteRecording(const Recording& r, DatasetMeta::Storage storage, const std::filesystem::path& dir) {
+  DatasetMeta meta = r.meta;
+  meta.storage = storage;
+  DatasetWriter writer(meta, Classroom().world, dir.string());
+  for (size_t k = 0; k < r.frames.size(); ++k) writer.Add(r.frames[k], r.truth[k]);
+  writer.Finish();
+}
+
+// Writing the recording: Arg 0 CSV files, 1 sensors.bin. The counter MB is the dataset's
+// size on disk.
+void BM_DatasetWrite(benchmark::State& state) {
+  const Recording& r = ClassroomRecording();
+  const auto storage = state.range(0) ? DatasetMeta::Storage::kBinary : DatasetMeta::Storage::kCsv;
+  const std::filesystem::path dir = BenchDir("write");
+  for (auto _ : state) {
+    std::filesystem::remove_all(dir);
+    WriteRecording(r, storage, dir);
+  }
+  state.counters["MB"] = static_cast<double>(DirectoryBytes(dir)) / 1e6;
+  state.SetLabel(std::string(StorageName(storage)) + ", classroom 180 s, " + std::to_string(r.frames.size()) + " frames");
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_DatasetWrite)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+// Replaying it: every frame through DatasetReader, as `semloc run --dataset` reads it.
+void BM_DatasetRead(benchmark::State& state) {
+  const Recording& r = ClassroomRecording();
+  const auto storage = state.range(0) ? DatasetMeta::Storage::kBinary : DatasetMeta::Storage::kCsv;
+  const std::filesystem::path dir = BenchDir("read");
+  std::filesystem::remove_all(dir);
+  WriteRecording(r, storage, dir);
+  for (auto _ : state) {
+    DatasetReader reader(dir.string());
+    long samples = 0;
+    for (SensorFrame f; reader.Next(&f);) samples += static_cast<long>(f.imu.size() + f.camera->features.size());
+    benchmark::DoNotOptimize(samples);
+  }
+  state.SetLabel(std::string(StorageName(storage)) + ", classroom 180 s");
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_DatasetRead)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 }  // namespace
 }  // namespace semloc::sim

@@ -24,6 +24,15 @@ namespace fs = std::filesystem;
 
 using testing::Slurp;
 
+// Reads every frame of a dataset (the reader streams: a damaged row is reported, or
+// counted, when its frame is read) and returns what was skipped.
+GlitchCounts ReadAll(const fs::path& dir, ReadOptions options = {}) {
+  DatasetReader reader(dir.string(), options);
+  for (SensorFrame f; reader.Next(&f);) {
+  }
+  return reader.glitches();
+}
+
 class DatasetTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -47,6 +56,7 @@ class DatasetTest : public ::testing::Test {
     const fs::path dir = root_ / ("damaged_" + name + std::to_string(line));
     fs::remove_all(dir);
     fs::copy(root_ / "a", dir);
+    fs::create_directory_symlink(root_ / "a" / "images", dir / "images");  // the frames' images, unchanged
     std::stringstream in(Slurp(dir / name));
     std::string out, row;
     for (int k = 1; std::getline(in, row); ++k) out += (k == line ? replacement : row) + "\n";
@@ -152,7 +162,7 @@ TEST_F(DatasetTest, MissingFileIsAnErrorNamingIt) {
 TEST_F(DatasetTest, BadRowIsAnErrorWithFileAndLine) {
   const fs::path dir = Damaged("detections.csv", 3, "0,door,12.0,abc,3,4,0.9");
   try {
-    DatasetReader reader(dir.string());
+    ReadAll(dir);
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 3);
@@ -161,7 +171,7 @@ TEST_F(DatasetTest, BadRowIsAnErrorWithFileAndLine) {
         << e.what();
   }
   const fs::path dir2 = Damaged("imu.csv", 5, "0.02,1,2,3");
-  EXPECT_THROW(DatasetReader r(dir2.string()), InputError);
+  EXPECT_THROW(ReadAll(dir2), InputError);
 }
 
 // An integer field holding a float too big for it (1e300 to int was undefined behaviour
@@ -194,14 +204,14 @@ TEST(DatasetMeta, IntegerKeysTakeOnlyIntegersThatFit) {
 TEST_F(DatasetTest, NanIsAnErrorWhenStrictAndSkippedAndCountedOtherwise) {
   const fs::path dir = Damaged("imu.csv", 10, "0.040000,nan,0,0,0,0,9.81");
   try {
-    DatasetReader reader(dir.string(), {.strict = true});
+    ReadAll(dir, {.strict = true});
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("imu.csv:10: non-finite value"), std::string::npos) << e.what();
   }
-  DatasetReader tolerant(dir.string());
-  EXPECT_EQ(tolerant.glitches().Total(), 1);
-  EXPECT_EQ(tolerant.glitches().skipped.at("imu.csv: non-finite value"), 1);
+  const GlitchCounts tolerant = ReadAll(dir);
+  EXPECT_EQ(tolerant.Total(), 1);
+  EXPECT_EQ(tolerant.skipped.at("imu.csv: non-finite value"), 1);
   // `semloc run --dataset DIR --strict` reads the same way: the error, nothing written.
   harness::RunArgs run;
   run.scenario = (root_ / "room.yaml").string();
@@ -214,9 +224,8 @@ TEST_F(DatasetTest, NanIsAnErrorWhenStrictAndSkippedAndCountedOtherwise) {
 
 TEST_F(DatasetTest, TimeGoingBackwardsIsAnErrorOrASkippedSample) {
   const fs::path dir = Damaged("imu.csv", 10, "0.001000,0,0,0,0,0,9.81");
-  EXPECT_THROW(DatasetReader r(dir.string(), {.strict = true}), InputError);
-  DatasetReader tolerant(dir.string());
-  EXPECT_EQ(tolerant.glitches().skipped.at("imu.csv: time does not increase"), 1);
+  EXPECT_THROW(ReadAll(dir, {.strict = true}), InputError);
+  EXPECT_EQ(ReadAll(dir).skipped.at("imu.csv: time does not increase"), 1);
   const fs::path frames = Damaged("frames.csv", 5, "3,0.010000");
   try {
     DatasetReader r(frames.string());
@@ -231,13 +240,13 @@ TEST_F(DatasetTest, AHugeTimestampIsOneSkippedSampleNotTheEndOfTheStream) {
   // IMU row 10 stamped 1e300: that sample is skipped and counted, the rest are kept.
   const fs::path dir = Damaged("imu.csv", 10, "1e300,0,0,0,0,0,9.81");
   DatasetReader damaged(dir.string()), clean((root_ / "a").string());
-  EXPECT_EQ(damaged.glitches().skipped.at("imu.csv: time more than 1 s after the last frame"), 1);
-  EXPECT_EQ(damaged.glitches().Total(), 1);
   long kept = 0, all = 0;
   for (SensorFrame f; damaged.Next(&f);) kept += static_cast<long>(f.imu.size());
   for (SensorFrame f; clean.Next(&f);) all += static_cast<long>(f.imu.size());
+  EXPECT_EQ(damaged.glitches().skipped.at("imu.csv: time more than 1 s after the last frame"), 1);
+  EXPECT_EQ(damaged.glitches().Total(), 1);
   EXPECT_EQ(kept, all - 1);
-  EXPECT_THROW(DatasetReader r(dir.string(), {.strict = true}), InputError);
+  EXPECT_THROW(ReadAll(dir, {.strict = true}), InputError);
 }
 
 TEST_F(DatasetTest, ALaserFrameGoingBackwardsIsAnError) {
@@ -247,7 +256,7 @@ TEST_F(DatasetTest, ALaserFrameGoingBackwardsIsAnError) {
   for (int k = 1; k <= 5; ++k) std::getline(in, row);
   const fs::path dir = Damaged("laser.csv", 5, "0" + row.substr(row.find(',')));
   try {
-    DatasetReader r(dir.string());
+    ReadAll(dir);
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("laser.csv:5: column 'frame': frames go backwards"), std::string::npos)
