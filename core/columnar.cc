@@ -3,6 +3,11 @@
 #include <zlib.h>
 
 #include <cerrno>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -234,6 +239,80 @@ struct ColumnarWriter::Encoder {
   size_t column = 0;  // the next field's column in the current row
 };
 
+struct ColumnarWriter::RawChunk {
+  int stream = 0;
+  uint32_t rows = 0;
+  std::string bytes;
+};
+
+// A thread that deflates and writes the chunks, one at a time and in the order they
+// were given, while the caller encodes the next: the file's bytes are those of a serial
+// writer. At most two chunks wait; their buffers are recycled.
+class ColumnarWriter::Packer {
+ public:
+  explicit Packer(ColumnarWriter* writer) : writer_(writer), thread_([this] { Run(); }) {}
+  ~Packer() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    thread_.join();
+  }
+  RawChunk Take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) return RawChunk{};
+    RawChunk c = std::move(free_.back());
+    free_.pop_back();
+    return c;
+  }
+  void Give(RawChunk chunk) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return queue_.size() < 2 || error_; });
+    if (error_) std::rethrow_exception(error_);
+    queue_.push_back(std::move(chunk));
+    changed_.notify_all();
+  }
+  void Drain() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return (queue_.empty() && !busy_) || error_; });
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void Run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+      changed_.wait(lock, [&] { return stop_ || (!queue_.empty() && !error_); });
+      if (stop_) return;
+      RawChunk chunk = std::move(queue_.front());
+      queue_.pop_front();
+      busy_ = true;
+      lock.unlock();
+      std::exception_ptr error;
+      try {
+        writer_->Pack(chunk);
+      } catch (...) {
+        error = std::current_exception();
+      }
+      lock.lock();
+      busy_ = false;
+      if (error) error_ = error;
+      free_.push_back(std::move(chunk));
+      changed_.notify_all();
+    }
+  }
+
+  ColumnarWriter* writer_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<RawChunk> queue_;
+  std::vector<RawChunk> free_;
+  bool stop_ = false, busy_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  // last: starts once everything above exists
+};
+
 ColumnarWriter::ColumnarWriter(std::string path, std::vector<StreamSpec> streams)
     : path_(std::move(path)), streams_(std::move(streams)) {
   for (const StreamSpec& s : streams_) {
@@ -244,14 +323,24 @@ ColumnarWriter::ColumnarWriter(std::string path, std::vector<StreamSpec> streams
   out_.open(path_, std::ios::binary | std::ios::trunc);
   if (!out_) throw InputError(path_, 0, std::string("cannot create file: ") + std::strerror(errno));
   Put(std::string(kFileMagic, sizeof kFileMagic));
+  packer_ = std::make_unique<Packer>(this);
 }
 
 ColumnarWriter::~ColumnarWriter() = default;
 
-void ColumnarWriter::Put(const std::string& bytes) {
-  out_.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+void ColumnarWriter::Put(const std::string& bytes) { Put(bytes.data(), bytes.size()); }
+
+void ColumnarWriter::Put(const char* data, size_t size) {
+  out_.write(data, static_cast<std::streamsize>(size));
   if (!out_) throw InputError(path_, 0, std::string("write failed: ") + std::strerror(errno));
-  offset_ += bytes.size();
+  offset_ += size;
+}
+
+void ColumnarWriter::Digits(int s, int64_t n) {
+  Encoder& e = *encoders_.at(s);
+  const ColumnSpec& c = streams_[s].columns.at(e.column);
+  if (c.type.kind != ColumnType::kFixed) throw std::logic_error("ColumnarWriter: " + c.name + " is not a fixed column");
+  e.Delta(e.first_physical[e.column++], n);
 }
 
 void ColumnarWriter::Int(int s, long long v) {
@@ -310,7 +399,11 @@ void ColumnarWriter::EndRow(int s) {
 void ColumnarWriter::Flush(int s) {
   Encoder& e = *encoders_[s];
   if (e.rows == 0) return;
-  std::string raw;
+  RawChunk chunk = packer_->Take();
+  chunk.stream = s;
+  chunk.rows = e.rows;
+  std::string& raw = chunk.bytes;
+  raw.clear();
   PutVarint(&raw, e.rows);
   for (const std::string& b : e.physical) {
     PutVarint(&raw, b.size());
@@ -327,8 +420,16 @@ void ColumnarWriter::Flush(int s) {
   }
   PutVarint(&raw, e.exception_count);
   raw += e.exceptions;
+  e.Clear();
+  packer_->Give(std::move(chunk));
+}
+
+// On the packing thread, in the order the chunks were given: deflate, frame, write.
+void ColumnarWriter::Pack(RawChunk& chunk) {
+  const std::string& raw = chunk.bytes;
   uLongf packed_size = compressBound(raw.size());
-  std::string packed(packed_size, '\0');
+  std::string& packed = packed_;
+  packed.resize(packed_size);
   z_stream z{};
   // Run-length matches and Huffman codes only: the columns are noise-like digits and
   // runs of one value (flags, exponents, frame deltas), where deflate's full match search
@@ -338,7 +439,7 @@ void ColumnarWriter::Flush(int s) {
   if (deflateInit2(&z, Z_BEST_SPEED, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) {
     throw std::runtime_error("zlib deflateInit2 failed");
   }
-  z.next_in = reinterpret_cast<Bytef*>(raw.data());
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(raw.data()));
   z.avail_in = static_cast<uInt>(raw.size());
   z.next_out = reinterpret_cast<Bytef*>(packed.data());
   z.avail_out = static_cast<uInt>(packed.size());
@@ -348,19 +449,18 @@ void ColumnarWriter::Flush(int s) {
   if (rc != Z_STREAM_END) throw std::runtime_error("zlib deflate failed");
   packed.resize(packed_size);
   std::string header(kChunkMagic, sizeof kChunkMagic);
-  PutFixed<uint32_t>(&header, static_cast<uint32_t>(s));
-  PutFixed<uint32_t>(&header, e.rows);
+  PutFixed<uint32_t>(&header, static_cast<uint32_t>(chunk.stream));
+  PutFixed<uint32_t>(&header, chunk.rows);
   PutFixed<uint32_t>(&header, static_cast<uint32_t>(raw.size()));
   PutFixed<uint32_t>(&header, static_cast<uint32_t>(packed.size()));
   PutFixed<uint32_t>(&header, static_cast<uint32_t>(
                                   crc32(0, reinterpret_cast<const Bytef*>(packed.data()), packed.size())));
-  PutFixed<uint32_t>(&index_, static_cast<uint32_t>(s));
+  PutFixed<uint32_t>(&index_, static_cast<uint32_t>(chunk.stream));
   PutFixed<uint64_t>(&index_, offset_);
-  PutFixed<uint32_t>(&index_, e.rows);
+  PutFixed<uint32_t>(&index_, chunk.rows);
   ++chunks_;
   Put(header);
-  Put(packed);
-  e.Clear();
+  Put(packed.data(), packed_size);
 }
 
 void ColumnarWriter::Finish() {
@@ -369,6 +469,7 @@ void ColumnarWriter::Finish() {
     if (encoders_[s]->column != 0) throw std::logic_error("ColumnarWriter: a row of " + streams_[s].name + " is not ended");
     Flush(s);
   }
+  packer_->Drain();  // every chunk written (or the packing thread's error rethrown)
   std::string index;
   PutVarint(&index, streams_.size());
   for (const StreamSpec& s : streams_) {
@@ -399,12 +500,17 @@ void ColumnarWriter::Finish() {
 // ---------------------------------------------------------------- reader
 
 namespace {
-std::string ReadAt(std::ifstream& in, uint64_t offset, uint64_t size, const std::string& path) {
-  std::string bytes(size, '\0');
+void ReadAt(std::ifstream& in, uint64_t offset, uint64_t size, const std::string& path, std::string* bytes) {
+  bytes->resize(size);
   in.clear();
   in.seekg(static_cast<std::streamoff>(offset));
-  in.read(bytes.data(), static_cast<std::streamsize>(size));
+  in.read(bytes->data(), static_cast<std::streamsize>(size));
   if (!in || static_cast<uint64_t>(in.gcount()) != size) throw InputError(path, 0, "read error");
+}
+
+std::string ReadAt(std::ifstream& in, uint64_t offset, uint64_t size, const std::string& path) {
+  std::string bytes;
+  ReadAt(in, offset, size, path, &bytes);
   return bytes;
 }
 // Raw deflate into exactly out->size() bytes; false on damaged data or another size.
@@ -501,25 +607,35 @@ struct ColumnarReader::Cursor::Chunk {
   std::vector<std::vector<int64_t>> ints;     // per column: kInt values, kString indices
   std::vector<std::vector<double>> doubles;   // per column: kFixed, kSignificant values
   std::vector<std::vector<std::string>> dictionaries;  // per column: kString texts
+  std::string packed, raw;                    // the chunk's bytes
+  std::vector<int64_t> mantissas, exponents;  // a kSignificant column's parts
 };
 
 ColumnarReader::Cursor ColumnarReader::Open(int stream) const { return Cursor(this, stream); }
 
 ColumnarReader::Cursor::Cursor(const ColumnarReader* file, int stream)
-    : file_(file), stream_(stream), in_(std::make_shared<std::ifstream>(file->path_, std::ios::binary)) {
+    : file_(file), stream_(stream), in_(std::make_unique<std::ifstream>(file->path_, std::ios::binary)),
+      chunk_(std::make_unique<Chunk>()) {
   if (!*in_) throw InputError(file->path_, 0, std::string("cannot open file: ") + std::strerror(errno));
   for (size_t k = 0; k < file->index_.size(); ++k)
     if (file->index_[k].stream == stream) chunks_.push_back(k);
 }
 
+ColumnarReader::Cursor::~Cursor() = default;
+ColumnarReader::Cursor::Cursor(Cursor&&) noexcept = default;
+ColumnarReader::Cursor& ColumnarReader::Cursor::operator=(Cursor&&) noexcept = default;
+
 size_t ColumnarReader::Cursor::columns() const { return file_->streams_[stream_].columns.size(); }
 
 void ColumnarReader::Cursor::Load(size_t k) {
+  loaded_ = false;
   const ChunkEntry& entry = file_->index_[k];
   const std::string& path = file_->path_;
   const StreamSpec& spec = file_->streams_[stream_];
   const std::string where = spec.name + " chunk at byte " + std::to_string(entry.offset);
-  const std::string header = ReadAt(*in_, entry.offset, kChunkHeader, path);
+  Chunk& chunk = *chunk_;
+  ReadAt(*in_, entry.offset, kChunkHeader, path, &chunk.packed);
+  const std::string header = chunk.packed;
   Bytes h(header.data(), header.size(), path, where);
   h.Fixed<uint32_t>();
   const uint32_t stream = h.Fixed<uint32_t>(), rows = h.Fixed<uint32_t>(), raw_size = h.Fixed<uint32_t>(),
@@ -528,43 +644,43 @@ void ColumnarReader::Cursor::Load(size_t k) {
       raw_size > kMaxRawChunk || packed_size > file_->index_offset_ - entry.offset - kChunkHeader) {
     h.Fail("damaged chunk header");
   }
-  const std::string packed = ReadAt(*in_, entry.offset + kChunkHeader, packed_size, path);
-  if (crc32(0, reinterpret_cast<const Bytef*>(packed.data()), packed.size()) != crc) h.Fail("damaged (CRC-32 mismatch)");
-  std::string raw(raw_size, '\0');
-  if (!Inflate(packed, &raw)) h.Fail("damaged (does not inflate to its size)");
-  Bytes b(raw.data(), raw.size(), path, where);
-  auto chunk = std::make_shared<Chunk>();
-  chunk->rows = rows;
+  ReadAt(*in_, entry.offset + kChunkHeader, packed_size, path, &chunk.packed);
+  if (crc32(0, reinterpret_cast<const Bytef*>(chunk.packed.data()), chunk.packed.size()) != crc) {
+    h.Fail("damaged (CRC-32 mismatch)");
+  }
+  chunk.raw.resize(raw_size);
+  if (!Inflate(chunk.packed, &chunk.raw)) h.Fail("damaged (does not inflate to its size)");
+  Bytes b(chunk.raw.data(), chunk.raw.size(), path, where);
+  chunk.rows = rows;
   if (b.Varint() != rows) b.Fail("row count differs from its header");
   const size_t n = spec.columns.size();
-  chunk->ints.resize(n), chunk->doubles.resize(n), chunk->dictionaries.resize(n);
-  auto decode = [&](bool delta) {
+  chunk.ints.resize(n), chunk.doubles.resize(n), chunk.dictionaries.resize(n);
+  auto decode = [&](bool delta, std::vector<int64_t>* v) {
     Bytes column = b.Sub(b.Varint());
-    std::vector<int64_t> v(rows);
+    v->resize(rows);
     uint64_t last = 0;
     for (uint32_t r = 0; r < rows; ++r) {
       const int64_t x = UnZigZag(column.Varint());
-      v[r] = delta ? static_cast<int64_t>(last += static_cast<uint64_t>(x)) : x;
+      (*v)[r] = delta ? static_cast<int64_t>(last += static_cast<uint64_t>(x)) : x;
     }
     if (!column.AtEnd()) column.Fail("a column holds more than its rows");
-    return v;
   };
   for (size_t c = 0; c < n; ++c) {
     const ColumnType t = spec.columns[c].type;
-    if (t.kind == ColumnType::kInt) {
-      chunk->ints[c] = decode(true);
-    } else if (t.kind == ColumnType::kString) {
-      chunk->ints[c] = decode(false);
+    if (t.kind == ColumnType::kInt || t.kind == ColumnType::kString) {
+      decode(t.kind == ColumnType::kInt, &chunk.ints[c]);
     } else if (t.kind == ColumnType::kFixed) {
-      const std::vector<int64_t> v = decode(true);
-      chunk->doubles[c].resize(rows);
-      for (uint32_t r = 0; r < rows; ++r) chunk->doubles[c][r] = static_cast<double>(v[r]) / kPow10[t.digits];
+      decode(true, &chunk.mantissas);
+      chunk.doubles[c].resize(rows);
+      for (uint32_t r = 0; r < rows; ++r) chunk.doubles[c][r] = static_cast<double>(chunk.mantissas[r]) / kPow10[t.digits];
     } else {
-      const std::vector<int64_t> mantissa = decode(false), exponent = decode(true);
-      chunk->doubles[c].resize(rows);
+      decode(false, &chunk.mantissas);
+      decode(true, &chunk.exponents);
+      chunk.doubles[c].resize(rows);
       for (uint32_t r = 0; r < rows; ++r) {
-        if (exponent[r] < 0 || exponent[r] > 22) b.Fail("column '" + spec.columns[c].name + "': exponent out of range");
-        chunk->doubles[c][r] = static_cast<double>(mantissa[r]) / kPow10[exponent[r]];
+        const int64_t e = chunk.exponents[r];
+        if (e < 0 || e > 22) b.Fail("column '" + spec.columns[c].name + "': exponent out of range");
+        chunk.doubles[c][r] = static_cast<double>(chunk.mantissas[r]) / kPow10[e];
       }
     }
   }
@@ -572,8 +688,9 @@ void ColumnarReader::Cursor::Load(size_t k) {
     if (spec.columns[c].type.kind != ColumnType::kString) continue;
     const uint64_t count = b.Varint();
     if (count > rows) b.Fail("column '" + spec.columns[c].name + "': more texts than rows");
-    for (uint64_t i = 0; i < count; ++i) chunk->dictionaries[c].push_back(b.Text(1 << 16));
-    for (int64_t i : chunk->ints[c])
+    chunk.dictionaries[c].clear();
+    for (uint64_t i = 0; i < count; ++i) chunk.dictionaries[c].push_back(b.Text(1 << 16));
+    for (int64_t i : chunk.ints[c])
       if (i < 0 || static_cast<uint64_t>(i) >= count) b.Fail("column '" + spec.columns[c].name + "': no such text");
   }
   const uint64_t exceptions = b.Varint();
@@ -581,31 +698,37 @@ void ColumnarReader::Cursor::Load(size_t k) {
   for (uint64_t i = 0; i < exceptions; ++i) {
     const uint64_t r = b.Varint(), c = b.Varint();
     const double v = b.Fixed<double>();
-    if (r >= rows || c >= n || chunk->doubles[c].empty()) b.Fail("an exceptional value is out of place");
-    chunk->doubles[c][r] = v;
+    if (r >= rows || c >= n || chunk.doubles[c].empty()) b.Fail("an exceptional value is out of place");
+    chunk.doubles[c][r] = v;
   }
   if (!b.AtEnd()) b.Fail("bytes after its values");
-  chunk_ = std::move(chunk);
+  loaded_ = true;
   in_chunk_ = 0;
 }
 
 bool ColumnarReader::Cursor::Next() {
-  if (chunk_ && in_chunk_ + 1 < chunk_->rows) {
+  if (loaded_ && in_chunk_ + 1 < chunk_->rows) {
     ++in_chunk_, ++row_;
     return true;
   }
-  if (next_chunk_ >= chunks_.size()) {
-    chunk_.reset();
-    return false;
-  }
+  loaded_ = false;
+  if (next_chunk_ >= chunks_.size()) return false;
   Load(chunks_[next_chunk_++]);
   ++row_;
   return true;
 }
 
-long long ColumnarReader::Cursor::Int(size_t c) const { return chunk_->ints.at(c).at(in_chunk_); }
-double ColumnarReader::Cursor::Double(size_t c) const { return chunk_->doubles.at(c).at(in_chunk_); }
+// Fields exist only after a true Next.
+long long ColumnarReader::Cursor::Int(size_t c) const {
+  if (!loaded_) throw std::logic_error("ColumnarReader::Cursor: no row");
+  return chunk_->ints.at(c).at(in_chunk_);
+}
+double ColumnarReader::Cursor::Double(size_t c) const {
+  if (!loaded_) throw std::logic_error("ColumnarReader::Cursor: no row");
+  return chunk_->doubles.at(c).at(in_chunk_);
+}
 const std::string& ColumnarReader::Cursor::String(size_t c) const {
+  if (!loaded_) throw std::logic_error("ColumnarReader::Cursor: no row");
   return chunk_->dictionaries.at(c).at(static_cast<size_t>(chunk_->ints.at(c).at(in_chunk_)));
 }
 

@@ -55,6 +55,8 @@ class ColumnarWriter {
   // The fields of stream s's next row, in column order, then EndRow(s).
   void Int(int s, long long v);
   void Double(int s, double v);
+  // A kFixed field given by its digits (FixedDigits' n), when the caller has them.
+  void Digits(int s, int64_t n);
   void String(int s, const std::string& v);
   void EndRow(int s);
 
@@ -64,8 +66,12 @@ class ColumnarWriter {
 
  private:
   struct Encoder;
-  void Flush(int s);
+  struct RawChunk;
+  class Packer;
+  void Flush(int s);                // encodes a stream's rows and hands them to the packer
+  void Pack(RawChunk& chunk);       // on the packer's thread: deflate and write
   void Put(const std::string& bytes);
+  void Put(const char* data, size_t size);
 
   std::string path_;
   std::vector<StreamSpec> streams_;
@@ -73,8 +79,10 @@ class ColumnarWriter {
   std::ofstream out_;
   uint64_t offset_ = 0;
   std::string index_;  // the chunk entries written so far
+  std::string packed_;  // a deflated chunk, reused
   uint32_t chunks_ = 0;
   bool finished_ = false;
+  std::unique_ptr<Packer> packer_;  // last: its thread starts once everything above exists
 };
 
 class ColumnarReader {
@@ -92,6 +100,9 @@ class ColumnarReader {
   // One stream's rows in order, a chunk in memory at a time.
   class Cursor {
    public:
+    ~Cursor();
+    Cursor(Cursor&&) noexcept;
+    Cursor& operator=(Cursor&&) noexcept;
     bool Next();
     long long Int(size_t column) const;
     double Double(size_t column) const;
@@ -107,10 +118,11 @@ class ColumnarReader {
 
     const ColumnarReader* file_;
     int stream_;
-    std::shared_ptr<std::ifstream> in_;
+    std::unique_ptr<std::ifstream> in_;
     std::vector<size_t> chunks_;  // this stream's chunks (indices into the file's index)
     size_t next_chunk_ = 0;
-    std::shared_ptr<Chunk> chunk_;
+    std::unique_ptr<Chunk> chunk_;  // the loaded chunk; its buffers are reused by the next
+    bool loaded_ = false;
     size_t in_chunk_ = 0;  // rows of the loaded chunk consumed
     uint64_t row_ = 0;
   };

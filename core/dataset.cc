@@ -301,11 +301,16 @@ void DatasetWriter::Add(const SensorFrame& f) {
       }
       for (const FeatureObservation& o : f.camera->features) {
         b.Int(kFeatures, k), b.Int(kFeatures, static_cast<long long>(o.id));
-        b.Double(kFeatures, o.u), b.Double(kFeatures, o.v);
         // The pixel as it reads back, and the bearing's digits against its direction.
         int64_t nu = 0, nv = 0, p[3], digits[3] = {0, 0, 0};
         int predicted = 0;
-        if (FixedDigits(o.u, 3, &nu) && FixedDigits(o.v, 3, &nv)) {
+        const bool pixel = FixedDigits(o.u, 3, &nu) && FixedDigits(o.v, 3, &nv);
+        if (pixel) {
+          b.Digits(kFeatures, nu), b.Digits(kFeatures, nv);
+        } else {
+          b.Double(kFeatures, o.u), b.Double(kFeatures, o.v);
+        }
+        if (pixel) {
           const int ok = PixelDirection(f.camera->camera, static_cast<double>(nu) / 1e3,
                                         static_cast<double>(nv) / 1e3, p);
           for (int c = 0; c < 3; ++c)
@@ -313,7 +318,10 @@ void DatasetWriter::Add(const SensorFrame& f) {
         }
         b.Int(kFeatures, predicted);
         for (int c = 0; c < 3; ++c) b.Int(kFeatures, predicted >> c & 1 ? digits[c] - p[c] : 0);
-        for (int c = 0; c < 3; ++c) b.Double(kFeatures, predicted >> c & 1 ? 0.0 : o.bearing[c]);
+        for (int c = 0; c < 3; ++c) {
+          if (predicted >> c & 1) b.Digits(kFeatures, 0);
+          else b.Double(kFeatures, o.bearing[c]);
+        }
         b.EndRow(kFeatures);
       }
     }

@@ -19,6 +19,7 @@ function(semloc_test name)
 endfunction()
 
 semloc_test(core LIBRARIES semloc_core SOURCES
+  core/columnar_test.cc
   core/equirect_test.cc
   core/geometry2d_test.cc
   core/read_ahead_test.cc)

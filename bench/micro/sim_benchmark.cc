@@ -206,7 +206,7 @@ void BM_DatasetWrite(benchmark::State& state) {
   state.SetLabel(std::string(StorageName(storage)) + ", classroom 180 s, " + std::to_string(r.frames.size()) + " frames");
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_DatasetWrite)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_DatasetWrite)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime()->MeasureProcessCPUTime();
 
 // Replaying it: every frame through DatasetReader, as `semloc run --dataset` reads it.
 void BM_DatasetRead(benchmark::State& state) {
@@ -224,7 +224,7 @@ void BM_DatasetRead(benchmark::State& state) {
   state.SetLabel(std::string(StorageName(storage)) + ", classroom 180 s");
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_DatasetRead)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_DatasetRead)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime()->MeasureProcessCPUTime();
 
 }  // namespace
 }  // namespace semloc::sim

@@ -82,8 +82,11 @@ TEST(Outputs, AWriteFailureOrAKillPartWayLeavesTheExistingOutputAsItWas) {
              maps = Snapshot(dir / "map"), cells = Snapshot(dir / "sweep" / "cells");
   const std::vector<std::pair<std::string, fs::path>> commands = {
       {"sim " + room + " --set seed=8 -o " + (dir / "data").string(), dir / "data.partial"},
+      // sensors.bin is written as the frames come, by the packing thread: its failure too.
+      {"sim " + room + " --set seed=8 --format binary -o " + (dir / "data").string(), dir / "data.partial"},
       {run + " --set seed=8", dir / "run.partial"},
       {import + " --range-max 20", dir / "imported.partial"},
+      {import + " --format binary", dir / "imported.partial"},
       {map + " --resolution 0.02", dir / "map" / "room.pgm.tmp"},
       {sweep, dir / "sweep" / "cells" / ".0001.partial"}};
   for (const auto& [cmd, staging] : commands) {

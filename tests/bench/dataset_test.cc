@@ -348,3 +348,182 @@ TEST(RunCommand, FusedMethodReadsBothSensorsWithTheSameBytesForAnyThreadCount) {
 
 }  // namespace
 }  // namespace semloc
+
+namespace semloc {
+namespace {
+
+// Every field of two replays, exactly.
+void ExpectSameFrames(const fs::path& a, const fs::path& b) {
+  DatasetReader ra(a.string()), rb(b.string());
+  ASSERT_EQ(ra.size(), rb.size());
+  SensorFrame fa, fb;
+  long samples = 0;
+  while (ra.Next(&fa)) {
+    ASSERT_TRUE(rb.Next(&fb));
+    ASSERT_EQ(fa.index, fb.index);
+    ASSERT_EQ(fa.t, fb.t);
+    ASSERT_EQ(fa.imu.size(), fb.imu.size()) << fa.index;
+    for (size_t i = 0; i < fa.imu.size(); ++i) {
+      ASSERT_EQ(fa.imu[i].t, fb.imu[i].t);
+      ASSERT_EQ(fa.imu[i].gyro_rad_s, fb.imu[i].gyro_rad_s);
+      ASSERT_EQ(fa.imu[i].accel_m_s2, fb.imu[i].accel_m_s2);
+    }
+    ASSERT_EQ(fa.odom.size(), fb.odom.size());
+    for (size_t i = 0; i < fa.odom.size(); ++i) {
+      ASSERT_EQ(fa.odom[i].t, fb.odom[i].t);
+      ASSERT_EQ(fa.odom[i].x, fb.odom[i].x);
+      ASSERT_EQ(fa.odom[i].y, fb.odom[i].y);
+      ASSERT_EQ(fa.odom[i].theta, fb.odom[i].theta);
+    }
+    ASSERT_EQ(fa.scan.has_value(), fb.scan.has_value());
+    if (fa.scan) {
+      ASSERT_EQ(fa.scan->t, fb.scan->t);
+      ASSERT_EQ(fa.scan->ranges, fb.scan->ranges);
+    }
+    ASSERT_EQ(fa.camera.has_value(), fb.camera.has_value());
+    if (fa.camera) {
+      const CameraFrame &ca = *fa.camera, &cb = *fb.camera;
+      ASSERT_EQ(ca.detections.size(), cb.detections.size());
+      for (size_t i = 0; i < ca.detections.size(); ++i) {
+        ASSERT_EQ(ca.detections[i].class_name, cb.detections[i].class_name);
+        ASSERT_EQ(ca.detections[i].u, cb.detections[i].u);
+        ASSERT_EQ(ca.detections[i].v, cb.detections[i].v);
+        ASSERT_EQ(ca.detections[i].w, cb.detections[i].w);
+        ASSERT_EQ(ca.detections[i].h, cb.detections[i].h);
+        ASSERT_EQ(ca.detections[i].score, cb.detections[i].score);
+      }
+      ASSERT_EQ(ca.features.size(), cb.features.size());
+      for (size_t i = 0; i < ca.features.size(); ++i) {
+        ASSERT_EQ(ca.features[i].id, cb.features[i].id);
+        ASSERT_EQ(ca.features[i].u, cb.features[i].u);
+        ASSERT_EQ(ca.features[i].v, cb.features[i].v);
+        ASSERT_EQ(ca.features[i].bearing, cb.features[i].bearing) << fa.index << " feature " << i;
+      }
+      samples += static_cast<long>(ca.features.size());
+    }
+    samples += static_cast<long>(fa.imu.size() + fa.odom.size());
+  }
+  EXPECT_FALSE(rb.Next(&fb));
+  EXPECT_GT(samples, 0);
+}
+
+// sensors.bin holds the values of the CSV text to the digit: the frames read back the
+// same, field for field, and a replay of either gives the same bytes.
+TEST(BinaryDataset, ReplaysTheSameFramesAndBytesAsCsv) {
+  const fs::path root = testing::FreshTempDir("semloc_binary_dataset_test");
+  std::ofstream(root / "room.yaml") << testing::RoomScenarioYaml();
+  const std::string scenario = (root / "room.yaml").string();
+  for (const auto& [name, format] : {std::pair{"csv", DatasetMeta::Storage::kCsv}, {"bin", DatasetMeta::Storage::kBinary},
+                                     {"bin2", DatasetMeta::Storage::kBinary}}) {
+    harness::SimArgs sim;
+    sim.scenario = scenario;
+    sim.output_dir = (root / name).string();
+    sim.quiet = true;
+    sim.format = format;
+    ASSERT_EQ(harness::RunSimCommand(sim), 0);
+  }
+  EXPECT_TRUE(fs::exists(root / "bin" / "sensors.bin"));
+  EXPECT_EQ(Slurp(root / "bin" / "sensors.bin"), Slurp(root / "bin2" / "sensors.bin"));  // the same seed, the same bytes
+  for (const char* csv : {"frames.csv", "imu.csv", "odometry.csv", "detections.csv", "features.csv", "laser.csv"}) {
+    EXPECT_TRUE(fs::exists(root / "csv" / csv)) << csv;
+    EXPECT_FALSE(fs::exists(root / "bin" / csv)) << csv;
+  }
+  for (const char* same : {"groundtruth.tum", "events.csv", "map.json"}) {
+    EXPECT_EQ(Slurp(root / "csv" / same), Slurp(root / "bin" / same)) << same;
+  }
+  EXPECT_EQ(nlohmann::json::parse(Slurp(root / "bin" / "meta.json"))["storage"], "binary");
+  EXPECT_FALSE(nlohmann::json::parse(Slurp(root / "csv" / "meta.json")).contains("storage"));
+  ExpectSameFrames(root / "csv", root / "bin");
+  const std::vector<std::string> set = {"localization.filter.particles=500"};
+  for (const char* name : {"csv", "bin"}) {
+    ASSERT_EQ(harness::RunPipelineCommand(
+                  {scenario, (root / (std::string("run_") + name)).string(), set, (root / name).string(), false, true}),
+              0);
+  }
+  for (const char* f : {"estimate.tum", "groundtruth.tum", "errors.csv"}) {
+    EXPECT_EQ(Slurp(root / "run_csv" / f), Slurp(root / "run_bin" / f)) << f;
+  }
+  // The laser method reads the scans and the odometry.
+  const std::vector<std::string> laser = {"localization.method=laser", "localization.filter.particles=500"};
+  for (const char* name : {"csv", "bin"}) {
+    ASSERT_EQ(harness::RunPipelineCommand(
+                  {scenario, (root / (std::string("laser_") + name)).string(), laser, (root / name).string(), false, true}),
+              0);
+  }
+  EXPECT_EQ(Slurp(root / "laser_csv" / "estimate.tum"), Slurp(root / "laser_bin" / "estimate.tum"));
+  fs::remove_all(root);
+}
+
+// A recording with the damage real devices produce, written both ways: the same samples
+// are skipped and counted (strict: the same rows are errors), and the rest read the same.
+TEST(BinaryDataset, DamagedSamplesAreSkippedAndCountedAsInCsv) {
+  const fs::path root = testing::FreshTempDir("semloc_binary_damage_test");
+  DatasetMeta meta;
+  meta.scenario = "damaged", meta.seed = 1, meta.duration_s = 2;
+  meta.camera = EquirectCamera{640, 320};
+  meta.laser = LaserInfo{-1.5, 0.1, 0.05, 10.0, 31};
+  meta.imu = meta.odometry = true;
+  meta.classes = {"door", "board"};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& [name, format] : {std::pair{"csv", DatasetMeta::Storage::kCsv}, {"bin", DatasetMeta::Storage::kBinary}}) {
+    meta.storage = format;
+    DatasetWriter writer(meta, FloorPlan{}, (root / name).string());
+    for (int k = 0; k < 20; ++k) {
+      SensorFrame f;
+      f.index = k, f.t = 0.1 * k;
+      for (int i = 0; i < 5; ++i) {
+        ImuSample s;
+        s.t = f.t - 0.08 + 0.02 * i;
+        s.gyro_rad_s = {0.01 * i, -0.002, 1e-5 * k};
+        s.accel_m_s2 = {0.1, -0.2, 9.81};
+        if (k == 3 && i == 2) s.gyro_rad_s.y() = nan;  // non-finite
+        if (k == 5 && i == 1) s.t = 0.01;              // time going backwards
+        if (k == 6 && i == 0) s.t = 1e300;             // far after the end
+        f.imu.push_back(s);
+      }
+      f.odom.push_back({f.t, 0.1 * k, k == 8 ? nan : 0.0, -0.0});
+      f.camera.emplace();
+      f.camera->camera = *meta.camera;
+      f.camera->detections.push_back({k == 9 ? "sofa" : "door", 100.5 + k, 160.25, 20, 40, 0.9});  // sofa: unknown
+      f.camera->detections.push_back({"board", k == 10 ? nan : 300.0, 150.0, 30, 20, 0.75});
+      for (int i = 0; i < 4; ++i) {
+        FeatureObservation o;
+        o.id = 100 * k + i;
+        o.u = 10.0 + 150.0 * i + 0.001 * k, o.v = 40.0 + 60.0 * i;
+        o.bearing = f.camera->camera.DirectionFromPixel(o.u, o.v);
+        if (k == 11 && i == 3) o.u = nan;
+        if (k == 12 && i == 0) o.bearing = {0.6, 0.8, 0};  // not its pixel's direction: stored as it is
+        f.camera->features.push_back(o);
+      }
+      if (k % 2 == 0) {
+        LaserScan scan;
+        scan.t = f.t;
+        scan.ranges.assign(31, 2.5f + 0.01f * static_cast<float>(k));
+        if (k == 14) scan.ranges[4] = std::numeric_limits<float>::quiet_NaN();
+        f.scan = scan;
+      }
+      writer.Add(f);
+    }
+    writer.Finish();
+  }
+  ExpectSameFrames(root / "csv", root / "bin");
+  GlitchCounts csv = ReadAll(root / "csv"), bin = ReadAll(root / "bin");
+  std::map<std::string, long> renamed;  // "imu (sensors.bin): ..." as "imu.csv: ..."
+  for (const auto& [key, n] : bin.skipped) {
+    const std::string stream = key.substr(0, key.find(" (sensors.bin)"));
+    const std::string file = stream == "odometry" ? "odometry.csv" : stream + ".csv";
+    renamed[file + key.substr(key.find(':'))] = n;
+  }
+  EXPECT_EQ(renamed, csv.skipped);
+  EXPECT_EQ(csv.Total(), 8);  // NaN gyro, backwards, 1e300, NaN odometry, sofa, NaN box, NaN pixel, NaN range
+  try {
+    ReadAll(root / "bin", {.strict = true});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sensors.bin: imu row 18: non-finite value"), std::string::npos) << e.what();
+  }
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace semloc
