@@ -33,7 +33,7 @@ int RunSimCommand(const SimArgs& args) {
     throw InputError(scenario.file, 0, "--images: the scenario has no camera (sensors.camera)");
   }
   scenario.sensors.images.enabled = args.images;
-  WarnIfOverBudget("semloc sim " + args.scenario, EstimateSimMemory(scenario));
+  WarnIfOverBudget("semloc sim " + args.scenario, EstimateSimMemory(scenario, args.format));
   sim::Simulator simulator(scenario);
   // Everything goes into OUTPUT.partial/ (sensors.bin and images as they are made) and
   // becomes OUTPUT at the end: a failed run leaves an existing OUTPUT as it was.

@@ -18,7 +18,8 @@ constexpr double kOdometryTextPerSample = 38;   // odometry.csv
 constexpr double kCameraTextPerFrame = 850;     // detections.csv, frames.csv, groundtruth.tum
 constexpr double kFeatureTextPerFrame = 16300;  // features.csv (the classroom's density)
 constexpr double kSimBytesPerTextByte = 2.2;    // sim peak RSS 30 s vs 180 s over the text's growth
-constexpr double kReplayBytesPerTextByte = 2.0;  // run --dataset, likewise
+constexpr double kTruthTextPerFrame = 67;       // groundtruth.tum
+constexpr double kReplayBytesPerTextByte = 1.6;  // run --dataset: (CSV - binary peak RSS) / CSV text, 1 h classroom
 
 std::string Size(double bytes) {
   char buf[32];
@@ -57,13 +58,17 @@ MemoryEstimate EstimateRunMemory(const sim::Scenario& s, int particles) {
            {"particles", static_cast<double>(particles) * kBytesPerParticle}}};
 }
 
-MemoryEstimate EstimateSimMemory(const sim::Scenario& s) {
+MemoryEstimate EstimateSimMemory(const sim::Scenario& s, DatasetMeta::Storage storage) {
   const sim::SensorSpecs& k = s.sensors;
   const double t = s.duration_s;
   MemoryEstimate e;
   auto add = [&](const char* what, double text_bytes) {
     if (text_bytes > 0) e.parts.emplace_back(what, text_bytes * kSimBytesPerTextByte);
   };
+  if (storage == DatasetMeta::Storage::kBinary) {
+    add("ground truth", PipelineFrames(s) * kTruthTextPerFrame);
+    return e;
+  }
   if (k.camera.enabled) add("camera", t * k.camera.rate_hz * kCameraTextPerFrame);
   if (k.camera.enabled && k.features.enabled) add("feature points", t * k.camera.rate_hz * kFeatureTextPerFrame);
   if (k.imu.enabled) add("IMU", t * k.imu.rate_hz * kImuTextPerSample);
@@ -78,7 +83,7 @@ MemoryEstimate EstimateReplayMemory(const std::string& dir) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string ext = e.path().extension().string();
-    if (ext == ".csv" || ext == ".tum") text += static_cast<double>(e.file_size(ec));
+    if (ext == ".csv" || ext == ".tum") text += static_cast<double>(e.file_size(ec));  // sensors.bin: not held
   }
   return {{{"the recording", text * kReplayBytesPerTextByte}}};
 }

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/dataset.h"
 #include "sim/world/scenario.h"
 
 namespace semloc::harness {
@@ -25,9 +26,11 @@ struct MemoryEstimate {
 // `semloc run` live: per-frame results and the particle set (particles: the larger of
 // filter.particles and filter.initial_particles).
 MemoryEstimate EstimateRunMemory(const sim::Scenario& scenario, int particles);
-// `semloc sim`: the dataset's text, held until it is written, with the simulation's own.
-MemoryEstimate EstimateSimMemory(const sim::Scenario& scenario);
-// `semloc run --dataset DIR`: the parsed recording (about twice its CSV text).
+// `semloc sim`: CSV, the dataset's text, held until it is written, with the simulation's
+// own; binary, only the ground truth's text (sensors.bin is written as the frames come).
+MemoryEstimate EstimateSimMemory(const sim::Scenario& scenario, DatasetMeta::Storage storage = DatasetMeta::Storage::kCsv);
+// `semloc run --dataset DIR`: the CSV files' text and the parsed ground truth (the reader
+// streams the frames; sensors.bin holds a chunk per stream at a time).
 MemoryEstimate EstimateReplayMemory(const std::string& dataset_dir);
 
 // Prints "warning: COMMAND needs about ... -- more than the 4 GiB budget" to stderr when

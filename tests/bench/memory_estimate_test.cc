@@ -22,6 +22,10 @@ TEST(MemoryEstimate, AddsItsPartsFromTheScenariosRatesAndDuration) {
   ASSERT_EQ(sim.parts.size(), 2u);  // camera and laser only
   EXPECT_DOUBLE_EQ(sim.parts[1].second, 100 * 10 * 1000 * 6.1 * 2.2);
   EXPECT_DOUBLE_EQ(sim.total(), sim.parts[0].second + sim.parts[1].second);
+  // Written as sensors.bin, the streams are not held: only the ground truth's text is.
+  const MemoryEstimate binary = EstimateSimMemory(s, DatasetMeta::Storage::kBinary);
+  ASSERT_EQ(binary.parts.size(), 1u);
+  EXPECT_DOUBLE_EQ(binary.total(), 100 * 15 * 67 * 2.2);
 }
 
 TEST(MemoryEstimate, WarnsOnlyBeyondTheBudgetSayingWhy) {
