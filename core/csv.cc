@@ -50,6 +50,20 @@ std::string Join(const std::vector<std::string>& v) {
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, std::string("cannot open file: ") + std::strerror(errno));
+  // A regular file is read straight into a string of its size: a string stream would hold
+  // the text two or three times over at its peak (a CSV replay's largest cost).
+  std::error_code ec;
+  const auto size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
+  if (!ec && size > 0) {
+    std::string text(size, '\0');
+    in.read(text.data(), static_cast<std::streamsize>(size));
+    if (in.bad() || static_cast<uintmax_t>(in.gcount()) != size) throw InputError(path, 0, "read error");
+    if (in.peek() == std::ifstream::traits_type::eof()) return text;
+    in.clear();  // the file grew while it was read: take the rest too
+    std::ostringstream rest;
+    rest << in.rdbuf();
+    return text + rest.str();
+  }
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw InputError(path, 0, "read error");

@@ -19,7 +19,7 @@ constexpr double kCameraTextPerFrame = 850;     // detections.csv, frames.csv, g
 constexpr double kFeatureTextPerFrame = 16300;  // features.csv (the classroom's density)
 constexpr double kSimBytesPerTextByte = 2.2;    // sim peak RSS 30 s vs 180 s over the text's growth
 constexpr double kTruthTextPerFrame = 67;       // groundtruth.tum
-constexpr double kReplayBytesPerTextByte = 1.6;  // run --dataset: (CSV - binary peak RSS) / CSV text, 1 h classroom
+constexpr double kReplayBytesPerTextByte = 0.94;  // run --dataset: (CSV - binary peak RSS) / CSV text, 1 h classroom
 
 std::string Size(double bytes) {
   char buf[32];
