@@ -474,8 +474,14 @@ class FeatureRows : public Rows {
     const int ok = PixelDirection(camera_, values_[2], values_[3], p);
     if ((predicted & ok) != predicted) Fail("a bearing is marked predicted where its pixel does not predict it");
     for (int c = 0; c < 3; ++c) {
-      values_[4 + c] = predicted >> c & 1 ? static_cast<double>(p[c] + stored_->Int(5 + c)) / 1e7
-                                          : stored_->Double(8 + c);
+      if (!(predicted >> c & 1)) {
+        values_[4 + c] = stored_->Double(8 + c);
+        continue;
+      }
+      // A writer's difference is below 2^53 (FixedDigits' bound plus the direction's).
+      const long long d = stored_->Int(5 + c);
+      if (d <= -(1LL << 53) || d >= (1LL << 53)) Fail("column 'db" + std::string(1, "xyz"[c]) + "': out of range");
+      values_[4 + c] = static_cast<double>(p[c] + d) / 1e7;
     }
     return true;
   }

@@ -8,6 +8,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <sstream>
 #include <tuple>
 #include <unistd.h>
@@ -15,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/harness/commands.h"
+#include "core/columnar.h"
 #include "core/error.h"
 #include "test_util.h"
 
@@ -521,6 +524,56 @@ TEST(BinaryDataset, DamagedSamplesAreSkippedAndCountedAsInCsv) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("sensors.bin: imu row 18: non-finite value"), std::string::npos) << e.what();
+  }
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace semloc
+
+namespace semloc {
+namespace {
+
+// A sensors.bin made by hand, as a damaged or hostile file could be: a bearing's stored
+// difference far out of range is an error naming the row, not an overflow.
+TEST(BinaryDataset, AnOutOfRangeBearingDifferenceIsAnError) {
+  const fs::path root = testing::FreshTempDir("semloc_binary_hostile_test");
+  DatasetMeta meta;
+  meta.scenario = "hostile", meta.seed = 1, meta.duration_s = 1;
+  meta.camera = EquirectCamera{640, 320};
+  meta.classes = {"door"};
+  meta.storage = DatasetMeta::Storage::kBinary;
+  {
+    DatasetWriter writer(meta, FloorPlan{}, root.string());
+    SensorFrame f;
+    f.camera.emplace();
+    f.camera->camera = *meta.camera;
+    writer.Add(f);
+    writer.Finish();
+  }
+  // The same streams, with one feature whose x difference is the largest int64.
+  const ColumnType integer{ColumnType::kInt, 0}, f3{ColumnType::kFixed, 3}, f4{ColumnType::kFixed, 4},
+      f6{ColumnType::kFixed, 6}, f7{ColumnType::kFixed, 7}, text{ColumnType::kString, 0};
+  {
+    ColumnarWriter w((root / "sensors.bin").string(),
+                     {{"frames", {{"frame", integer}, {"t", f6}}},
+                      {"detections", {{"frame", integer}, {"class", text}, {"u", f3}, {"v", f3}, {"w", f3},
+                                      {"h", f3}, {"score", f4}}},
+                      {"features", {{"frame", integer}, {"id", integer}, {"u", f3}, {"v", f3}, {"predicted", integer},
+                                    {"dbx", integer}, {"dby", integer}, {"dbz", integer}, {"bx", f7}, {"by", f7},
+                                    {"bz", f7}}}});
+    w.Int(0, 0), w.Double(0, 0.0), w.EndRow(0);
+    w.Int(2, 0), w.Int(2, 5), w.Double(2, 100.0), w.Double(2, 100.0), w.Int(2, 1);
+    w.Int(2, std::numeric_limits<long long>::max()), w.Int(2, 0), w.Int(2, 0);
+    w.Double(2, 0.0), w.Double(2, 0.5), w.Double(2, 0.5), w.EndRow(2);
+    w.Finish();
+  }
+  try {
+    ReadAll(root);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sensors.bin: features row 1: column 'dbx': out of range"), std::string::npos)
+        << e.what();
   }
   fs::remove_all(root);
 }
