@@ -24,7 +24,8 @@ namespace {
 constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                                1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 constexpr char kFileMagic[8] = {'S', 'E', 'M', 'L', 'O', 'C', 'B', '1'};
-constexpr char kChunkMagic[4] = {'C', 'H', 'N', 'K'};
+constexpr char kChunkMagic[4] = {'C', 'H', 'N', 'K'};        // deflated
+constexpr char kStoredChunkMagic[4] = {'C', 'H', 'N', 'S'};  // stored as it is
 constexpr char kFooterMagic[4] = {'S', 'L', 'I', 'X'};
 constexpr size_t kChunkHeader = 24, kFooter = 24;
 // A chunk is cut when its encoded columns reach this size (or kChunkRows rows): small
@@ -40,11 +41,14 @@ uint64_t ZigZag(int64_t v) { return (static_cast<uint64_t>(v) << 1) ^ static_cas
 int64_t UnZigZag(uint64_t u) { return static_cast<int64_t>(u >> 1) ^ -static_cast<int64_t>(u & 1); }
 
 void PutVarint(std::string* out, uint64_t v) {
+  char bytes[10];
+  int n = 0;
   while (v >= 0x80) {
-    out->push_back(static_cast<char>((v & 0x7f) | 0x80));
+    bytes[n++] = static_cast<char>((v & 0x7f) | 0x80);
     v >>= 7;
   }
-  out->push_back(static_cast<char>(v));
+  bytes[n++] = static_cast<char>(v);
+  out->append(bytes, n);  // one append: a byte-by-byte push_back was 8 % of writing
 }
 
 template <typename T>
@@ -447,8 +451,16 @@ void ColumnarWriter::Pack(RawChunk& chunk) {
   packed_size = z.total_out;
   deflateEnd(&z);
   if (rc != Z_STREAM_END) throw std::runtime_error("zlib deflate failed");
-  packed.resize(packed_size);
-  std::string header(kChunkMagic, sizeof kChunkMagic);
+  // A chunk deflate shrinks by less than a fifth (the laser's ranges, the boxes) is
+  // stored as it is: inflating it would cost a reader more than its bytes.
+  const bool stored = packed_size * 5 > raw.size() * 4;
+  if (stored) {
+    packed.assign(raw);
+  } else {
+    packed.resize(packed_size);
+  }
+  packed_size = packed.size();
+  std::string header(stored ? kStoredChunkMagic : kChunkMagic, 4);
   PutFixed<uint32_t>(&header, static_cast<uint32_t>(chunk.stream));
   PutFixed<uint32_t>(&header, chunk.rows);
   PutFixed<uint32_t>(&header, static_cast<uint32_t>(raw.size()));
@@ -604,11 +616,11 @@ uint64_t ColumnarReader::Rows(int s) const {
 
 struct ColumnarReader::Cursor::Chunk {
   uint32_t rows = 0;
-  std::vector<std::vector<int64_t>> ints;     // per column: kInt values, kString indices
+  std::vector<std::vector<long long>> ints;   // per column: kInt values, kString indices
   std::vector<std::vector<double>> doubles;   // per column: kFixed, kSignificant values
   std::vector<std::vector<std::string>> dictionaries;  // per column: kString texts
   std::string packed, raw;                    // the chunk's bytes
-  std::vector<int64_t> mantissas, exponents;  // a kSignificant column's parts
+  std::vector<long long> mantissas, exponents;  // a kSignificant column's parts
 };
 
 ColumnarReader::Cursor ColumnarReader::Open(int stream) const { return Cursor(this, stream); }
@@ -640,42 +652,49 @@ void ColumnarReader::Cursor::Load(size_t k) {
   h.Fixed<uint32_t>();
   const uint32_t stream = h.Fixed<uint32_t>(), rows = h.Fixed<uint32_t>(), raw_size = h.Fixed<uint32_t>(),
                  packed_size = h.Fixed<uint32_t>(), crc = h.Fixed<uint32_t>();
-  if (header.compare(0, 4, kChunkMagic, 4) != 0 || stream != static_cast<uint32_t>(stream_) || rows != entry.rows ||
-      raw_size > kMaxRawChunk || packed_size > file_->index_offset_ - entry.offset - kChunkHeader) {
+  const bool stored = header.compare(0, 4, kStoredChunkMagic, 4) == 0;
+  if ((!stored && header.compare(0, 4, kChunkMagic, 4) != 0) || stream != static_cast<uint32_t>(stream_) ||
+      rows != entry.rows || raw_size > kMaxRawChunk || (stored && packed_size != raw_size) ||
+      packed_size > file_->index_offset_ - entry.offset - kChunkHeader) {
     h.Fail("damaged chunk header");
   }
   ReadAt(*in_, entry.offset + kChunkHeader, packed_size, path, &chunk.packed);
   if (crc32(0, reinterpret_cast<const Bytef*>(chunk.packed.data()), chunk.packed.size()) != crc) {
     h.Fail("damaged (CRC-32 mismatch)");
   }
-  chunk.raw.resize(raw_size);
-  if (!Inflate(chunk.packed, &chunk.raw)) h.Fail("damaged (does not inflate to its size)");
+  if (stored) {
+    chunk.raw.swap(chunk.packed);
+  } else {
+    chunk.raw.resize(raw_size);
+    if (!Inflate(chunk.packed, &chunk.raw)) h.Fail("damaged (does not inflate to its size)");
+  }
   Bytes b(chunk.raw.data(), chunk.raw.size(), path, where);
   chunk.rows = rows;
   if (b.Varint() != rows) b.Fail("row count differs from its header");
   const size_t n = spec.columns.size();
   chunk.ints.resize(n), chunk.doubles.resize(n), chunk.dictionaries.resize(n);
-  auto decode = [&](bool delta, std::vector<int64_t>* v) {
+  // A column's rows into out[r] = convert(value), value undone from its differences (delta).
+  auto decode = [&](bool delta, auto* out, auto convert) {
     Bytes column = b.Sub(b.Varint());
-    v->resize(rows);
+    out->resize(rows);
     uint64_t last = 0;
     for (uint32_t r = 0; r < rows; ++r) {
       const int64_t x = UnZigZag(column.Varint());
-      (*v)[r] = delta ? static_cast<int64_t>(last += static_cast<uint64_t>(x)) : x;
+      (*out)[r] = convert(delta ? static_cast<int64_t>(last += static_cast<uint64_t>(x)) : x);
     }
     if (!column.AtEnd()) column.Fail("a column holds more than its rows");
   };
+  const auto same = [](int64_t v) { return static_cast<long long>(v); };
   for (size_t c = 0; c < n; ++c) {
     const ColumnType t = spec.columns[c].type;
     if (t.kind == ColumnType::kInt || t.kind == ColumnType::kString) {
-      decode(t.kind == ColumnType::kInt, &chunk.ints[c]);
+      decode(t.kind == ColumnType::kInt, &chunk.ints[c], same);
     } else if (t.kind == ColumnType::kFixed) {
-      decode(true, &chunk.mantissas);
-      chunk.doubles[c].resize(rows);
-      for (uint32_t r = 0; r < rows; ++r) chunk.doubles[c][r] = static_cast<double>(chunk.mantissas[r]) / kPow10[t.digits];
+      const double scale = kPow10[t.digits];
+      decode(true, &chunk.doubles[c], [scale](int64_t v) { return static_cast<double>(v) / scale; });
     } else {
-      decode(false, &chunk.mantissas);
-      decode(true, &chunk.exponents);
+      decode(false, &chunk.mantissas, same);
+      decode(true, &chunk.exponents, same);
       chunk.doubles[c].resize(rows);
       for (uint32_t r = 0; r < rows; ++r) {
         const int64_t e = chunk.exponents[r];
@@ -690,7 +709,7 @@ void ColumnarReader::Cursor::Load(size_t k) {
     if (count > rows) b.Fail("column '" + spec.columns[c].name + "': more texts than rows");
     chunk.dictionaries[c].clear();
     for (uint64_t i = 0; i < count; ++i) chunk.dictionaries[c].push_back(b.Text(1 << 16));
-    for (int64_t i : chunk.ints[c])
+    for (long long i : chunk.ints[c])
       if (i < 0 || static_cast<uint64_t>(i) >= count) b.Fail("column '" + spec.columns[c].name + "': no such text");
   }
   const uint64_t exceptions = b.Varint();
@@ -702,6 +721,12 @@ void ColumnarReader::Cursor::Load(size_t k) {
     chunk.doubles[c][r] = v;
   }
   if (!b.AtEnd()) b.Fail("bytes after its values");
+  ints_.assign(n, nullptr), doubles_.assign(n, nullptr);
+  for (size_t c = 0; c < n; ++c) {
+    const ColumnType::Kind kind = spec.columns[c].type.kind;
+    if (kind == ColumnType::kInt || kind == ColumnType::kString) ints_[c] = chunk.ints[c].data();
+    else doubles_[c] = chunk.doubles[c].data();
+  }
   loaded_ = true;
   in_chunk_ = 0;
 }
@@ -718,18 +743,13 @@ bool ColumnarReader::Cursor::Next() {
   return true;
 }
 
-// Fields exist only after a true Next.
-long long ColumnarReader::Cursor::Int(size_t c) const {
-  if (!loaded_) throw std::logic_error("ColumnarReader::Cursor: no row");
-  return chunk_->ints.at(c).at(in_chunk_);
+void ColumnarReader::Cursor::NoField(size_t column) const {
+  throw std::logic_error("ColumnarReader::Cursor: no field " + std::to_string(column) +
+                         (loaded_ ? " of that kind" : ": no current row"));
 }
-double ColumnarReader::Cursor::Double(size_t c) const {
-  if (!loaded_) throw std::logic_error("ColumnarReader::Cursor: no row");
-  return chunk_->doubles.at(c).at(in_chunk_);
-}
+
 const std::string& ColumnarReader::Cursor::String(size_t c) const {
-  if (!loaded_) throw std::logic_error("ColumnarReader::Cursor: no row");
-  return chunk_->dictionaries.at(c).at(static_cast<size_t>(chunk_->ints.at(c).at(in_chunk_)));
+  return chunk_->dictionaries.at(c).at(static_cast<size_t>(*Field(ints_, c)));
 }
 
 }  // namespace semloc

@@ -104,8 +104,9 @@ class ColumnarReader {
     Cursor(Cursor&&) noexcept;
     Cursor& operator=(Cursor&&) noexcept;
     bool Next();
-    long long Int(size_t column) const;
-    double Double(size_t column) const;
+    // A field of the current row (after a true Next), of a column of that kind.
+    long long Int(size_t column) const { return *Field(ints_, column); }
+    double Double(size_t column) const { return *Field(doubles_, column); }
     const std::string& String(size_t column) const;
     uint64_t row() const { return row_; }  // 1-based row of the stream (0 before Next)
     size_t columns() const;
@@ -115,6 +116,12 @@ class ColumnarReader {
     struct Chunk;
     Cursor(const ColumnarReader* file, int stream);
     void Load(size_t chunk);
+    template <typename T>
+    const T* Field(const std::vector<const T*>& columns, size_t column) const {
+      if (!loaded_ || column >= columns.size() || !columns[column]) NoField(column);
+      return columns[column] + in_chunk_;
+    }
+    [[noreturn]] void NoField(size_t column) const;
 
     const ColumnarReader* file_;
     int stream_;
@@ -122,6 +129,8 @@ class ColumnarReader {
     std::vector<size_t> chunks_;  // this stream's chunks (indices into the file's index)
     size_t next_chunk_ = 0;
     std::unique_ptr<Chunk> chunk_;  // the loaded chunk; its buffers are reused by the next
+    std::vector<const long long*> ints_;   // per column: the loaded chunk's kInt / kString values, or null
+    std::vector<const double*> doubles_;   // per column: its kFixed / kSignificant values, or null
     bool loaded_ = false;
     size_t in_chunk_ = 0;  // rows of the loaded chunk consumed
     uint64_t row_ = 0;

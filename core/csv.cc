@@ -71,7 +71,10 @@ std::string ReadFile(const std::string& path) {
 }
 
 CsvReader::CsvReader(std::string path, const std::vector<std::string>& expected_header)
-    : path_(std::move(path)), text_(ReadFile(path_)) {
+    : path_(std::move(path)), in_(path_, std::ios::binary) {
+  if (!in_ || IsDirectory(path_)) {
+    throw InputError(path_, 0, std::string("cannot open file: ") + (IsDirectory(path_) ? "Is a directory" : std::strerror(errno)));
+  }
   if (!Next()) Fail("empty file: expected the header line '" + Join(expected_header) + "'");
   header_ = fields_;
   if (!expected_header.empty() && header_ != expected_header) {
@@ -80,12 +83,12 @@ CsvReader::CsvReader(std::string path, const std::vector<std::string>& expected_
 }
 
 bool CsvReader::Next() {
-  if (pos_ >= text_.size()) return false;
-  size_t end = text_.find('\n', pos_);
-  if (end == std::string::npos) end = text_.size();
-  std::string_view line(text_.data() + pos_, end - pos_);
+  if (!std::getline(in_, row_)) {
+    if (in_.bad()) Fail("read error");
+    return false;
+  }
+  std::string_view line(row_);
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  pos_ = end + 1;
   ++line_;
   if (line.empty()) Fail("blank line");
   fields_ = Split(line);

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -36,8 +37,8 @@ class CsvReader {
 
  private:
   std::string path_;
-  std::string text_;
-  size_t pos_ = 0;
+  std::ifstream in_;  // read a line at a time: memory does not grow with the file
+  std::string row_;
   int line_ = 0;
   std::vector<std::string> header_;
   std::vector<std::string> fields_;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "core/angles.h"
 #include "core/columnar.h"
 #include "core/csv.h"
 #include "core/error.h"
@@ -212,7 +213,7 @@ std::vector<StreamSpec> BinaryStreams(int beams) {
   auto fixed = [](int digits) { return ColumnType{ColumnType::kFixed, digits}; };
   const ColumnType significant{ColumnType::kSignificant, 9};
   std::vector<ColumnSpec> laser = {{"frame", integer}, {"t", fixed(6)}};
-  for (int i = 0; i < beams; ++i) laser.push_back({"r" + std::to_string(i), fixed(3)});
+  for (int i = 0; i < beams; ++i) laser.push_back({std::string("r").append(std::to_string(i)), fixed(3)});
   return {
       {"frames", {{"frame", integer}, {"t", fixed(6)}}},
       {"imu", {{"t", fixed(6)}, {"gx", significant}, {"gy", significant}, {"gz", significant},
@@ -221,7 +222,7 @@ std::vector<StreamSpec> BinaryStreams(int beams) {
       {"detections", {{"frame", integer}, {"class", text}, {"u", fixed(3)}, {"v", fixed(3)}, {"w", fixed(3)},
                       {"h", fixed(3)}, {"score", fixed(4)}}},
       // A bearing is stored as its difference from the direction of its pixel (in units of
-      // 1e-7, see PixelDirection), flagged per component; where that does not apply, as its
+      // 1e-7, see DatasetPixelDirections), flagged per component; where that does not apply, as its
       // value in b*.
       {"features", {{"frame", integer}, {"id", integer}, {"u", fixed(3)}, {"v", fixed(3)}, {"predicted", integer},
                     {"dbx", integer}, {"dby", integer}, {"dbz", integer}, {"bx", fixed(7)}, {"by", fixed(7)},
@@ -229,23 +230,69 @@ std::vector<StreamSpec> BinaryStreams(int beams) {
       {"laser", laser},
   };
 }
+}  // namespace
+
 // A feature's bearing is the direction of its pixel (the simulator makes it so), to the
 // pixel's rounding: predicted from the stored pixel, the bearing's digits cost about one
-// byte instead of four. p[k]: the direction's component k in units of 1e-7, rounded; bit k
-// of the result is set where that rounding is decided by a margin (1e-3 of a unit) no
-// libm or compiler difference between the writing and the reading machine comes near.
-int PixelDirection(const EquirectCamera& camera, double u, double v, int64_t p[3]) {
-  if (!std::isfinite(u) || !std::isfinite(v)) return 0;
-  const Eigen::Vector3d d = camera.DirectionFromPixel(u, v);
-  int ok = 0;
-  for (int k = 0; k < 3; ++k) {
-    const double scaled = d[k] * 1e7;
-    p[k] = std::llround(scaled);
-    if (std::fabs(scaled - static_cast<double>(p[k])) < 0.5 - 1e-3) ok |= 1 << k;
+// byte instead of four. The writer and the reader predict with the dataset's camera
+// (meta.json), the same way.
+//
+// The direction comes from tables of the azimuth's and the elevation's cosine and sine at
+// whole pixels (libm, once per camera) and the angle-addition formulas over the pixel's
+// fraction, whose angle is below 2 pi / W: its cosine and sine to the fifth power are
+// exact to about 1e-12 at W = 1920, at a few multiplications instead of two sincos per
+// feature. A camera over 65 536 pixels a side takes DirectionFromPixel instead.
+struct DatasetPixelDirections {
+  explicit DatasetPixelDirections(const EquirectCamera& c) : camera(c) {
+    tables = c.width <= 65536 && c.height <= 65536;
+    if (!tables) return;
+    for (int i = 0; i <= c.width; ++i) {
+      const double a = c.BearingFromU(i);
+      cos_a.push_back(std::cos(a)), sin_a.push_back(std::sin(a));
+    }
+    for (int j = 0; j <= c.height; ++j) {
+      const double e = c.ElevationFromV(j);
+      cos_e.push_back(std::cos(e)), sin_e.push_back(std::sin(e));
+    }
   }
-  return ok;
-}
-}  // namespace
+  // p[k]: the direction's component k in units of 1e-7, rounded; bit k of the result is
+  // set where that rounding is decided by a margin (1e-3 of a unit) no libm or compiler
+  // difference between the writing and the reading machine comes near.
+  int operator()(double u, double v, int64_t p[3]) const {
+    Eigen::Vector3d d;
+    if (!tables) {
+      if (!std::isfinite(u) || !std::isfinite(v)) return 0;
+      d = camera.DirectionFromPixel(u, v);
+    } else {
+      if (!(u >= 0 && u <= camera.width && v >= 0 && v <= camera.height)) return 0;  // NaN too
+      const int i = static_cast<int>(u), j = static_cast<int>(v);
+      double ca, sa, ce, se;
+      Rotated(cos_a[i], sin_a[i], (u - i) * rad_per_u, &ca, &sa);
+      Rotated(cos_e[j], sin_e[j], (v - j) * rad_per_v, &ce, &se);
+      d = {ce * ca, ce * sa, se};
+    }
+    int ok = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double scaled = d[k] * 1e7;  // |scaled| <= 1e7 + rounding
+      p[k] = static_cast<int64_t>(scaled + (scaled < 0 ? -0.5 : 0.5));  // half away from zero
+      if (std::fabs(scaled - static_cast<double>(p[k])) < 0.5 - 1e-3) ok |= 1 << k;
+    }
+    return ok;
+  }
+  // (cos, sin) of angle + x from those of angle, for |x| < 0.1.
+  static void Rotated(double c, double s, double x, double* c_out, double* s_out) {
+    const double x2 = x * x;
+    const double cx = 1 - x2 / 2 * (1 - x2 / 12 * (1 - x2 / 30));
+    const double sx = x * (1 - x2 / 6 * (1 - x2 / 20));
+    *c_out = c * cx - s * sx;
+    *s_out = s * cx + c * sx;
+  }
+
+  EquirectCamera camera;
+  bool tables = false;
+  std::vector<double> cos_a, sin_a, cos_e, sin_e;
+  double rad_per_u = -kTwoPi / camera.width, rad_per_v = -kPi / camera.height;  // d angle / d pixel
+};
 
 // ---------------------------------------------------------------- writer
 
@@ -257,6 +304,7 @@ DatasetWriter::DatasetWriter(DatasetMeta meta, FloorPlan map, std::string dir)
   if (meta_.storage == DatasetMeta::Storage::kBinary) {
     binary_ = std::make_unique<ColumnarWriter>((fs::path(dir_) / kBinaryFile).string(),
                                                BinaryStreams(meta_.laser ? meta_.laser->beams : 0));
+    if (meta_.camera) directions_ = std::make_unique<DatasetPixelDirections>(*meta_.camera);
   } else {
     frames_ = Header(kFramesHeader);
     imu_ = Header(kImuHeader);
@@ -304,15 +352,14 @@ void DatasetWriter::Add(const SensorFrame& f) {
         // The pixel as it reads back, and the bearing's digits against its direction.
         int64_t nu = 0, nv = 0, p[3], digits[3] = {0, 0, 0};
         int predicted = 0;
-        const bool pixel = FixedDigits(o.u, 3, &nu) && FixedDigits(o.v, 3, &nv);
+        const bool pixel = directions_ && FixedDigits(o.u, 3, &nu) && FixedDigits(o.v, 3, &nv);
         if (pixel) {
           b.Digits(kFeatures, nu), b.Digits(kFeatures, nv);
         } else {
           b.Double(kFeatures, o.u), b.Double(kFeatures, o.v);
         }
         if (pixel) {
-          const int ok = PixelDirection(f.camera->camera, static_cast<double>(nu) / 1e3,
-                                        static_cast<double>(nv) / 1e3, p);
+          const int ok = (*directions_)(static_cast<double>(nu) / 1e3, static_cast<double>(nv) / 1e3, p);
           for (int c = 0; c < 3; ++c)
             if ((ok >> c & 1) && FixedDigits(o.bearing[c], 7, &digits[c])) predicted |= 1 << c;
         }
@@ -464,14 +511,14 @@ class BinaryRows : public Rows {
 class FeatureRows : public Rows {
  public:
   FeatureRows(std::unique_ptr<Rows> stored, const EquirectCamera& camera)
-      : stored_(std::move(stored)), camera_(camera) {}
+      : stored_(std::move(stored)), directions_(camera) {}
   bool Next() override {
     if (!stored_->Next()) return false;
     values_[2] = stored_->Double(2), values_[3] = stored_->Double(3);
     const long long predicted = stored_->Int(4);
     if (predicted < 0 || predicted > 7) Fail("column 'predicted': expected 0 to 7");
     int64_t p[3];
-    const int ok = PixelDirection(camera_, values_[2], values_[3], p);
+    const int ok = directions_(values_[2], values_[3], p);
     if ((predicted & ok) != predicted) Fail("a bearing is marked predicted where its pixel does not predict it");
     for (int c = 0; c < 3; ++c) {
       if (!(predicted >> c & 1)) {
@@ -490,11 +537,14 @@ class FeatureRows : public Rows {
   long long Int(size_t c) const override { return stored_->Int(c); }  // frame, id
   const std::string& String(size_t c) const override { return stored_->String(c); }
   const std::string& name() const override { return stored_->name(); }
-  [[noreturn]] void Fail(const std::string& what) const override { stored_->Fail(what); }
+  [[noreturn]] void Fail(const std::string& what) const override {
+    stored_->Fail(what);
+    std::terminate();  // not reached: Fail throws (a virtual call GCC cannot see is noreturn)
+  }
 
  private:
   std::unique_ptr<Rows> stored_;
-  EquirectCamera camera_;
+  DatasetPixelDirections directions_;
   std::array<double, 7> values_{};
 };
 
@@ -516,9 +566,19 @@ class Glitches {
   GlitchCounts* counts_;
 };
 
-bool AllFinite(const Rows& rows, size_t from, size_t to) {
-  for (size_t i = from; i < to; ++i)
-    if (!std::isfinite(rows.Double(i))) return false;
+// Columns from, from + 1, ... of the row, read once (a number that is not one is an error
+// there, in column order).
+template <size_t N>
+std::array<double, N> Values(const Rows& rows, size_t from) {
+  std::array<double, N> v;
+  for (size_t i = 0; i < N; ++i) v[i] = rows.Double(from + i);
+  return v;
+}
+
+template <size_t N>
+bool AllFinite(const std::array<double, N>& v) {
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
   return true;
 }
 
@@ -600,12 +660,13 @@ class ImuStream : public DatasetReader::Stream {
   bool Read() override {
     while (rows_->Next()) {
       rows_->ExpectColumns(7);
-      if (glitches_.Check(AllFinite(*rows_, 0, 7), "non-finite value")) continue;
-      const double t = rows_->Double(0);
+      const auto v = Values<7>(*rows_, 0);
+      if (glitches_.Check(AllFinite(v), "non-finite value")) continue;
+      const double t = v[0];
       if (!Timed(t)) continue;
       sample_.t = t;
-      sample_.gyro_rad_s = {rows_->Double(1), rows_->Double(2), rows_->Double(3)};
-      sample_.accel_m_s2 = {rows_->Double(4), rows_->Double(5), rows_->Double(6)};
+      sample_.gyro_rad_s = {v[1], v[2], v[3]};
+      sample_.accel_m_s2 = {v[4], v[5], v[6]};
       frame_ = FrameFor(t);
       return true;
     }
@@ -623,8 +684,9 @@ class OdometryStream : public DatasetReader::Stream {
   bool Read() override {
     while (rows_->Next()) {
       rows_->ExpectColumns(4);
-      if (glitches_.Check(AllFinite(*rows_, 0, 4), "non-finite value")) continue;
-      sample_ = {rows_->Double(0), rows_->Double(1), rows_->Double(2), rows_->Double(3)};
+      const auto v = Values<4>(*rows_, 0);
+      if (glitches_.Check(AllFinite(v), "non-finite value")) continue;
+      sample_ = {v[0], v[1], v[2], v[3]};
       if (!Timed(sample_.t)) continue;
       frame_ = FrameFor(sample_.t);
       return true;
@@ -646,10 +708,10 @@ class DetectionStream : public DatasetReader::Stream {
     while (rows_->Next()) {
       rows_->ExpectColumns(7);
       frame_ = FrameColumn();
-      if (glitches_.Check(AllFinite(*rows_, 2, 7), "non-finite value")) continue;
+      const auto v = Values<5>(*rows_, 2);
+      if (glitches_.Check(AllFinite(v), "non-finite value")) continue;
       if (glitches_.Check(classes_.count(rows_->String(1)) > 0, "unknown class")) continue;
-      sample_ = {rows_->String(1), rows_->Double(2), rows_->Double(3), rows_->Double(4), rows_->Double(5),
-                 rows_->Double(6)};
+      sample_ = {rows_->String(1), v[0], v[1], v[2], v[3], v[4]};
       if (sample_.w <= 0 || sample_.h <= 0) rows_->Fail("box size must be positive");
       return true;
     }
@@ -669,11 +731,12 @@ class FeatureStream : public DatasetReader::Stream {
     while (rows_->Next()) {
       rows_->ExpectColumns(7);
       frame_ = FrameColumn();
-      if (glitches_.Check(AllFinite(*rows_, 2, 7), "non-finite value")) continue;
+      const auto v = Values<5>(*rows_, 2);
+      if (glitches_.Check(AllFinite(v), "non-finite value")) continue;
       sample_.id = rows_->Int(1);
-      sample_.u = rows_->Double(2);
-      sample_.v = rows_->Double(3);
-      sample_.bearing = Eigen::Vector3d(rows_->Double(4), rows_->Double(5), rows_->Double(6)).normalized();
+      sample_.u = v[0];
+      sample_.v = v[1];
+      sample_.bearing = Eigen::Vector3d(v[2], v[3], v[4]).normalized();
       return true;
     }
     return false;

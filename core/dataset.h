@@ -47,6 +47,7 @@ DatasetMeta::Storage StorageFromName(const std::string& name);
 
 class ColumnarReader;
 class ColumnarWriter;
+struct DatasetPixelDirections;
 
 class DatasetWriter {
  public:
@@ -72,6 +73,7 @@ class DatasetWriter {
   std::string dir_;
   std::string frames_, imu_, odom_, detections_, features_, laser_, truth_, events_;
   std::unique_ptr<ColumnarWriter> binary_;
+  std::unique_ptr<DatasetPixelDirections> directions_;  // binary, with a camera: its bearing predictor
 };
 
 // Counts of samples a real sensor would glitch on, skipped by the tolerant reader.
