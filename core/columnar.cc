@@ -41,14 +41,11 @@ uint64_t ZigZag(int64_t v) { return (static_cast<uint64_t>(v) << 1) ^ static_cas
 int64_t UnZigZag(uint64_t u) { return static_cast<int64_t>(u >> 1) ^ -static_cast<int64_t>(u & 1); }
 
 void PutVarint(std::string* out, uint64_t v) {
-  char bytes[10];
-  int n = 0;
   while (v >= 0x80) {
-    bytes[n++] = static_cast<char>((v & 0x7f) | 0x80);
+    out->push_back(static_cast<char>((v & 0x7f) | 0x80));
     v >>= 7;
   }
-  bytes[n++] = static_cast<char>(v);
-  out->append(bytes, n);  // one append: a byte-by-byte push_back was 8 % of writing
+  out->push_back(static_cast<char>(v));
 }
 
 template <typename T>
@@ -143,12 +140,13 @@ bool FixedDigits(double v, int digits, int64_t* n) {
   const double s = kPow10[digits];  // exact
   const double p = v * s;
   if (!(std::fabs(p) < 0x1p52)) return false;
-  const double r = std::nearbyint(p);
-  // v * s - r exactly, rounded once: far from +-0.5, r is the integer nearest to the exact
-  // v * 10^digits, which is what printf prints; near a tie, printf's own text decides.
-  const double e = std::fma(v, s, -r);
   int64_t out;
-  if (std::fabs(e) < 0.5 - 0x1p-20) {
+  // Below 2^40 the product's own rounding error is at most 2^-14, so when p is more than
+  // 2^-12 inside the half-unit around its nearest integer r, so is the exact v * 10^digits,
+  // and r is what printf prints. (p + 1.5 * 2^52) - 1.5 * 2^52 is p rounded to an integer,
+  // without a libm call.) Near a tie, or above 2^40, printf's own text decides.
+  const double r = (p + 0x1.8p52) - 0x1.8p52;
+  if (std::fabs(p) < 0x1p40 && std::fabs(p - r) < 0.5 - 0x1p-12) {
     out = static_cast<int64_t>(r);
   } else if (!PrintedDigits(v, digits, &out)) {
     return false;

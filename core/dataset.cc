@@ -279,11 +279,12 @@ struct DatasetPixelDirections {
     }
     return ok;
   }
-  // (cos, sin) of angle + x from those of angle, for |x| < 0.1.
+  // (cos, sin) of angle + x from those of angle, for |x| < 0.1 (Taylor series to x^6 and
+  // x^5; multiplications by constants, not divisions).
   static void Rotated(double c, double s, double x, double* c_out, double* s_out) {
     const double x2 = x * x;
-    const double cx = 1 - x2 / 2 * (1 - x2 / 12 * (1 - x2 / 30));
-    const double sx = x * (1 - x2 / 6 * (1 - x2 / 20));
+    const double cx = 1 - x2 * 0.5 * (1 - x2 * (1.0 / 12) * (1 - x2 * (1.0 / 30)));
+    const double sx = x * (1 - x2 * (1.0 / 6) * (1 - x2 * 0.05));
     *c_out = c * cx - s * sx;
     *s_out = s * cx + c * sx;
   }
