@@ -19,7 +19,7 @@ constexpr double kCameraTextPerFrame = 850;     // detections.csv, frames.csv, g
 constexpr double kFeatureTextPerFrame = 16300;  // features.csv (the classroom's density)
 constexpr double kSimBytesPerTextByte = 2.2;    // sim peak RSS 30 s vs 180 s over the text's growth
 constexpr double kTruthTextPerFrame = 67;       // groundtruth.tum
-constexpr double kReplayBytesPerTextByte = 0.94;  // run --dataset: (CSV - binary peak RSS) / CSV text, 1 h classroom
+constexpr double kTruthBytesPerTextByte = 2.0;  // run --dataset: groundtruth.tum's text and its poses
 
 std::string Size(double bytes) {
   char buf[32];
@@ -78,14 +78,14 @@ MemoryEstimate EstimateSimMemory(const sim::Scenario& s, DatasetMeta::Storage st
 }
 
 MemoryEstimate EstimateReplayMemory(const std::string& dir) {
-  namespace fs = std::filesystem;
-  double text = 0;
+  // The reader streams the sensor streams (CSV or sensors.bin); what grows is the
+  // ground truth, read whole for the evaluator, and the run's per-frame results (a frame
+  // per line of groundtruth.tum).
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string ext = e.path().extension().string();
-    if (ext == ".csv" || ext == ".tum") text += static_cast<double>(e.file_size(ec));  // sensors.bin: not held
-  }
-  return {{{"the recording", text * kReplayBytesPerTextByte}}};
+  const auto truth = std::filesystem::file_size(std::filesystem::path(dir) / "groundtruth.tum", ec);
+  const double bytes = ec ? 0.0 : static_cast<double>(truth);
+  return {{{"per-frame results", bytes / kTruthTextPerFrame * kResultBytesPerFrame},
+           {"ground truth", bytes * kTruthBytesPerTextByte}}};
 }
 
 void WarnIfOverBudget(const std::string& command, const MemoryEstimate& e) {

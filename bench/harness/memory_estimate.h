@@ -29,8 +29,8 @@ MemoryEstimate EstimateRunMemory(const sim::Scenario& scenario, int particles);
 // `semloc sim`: CSV, the dataset's text, held until it is written, with the simulation's
 // own; binary, only the ground truth's text (sensors.bin is written as the frames come).
 MemoryEstimate EstimateSimMemory(const sim::Scenario& scenario, DatasetMeta::Storage storage = DatasetMeta::Storage::kCsv);
-// `semloc run --dataset DIR`: the CSV files' text and the parsed ground truth (the reader
-// streams the frames; sensors.bin holds a chunk per stream at a time).
+// `semloc run --dataset DIR`: the per-frame results and the parsed ground truth (the
+// reader streams the sensor streams, CSV or sensors.bin).
 MemoryEstimate EstimateReplayMemory(const std::string& dataset_dir);
 
 // Prints "warning: COMMAND needs about ... -- more than the 4 GiB budget" to stderr when

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <string>
+
 #include "sim/world/scenario.h"
 #include "test_util.h"
 
@@ -42,6 +46,19 @@ TEST(MemoryEstimate, WarnsOnlyBeyondTheBudgetSayingWhy) {
   EXPECT_NE(said.find("warning: semloc run room.yaml needs about 12.9 GiB (per-frame results 12.9 GiB, particles 1 MiB)"),
             std::string::npos) << said;
   EXPECT_NE(said.find("more than the 4.0 GiB budget"), std::string::npos) << said;
+}
+
+// A replay streams its sensor streams: only the ground truth and the per-frame results
+// count, whatever the size of the sensor files.
+TEST(MemoryEstimate, AReplayCountsItsFramesNotItsSensorFiles) {
+  const std::filesystem::path dir = testing::FreshTempDir("semloc_replay_estimate");
+  std::ofstream(dir / "groundtruth.tum") << std::string(67000, 'x');  // 1000 lines' worth
+  std::ofstream(dir / "features.csv") << std::string(5000000, 'x');
+  const MemoryEstimate e = EstimateReplayMemory(dir.string());
+  ASSERT_EQ(e.parts.size(), 2u);
+  EXPECT_DOUBLE_EQ(e.parts[0].second, 1000 * 1600.0);
+  EXPECT_DOUBLE_EQ(e.parts[1].second, 67000 * 2.0);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
