@@ -51,7 +51,7 @@ std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, std::string("cannot open file: ") + std::strerror(errno));
   // A regular file is read straight into a string of its size: a string stream would hold
-  // the text two or three times over at its peak (a CSV replay's largest cost).
+  // the text two or three times over at its peak.
   std::error_code ec;
   const auto size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
   if (!ec && size > 0) {
@@ -72,9 +72,8 @@ std::string ReadFile(const std::string& path) {
 
 CsvReader::CsvReader(std::string path, const std::vector<std::string>& expected_header)
     : path_(std::move(path)), in_(path_, std::ios::binary) {
-  if (!in_ || IsDirectory(path_)) {
-    throw InputError(path_, 0, std::string("cannot open file: ") + (IsDirectory(path_) ? "Is a directory" : std::strerror(errno)));
-  }
+  if (!in_) throw InputError(path_, 0, std::string("cannot open file: ") + std::strerror(errno));
+  if (IsDirectory(path_)) throw InputError(path_, 0, "cannot open file: Is a directory");
   if (!Next()) Fail("empty file: expected the header line '" + Join(expected_header) + "'");
   header_ = fields_;
   if (!expected_header.empty() && header_ != expected_header) {
