@@ -635,8 +635,6 @@ ColumnarReader::Cursor::~Cursor() = default;
 ColumnarReader::Cursor::Cursor(Cursor&&) noexcept = default;
 ColumnarReader::Cursor& ColumnarReader::Cursor::operator=(Cursor&&) noexcept = default;
 
-size_t ColumnarReader::Cursor::columns() const { return file_->streams_[stream_].columns.size(); }
-
 void ColumnarReader::Cursor::Load(size_t k) {
   loaded_ = false;
   const ChunkEntry& entry = file_->index_[k];

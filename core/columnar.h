@@ -109,7 +109,6 @@ class ColumnarReader {
     double Double(size_t column) const { return *Field(doubles_, column); }
     const std::string& String(size_t column) const;
     uint64_t row() const { return row_; }  // 1-based row of the stream (0 before Next)
-    size_t columns() const;
 
    private:
     friend class ColumnarReader;
