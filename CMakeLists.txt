@@ -56,7 +56,7 @@ install(FILES ${PROJECT_BINARY_DIR}/semlocConfig.cmake ${PROJECT_BINARY_DIR}/sem
 
 # Each library's direct links, for scripts/check_layers.py --build (the layers table).
 set(_links "")
-foreach(t semloc_core semloc_rosbag semloc_sim semloc_localization semloc_reloc semloc_harness semloc semloc_micro_benchmarks)
+foreach(t semloc_core semloc_rosbag semloc_sim semloc_localization semloc_reloc semloc_torch semloc_harness semloc semloc_micro_benchmarks)
   if(TARGET ${t})
     string(APPEND _links "${t}: $<TARGET_PROPERTY:${t},LINK_LIBRARIES>\n")
   endif()

@@ -26,23 +26,41 @@ target_link_libraries(semloc_localization
 # unchanged (no -ffast-math: IEEE results, same bytes).
 target_compile_options(semloc_localization PRIVATE -fno-math-errno -fno-trapping-math)
 
-# libsemloc_reloc: Relocation-Net (libtorch). Torch headers stay in this folder's .cc
-# files; its headers come with the localization folder, its symbols only with this library.
-find_package(Torch REQUIRED)
-add_library(semloc_reloc reloc/laser_image.cc reloc/relocation_net.cc)
-semloc_warnings(semloc_reloc)
+# libsemloc_reloc: Relocation-Net. Its checks, the model file's archive check and the
+# laser images are in this library; the network (libtorch) in the module
+# libsemloc_torch.so, which it loads with dlopen the first time a network is made or read
+# (reloc/torch_module.h): libtorch's operator registration costs every program that links
+# it 0.45 s of start-up, and most commands never use it.
 # minizip (Debian's libminizip-dev): a model file's zip entries are read through and their
 # CRC-32s checked before libtorch parses any of them (RelocationNet::Load).
 find_path(MINIZIP_INCLUDE_DIR minizip/unzip.h REQUIRED)
 find_library(MINIZIP_LIBRARY minizip REQUIRED)
+add_library(semloc_reloc reloc/laser_image.cc reloc/relocation_net.cc)
+semloc_warnings(semloc_reloc)
 target_include_directories(semloc_reloc SYSTEM PRIVATE ${MINIZIP_INCLUDE_DIR})
-target_link_libraries(semloc_reloc PUBLIC semloc_localization PRIVATE ${TORCH_LIBRARIES} opencv_imgproc ZLIB::ZLIB
-                      ${MINIZIP_LIBRARY})
+target_link_libraries(semloc_reloc PUBLIC semloc_localization PRIVATE opencv_imgproc ${MINIZIP_LIBRARY} ${CMAKE_DL_LIBS})
+# Every program that can make a network gets the module built beside it (build/lib/).
+add_dependencies(semloc_reloc semloc_torch)
+
+find_package(Torch REQUIRED)
+add_library(semloc_torch MODULE reloc/torch_module.cc)
+semloc_warnings(semloc_torch)
+set_target_properties(semloc_torch PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+# Our headers only, not our libraries: the module uses header-only parts of ours, and
+# --no-undefined makes any other use a link error rather than a failure at dlopen (not in
+# the sanitizer build, whose runtime is the program's).
+target_include_directories(semloc_torch PRIVATE $<TARGET_PROPERTY:semloc_core,INTERFACE_INCLUDE_DIRECTORIES>
+                           $<TARGET_PROPERTY:semloc_localization,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(semloc_torch PRIVATE Eigen3::Eigen opencv_core ${TORCH_LIBRARIES} ZLIB::ZLIB)
+target_link_options(semloc_torch PRIVATE -Wl,--as-needed)
+if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  target_link_options(semloc_torch PRIVATE -Wl,--no-undefined)
+endif()
 # clang 14 with libstdc++ 12 rejects libtorch 1.13's headers in C++20 (std::vector of the
-# incomplete c10::IValue in a constexpr context); they compile as C++17, which this
-# folder's two files are. Only the sanitizer/fuzz build (scripts/lib/clang-sanitize.sh)
-# uses clang.
+# incomplete c10::IValue in a constexpr context); they compile as C++17, which the module
+# is. Only the sanitizer/fuzz build (scripts/lib/clang-sanitize.sh) uses clang.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   # A source file's options come after the target's -std=c++20, and the last -std wins.
-  set_source_files_properties(reloc/laser_image.cc reloc/relocation_net.cc PROPERTIES COMPILE_OPTIONS -std=c++17)
+  set_source_files_properties(reloc/torch_module.cc PROPERTIES COMPILE_OPTIONS -std=c++17)
 endif()

@@ -17,7 +17,9 @@
 // LaserMcl::InitializeAround). K = 1 is exactly the seed's regressor.
 //
 // libtorch stays behind this header (pimpl): nothing outside localization/reloc/
-// includes torch. Saved with torch's own serialization (an archive holding the
+// includes torch, and no program links it -- the network lives in the module
+// libsemloc_torch.so, loaded the first time a RelocationNet is made or read
+// (torch_module.h; SEMLOC_TORCH_MODULE names another path to it). Saved with torch's own serialization (an archive holding the
 // parameters and the metadata needed to rebuild the network).
 #pragma once
 
@@ -65,6 +67,8 @@ struct RelocEpoch {
   double seconds = 0;
 };
 
+class RelocationBackend;  // localization/reloc/torch_module.h
+
 class RelocationNet {
  public:
   // modes: 1 = the seed's regressor, K > 1 = a mixture density head of K modes.
@@ -100,9 +104,8 @@ class RelocationNet {
   bool checksum_verified() const;
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-  explicit RelocationNet(std::unique_ptr<Impl> impl);
+  std::unique_ptr<RelocationBackend> impl_;
+  explicit RelocationNet(std::unique_ptr<RelocationBackend> impl);
 };
 
 // Sets libtorch's intra-op threads (it starts with one).

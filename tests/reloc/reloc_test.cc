@@ -184,6 +184,31 @@ TEST_F(RelocNetTest, KModeHeadNamesBothPlacesOfAnAmbiguousScan) {
   EXPECT_THROW(RelocationNet(o, {{"toy", 0, 4, 0, 4}}, 3, 0), InputError);
 }
 
+// libtorch is a module (localization/reloc/torch_module.h): a command that makes or reads
+// no network runs without it, one that does names it when it cannot be loaded, and the
+// module found beside the program is the one every command here loads.
+TEST(TorchModule, OnlyCommandsThatUseTheNetworkLoadIt) {
+  using testing::FreshTempDir, testing::Semloc, testing::Slurp;
+  const fs::path dir = FreshTempDir("semloc_torch_module");
+  const std::string missing = "SEMLOC_TORCH_MODULE=" + (dir / "none.so").string() + " ";
+  const std::string laser = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/freiburg_079.yaml --set duration=3 -q ";
+  const int status = std::system(("env " + missing + SEMLOC_BINARY + " run " + laser + "-o " + (dir / "run2").string() +
+                                  " > " + (dir / "log.txt").string() + " 2>&1").c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(dir / "log.txt");
+  const std::string train = " reloc train " + laser + "--samples 16 --epochs 1 --size 16 --m-per-px 1 -o ";
+  const int failed = std::system(("env " + missing + SEMLOC_BINARY + train + (dir / "m.pt").string() + " > " +
+                                  (dir / "log.txt").string() + " 2>&1").c_str());
+  EXPECT_TRUE(WIFEXITED(failed) && WEXITSTATUS(failed) == 1);
+  const std::string log = Slurp(dir / "log.txt");
+  EXPECT_NE(log.find("cannot load semloc's libtorch module"), std::string::npos) << log;
+  EXPECT_NE(log.find((dir / "none.so").string()), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "m.pt"));
+  std::string out;
+  EXPECT_EQ(Semloc(train + (dir / "m.pt").string(), dir, &out), 0) << out;
+  EXPECT_TRUE(fs::exists(dir / "m.pt"));
+  fs::remove_all(dir);
+}
+
 TEST(SeedingModes, KeepsTheStrongestAndTheModesAboveTheWeight) {
   RelocPrediction p;
   p.modes = {{1, 1, 0, 0.6}, {2, 2, 0, 0.3}, {3, 3, 0, 0.1}};
