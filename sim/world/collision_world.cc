@@ -122,8 +122,17 @@ CollisionWorld::Hit CollisionWorld::CastRay(const Eigen::Vector3d& from, const E
   return hit;
 }
 
-bool CollisionWorld::LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int ignore_owner) const {
-  return !CastRay(from, to, ignore_owner).hit;
+bool CollisionWorld::LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int ignore_owner,
+                                 Caster caster) const {
+  if (caster == Caster::kPlanar) throw std::invalid_argument("LineOfSight: the 2D caster alone cannot see the lids");
+  if (caster == Caster::kAuto) {
+    switch (impl_->planar->LineOfSight(from, to, ignore_owner)) {
+      case SegmentGrid::Sight::kClear: return true;
+      case SegmentGrid::Sight::kBlocked: return false;
+      case SegmentGrid::Sight::kUndecided: break;
+    }
+  }
+  return !CastRay(from, to, ignore_owner, caster).hit;
 }
 
 }  // namespace semloc::sim

@@ -5,7 +5,8 @@
 // ~1.9 us against btBoxShape objects (docs/performance.md). A triangle -> owner table
 // lets a ray ignore the object it is aimed at. A horizontal ray (the 2D laser's: from and
 // to at one height) goes instead to the world's SegmentGrid, the exact 2D caster
-// (sim/world/segment_grid.h), 4-24x faster than Bullet's and without its float error.
+// (sim/world/segment_grid.h), 4-24x faster than Bullet's and without its float error;
+// a line of sight asks that grid first too, and Bullet only what a lid could change.
 #pragma once
 
 #include <Eigen/Core>
@@ -41,8 +42,11 @@ class CollisionWorld {
   // horizontal ray only (from.z() == to.z(); std::invalid_argument otherwise).
   Hit CastRay(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int ignore_owner = kIgnoreNone,
               Caster caster = Caster::kAuto) const;
-  // True when nothing (except ignore_owner) lies strictly between from and to.
-  bool LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int ignore_owner = kIgnoreNone) const;
+  // True when nothing (except ignore_owner) lies strictly between from and to. kAuto asks
+  // the SegmentGrid first, which decides from the vertical surfaces what no lid can
+  // change (SegmentGrid::LineOfSight), and Bullet the rest; kBullet asks only Bullet.
+  bool LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int ignore_owner = kIgnoreNone,
+                   Caster caster = Caster::kAuto) const;
 
   // The 8 corners of an object's box in the map frame (bit 0: +x, 1: +y, 2: top).
   static std::array<Eigen::Vector3d, 8> Corners(const MapObject& object);

@@ -35,6 +35,21 @@ class SegmentGrid {
   Hit Cast(const Eigen::Vector2d& from, const Eigen::Vector2d& dir, double height, double length,
            int ignore_owner) const;
 
+  // Line of sight along a 3D segment, for the answers the vertical surfaces decide: the
+  // segment's ground track walks the same cells, and where it crosses a surface's segment
+  // the segment's height there says hit or miss. kBlocked and kClear are certain by a
+  // margin: no crossing near a surface's edges, its height limits or the segment's ends,
+  // and neither end above or below an object. Everything else is kUndecided -- a segment
+  // through an object's lid and floor (the only surfaces that are not vertical), a
+  // near-vertical one, a grazing one -- for a caster that sees the lids
+  // (CollisionWorld::LineOfSight asks Bullet). The margin, per surface, is kSightMarginM
+  // plus twice the edge tolerance of Bullet's triangle test (1e-4 of the triangle's size,
+  // btTriangleRaycastCallback), scaled by the segment's slope where a lid's edge is
+  // concerned, so that Bullet answers every ray this decides the same way.
+  enum class Sight { kClear, kBlocked, kUndecided };
+  static constexpr double kSightMarginM = 1e-3;
+  Sight LineOfSight(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int ignore_owner) const;
+
   size_t segment_count() const { return segments_.size(); }
   Eigen::Vector2i cells() const { return {nx_, ny_}; }
 
@@ -43,16 +58,31 @@ class SegmentGrid {
     Eigen::Vector2d a, e;  // from a to a + e
     double z_lo, z_hi;
     int owner;
+    double margin;  // LineOfSight's
+  };
+  struct Footprint {  // an object's, corners in order around it
+    Eigen::Vector2d corner[4];
+    int owner;
+    double margin;
   };
   void TestCell(int cell, const Eigen::Vector2d& from, const Eigen::Vector2d& dir, double height, double length,
                 int ignore_owner, Hit* best) const;
+  // Calls visit(cell, t_exit) for each cell the ray crosses, in order, until it returns false.
+  template <class Visit>
+  void Walk(const Eigen::Vector2d& from, const Eigen::Vector2d& dir, double length, Visit visit) const;
+  // p inside an object's footprint (other than ignore_owner's), or within its margin of it.
+  bool NearFootprint(const Eigen::Vector2d& p, int ignore_owner) const;
 
+  int wall_owner_;
   std::vector<Segment> segments_;
+  std::vector<Footprint> footprints_;
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
   double cell_ = 1;
   int nx_ = 0, ny_ = 0;
   std::vector<int> cell_start_;  // CSR: cell c's segments are items_[cell_start_[c] .. cell_start_[c+1])
   std::vector<int> items_;
+  std::vector<int> footprint_start_;  // the same, for the footprints (padded by the margin)
+  std::vector<int> footprint_items_;
 };
 
 }  // namespace semloc::sim

@@ -12,6 +12,7 @@
 
 #include "core/angles.h"
 #include "sim/motion/trajectory.h"
+#include "sim/sensors/feature_model.h"
 #include "sim/sensors/laser_model.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"
@@ -86,6 +87,46 @@ TEST(SegmentGrid, RangeLimitHeightsAndIgnoredOwner) {
                std::invalid_argument);
 }
 
+// A line of sight in a room with a table (lid at 0.75 m), a board on the wall and a low
+// wall: what the vertical surfaces decide, and what they leave to Bullet.
+TEST(SegmentGridSight, DecidesWhatTheSidesDecideAndLeavesTheLidsToBullet) {
+  using Sight = SegmentGrid::Sight;
+  FloorPlan plan;
+  plan.walls.push_back({{{0, 0}, {20, 0}, {20, 4}, {0, 4}, {0, 0}}, 2.5});
+  plan.walls.push_back({{{12, 0}, {12, 4}}, 0.5});                     // a low wall across at x = 12
+  plan.objects = {MapObject{"table", 5, 2, 0.0, 0.0, {1.0, 2.0, 0.75}},  // x in [4.5, 5.5], y in [1, 3]
+                  MapObject{"board", 8, 2, 1.0, 0.0, {0.2, 2.0, 1.0}}};   // z in [1, 2]
+  const SegmentGrid grid(plan, CollisionWorld::kWall);
+  const CollisionWorld world(plan);
+  auto sight = [&](Eigen::Vector3d a, Eigen::Vector3d b, int ignore = CollisionWorld::kIgnoreNone) {
+    const Sight s = grid.LineOfSight(a, b, ignore);
+    // Whatever the grid decides, Bullet agrees; kAuto is Bullet's answer either way.
+    const bool bullet = world.LineOfSight(a, b, ignore, CollisionWorld::Caster::kBullet);
+    EXPECT_EQ(world.LineOfSight(a, b, ignore), bullet) << a.transpose() << " -> " << b.transpose();
+    if (s != Sight::kUndecided) {
+      EXPECT_EQ(s == Sight::kClear, bullet) << a.transpose() << " -> " << b.transpose();
+    }
+    return s;
+  };
+  EXPECT_EQ(sight({1, 2, 1.2}, {7, 2, 0.9}), Sight::kClear);     // over the table, under the board
+  EXPECT_EQ(sight({1, 2, 0.5}, {7, 2, 0.5}), Sight::kBlocked);   // through the table's sides
+  EXPECT_EQ(sight({1, 2, 0.5}, {7, 2, 0.5}, 0), Sight::kClear);  // the table ignored
+  EXPECT_EQ(sight({1, 2, 1.2}, {10, 2, 1.2}), Sight::kBlocked);  // the board
+  EXPECT_EQ(sight({1, 2, 1.2}, {15, 2, 0.3}), Sight::kBlocked);  // the low wall (under the board)
+  EXPECT_EQ(sight({1, 2, 2.2}, {15, 2, 2.2}), Sight::kClear);    // over all of them
+  EXPECT_EQ(sight({1, 2, 1.2}, {11.9, 1, 0.3}), Sight::kClear);  // over the table, under the board
+  // Down through the board's lid and out through its floor: the sides alone cannot tell.
+  EXPECT_EQ(sight({7.8, 2, 4}, {8.2, 2, -1}), Sight::kUndecided);
+  EXPECT_FALSE(world.LineOfSight({7.8, 2, 4}, {8.2, 2, -1}));
+  // Ending inside the table, in through its lid: undecided, and Bullet sees the lid.
+  EXPECT_EQ(sight({4, 2, 1.5}, {5, 2, 0.5}), Sight::kUndecided);
+  EXPECT_FALSE(world.LineOfSight({4, 2, 1.5}, {5, 2, 0.5}));
+  EXPECT_TRUE(world.LineOfSight({1, 2, 1.2}, {5, 2, 0.8}));  // ending above it
+  // Grazing the board's bottom edge (z = 1 at x = 7.9), and a vertical segment.
+  EXPECT_EQ(sight({1, 2, 1.0}, {10, 2, 1.0}), Sight::kUndecided);
+  EXPECT_EQ(sight({2, 2, 0.2}, {2, 2, 2.0}), Sight::kUndecided);
+}
+
 // The corners of the world's vertical surfaces: the walls' vertices and the objects'
 // footprints.
 std::vector<Eigen::Vector2d> Corners(const FloorPlan& plan) {
@@ -155,6 +196,52 @@ TEST(SegmentGrid, SameRangesAsBulletOnEveryShippedScenarioButWhereBulletGrazesAC
                 entry.path().filename().c_str(), beams, worst, grazing);
     EXPECT_LE(grazing, beams / 1000) << entry.path();
   }
+}
+
+// Every shipped scenario: the camera's lines of sight along the walk, to the feature
+// points (the object's own faces ignored, as FeatureCamera does) and to the objects'
+// sample points (VisibleFraction's), once a second. The grid's answer, Bullet's where it
+// is undecided, is Bullet's answer for every one, and the grid decides most of them.
+TEST(SegmentGridSight, SameAnswersAsBulletOnEveryShippedScenario) {
+  long rays = 0, decided = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(SEMLOC_SOURCE_DIR) + "/scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    const Scenario s = LoadScenario(entry.path().string());
+    const FloorPlan sensed = SensedWorld(s);
+    const CollisionWorld world(sensed);
+    const SegmentGrid grid(sensed, CollisionWorld::kWall);
+    std::vector<std::pair<Eigen::Vector3d, int>> targets;  // point, owner to ignore
+    for (const FeaturePoint& f : GenerateFeaturePoints(sensed, FeatureSpec{}, s.seed)) {
+      targets.push_back({f.position, f.owner == CollisionWorld::kWall ? CollisionWorld::kIgnoreNone : f.owner});
+    }
+    for (size_t k = 0; k < sensed.objects.size(); ++k) {
+      const MapObject& o = sensed.objects[k];
+      const Eigen::Vector3d centre(o.x, o.y, o.z + o.size.z() / 2);
+      targets.push_back({centre, static_cast<int>(k)});
+      for (const Eigen::Vector3d& c : CollisionWorld::Corners(o)) targets.push_back({centre + 0.8 * (c - centre), static_cast<int>(k)});
+    }
+    const Trajectory walk(s.trajectory, s.duration_s);
+    long here = 0, here_decided = 0;
+    for (double t = 0; t < s.duration_s; t += 1.0) {
+      const Eigen::Vector3d cam = walk.At(t).position;
+      for (const auto& [point, ignore] : targets) {
+        const Eigen::Vector3d d = point - cam;
+        const double dist = d.norm();
+        if (dist > 12 || dist < 0.1) continue;
+        const Eigen::Vector3d to = cam + d * ((dist - 0.02) / dist);
+        const bool bullet = world.LineOfSight(cam, to, ignore, Caster::kBullet);
+        ASSERT_EQ(world.LineOfSight(cam, to, ignore), bullet)
+            << entry.path().filename() << " t " << t << ": " << cam.transpose() << " -> " << to.transpose();
+        ++here;
+        if (grid.LineOfSight(cam, to, ignore) != SegmentGrid::Sight::kUndecided) ++here_decided;
+      }
+    }
+    std::printf("%s: %ld lines of sight, %.1f %% decided by the grid\n", entry.path().filename().c_str(), here,
+                100.0 * here_decided / std::max(1L, here));
+    rays += here, decided += here_decided;
+  }
+  EXPECT_GT(rays, 100000);
+  EXPECT_GT(decided, rays * 9 / 10);
 }
 
 }  // namespace
