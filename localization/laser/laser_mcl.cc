@@ -1,5 +1,10 @@
 #include "localization/laser/laser_mcl.h"
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define SEMLOC_LIKELIHOOD_AVX2 1
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -51,6 +56,68 @@ double LikelihoodField::LogLikelihood(double x, double y, double theta, const fl
     }
   }
   return sum;
+}
+
+namespace {
+
+// A particle's pose in cell units, as LogLikelihood computes it.
+struct CellPose {
+  float px, py, c, s;
+};
+
+#ifdef SEMLOC_LIKELIHOOD_AVX2
+// Eight particles' sums: lane j is LogLikelihood's loop for pose[j], operation for
+// operation (a + b * e - c * f evaluated left to right, no FMA, the comparisons false
+// for NaN as the scalar ones), the cell read by a masked gather.
+__attribute__((target("avx2"))) void EightSums(const CellPose* pose, const float* ex, const float* ey, int n,
+                                               const float* table, int width, float w, float h, float outside,
+                                               float* out) {
+  alignas(32) float px[8], py[8], c[8], s[8];
+  for (int j = 0; j < 8; ++j) px[j] = pose[j].px, py[j] = pose[j].py, c[j] = pose[j].c, s[j] = pose[j].s;
+  const __m256 PX = _mm256_load_ps(px), PY = _mm256_load_ps(py), C = _mm256_load_ps(c), S = _mm256_load_ps(s);
+  const __m256 zero = _mm256_setzero_ps(), W = _mm256_set1_ps(w), H = _mm256_set1_ps(h);
+  const __m256 outside8 = _mm256_set1_ps(outside);
+  const __m256i width8 = _mm256_set1_epi32(width);
+  __m256 sum = _mm256_setzero_ps();
+  for (int k = 0; k < n; ++k) {
+    const __m256 EX = _mm256_set1_ps(ex[k]), EY = _mm256_set1_ps(ey[k]);
+    const __m256 cx = _mm256_sub_ps(_mm256_add_ps(PX, _mm256_mul_ps(C, EX)), _mm256_mul_ps(S, EY));
+    const __m256 cy = _mm256_add_ps(_mm256_add_ps(PY, _mm256_mul_ps(S, EX)), _mm256_mul_ps(C, EY));
+    const __m256 inside = _mm256_and_ps(
+        _mm256_and_ps(_mm256_cmp_ps(cx, zero, _CMP_GE_OQ), _mm256_cmp_ps(cy, zero, _CMP_GE_OQ)),
+        _mm256_and_ps(_mm256_cmp_ps(cx, W, _CMP_LT_OQ), _mm256_cmp_ps(cy, H, _CMP_LT_OQ)));
+    const __m256i cell = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(cy), width8), _mm256_cvttps_epi32(cx));
+    sum = _mm256_add_ps(sum, _mm256_mask_i32gather_ps(outside8, table, cell, inside, 4));
+  }
+  _mm256_storeu_ps(out, sum);
+}
+#endif
+
+}  // namespace
+
+void LikelihoodField::LogLikelihoods(const double* x, const double* y, const double* theta, int begin, int end,
+                                     const float* ex, const float* ey, int n, double* out) const {
+  int i = begin;
+#ifdef SEMLOC_LIKELIHOOD_AVX2
+  // The gather's cell index is a 32-bit int.
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2 && static_cast<int64_t>(width_) * height_ <= std::numeric_limits<int32_t>::max()) {
+    const float w = static_cast<float>(width_), h = static_cast<float>(height_);
+    for (; i + 8 <= end; i += 8) {
+      CellPose pose[8];
+      for (int j = 0; j < 8; ++j) {
+        const Eigen::Vector2d g = frame_.ToGrid(x[i + j], y[i + j]);
+        const double th = theta[i + j] - frame_.origin_yaw;
+        pose[j] = {static_cast<float>(g.x()) * inv_resolution_, static_cast<float>(g.y()) * inv_resolution_,
+                   static_cast<float>(std::cos(th)) * inv_resolution_, static_cast<float>(std::sin(th)) * inv_resolution_};
+      }
+      float sums[8];
+      EightSums(pose, ex, ey, n, log_p_.data(), width_, w, h, log_p_outside_, sums);
+      for (int j = 0; j < 8; ++j) out[i + j] = sums[j];
+    }
+  }
+#endif
+  for (; i < end; ++i) out[i] = LogLikelihood(x[i], y[i], theta[i], ex, ey, n);
 }
 
 void LikelihoodField::Terms(double x, double y, double theta, const float* ex, const float* ey, int n, float near_m,
@@ -266,10 +333,13 @@ bool LaserModel::Weigh(const LaserScan& scan, ParticleCloud* cloud, int channel)
   if (options_.beam_skip && !beam_ && cloud->Estimate().localized) return WeighSkippingBeams(n, cloud, channel);
   const double scale = std::min(1.0, options_.independent_beams / n);
   ParallelBlocks(np, cloud->options().threads, [&](int begin, int end) {
+    // The scan's log-likelihoods first (into log_weights_), then the weights from them.
+    if (!beam_) field_.LogLikelihoods(x.data(), y.data(), theta.data(), begin, end, ex_.data(), ey_.data(), n,
+                                      log_weights_.data());
     for (int i = begin; i < end; ++i) {
       const double ll = beam_ ? beam_->LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n, scan.mount_x,
                                                      scan.mount_y)
-                              : field_.LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n);
+                              : log_weights_[i];
       mean_terms_[i] = w[i] * std::exp(ll / n);
       log_weights_[i] = std::log(w[i]) + scale * ll;
     }

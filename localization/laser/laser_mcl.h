@@ -39,6 +39,11 @@ class LikelihoodField {
   // Sum of log p over the n endpoints (ex, ey in the robot frame) for a robot at
   // (x, y, theta) in the world.
   double LogLikelihood(double x, double y, double theta, const float* ex, const float* ey, int n) const;
+  // LogLikelihood of the particles [begin, end) of (x, y, theta) into out[i], bit for bit:
+  // on an AVX2 machine eight particles at a time, each lane summing its particle's beams
+  // in the same order with the same float operations (the table read by a gather).
+  void LogLikelihoods(const double* x, const double* y, const double* theta, int begin, int end, const float* ex,
+                      const float* ey, int n, double* out) const;
   // Each endpoint's log p into log_p[k], and near[k] = 1 when its cell is within near_m
   // of an occupied cell (an endpoint off the grid is not near); the sum of log_p[k] in
   // order is LogLikelihood's.
