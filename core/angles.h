@@ -12,10 +12,18 @@ inline constexpr double kPi = std::numbers::pi;
 inline constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 // Wraps an angle to [-pi, pi).
+// fmod(a + pi, 2 pi), moved into [0, 2 pi), minus pi. fmod is exact, so where |a + pi| <
+// 4 pi (nearly every call) it is a + pi itself or a + pi - 2 pi, the latter exact too
+// (Sterbenz): those take no call and give fmod's bits (tests/core/equirect_test.cc).
 inline double WrapAngle(double a) {
-  a = std::fmod(a + kPi, kTwoPi);
-  if (a < 0) a += kTwoPi;
-  return a - kPi;
+  double x = a + kPi;
+  if (x >= kTwoPi && x < 2 * kTwoPi) {
+    x -= kTwoPi;
+  } else if (!(x > -kTwoPi && x < kTwoPi)) {  // NaN and infinities too
+    x = std::fmod(x, kTwoPi);
+  }
+  if (x < 0) x += kTwoPi;
+  return x - kPi;
 }
 
 // Smallest signed difference a - b, in [-pi, pi).

@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+#include <vector>
+
 #include "core/angles.h"
+#include "core/rng.h"
 
 namespace semloc {
 namespace {
@@ -38,6 +43,32 @@ TEST(Angles, WrapAndCircularMean) {
   const double w[] = {3, 1};
   const double b[] = {0.0, kPi / 2};
   EXPECT_NEAR(CircularMean(b, w), std::atan2(1.0, 3.0), 1e-12);
+}
+
+// WrapAngle without fmod where |a + pi| < 4 pi gives the bits of the plain definition
+// everywhere: the edges of each branch, their neighbours, wide and random angles, NaN, Inf.
+TEST(Angles, WrapAngleIsTheFmodDefinitionBitForBit) {
+  auto plain = [](double a) {
+    a = std::fmod(a + kPi, kTwoPi);
+    if (a < 0) a += kTwoPi;
+    return a - kPi;
+  };
+  std::vector<double> angles = {0.0, -0.0, kPi, -kPi, kTwoPi, -kTwoPi, 3 * kPi, -3 * kPi, 5 * kPi, 1e300, -1e300,
+                                INFINITY, -INFINITY, std::nan(""), 5e-324, -5e-324};
+  for (const double edge : {-3 * kPi, -kPi, kPi, 3 * kPi, 7 * kPi}) {
+    double below = edge, above = edge;
+    for (int k = 0; k < 64; ++k) {
+      angles.push_back(below = std::nextafter(below, -INFINITY));
+      angles.push_back(above = std::nextafter(above, INFINITY));
+    }
+  }
+  Rng rng(5);
+  for (int i = 0; i < 200000; ++i) angles.push_back(rng.Uniform(-20, 20) * std::pow(10.0, rng.UniformInt(6) - 2));
+  for (const double a : angles) {
+    const double got = WrapAngle(a), want = plain(a);
+    ASSERT_TRUE(std::memcmp(&got, &want, sizeof got) == 0 || (std::isnan(got) && std::isnan(want)))
+        << std::hexfloat << a << ": " << got << " vs " << want;
+  }
 }
 
 }  // namespace
