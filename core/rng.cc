@@ -21,21 +21,13 @@ uint64_t DeriveSeed(uint64_t run_seed, std::string_view stream) {
   return SplitMix64(SplitMix64(run_seed) ^ h);
 }
 
-double Rng::Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-
-double Rng::Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
-
 int Rng::UniformInt(int n) {
   const int k = static_cast<int>(Uniform() * n);
   return k < n ? k : n - 1;
 }
 
-double Rng::Normal() {
+double Rng::NormalPair() {
   // Marsaglia's polar method.
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
-  }
   double u, v, s;
   do {
     u = 2.0 * Uniform() - 1.0;

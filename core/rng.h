@@ -19,16 +19,24 @@ class Rng {
   explicit Rng(uint64_t seed) : engine_(seed) {}
   Rng(uint64_t run_seed, std::string_view stream) : engine_(DeriveSeed(run_seed, stream)) {}
 
-  double Uniform();                       // [0, 1)
-  double Uniform(double lo, double hi);   // [lo, hi)
+  // Inline: the filters' per-particle loops draw millions a second.
+  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }    // [lo, hi)
   int UniformInt(int n);                  // {0, ..., n-1}, n > 0
-  double Normal();                        // N(0, 1)
+  double Normal() {                       // N(0, 1), a pair at a time
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    return NormalPair();
+  }
   double Normal(double sigma) { return sigma * Normal(); }
   int Poisson(double lambda);             // lambda >= 0
   bool Bernoulli(double p) { return Uniform() < p; }
   uint64_t Bits() { return engine_(); }
 
  private:
+  double NormalPair();  // the first of two draws; the second is kept as the spare
   std::mt19937_64 engine_;
   bool has_spare_ = false;
   double spare_ = 0.0;

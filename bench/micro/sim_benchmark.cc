@@ -127,6 +127,35 @@ void BM_LaserCaster(benchmark::State& state) {
 }
 BENCHMARK(BM_LaserCaster)->ArgNames({"planar", "real_map"})->ArgsProduct({{0, 1}, {0, 1}});
 
+// The camera's lines of sight (0: Bullet for every one, 1: the segment grid first, Bullet
+// for what it leaves undecided): from the classroom's walk to each of its 858 feature
+// points within 12 m, the point's own object ignored, as FeatureCamera::Observe casts them.
+void BM_LineOfSight(benchmark::State& state) {
+  const Scenario& s = Classroom();
+  const CollisionWorld world(s.world);
+  const std::vector<FeaturePoint> points = GenerateFeaturePoints(s.world, s.sensors.features, 1);
+  const Trajectory traj(s.trajectory, s.duration_s);
+  const auto caster = state.range(0) ? CollisionWorld::Caster::kAuto : CollisionWorld::Caster::kBullet;
+  int k = 0;
+  int64_t rays = 0;
+  for (auto _ : state) {
+    const Eigen::Vector3d cam = traj.At((k++ % 2700) / 15.0).position;
+    int clear = 0;
+    for (const FeaturePoint& p : points) {
+      const Eigen::Vector3d d = p.position - cam;
+      const double dist = d.norm();
+      if (dist > 12 || dist < 0.1) continue;
+      const int ignore = p.owner == CollisionWorld::kWall ? CollisionWorld::kIgnoreNone : p.owner;
+      clear += world.LineOfSight(cam, cam + d * ((dist - 0.02) / dist), ignore, caster);
+      ++rays;
+    }
+    benchmark::DoNotOptimize(clear);
+  }
+  state.SetItemsProcessed(rays);
+  state.SetLabel("items = rays");
+}
+BENCHMARK(BM_LineOfSight)->ArgName("grid")->Arg(0)->Arg(1);
+
 void BM_Building1000Objects(benchmark::State& state) {
   const Scenario s = Building1000();
   const CollisionWorld world(s.world);

@@ -25,7 +25,8 @@ SegmentGrid::SegmentGrid(const FloorPlan& plan, int wall_owner) : wall_owner_(wa
       const Eigen::Vector2d& p = w.points[i];
       const Eigen::Vector2d& q = w.points[i + 1];
       if ((p - q).norm() < 1e-9) continue;  // as CollisionWorld skips it
-      segments_.push_back({p, q - p, 0.0, w.height_m, wall_owner, SightMargin((q - p).norm(), w.height_m)});
+      segments_.push_back({p, q - p, 0.0, w.height_m, wall_owner, SightMargin((q - p).norm(), w.height_m),
+                           (q - p).norm()});
     }
   }
   for (size_t k = 0; k < plan.objects.size(); ++k) {
@@ -35,14 +36,24 @@ SegmentGrid::SegmentGrid(const FloorPlan& plan, int wall_owner) : wall_owner_(wa
     // Every triangle of the box is at most its largest dimension across.
     const double margin = SightMargin(plan.objects[k].size.cwiseAbs().maxCoeff(), 0);
     Footprint f;
-    for (int i = 0; i < 4; ++i) f.corner[i] = c[kLoop[i]].head<2>();
+    double area = 0;  // twice the signed area: > 0 when the corners run counter-clockwise
+    for (int i = 0; i < 4; ++i) area += Cross(c[kLoop[i]].head<2>(), c[kLoop[i + 1]].head<2>());
+    f.lo = f.hi = c[0].head<2>();
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector2d a = c[kLoop[i]].head<2>(), e = c[kLoop[i + 1]].head<2>() - a;
+      const double len = e.norm();
+      f.normal[i] = len > 0 ? Eigen::Vector2d((area > 0 ? -1 : 1) * e.y() / len, (area > 0 ? 1 : -1) * e.x() / len)
+                            : Eigen::Vector2d::Zero();
+      f.offset[i] = f.normal[i].dot(a);
+      f.lo = f.lo.cwiseMin(a), f.hi = f.hi.cwiseMax(a);
+    }
     f.owner = static_cast<int>(k);
     f.margin = margin;
     footprints_.push_back(f);
     for (int i = 0; i < 4; ++i) {
       const Eigen::Vector2d a = c[kLoop[i]].head<2>(), b = c[kLoop[i + 1]].head<2>();
       if ((a - b).norm() < 1e-12) continue;
-      segments_.push_back({a, b - a, z_lo, z_hi, static_cast<int>(k), margin});
+      segments_.push_back({a, b - a, z_lo, z_hi, static_cast<int>(k), margin, (b - a).norm()});
     }
   }
   if (segments_.empty()) return;
@@ -100,9 +111,7 @@ SegmentGrid::SegmentGrid(const FloorPlan& plan, int wall_owner) : wall_owner_(wa
   }, &cell_start_, &items_);
   bin(footprints_.size(), [&](size_t i, int* x0, int* x1, int* y0, int* y1) {
     const Footprint& f = footprints_[i];
-    Eigen::Vector2d lo_box = f.corner[0], hi_box = f.corner[0];
-    for (const Eigen::Vector2d& c : f.corner) lo_box = lo_box.cwiseMin(c), hi_box = hi_box.cwiseMax(c);
-    cell_range(lo_box, hi_box, pad + 2 * f.margin, x0, x1, y0, y1);
+    cell_range(f.lo, f.hi, pad + 2 * f.margin, x0, x1, y0, y1);
   }, &footprint_start_, &footprint_items_);
 }
 
@@ -177,25 +186,15 @@ SegmentGrid::Hit SegmentGrid::Cast(const Eigen::Vector2d& from, const Eigen::Vec
 }
 
 bool SegmentGrid::NearFootprint(const Eigen::Vector2d& p, int ignore_owner) const {
-  const Eigen::Vector2d q = p - origin_;
-  const int ix = static_cast<int>(std::floor(q.x() / cell_)), iy = static_cast<int>(std::floor(q.y() / cell_));
-  if (ix < 0 || ix >= nx_ || iy < 0 || iy >= ny_) return false;  // the footprints are inside the grid, padded
-  const int cell = iy * nx_ + ix;
+  const double fx = std::floor((p.x() - origin_.x()) / cell_), fy = std::floor((p.y() - origin_.y()) / cell_);
+  if (!(fx >= 0 && fx < nx_ && fy >= 0 && fy < ny_)) return false;  // the footprints are inside the grid, padded
+  const int cell = static_cast<int>(fy) * nx_ + static_cast<int>(fx);
   for (int k = footprint_start_[cell]; k < footprint_start_[cell + 1]; ++k) {
     const Footprint& f = footprints_[footprint_items_[k]];
     if (f.owner == ignore_owner) continue;
-    double area = 0;
-    for (int i = 0; i < 4; ++i) area += Cross(f.corner[i], f.corner[(i + 1) % 4]);
-    bool near = true;
-    for (int i = 0; i < 4 && near; ++i) {
-      const Eigen::Vector2d e = f.corner[(i + 1) % 4] - f.corner[i];
-      const double len = e.norm();
-      if (len == 0) continue;
-      // Signed distance to the edge's line, positive inside (area > 0: counter-clockwise).
-      const double inside = (area > 0 ? 1 : -1) * Cross(e, p - f.corner[i]) / len;
-      near = inside > -f.margin;
-    }
-    if (near) return true;  // a footprint of no area: near when within the margin of all its edges' lines
+    bool near = true;  // within the margin inside every edge's line (an edge of no length: of none)
+    for (int i = 0; i < 4 && near; ++i) near = f.normal[i].dot(p) - f.offset[i] > -f.margin;
+    if (near) return true;
   }
   return false;
 }
@@ -226,7 +225,7 @@ SegmentGrid::Sight SegmentGrid::LineOfSight(const Eigen::Vector3d& from, const E
       const Segment& s = segments_[items_[k]];
       if (s.owner == ignore_owner) continue;
       const double m = s.margin;
-      const double e_len = s.e.norm();
+      const double e_len = s.length;
       const Eigen::Vector2d w = s.a - from2;
       const double denom = Cross(dir, s.e);
       if (std::abs(denom) < 1e-9 * e_len) {  // (near-)parallel: undecided when it runs close

@@ -59,11 +59,14 @@ class SegmentGrid {
     double z_lo, z_hi;
     int owner;
     double margin;  // LineOfSight's
+    double length;  // |e|
   };
-  struct Footprint {  // an object's, corners in order around it
-    Eigen::Vector2d corner[4];
+  struct Footprint {  // an object's: p is inside when normal[i] . p > offset[i] for every edge i
+    Eigen::Vector2d normal[4];  // unit, inwards (zero for an edge of no length)
+    double offset[4];
     int owner;
     double margin;
+    Eigen::Vector2d lo, hi;  // its box
   };
   void TestCell(int cell, const Eigen::Vector2d& from, const Eigen::Vector2d& dir, double height, double length,
                 int ignore_owner, Hit* best) const;
