@@ -4,7 +4,9 @@
 # machines are noisy; only ratios measured together are compared). Writes
 # bench/records/COMMIT.json (the machine's description, every median, new / baseline
 # ratios) and flags any figure more than 10 % slower than the baseline.
-#   scripts/bench-record.sh [--baseline REV] [--repetitions N] [-o FILE]
+#   scripts/bench-record.sh [--baseline REV] [--repetitions N] [-o FILE] [--markdown DOC]
+# --markdown DOC writes the table between DOC's <!-- record --> and <!-- /record --> lines
+# (docs/performance.md's "The performance record").
 # REV defaults to the commit of the newest record in bench/records/, else HEAD~1. Exit 0,
 # or 3 when a figure regressed. Needs a built tree (scripts/bootstrap.sh).
 set -euo pipefail
