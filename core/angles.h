@@ -12,19 +12,20 @@ inline constexpr double kPi = std::numbers::pi;
 inline constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 // Wraps an angle to [-pi, pi).
-// fmod(a + pi, 2 pi), moved into [0, 2 pi), minus pi. fmod is exact, so where |a + pi| <
-// 4 pi (nearly every call) it is a + pi itself or a + pi - 2 pi, the latter exact too
+// std::fmod(x, period) moved into [0, period) (period > 0). fmod is exact, so where
+// |x| < 2 period (nearly every call) it is x itself or x - period, the latter exact too
 // (Sterbenz): those take no call and give fmod's bits (tests/core/equirect_test.cc).
-inline double WrapAngle(double a) {
-  double x = a + kPi;
-  if (x >= kTwoPi && x < 2 * kTwoPi) {
-    x -= kTwoPi;
-  } else if (!(x > -kTwoPi && x < kTwoPi)) {  // NaN and infinities too
-    x = std::fmod(x, kTwoPi);
+inline double PositiveFmod(double x, double period) {
+  if (x >= period && x < 2 * period) {
+    x -= period;
+  } else if (!(x > -period && x < period)) {  // NaN and infinities too
+    x = std::fmod(x, period);
   }
-  if (x < 0) x += kTwoPi;
-  return x - kPi;
+  if (x < 0) x += period;
+  return x;
 }
+
+inline double WrapAngle(double a) { return PositiveFmod(a + kPi, kTwoPi) - kPi; }
 
 // Smallest signed difference a - b, in [-pi, pi).
 inline double AngleDiff(double a, double b) { return WrapAngle(a - b); }

@@ -4,15 +4,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/angles.h"
 #include "core/error.h"
 
 namespace semloc {
 
-double WrapPixels(double d, int width) {
-  d = std::fmod(d + width / 2.0, width);
-  if (d < 0) d += width;
-  return d - width / 2.0;
-}
+double WrapPixels(double d, int width) { return PositiveFmod(d + width / 2.0, width) - width / 2.0; }
 
 bool InsideBox(const Detection& box, double u, double v, int width) {
   return std::abs(WrapPixels(u - box.u, width)) <= box.w / 2 && std::abs(v - box.v) <= box.h / 2;

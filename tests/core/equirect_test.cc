@@ -45,9 +45,9 @@ TEST(Angles, WrapAndCircularMean) {
   EXPECT_NEAR(CircularMean(b, w), std::atan2(1.0, 3.0), 1e-12);
 }
 
-// WrapAngle without fmod where |a + pi| < 4 pi gives the bits of the plain definition
+// WrapAngle and PositiveFmod without fmod where |x| < 2 period give the bits of the plain definition
 // everywhere: the edges of each branch, their neighbours, wide and random angles, NaN, Inf.
-TEST(Angles, WrapAngleIsTheFmodDefinitionBitForBit) {
+TEST(Angles, WrapAngleAndPositiveFmodAreTheFmodDefinitionBitForBit) {
   auto plain = [](double a) {
     a = std::fmod(a + kPi, kTwoPi);
     if (a < 0) a += kTwoPi;
@@ -68,6 +68,25 @@ TEST(Angles, WrapAngleIsTheFmodDefinitionBitForBit) {
     const double got = WrapAngle(a), want = plain(a);
     ASSERT_TRUE(std::memcmp(&got, &want, sizeof got) == 0 || (std::isnan(got) && std::isnan(want)))
         << std::hexfloat << a << ": " << got << " vs " << want;
+  }
+  // The same for a period of pixels (the box tracker's wrap of an equirectangular width).
+  for (const double period : {1920.0, 1023.0}) {
+    std::vector<double> xs = {0.0, -0.0, period, -period, 2 * period, -2 * period, 3 * period, INFINITY, std::nan("")};
+    for (const double edge : {-period, 0.0, period, 2 * period}) {
+      double below = edge, above = edge;
+      for (int k = 0; k < 64; ++k) {
+        xs.push_back(below = std::nextafter(below, -INFINITY));
+        xs.push_back(above = std::nextafter(above, INFINITY));
+      }
+    }
+    for (int i = 0; i < 100000; ++i) xs.push_back(rng.Uniform(-5, 5) * period);
+    for (const double x : xs) {
+      double want = std::fmod(x, period);
+      if (want < 0) want += period;
+      const double got = PositiveFmod(x, period);
+      ASSERT_TRUE(std::memcmp(&got, &want, sizeof got) == 0 || (std::isnan(got) && std::isnan(want)))
+          << std::hexfloat << x << " mod " << period << ": " << got << " vs " << want;
+    }
   }
 }
 
