@@ -289,7 +289,7 @@ ParticleCloud::Clustering ParticleCloud::Cluster() const {
 PoseEstimate ParticleCloud::ClusterEstimate(const Clustering& c, int k) const {
   const std::vector<double>& ew = EstimateWeights();
   PoseEstimate e;
-  e.position_spread_m = WeightedPose(x, y, theta, ew).position_spread_m;
+  e.position_spread_m = PositionSpread(x, y, ew);
   if (k < 0) return e;
   const PoseHypothesis& h = c.clusters[k];
   e.x = h.x, e.y = h.y, e.theta = h.theta;
@@ -441,7 +441,7 @@ PoseEstimate ParticleCloud::Estimate() const {
     PoseEstimate best = StrongestMode(&mass, &centre);
     best.covariance = Covariance(centre, best);
     best.mode_mass = mass;
-    best.position_spread_m = WeightedPose(x, y, theta, ew).position_spread_m;
+    best.position_spread_m = PositionSpread(x, y, ew);
     best.localized = Localized(best);
     return best;
   }
@@ -473,7 +473,7 @@ PoseEstimate ParticleCloud::EstimateNear(const PoseEstimate& previous) const {
     e.covariance = Covariance(centre, e);
     e.mode_mass = mass;
     e.localized = Localized(e);
-    e.position_spread_m = WeightedPose(x, y, theta, ew).position_spread_m;
+    e.position_spread_m = PositionSpread(x, y, ew);
     return e;
   }
   const Clustering c = Cluster();

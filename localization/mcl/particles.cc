@@ -172,18 +172,12 @@ double AugmentedMcl::InjectionProbability() const {
   return enabled() && w_slow_ > 0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0;
 }
 
-PoseEstimate WeightedPose(const std::vector<double>& x, const std::vector<double>& y,
-                          const std::vector<double>& theta, const std::vector<double>& w) {
-  PoseEstimate e;
+double PositionSpread(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& w) {
   double sx = 0, sy = 0;
   for (size_t i = 0; i < x.size(); ++i) sx += w[i] * x[i], sy += w[i] * y[i];
-  e.x = sx;
-  e.y = sy;
-  e.theta = CircularMean(theta, w);
   double var = 0;
   for (size_t i = 0; i < x.size(); ++i) var += w[i] * ((x[i] - sx) * (x[i] - sx) + (y[i] - sy) * (y[i] - sy));
-  e.position_spread_m = std::sqrt(var);
-  return e;
+  return std::sqrt(var);
 }
 
 }  // namespace semloc

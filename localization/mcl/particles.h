@@ -79,7 +79,8 @@ class AugmentedMcl {
   double w_slow_ = 0, w_fast_ = 0;
 };
 
-PoseEstimate WeightedPose(const std::vector<double>& x, const std::vector<double>& y,
-                          const std::vector<double>& theta, const std::vector<double>& w);
+// sqrt of the weighted mean squared distance from the weighted mean position (w sums to
+// 1): PoseEstimate::position_spread_m.
+double PositionSpread(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& w);
 
 }  // namespace semloc
