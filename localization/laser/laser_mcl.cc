@@ -103,12 +103,15 @@ void LikelihoodField::LogLikelihoods(const double* x, const double* y, const dou
   static const bool avx2 = __builtin_cpu_supports("avx2");
   if (avx2 && static_cast<int64_t>(width_) * height_ <= std::numeric_limits<int32_t>::max()) {
     const float w = static_cast<float>(width_), h = static_cast<float>(height_);
+    // OccupancyGrid::ToGrid's expression, its cos and sin of the grid's yaw taken once.
+    const double c0 = std::cos(frame_.origin_yaw), s0 = std::sin(frame_.origin_yaw);
     for (; i + 8 <= end; i += 8) {
       CellPose pose[8];
       for (int j = 0; j < 8; ++j) {
-        const Eigen::Vector2d g = frame_.ToGrid(x[i + j], y[i + j]);
+        const double dx = x[i + j] - frame_.origin_x, dy = y[i + j] - frame_.origin_y;
+        const double gx = c0 * dx + s0 * dy, gy = -s0 * dx + c0 * dy;
         const double th = theta[i + j] - frame_.origin_yaw;
-        pose[j] = {static_cast<float>(g.x()) * inv_resolution_, static_cast<float>(g.y()) * inv_resolution_,
+        pose[j] = {static_cast<float>(gx) * inv_resolution_, static_cast<float>(gy) * inv_resolution_,
                    static_cast<float>(std::cos(th)) * inv_resolution_, static_cast<float>(std::sin(th)) * inv_resolution_};
       }
       float sums[8];
@@ -336,12 +339,15 @@ bool LaserModel::Weigh(const LaserScan& scan, ParticleCloud* cloud, int channel)
     // The scan's log-likelihoods first (into log_weights_), then the weights from them.
     if (!beam_) field_.LogLikelihoods(x.data(), y.data(), theta.data(), begin, end, ex_.data(), ey_.data(), n,
                                       log_weights_.data());
+    // After a resampling every weight is the same: its log is taken once (the same bits).
+    double w_last = std::nan(""), log_w_last = 0;
     for (int i = begin; i < end; ++i) {
       const double ll = beam_ ? beam_->LogLikelihood(x[i], y[i], theta[i], ex_.data(), ey_.data(), n, scan.mount_x,
                                                      scan.mount_y)
                               : log_weights_[i];
       mean_terms_[i] = w[i] * std::exp(ll / n);
-      log_weights_[i] = std::log(w[i]) + scale * ll;
+      if (!(w[i] == w_last)) w_last = w[i], log_w_last = std::log(w[i]);
+      log_weights_[i] = log_w_last + scale * ll;
     }
   });
   double mean_like = 0;  // summed in particle order: the same for any thread count

@@ -275,29 +275,32 @@ TEST_F(LaserMclTest, LikelihoodFieldDistancesAndScoresFollowTheGeometry) {
 // for every particle: poses on the grid, off it, straddling its edge, NaN, and a count
 // that is not a multiple of eight, from any begin.
 TEST_F(LaserMclTest, BatchedLikelihoodsAreTheScalarOnesBitForBit) {
-  const LikelihoodField field(grid_, {});
-  Rng rng(3);
-  std::vector<float> ex, ey;
-  for (int k = 0; k < 61; ++k) {
-    ex.push_back(static_cast<float>(rng.Uniform(-12, 12)));
-    ey.push_back(static_cast<float>(rng.Uniform(-12, 12)));
-  }
-  std::vector<double> x, y, theta;
-  for (int i = 0; i < 1003; ++i) {
-    x.push_back(rng.Uniform(-3, 13));
-    y.push_back(rng.Uniform(-3, 11));
-    theta.push_back(rng.Uniform(-10, 10));
-  }
-  x[5] = std::nan(""), y[17] = std::nan(""), theta[40] = std::nan(""), x[41] = 1e30;
-  for (const int begin : {0, 3}) {
-    std::vector<double> out(x.size(), -1);
-    field.LogLikelihoods(x.data(), y.data(), theta.data(), begin, static_cast<int>(x.size()), ex.data(), ey.data(), 61,
-                         out.data());
-    for (size_t i = 0; i < x.size(); ++i) {
-      const double expected = static_cast<int>(i) < begin
-                                  ? -1.0
-                                  : field.LogLikelihood(x[i], y[i], theta[i], ex.data(), ey.data(), 61);
-      ASSERT_EQ(std::memcmp(&out[i], &expected, sizeof(double)), 0) << i << ": " << out[i] << " vs " << expected;
+  OccupancyGrid turned = grid_;  // a map whose frame is turned and moved
+  turned.origin_yaw = 0.3, turned.origin_x = -1.7, turned.origin_y = 0.45;
+  for (const OccupancyGrid* g : {&grid_, &turned}) {
+    const LikelihoodField field(*g, {});
+    Rng rng(3);
+    std::vector<float> ex, ey;
+    for (int k = 0; k < 61; ++k) {
+      ex.push_back(static_cast<float>(rng.Uniform(-12, 12)));
+      ey.push_back(static_cast<float>(rng.Uniform(-12, 12)));
+    }
+    std::vector<double> x, y, theta;
+    for (int i = 0; i < 1003; ++i) {
+      x.push_back(rng.Uniform(-3, 13));
+      y.push_back(rng.Uniform(-3, 11));
+      theta.push_back(rng.Uniform(-10, 10));
+    }
+    x[5] = std::nan(""), y[17] = std::nan(""), theta[40] = std::nan(""), x[41] = 1e30;
+    for (const int begin : {0, 3}) {
+      std::vector<double> out(x.size(), -1);
+      field.LogLikelihoods(x.data(), y.data(), theta.data(), begin, static_cast<int>(x.size()), ex.data(), ey.data(),
+                           61, out.data());
+      for (size_t i = 0; i < x.size(); ++i) {
+        const double expected =
+            static_cast<int>(i) < begin ? -1.0 : field.LogLikelihood(x[i], y[i], theta[i], ex.data(), ey.data(), 61);
+        ASSERT_EQ(std::memcmp(&out[i], &expected, sizeof(double)), 0) << i << ": " << out[i] << " vs " << expected;
+      }
     }
   }
 }
