@@ -391,17 +391,25 @@ PoseEstimate ParticleCloud::StrongestMode(double* best_mass, Eigen::Vector2d* ce
 Eigen::Matrix3d ParticleCloud::Covariance(const Eigen::Vector2d& centre, const PoseEstimate& mean) const {
   const std::vector<double>& ew = EstimateWeights();
   const double r2 = options_.mode_radius_m * options_.mode_radius_m;
-  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+  // c += (ew d) d^T written out, entry by entry in the same operations as Eigen's outer
+  // product: (ew d_r) d_c (so c is not quite symmetric until the end).
+  double c[3][3] = {};
   double m = 0;
   for (int i = 0; i < size(); ++i) {
     const double dx = x[i] - centre.x(), dy = y[i] - centre.y();
     if (dx * dx + dy * dy > r2) continue;
-    const Eigen::Vector3d d(x[i] - mean.x, y[i] - mean.y, AngleDiff(theta[i], mean.theta));
-    c += ew[i] * d * d.transpose();
+    const double d[3] = {x[i] - mean.x, y[i] - mean.y, AngleDiff(theta[i], mean.theta)};
+    for (int r = 0; r < 3; ++r) {
+      const double wd = ew[i] * d[r];
+      for (int k = 0; k < 3; ++k) c[r][k] += wd * d[k];
+    }
     m += ew[i];
   }
-  if (m > 0) c /= m;
-  return 0.5 * (c + c.transpose());  // exactly symmetric (the sums' rounding is not)
+  Eigen::Matrix3d cov;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) cov(r, k) = c[r][k];
+  if (m > 0) cov /= m;
+  return 0.5 * (cov + cov.transpose());  // exactly symmetric (the sums' rounding is not)
 }
 
 std::vector<PoseHypothesis> ParticleCloud::Modes(double min_mass) const {
