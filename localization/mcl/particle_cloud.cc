@@ -306,16 +306,29 @@ PoseEstimate ParticleCloud::ClusterEstimate(const Clustering& c, int k) const {
   return e;
 }
 
-PoseEstimate ParticleCloud::Neighbourhood(double cx, double cy, double* mass) const {
+struct ParticleCloud::HeadingTrig {
+  std::vector<double> c, s;
+  std::vector<char> taken;
+  // Scratch of the calling thread, cleared for a cloud of n particles.
+  static HeadingTrig* For(int n) {
+    thread_local HeadingTrig scratch;
+    scratch.c.resize(n), scratch.s.resize(n);
+    scratch.taken.assign(n, 0);
+    return &scratch;
+  }
+};
+
+PoseEstimate ParticleCloud::Neighbourhood(double cx, double cy, double* mass, HeadingTrig* trig) const {
   const std::vector<double>& ew = EstimateWeights();
   const double r2 = options_.mode_radius_m * options_.mode_radius_m;
   double m = 0, sx = 0, sy = 0, sc = 0, ss = 0;
   for (int i = 0; i < size(); ++i) {
     const double dx = x[i] - cx, dy = y[i] - cy;
     if (dx * dx + dy * dy > r2) continue;
+    if (!trig->taken[i]) trig->c[i] = std::cos(theta[i]), trig->s[i] = std::sin(theta[i]), trig->taken[i] = 1;
     m += ew[i];
     sx += ew[i] * x[i], sy += ew[i] * y[i];
-    sc += ew[i] * std::cos(theta[i]), ss += ew[i] * std::sin(theta[i]);
+    sc += ew[i] * trig->c[i], ss += ew[i] * trig->s[i];
   }
   *mass = m;
   PoseEstimate e;
@@ -340,8 +353,8 @@ std::vector<int> ParticleCloud::SystematicPicks(int count) const {
   return picks;
 }
 
-std::vector<PoseHypothesis> ParticleCloud::NeighbourhoodModes(const std::vector<int>& candidates,
-                                                    std::vector<int>* grown_around) const {
+std::vector<PoseHypothesis> ParticleCloud::NeighbourhoodModes(const std::vector<int>& candidates, HeadingTrig* trig,
+                                                               std::vector<int>* grown_around) const {
   const double r2 = options_.mode_radius_m * options_.mode_radius_m;
   std::vector<PoseHypothesis> clusters;
   std::vector<int> local;
@@ -355,13 +368,13 @@ std::vector<PoseHypothesis> ParticleCloud::NeighbourhoodModes(const std::vector<
     if (known) continue;
     centres.push_back(i);
     double mass;
-    const PoseEstimate e = Neighbourhood(x[i], y[i], &mass);
+    const PoseEstimate e = Neighbourhood(x[i], y[i], &mass, trig);
     clusters.push_back({e.x, e.y, e.theta, mass});
   }
   return clusters;
 }
 
-PoseEstimate ParticleCloud::StrongestMode(double* best_mass, Eigen::Vector2d* centre) const {
+PoseEstimate ParticleCloud::StrongestMode(double* best_mass, Eigen::Vector2d* centre, HeadingTrig* trig) const {
   const std::vector<double>& ew = EstimateWeights();
   // Neighbourhoods around the heaviest few particles and around particles picked
   // systematically by weight (a mode of mass m gets about 16 m of those picks); the
@@ -377,7 +390,7 @@ PoseEstimate ParticleCloud::StrongestMode(double* best_mass, Eigen::Vector2d* ce
   *best_mass = 0;
   PoseEstimate best;
   std::vector<int> centres;
-  const std::vector<PoseHypothesis> clusters = NeighbourhoodModes(order, &centres);
+  const std::vector<PoseHypothesis> clusters = NeighbourhoodModes(order, trig, &centres);
   for (size_t k = 0; k < clusters.size(); ++k) {
     const PoseHypothesis& c = clusters[k];
     if (c.weight <= *best_mass) continue;
@@ -414,8 +427,9 @@ Eigen::Matrix3d ParticleCloud::Covariance(const Eigen::Vector2d& centre, const P
 
 std::vector<PoseHypothesis> ParticleCloud::Modes(double min_mass) const {
   std::vector<PoseHypothesis> modes;
+  // ~64 m picks in a mode of mass m
   const std::vector<PoseHypothesis> all = options_.estimator == ModeEstimator::kNeighbourhood
-                                              ? NeighbourhoodModes(SystematicPicks(64))  // ~64 m picks in a mode of mass m
+                                              ? NeighbourhoodModes(SystematicPicks(64), HeadingTrig::For(size()))
                                               : Cluster().clusters;
   for (const PoseHypothesis& c : all)
     if (c.weight >= min_mass) modes.push_back(c);
@@ -446,7 +460,7 @@ PoseEstimate ParticleCloud::Estimate() const {
   if (options_.estimator == ModeEstimator::kNeighbourhood) {
     double mass;
     Eigen::Vector2d centre;
-    PoseEstimate best = StrongestMode(&mass, &centre);
+    PoseEstimate best = StrongestMode(&mass, &centre, HeadingTrig::For(size()));
     best.covariance = Covariance(centre, best);
     best.mode_mass = mass;
     best.position_spread_m = PositionSpread(x, y, ew);
@@ -467,11 +481,12 @@ PoseEstimate ParticleCloud::EstimateNear(const PoseEstimate& previous) const {
   if (options_.estimator == ModeEstimator::kNeighbourhood) {
     double best_mass;
     Eigen::Vector2d centre;
-    PoseEstimate e = StrongestMode(&best_mass, &centre);
+    HeadingTrig* trig = HeadingTrig::For(size());
+    PoseEstimate e = StrongestMode(&best_mass, &centre, trig);
     double mass = best_mass;
     if (options_.mode_switch_ratio > 1) {
       double near_mass;
-      const PoseEstimate near = Neighbourhood(previous.x, previous.y, &near_mass);
+      const PoseEstimate near = Neighbourhood(previous.x, previous.y, &near_mass, trig);
       if (near_mass > 0 && best_mass <= options_.mode_switch_ratio * near_mass) {
         e = near;
         centre = Eigen::Vector2d(previous.x, previous.y);

@@ -182,11 +182,14 @@ class ParticleCloud {
   std::vector<double> x, y, theta, vx, vy, w;
 
  private:
+  // Each particle's cos and sin of its heading, taken the first time one of an estimate's
+  // neighbourhoods needs them (an estimate grows several over the same particles).
+  struct HeadingTrig;
   // kNeighbourhood. The weighted mean pose and mass of the particles within
   // mode_radius_m of (cx, cy).
-  PoseEstimate Neighbourhood(double cx, double cy, double* mass) const;
+  PoseEstimate Neighbourhood(double cx, double cy, double* mass, HeadingTrig* trig) const;
   // The heaviest mode's mean; *centre: the point its neighbourhood is around.
-  PoseEstimate StrongestMode(double* best_mass, Eigen::Vector2d* centre) const;
+  PoseEstimate StrongestMode(double* best_mass, Eigen::Vector2d* centre, HeadingTrig* trig) const;
   // Weighted covariance of (x, y, theta) about `mean` of the particles within
   // mode_radius_m of centre (theta deviations wrapped to (-pi, pi]).
   Eigen::Matrix3d Covariance(const Eigen::Vector2d& centre, const PoseEstimate& mean) const;
@@ -194,7 +197,7 @@ class ParticleCloud {
   std::vector<int> SystematicPicks(int count) const;
   // Neighbourhood() of each candidate particle that no earlier candidate's covers
   // (weight = its mass), in the candidates' order; *grown_around: those candidates.
-  std::vector<PoseHypothesis> NeighbourhoodModes(const std::vector<int>& candidates,
+  std::vector<PoseHypothesis> NeighbourhoodModes(const std::vector<int>& candidates, HeadingTrig* trig,
                                                  std::vector<int>* grown_around = nullptr) const;
 
   // The estimate's mode holds localized_mass and its position std is <= mode_radius_m.
