@@ -25,6 +25,8 @@ source "$root/scripts/lib/clang-sanitize.sh"
 sanitize_configure "$root" "$build"
 cmake --build "$build" -j"$(nproc 2>/dev/null || echo 2)" --target "semloc_fuzz_$target" > /dev/null
 bin="$build/bin/semloc_fuzz_$target"
+# The targets write their inputs as files into a scratch directory: in memory where it can be.
+if [ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ]; then export TMPDIR=/dev/shm; fi
 export LSAN_OPTIONS=suppressions=$root/tests/sanitize/lsan.supp:print_suppressions=0
 limits=(-rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10)
 regressions="$root/tests/fuzz/regressions/$target"

@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "fuzz_util.h"
@@ -40,19 +42,26 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (data[0] % 2 == 0) {
     semloc::fuzz::WriteFile(file, std::string_view(reinterpret_cast<const char*>(data + 1), size - 1));
   } else {
-    std::string model = BaseModel();
+    // The patches go into one long-lived copy of the model and are undone after the write:
+    // a fresh 4.7 MB copy per input cost more than the rest of a rejected input.
+    static std::string model = BaseModel();
+    const std::string& base = BaseModel();
+    size_t length = model.size();
     size_t k = 1;
     if (size >= k + 4) {
       const uint32_t cut = Le32(data + k);
-      if (cut != 0) model.resize(cut % model.size());
+      if (cut != 0) length = cut % model.size();
       k += 4;
     }
-    for (; k + 5 <= size && !model.empty(); k += 5) {
+    std::vector<size_t> patched;
+    for (; k + 5 <= size && length != 0; k += 5) {
       const uint32_t at = Le32(data + k);
-      const size_t offset = (at & 0x7fffffffu) % model.size();
-      model[at & 0x80000000u ? model.size() - 1 - offset : offset] = static_cast<char>(data[k + 4]);
+      const size_t offset = (at & 0x7fffffffu) % length;
+      patched.push_back(at & 0x80000000u ? length - 1 - offset : offset);
+      model[patched.back()] = static_cast<char>(data[k + 4]);
     }
-    semloc::fuzz::WriteFile(file, model);
+    semloc::fuzz::WriteFile(file, std::string_view(model).substr(0, length));
+    for (const size_t at : patched) model[at] = base[at];
   }
   try {
     const semloc::RelocationNet net = semloc::RelocationNet::Load(file.string());
