@@ -127,6 +127,7 @@ void ReadSemanticModel(sim::YamlSection sm, const FloorPlan& world, SemanticMclO
   sm.Get("occlusion_height", &o->occlusion_height_m);
   sm.Get("detection_prob", &o->detection_prob);
   sm.Get("miss_gate", &o->miss_gate_rad, 0.0);
+  sm.Get("box_centre", &o->box_centre);
   sm.Get("use_odometry", use_odometry);
   sim::YamlSection imu = sm.Child("imu");
   imu.GetNonNegative("gyro_noise", &o->gyro_noise_rad_sqrt_s);

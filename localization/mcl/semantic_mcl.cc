@@ -10,6 +10,35 @@
 #include "core/error.h"
 
 namespace semloc {
+namespace {
+
+// The unit direction (map frame) from a camera to the centre of the box a footprint
+// projects to: the bisector of the directions to the footprint's two silhouette corners,
+// which is the midpoint of the azimuths it spans (sim/sensors/camera_model.cc, ProjectBox).
+// (mx, my): the object's centre minus the camera; (c, s): cos and sin of the object's
+// yaw; (a, b): its half extents along its own x and y. Returns whether the camera stands
+// on the footprint (then there is no box). Selects, no branches: it vectorises.
+inline bool BoxCentreDirection(double mx, double my, double c, double s, double a, double b, double* ux,
+                               double* uy) {
+  const double lx = -(c * mx + s * my), ly = s * mx - c * my;  // the camera in the object's frame
+  // (the sign of lx matters only where |lx| > a, so copysign's at lx = -0 is as good)
+  const double sx = std::copysign(a, lx), sy = std::copysign(b, ly);
+  const bool inx = std::abs(lx) <= a, iny = std::abs(ly) <= b;
+  // Beside a side, the silhouette is that side's two corners; off a corner region, the two
+  // corners next to the nearest one.
+  const double c1x = (inx & !iny) ? a : sx, c1y = iny ? b : (inx ? sy : -sy);
+  const double c2x = iny ? sx : (inx ? -a : -sx), c2y = iny ? -b : sy;
+  const double e1x = c1x - lx, e1y = c1y - ly, e2x = c2x - lx, e2y = c2y - ly;
+  // The bisector of e1 and e2 is |e2| e1 + |e1| e2.
+  const double r1 = std::sqrt(e1x * e1x + e1y * e1y), r2 = std::sqrt(e2x * e2x + e2y * e2y);
+  const double hx = r2 * e1x + r1 * e2x, hy = r2 * e1y + r1 * e2y;
+  const double ih = 1.0 / std::sqrt(std::max(hx * hx + hy * hy, 1e-30));
+  *ux = (c * hx - s * hy) * ih;
+  *uy = (s * hx + c * hy) * ih;
+  return inx & iny;
+}
+
+}  // namespace
 
 bool SemanticMclOptions::IsValid(std::string* error) const {
   auto fail = [error](const char* constraint) { return ViolatedConstraint(error, "semantic", constraint); };
@@ -41,6 +70,13 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const FilterOptions& filter, cons
     obj_y_[c].push_back(o.y);
   }
   BuildIndex();
+  box_cos_.resize(objects_), box_sin_.resize(objects_), box_a_.resize(objects_), box_b_.resize(objects_);
+  std::vector<int> next = class_offset_;
+  for (const MapObject& o : map_.objects) {
+    const int id = next[std::find(class_names_.begin(), class_names_.end(), o.class_name) - class_names_.begin()]++;
+    box_cos_[id] = std::cos(o.yaw), box_sin_[id] = std::sin(o.yaw);
+    box_a_[id] = std::abs(o.size.x()) / 2, box_b_[id] = std::abs(o.size.y()) / 2;
+  }
   BuildLikelihoodTable();
   lo_ = Eigen::Vector2d::Constant(INFINITY);
   hi_ = Eigen::Vector2d::Constant(-INFINITY);
@@ -294,7 +330,7 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
         const size_t k = static_cast<size_t>(cy * grid_w_ + cx) * C + c;
         ox.insert(ox.end(), sorted_x_.begin() + cell_class_begin_[k], sorted_x_.begin() + cell_class_begin_[k + 1]);
         oy.insert(oy.end(), sorted_y_.begin() + cell_class_begin_[k], sorted_y_.begin() + cell_class_begin_[k + 1]);
-        if (!visible_.empty())
+        if (!visible_.empty() || options_.box_centre)
           oid.insert(oid.end(), sorted_id_.begin() + cell_class_begin_[k], sorted_id_.begin() + cell_class_begin_[k + 1]);
       }
   }
@@ -312,7 +348,31 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
     }
     // Unit directions to every candidate (0 when out of range, which scores as a
     // 90-degree error), once for all observations.
-    if (!visible_.empty()) {  // occlusion: a hidden candidate is as one out of range
+    if (options_.box_centre) {  // to the box's centre; on the footprint or hidden: out of range
+      int row[kBlock];
+      for (int i = 0; i < kBlock; ++i) row[i] = visible_.empty() ? 0 : VisibilityRow(px[i], py[i]) * objects_;
+      for (int j = 0; j < n; ++j) {
+        double* __restrict vx = &ux[static_cast<size_t>(j) * kBlock];
+        double* __restrict vy = &uy[static_cast<size_t>(j) * kBlock];
+        const double oxj = ox[j], oyj = oy[j];
+        const int id = oid[j];
+        const double c = box_cos_[id], s = box_sin_[id], a = box_a_[id], bb = box_b_[id];
+        for (int i = 0; i < kBlock; ++i) {
+          const double mx = oxj - px[i], my = oyj - py[i];
+          const double r2 = mx * mx + my * my;
+          double dx, dy;
+          const bool inside = BoxCentreDirection(mx, my, c, s, a, bb, &dx, &dy);
+          const double keep = ((r2 <= r2max) & !inside) ? 1.0 : 0.0;
+          vx[i] = dx * keep;
+          vy[i] = dy * keep;
+        }
+        if (!visible_.empty())
+          for (int i = 0; i < kBlock; ++i) {
+            const double seen = visible_[row[i] + id] != 0 ? 1.0 : 0.0;
+            vx[i] *= seen, vy[i] *= seen;
+          }
+      }
+    } else if (!visible_.empty()) {  // occlusion: a hidden candidate is as one out of range
       int row[kBlock];
       for (int i = 0; i < kBlock; ++i) row[i] = VisibilityRow(px[i], py[i]) * objects_;
       for (int j = 0; j < n; ++j) {
@@ -413,18 +473,31 @@ double SemanticMcl::TableLogLikelihood(double best) const {
   return table_[at] + (t - at) * (table_[at + 1] - table_[at]);
 }
 
+bool SemanticMcl::CandidateDirection(int c, size_t j, double x, double y, const uint8_t* seen, double* vx,
+                                     double* vy) const {
+  const double r2max = options_.max_range_m * options_.max_range_m;
+  const double mx = obj_x_[c][j] - x, my = obj_y_[c][j] - y;
+  const double r2 = mx * mx + my * my;
+  const bool sight = !seen || seen[class_offset_[c] + j] != 0;
+  if (options_.box_centre) {
+    const size_t id = class_offset_[c] + j;
+    const bool inside = BoxCentreDirection(mx, my, box_cos_[id], box_sin_[id], box_a_[id], box_b_[id], vx, vy);
+    return (r2 <= r2max) & !inside & sight;
+  }
+  const double inv = 1.0 / std::sqrt(std::max(r2, 1e-12));
+  *vx = mx * inv, *vy = my * inv;
+  return (r2 <= r2max) & (r2 >= 1e-12) & sight;
+}
+
 double SemanticMcl::BestCosine(int c, double dx, double dy, double x, double y) const {
   if (c < 0) return -1.0;
-  const double r2max = options_.max_range_m * options_.max_range_m;
   double best = -1.0;
   const uint8_t* seen = visible_.empty() ? nullptr : &visible_[static_cast<size_t>(VisibilityRow(x, y)) * objects_];
   for (size_t j = 0; j < obj_x_[c].size(); ++j) {
-    const double mx = obj_x_[c][j] - x, my = obj_y_[c][j] - y;
-    const double r2 = mx * mx + my * my;
-    const double inv = 1.0 / std::sqrt(std::max(r2, 1e-12));
+    double vx, vy;
     // Out of range (or hidden): a 90-degree error.
-    const double keep = ((r2 <= r2max) & (r2 >= 1e-12) & (!seen || seen[class_offset_[c] + j] != 0)) ? 1.0 : 0.0;
-    best = std::max(best, dx * (mx * inv * keep) + dy * (my * inv * keep));
+    const double keep = CandidateDirection(c, j, x, y, seen, &vx, &vy) ? 1.0 : 0.0;
+    best = std::max(best, dx * (vx * keep) + dy * (vy * keep));
   }
   return best;
 }
@@ -433,17 +506,13 @@ double SemanticMcl::MissedLogLikelihood(const std::vector<int>& cls, const std::
                                         const std::vector<double>& sa, double x, double y, double ct,
                                         double st) const {
   // ScoreRun's negative information, object by object (the same products and tests).
-  const double r2max = options_.max_range_m * options_.max_range_m;
   const double cos_gate = std::cos(options_.miss_gate_rad), log_miss = std::log1p(-options_.detection_prob);
   const uint8_t* seen = visible_.empty() ? nullptr : &visible_[static_cast<size_t>(VisibilityRow(x, y)) * objects_];
   double sum = 0;
   for (size_t c = 0; c < obj_x_.size(); ++c) {
     for (size_t j = 0; j < obj_x_[c].size(); ++j) {
-      const double mx = obj_x_[c][j] - x, my = obj_y_[c][j] - y;
-      const double r2 = mx * mx + my * my;
-      if (!((r2 <= r2max) & (r2 >= 1e-12)) || (seen && !seen[class_offset_[c] + j])) continue;
-      const double inv = 1.0 / std::sqrt(std::max(r2, 1e-12));
-      const double vx = mx * inv, vy = my * inv;
+      double vx, vy;
+      if (!CandidateDirection(static_cast<int>(c), j, x, y, seen, &vx, &vy)) continue;
       double best = -1.0;
       for (size_t k = 0; k < cls.size(); ++k) {
         if (cls[k] != static_cast<int>(c)) continue;

@@ -57,6 +57,13 @@ struct SemanticMclOptions {
   // it, objects behind walls count as missed.
   double detection_prob = 0;
   double miss_gate_rad = 0.2;
+  // A bearing is predicted to the centre of the box the object's footprint projects to
+  // (the midpoint of the azimuths its silhouette spans, as a detector's box centre is),
+  // not to the object's centre; from a particle standing on the footprint the object is
+  // no candidate (it projects to no box). The two differ by up to 0.1 rad for a wide
+  // object seen obliquely (a board on a wall). Off: the seed's model, the map object as
+  // a point at its centre.
+  bool box_centre = false;
   // IMU motion model noise
   double gyro_noise_rad_sqrt_s = 0.02;
   double velocity_noise_m_s_sqrt_s = 0.25;
@@ -130,6 +137,11 @@ class SemanticMcl {
   // The best cosine of observation k's bearing error over the map objects of class c
   // (ScoreRun's rule: out of range scores 0, an unknown class -1).
   double BestCosine(int c, double dx, double dy, double x, double y) const;
+  // The unit direction from (x, y) to object j of class c as the bearing model predicts it
+  // (its centre, or with box_centre its box's centre), and whether it is a candidate there
+  // (in range, in sight where `seen` is the visibility row, and with box_centre not
+  // standing on its footprint).
+  bool CandidateDirection(int c, size_t j, double x, double y, const uint8_t* seen, double* vx, double* vy) const;
   // Per observation: its class index (-1: not in the map), cos and sin of its bearing.
   void Classify(const std::vector<BearingObservation>& z, std::vector<int>* cls, std::vector<double>* ca,
                 std::vector<double>* sa) const;
@@ -156,6 +168,9 @@ class SemanticMcl {
   std::vector<std::string> class_names_;
   std::vector<std::vector<double>> obj_x_, obj_y_;
   std::vector<int> class_count_;  // objects per class
+  // Per object id (class_offset_[c] + index in class c), for box_centre: cos and sin of
+  // its yaw, its half extents along its own x and y.
+  std::vector<double> box_cos_, box_sin_, box_a_, box_b_;
   // Spatial index: square cells of side max_range over the objects' bounding box; the
   // objects sorted by (cell, class). Objects of class c in cell k are
   // [cell_class_begin_[k * C + c], cell_class_begin_[k * C + c + 1]). A particle's

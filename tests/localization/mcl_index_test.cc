@@ -10,6 +10,7 @@
 #include "core/rng.h"
 #include "localization/laser/laser_mcl.h"
 #include "localization/mcl/semantic_mcl.h"
+#include "sim/sensors/camera_model.h"
 #include "sim/sensors/laser_model.h"
 #include "sim/world/collision_world.h"
 #include "sim/world/scenario.h"
@@ -84,6 +85,65 @@ TEST(MclIndex, WeightsEqualBruteForceForAnyThreadCount) {
       for (int i = 0; i < mcl.size(); ++i) EXPECT_NEAR(mcl.weights()[i], lw[i] / total, 1e-4 * (lw[i] / total) + 1e-15) << i;
     }
   }
+  EXPECT_EQ(weights[0], weights[1]);  // bit for bit
+  EXPECT_EQ(weights[0], weights[2]);
+}
+
+// filter.semantic.box_centre: each bearing predicted to the centre of the box the
+// simulator projects the object to (sim::ProjectBox, from the corners' azimuths with
+// atan2), not to the object's centre; no candidate from a particle on its footprint.
+// Objects of every size and yaw, from boards 3 m wide and 5 cm deep to 1 cm posts.
+TEST(MclIndex, BoxCentreWeightsAreTheSimulatorsBoxCentresForAnyThreadCount) {
+  FloorPlan map = BigMap();
+  Rng rng(9);
+  for (MapObject& o : map.objects) {
+    o.yaw = rng.Uniform(-kPi, kPi);
+    o.size = {rng.Uniform(0.01, 3.0), rng.Uniform(0.01, 1.5), 1.0};
+  }
+  map.objects[0].size = {3.0, 0.05, 1.2};  // a board
+  const EquirectCamera camera;
+  SemanticMclOptions o;
+  o.box_centre = true;
+  const std::vector<BearingObservation> z = {{"door", 0.3}, {"window", -1.0}, {"chair", 2.5}, {"board", 0.0}};
+  std::vector<double> weights[3];
+  double moved = 0;  // the largest difference of a best cosine from the seed's model's
+  for (int threads : {1, 2, 3}) {
+    FilterOptions filter;
+    filter.particles = 3000;
+    filter.threads = threads;
+    filter.alpha_fast = 0;
+    SemanticMcl mcl(map, filter, o);
+    mcl.InitializeUniform();
+    ASSERT_TRUE(mcl.Update(z));
+    weights[threads - 1] = mcl.weights();
+    if (threads > 1) continue;
+    std::vector<double> lw(mcl.size());
+    double mx = -INFINITY, total = 0;
+    const double kappa = 1 / (o.bearing_sigma_rad * o.bearing_sigma_rad), eps = o.outlier_prob;
+    for (int i = 0; i < mcl.size(); ++i) {
+      const double px = mcl.x()[i], py = mcl.y()[i], th = mcl.theta()[i];
+      lw[i] = 0;
+      for (const auto& b : z) {
+        double best = -1, centre_best = -1;
+        for (const MapObject& m : map.objects) {
+          if (m.class_name != b.class_name) continue;
+          const double r = std::hypot(m.x - px, m.y - py);
+          const auto box = sim::ProjectBox(m, camera, {px, py, 1.2}, th);
+          const double cosine = r > o.max_range_m || !box ? 0.0 : std::cos(b.bearing_rad - camera.BearingFromU(box->u));
+          best = std::max(best, cosine);
+          centre_best = std::max(centre_best, r > o.max_range_m ? 0.0 : std::cos(th + b.bearing_rad - std::atan2(m.y - py, m.x - px)));
+        }
+        moved = std::max(moved, std::abs(best - centre_best));
+        lw[i] += std::log((1 - eps) * std::sqrt(kappa / kTwoPi) * std::exp(kappa * (best - 1)) + eps / kTwoPi);
+      }
+      // The scalar path (LogLikelihood) is the batched one's, to the table's interpolation.
+      EXPECT_NEAR(mcl.LogLikelihood(z, px, py, th), lw[i], 4e-5) << i;
+      mx = std::max(mx, lw[i]);
+    }
+    for (double& v : lw) total += (v = std::exp(v - mx));
+    for (int i = 0; i < mcl.size(); ++i) EXPECT_NEAR(mcl.weights()[i], lw[i] / total, 1e-4 * (lw[i] / total) + 1e-15) << i;
+  }
+  EXPECT_GT(moved, 0.01);  // the two models differ here
   EXPECT_EQ(weights[0], weights[1]);  // bit for bit
   EXPECT_EQ(weights[0], weights[2]);
 }
