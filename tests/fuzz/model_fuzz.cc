@@ -36,6 +36,13 @@ uint32_t Le32(const uint8_t* p) { return p[0] | p[1] << 8 | p[2] << 16 | static_
 
 }  // namespace
 
+// The base model (and with it libtorch's module) is made before the first input: its 4 s
+// under ASan are not an input's (a starved fuzzer timed them out as one).
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  BaseModel();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const auto file = semloc::fuzz::ScratchDir() / "model.pt";
