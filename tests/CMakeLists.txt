@@ -149,3 +149,12 @@ semloc_fault_test(building31_odometry_slip mit_building31 "{type: odometry_slip,
 semloc_fault_test(classroom_map_change classroom
                   "{type: map_change, t: 0, object: 7, to: [2.5, 3.4, 0.0]}, {type: map_change, t: 0, object: 9, to: [7.0, 2.7, 0.3]}, {type: map_change, t: 0, object: 13, to: [1.8, 2.0, 0.5]}"
                   "position_error_mean_m: 0.25, seeds: 3")
+
+# filter.semantic.box_centre (docs/results.md, "How far from optimal"): the classroom with
+# each bearing predicted to the centre of its object's box stays below what the seed's
+# model reaches on the same 3 seeds (position error 0.157 m, efficiency 4.8).
+add_test(NAME scenario.classroom_box_centre
+         COMMAND semloc run ${PROJECT_SOURCE_DIR}/scenarios/classroom.yaml -o ${CMAKE_BINARY_DIR}/scenario_runs/classroom_box_centre
+                 -q --check --set localization.filter.semantic.box_centre=true
+                 --set "expect={position_error_mean_m: 0.12, efficiency_position: 3.5, seeds: 3}")
+set_tests_properties(scenario.classroom_box_centre PROPERTIES LABELS scenario TIMEOUT 600)

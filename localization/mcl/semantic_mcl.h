@@ -60,9 +60,9 @@ struct SemanticMclOptions {
   // A bearing is predicted to the centre of the box the object's footprint projects to
   // (the midpoint of the azimuths its silhouette spans, as a detector's box centre is),
   // not to the object's centre; from a particle standing on the footprint the object is
-  // no candidate (it projects to no box). The two differ by up to 0.1 rad for a wide
-  // object seen obliquely (a board on a wall). Off: the seed's model, the map object as
-  // a point at its centre.
+  // no candidate (it projects to no box). The two differ most for a wide object seen
+  // obliquely from near: 22.5 degrees for a 3 m board from 1.5 m at 45 degrees off its
+  // normal. Off: the seed's model, the map object as a point at its centre.
   bool box_centre = false;
   // IMU motion model noise
   double gyro_noise_rad_sqrt_s = 0.02;

@@ -48,6 +48,44 @@ TEST(SemanticMcl, ConvergesFromGlobalInitialisationOnExactBearings) {
   EXPECT_NEAR(AngleDiff(e.theta, 0.7), 0.0, 0.05);
 }
 
+// filter.semantic.box_centre on known geometry: a 3 m board (5 cm deep) seen from 1.5 m at
+// 45 degrees off its normal. Its box's centre is the bisector of the directions to the
+// near face's two ends, 22.5 degrees (less the depth's share) from the board's centre;
+// the likelihood peaks there with box_centre, at the centre without. From a particle
+// standing on a table's footprint the table is no candidate.
+TEST(SemanticMcl, BoxCentreIsTheBisectorOfTheSilhouettesEnds) {
+  FloorPlan map;
+  map.walls.push_back({{{-5, -5}, {5, -5}, {5, 5}, {-5, 5}, {-5, -5}}, 3.0});
+  MapObject board;
+  board.class_name = "board", board.size = {3.0, 0.05, 1.2};
+  map.objects.push_back(board);
+  const double x = 1.5 * std::sin(kPi / 4), y = 1.5 * std::cos(kPi / 4), th = 0.3;
+  const double end1 = std::atan2(0.025 - y, 1.5 - x), end2 = std::atan2(0.025 - y, -1.5 - x);
+  const double box = end1 + AngleDiff(end2, end1) / 2 - th, centre = std::atan2(-y, -x) - th;
+  EXPECT_NEAR(std::abs(AngleDiff(centre, box)), 0.3927, 0.005);  // 22.5 degrees
+  FilterOptions filter;
+  filter.particles = 10;
+  SemanticMclOptions o;
+  SemanticMcl seed_model(map, filter, o);
+  o.box_centre = true;
+  SemanticMcl box_model(map, filter, o);
+  auto at = [&](const SemanticMcl& m, double bearing) { return m.LogLikelihood({{"board", bearing}}, x, y, th); };
+  const double peak = at(seed_model, centre);  // a bearing straight at the predicted direction
+  EXPECT_NEAR(at(box_model, box), peak, 1e-9);
+  // 0.39 rad off: kappa (1 - cos) = 30 nats down, on the outlier floor log(eps / 2 pi).
+  const double outlier_floor = std::log(o.outlier_prob / kTwoPi);
+  EXPECT_NEAR(at(box_model, centre), outlier_floor, 1e-6);
+  EXPECT_NEAR(at(seed_model, box), outlier_floor, 1e-6);
+  for (const double d : {-0.01, 0.01}) EXPECT_LT(at(box_model, box + d), at(box_model, box));
+  // On a table's footprint: no box, as if out of range (a 90-degree error).
+  MapObject table;
+  table.class_name = "table", table.x = 3, table.y = 3, table.size = {1.4, 0.7, 0.75};
+  map.objects = {table};
+  SemanticMcl on_table(map, filter, o);
+  EXPECT_NEAR(on_table.LogLikelihood({{"table", 0.0}}, 3.2, 3.1, 0.0), outlier_floor, 1e-6);
+  EXPECT_NEAR(on_table.LogLikelihood({{"table", kPi / 2}}, 3.0, 2.0, 0.0), peak, 1e-9);  // from beside it: seen
+}
+
 TEST(SemanticMcl, AFalsePositiveDoesNotKillTheTrueHypothesis) {
   const FloorPlan map = Room();
   for (Fusion fusion : {Fusion::kProduct, Fusion::kGeometricMean}) {
