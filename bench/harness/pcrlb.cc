@@ -158,8 +158,9 @@ class SemanticPcrlbTracker : public PcrlbTracker {
         odo_(s.sensors.odometry),
         pose_dims_(odometry_ ? 3 : kPose),  // x, y, theta (, vx, vy)
         objects_(static_cast<int>(plan_.objects.size())),
-        n_(pose_dims_ + objects_),
         sigma_gm_(DriftSigmas()),
+        drift_state_(DriftStates()),
+        n_(pose_dims_ + static_cast<int>(sigma_gm_.size())),
         bound_(Prior()) {}
 
   PcrlbFrame Step(double t, const std::vector<sim::TrueBox>* visible) override {
@@ -172,7 +173,8 @@ class SemanticPcrlbTracker : public PcrlbTracker {
     for (const BearingTerm& b : FrameBearings(plan_, visible ? *visible : found, camera_, detector_, cam_, m)) {
       Eigen::VectorXd h = Eigen::VectorXd::Zero(n_);
       h.head<3>() = b.gradient;
-      h[pose_dims_ + b.object] = 1;  // the object's jitter adds to its bearing
+      const int drift = drift_state_[static_cast<size_t>(b.object)];
+      if (drift >= 0) h[drift] = 1;  // the object's jitter adds to its bearing
       information += b.weight * h * h.transpose();
     }
     bound_.Update(information);
@@ -182,7 +184,7 @@ class SemanticPcrlbTracker : public PcrlbTracker {
  private:
   Eigen::MatrixXd Prior() const {
     Eigen::VectorXd prior(n_);
-    for (int j = 0; j < objects_; ++j) prior[pose_dims_ + j] = sigma_gm_[static_cast<size_t>(j)] * sigma_gm_[static_cast<size_t>(j)];
+    for (size_t j = 0; j < sigma_gm_.size(); ++j) prior[pose_dims_ + static_cast<int>(j)] = sigma_gm_[j] * sigma_gm_[j];
     prior.head<2>() = PositionPrior(plan_);
     prior[2] = kPi * kPi / 3;
     if (!odometry_) prior.segment<2>(3).setOnes();
@@ -219,10 +221,10 @@ class SemanticPcrlbTracker : public PcrlbTracker {
     }
     const double phi = std::exp(-(t - t_prev) / cam_.gm_tau_s);  // the jitter states, per frame
     Eigen::MatrixXd F = Eigen::MatrixXd::Identity(n_, n_), Q = Eigen::MatrixXd::Zero(n_, n_);
-    for (int j = 0; j < objects_; ++j) {
-      F(pose_dims_ + j, pose_dims_ + j) = phi;
-      const double sigma = sigma_gm_[static_cast<size_t>(j)];
-      Q(pose_dims_ + j, pose_dims_ + j) = sigma * sigma * (1 - phi * phi);
+    for (size_t j = 0; j < sigma_gm_.size(); ++j) {
+      const int k = pose_dims_ + static_cast<int>(j);
+      F(k, k) = phi;
+      Q(k, k) = sigma_gm_[j] * sigma_gm_[j] * (1 - phi * phi);
     }
     bound_.Predict(F, Q);
   }
@@ -236,15 +238,27 @@ class SemanticPcrlbTracker : public PcrlbTracker {
   const sim::DetectionNoise detector_;
   const sim::ImuSpec imu_;
   const sim::OdometrySpec odo_;
-  const int pose_dims_, objects_, n_;
-  // Each object's centre drift, rad.
+  const int pose_dims_, objects_;
+  // The centre drift (rad) of each object that drifts. An object without drift
+  // (center_gm_px 0) has no drift state: a state of variance 0 would make the recursion's
+  // matrices singular.
   std::vector<double> DriftSigmas() const {
     std::vector<double> out;
-    for (int j = 0; j < objects_; ++j) out.push_back(detector_.CenterDriftPx(j) * 2 * kPi / cam_.width);
+    for (int j = 0; j < objects_; ++j)
+      if (const double s = detector_.CenterDriftPx(j) * 2 * kPi / cam_.width; s > 0) out.push_back(s);
+    return out;
+  }
+  // Per object: the index of its drift state in the state vector, or -1.
+  std::vector<int> DriftStates() const {
+    std::vector<int> out;
+    int next = pose_dims_;
+    for (int j = 0; j < objects_; ++j) out.push_back(detector_.CenterDriftPx(j) * 2 * kPi / cam_.width > 0 ? next++ : -1);
     return out;
   }
 
   const std::vector<double> sigma_gm_;
+  const std::vector<int> drift_state_;
+  const int n_;
   PcrlbRecursion bound_;
   std::optional<double> t_prev_;
 };

@@ -176,6 +176,17 @@ TEST_P(PcrlbMotionTest, FallsWithMoreObjectsAndRisesWithMoreNoise) {
     EXPECT_GE(f[k].position_m, base[k].position_m) << t[k];
   }
   EXPECT_GT(n.back().position_m, 1.5 * base.back().position_m);
+  // Without the drift (center_gm_px 0) the objects have no drift states (one of variance
+  // 0 made the recursion singular, and the bound 0), and the bound is lower: less noise.
+  sim::Scenario steadier = room;
+  steadier.sensors.camera.center_gm_px = 0;
+  const auto d = SemanticPcrlb(steadier, t, motion);
+  for (size_t k = 1; k < t.size(); ++k) {
+    EXPECT_GT(d[k].position_m, 0.001) << t[k];
+    EXPECT_GT(d[k].orientation_rad, 1e-4) << t[k];
+    EXPECT_LE(d[k].position_m, base[k].position_m * (1 + 1e-9)) << t[k];
+  }
+  EXPECT_LT(d.back().position_m, 0.9 * base.back().position_m);
   sim::Scenario kidnapped = room;
   kidnapped.trajectory.kidnaps.push_back({});
   EXPECT_THROW(SemanticPcrlb(kidnapped, t, motion), std::invalid_argument);
