@@ -8,8 +8,8 @@
 // simplifications, each of which can only lower the bound (the estimator is told more
 // than a real one knows), so it stays a lower bound:
 //  - the state is x, y, theta (with the IMU also vx, vy) and one Gauss-Markov jitter
-//    state per object that drifts (center_gm_px > 0) (the detector's correlated box-centre drift,
-//    sim/sensors/camera_model.h), propagated through every IMU sample with the true
+//    state per object that drifts (center_gm_px > 0: the detector's correlated
+//    box-centre drift, sim/sensors/camera_model.h), propagated through every IMU sample with the true
 //    specific force and yaw rate, or through every odometry interval with the true
 //    motion and the odometry model's noise (each interval's noise entering at its end);
 //  - IMU biases are known (their random walk is left out);
