@@ -128,6 +128,8 @@ void ReadSemanticModel(sim::YamlSection sm, const FloorPlan& world, SemanticMclO
   sm.Get("detection_prob", &o->detection_prob);
   sm.Get("miss_gate", &o->miss_gate_rad, 0.0);
   sm.Get("box_centre", &o->box_centre);
+  sm.Get("drift_sigma", &o->drift_sigma_rad);
+  sm.Get("drift_tau", &o->drift_tau_s, 0.0);
   sm.Get("use_odometry", use_odometry);
   sim::YamlSection imu = sm.Child("imu");
   imu.GetNonNegative("gyro_noise", &o->gyro_noise_rad_sqrt_s);
@@ -136,7 +138,7 @@ void ReadSemanticModel(sim::YamlSection sm, const FloorPlan& world, SemanticMclO
   imu.Finish();
   if (std::string error; !o->IsValid(&error)) {
     for (const char* key : {"bearing_sigma", "outlier_prob", "max_range", "smoothing_lambda", "occlusion_cell",
-                            "detection_prob", "miss_gate"})
+                            "detection_prob", "miss_gate", "drift_sigma", "drift_tau"})
       if (error.find(key) != std::string::npos) sm.Fail(key, error);
     sm.Fail("imu", error);
   }

@@ -81,6 +81,13 @@ void ParticleCloud::Resize(int n) {
   injected_ = false;
   x.resize(n), y.resize(n), theta.resize(n), w.assign(n, 1.0 / n);
   if (velocity_) vx.resize(n), vy.resize(n);
+  for (Block& b : blocks_) b.values.resize(static_cast<size_t>(n) * b.width);
+}
+
+int ParticleCloud::AddBlock(int width) {
+  if (width < 1) throw std::invalid_argument("ParticleCloud::AddBlock: expected width >= 1");
+  blocks_.push_back({static_cast<size_t>(width), std::vector<double>(static_cast<size_t>(size()) * width), {}});
+  return static_cast<int>(blocks_.size()) - 1;
 }
 
 void ParticleCloud::SeedAround(const std::vector<PoseHypothesis>& hypotheses, double fraction,
@@ -202,6 +209,12 @@ void ParticleCloud::ResampleTo(int n) {
     }
   }
   x.swap(sx), y.swap(sy), theta.swap(st);
+  for (Block& b : blocks_) {
+    b.scratch.resize(static_cast<size_t>(n) * b.width);
+    for (int i = 0; i < n; ++i)
+      std::copy_n(&b.values[static_cast<size_t>(resample_index_[i]) * b.width], b.width, &b.scratch[static_cast<size_t>(i) * b.width]);
+    b.values.swap(b.scratch);
+  }
   w.assign(n, 1.0 / n);
   injected_ = false;
 }

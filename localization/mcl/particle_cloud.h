@@ -181,6 +181,14 @@ class ParticleCloud {
   // states through these; only the cloud changes their size.
   std::vector<double> x, y, theta, vx, vy, w;
 
+  // A filter's own further state per particle: `width` doubles a particle, a row per
+  // particle, which resampling copies with the particle and resizing resizes (a new
+  // row's values unspecified until the filter's sampler writes them). Returns the
+  // block's index for block().
+  int AddBlock(int width);
+  double* block(int index, int i) { return &blocks_[static_cast<size_t>(index)].values[static_cast<size_t>(i) * blocks_[static_cast<size_t>(index)].width]; }
+  const double* block(int index, int i) const { return &blocks_[static_cast<size_t>(index)].values[static_cast<size_t>(i) * blocks_[static_cast<size_t>(index)].width]; }
+
  private:
   // Each particle's cos and sin of its heading, taken the first time one of an estimate's
   // neighbourhoods needs them (an estimate grows several over the same particles).
@@ -230,6 +238,11 @@ class ParticleCloud {
   std::vector<double> weighed_w_;   // then: EstimateWeights()
   std::vector<int> resample_index_;             // scratch of resampling
   std::array<std::vector<double>, 5> scratch_;  // of resampling: no allocation once grown
+  struct Block {
+    size_t width = 0;
+    std::vector<double> values, scratch;  // row-major, a row per particle
+  };
+  std::vector<Block> blocks_;
 };
 
 }  // namespace semloc

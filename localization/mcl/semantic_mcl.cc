@@ -50,6 +50,8 @@ bool SemanticMclOptions::IsValid(std::string* error) const {
   if (std::isnan(occlusion_height_m)) return fail("occlusion_height_m a number");
   if (!(detection_prob >= 0 && detection_prob < 1)) return fail("detection_prob in [0, 1)");
   if (!(miss_gate_rad > 0 && miss_gate_rad <= kPi)) return fail("miss_gate_rad in (0, pi]");
+  if (!(drift_sigma_rad >= 0 && drift_sigma_rad <= kPi)) return fail("drift_sigma_rad in [0, pi]");
+  if (!(drift_tau_s > 0) || !std::isfinite(drift_tau_s)) return fail("drift_tau_s > 0");
   for (const double v : {gyro_noise_rad_sqrt_s, velocity_noise_m_s_sqrt_s, position_noise_m_sqrt_s,
                          initial_speed_sigma_m_s})
     if (!(v >= 0) || !std::isfinite(v)) return fail("IMU motion noise and initial_speed_sigma_m_s >= 0");
@@ -76,6 +78,10 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const FilterOptions& filter, cons
     const int id = next[std::find(class_names_.begin(), class_names_.end(), o.class_name) - class_names_.begin()]++;
     box_cos_[id] = std::cos(o.yaw), box_sin_[id] = std::sin(o.yaw);
     box_a_[id] = std::abs(o.size.x()) / 2, box_b_[id] = std::abs(o.size.y()) / 2;
+  }
+  if (options_.drift_sigma_rad > 0 && objects_ > 0) {
+    drift_block_ = cloud_.AddBlock(2 * objects_);
+    for (int i = 0; i < size(); ++i) ResetDrift(i);
   }
   BuildLikelihoodTable();
   lo_ = Eigen::Vector2d::Constant(INFINITY);
@@ -210,6 +216,50 @@ void SemanticMcl::SampleFree(int i) {
   cloud_.theta[i] = rng.Uniform(-kPi, kPi);
   cloud_.vx[i] = rng.Normal(options_.initial_speed_sigma_m_s);
   cloud_.vy[i] = rng.Normal(options_.initial_speed_sigma_m_s);
+  ResetDrift(i);
+}
+
+void SemanticMcl::ResetDrift(int i) {
+  if (drift_block_ < 0) return;
+  double* row = cloud_.block(drift_block_, i);
+  std::fill(row, row + objects_, 0.0);
+  std::fill(row + objects_, row + 2 * objects_, options_.drift_sigma_rad * options_.drift_sigma_rad);
+}
+
+std::array<double, 2> SemanticMcl::Drift(int i, int object) const {
+  if (object < 0 || object >= static_cast<int>(map_.objects.size()) || i < 0 || i >= size())
+    throw std::out_of_range("SemanticMcl::Drift: no such particle or object");
+  if (drift_block_ < 0) return {0, 0};
+  // The map's object order to ids (class by class, as the constructor numbers them).
+  std::vector<int> next = class_offset_;
+  int id = -1;
+  for (int k = 0; k <= object; ++k) {
+    const auto it = std::find(class_names_.begin(), class_names_.end(), map_.objects[static_cast<size_t>(k)].class_name);
+    id = next[static_cast<size_t>(it - class_names_.begin())]++;
+  }
+  const double* row = cloud_.block(drift_block_, i);
+  return {row[id], row[objects_ + id]};
+}
+
+void SemanticMcl::CarryDrift(double T) {
+  if (drift_block_ < 0 || !(T > 0)) return;
+  const double phi = std::exp(-T / options_.drift_tau_s);
+  const double q = options_.drift_sigma_rad * options_.drift_sigma_rad * (1 - phi * phi);
+  for (int i = 0; i < size(); ++i) {
+    double* row = cloud_.block(drift_block_, i);
+    for (int j = 0; j < objects_; ++j) row[j] *= phi;
+    for (int j = objects_; j < 2 * objects_; ++j) row[j] = phi * phi * row[j] + q;
+  }
+}
+
+double SemanticMcl::DriftLogDensity(double cos_error, double P, double* inlier) const {
+  const double kappa = 1 / (P + options_.bearing_sigma_rad * options_.bearing_sigma_rad);
+  const double a = std::log((1 - options_.outlier_prob) * std::sqrt(kappa / kTwoPi)) + kappa * (cos_error - 1);
+  if (inlier) *inlier = a;
+  // log(e^a + e^u) = max + log1p(e^-|a - u|); past |a - u| = 40 the second term (< 5e-18)
+  // is below half an ulp of the max (|u| > 1 for any outlier_prob < 1), so it is left out.
+  const double gap = std::abs(a - log_uniform_);
+  return std::max(a, log_uniform_) + (gap > 40 ? 0.0 : std::log1p(std::exp(-gap)));
 }
 
 void SemanticMcl::InitializeUniform() {
@@ -224,6 +274,7 @@ void SemanticMcl::InitializeGaussian(double x, double y, double theta, double sx
     cloud_.theta[i] = WrapAngle(theta + rng.Normal(sth));
     cloud_.vx[i] = rng.Normal(options_.initial_speed_sigma_m_s);
     cloud_.vy[i] = rng.Normal(options_.initial_speed_sigma_m_s);
+    ResetDrift(i);
   });
 }
 
@@ -237,6 +288,7 @@ void SemanticMcl::InitializeAround(const std::vector<PoseHypothesis>& hypotheses
     cloud_.theta[i] = WrapAngle(h.theta + rng.Uniform(-half_angle_rad, half_angle_rad));
     cloud_.vx[i] = rng.Normal(options_.initial_speed_sigma_m_s);
     cloud_.vy[i] = rng.Normal(options_.initial_speed_sigma_m_s);
+    ResetDrift(i);
   });
 }
 
@@ -269,10 +321,12 @@ void SemanticMcl::PredictImu(const std::vector<ImuSample>& samples, double t_fro
     vy[i] += s * dv.x() + c * dv.y() + rng.Normal(sv);
     theta[i] = WrapAngle(theta[i] + dth + rng.Normal(sg));
   }
+  CarryDrift(T);
 }
 
 void SemanticMcl::PredictOdometry(const OdomSample& a, const OdomSample& b) {
   SampleOdometryMotion(a, b, filter_options().odometry, cloud_.rng(), &cloud_.x, &cloud_.y, &cloud_.theta);
+  CarryDrift(b.t - a.t);
 }
 
 // log((1 - eps) vM(best) + eps / 2pi) for best = cos(bearing error) in [-1, 1], the von
@@ -310,7 +364,7 @@ __attribute__((target_clones("avx2", "default")))
 #endif
 void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, const std::vector<double>& ca,
                            const std::vector<double>& sa, const std::vector<char>& needed, double scale,
-                           double* lw) const {
+                           double* lw) {
   const double r2max = options_.max_range_m * options_.max_range_m;
   const std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta;
   // The run's particles share an index cell: its 3 x 3 neighbourhood holds every object
@@ -330,7 +384,7 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
         const size_t k = static_cast<size_t>(cy * grid_w_ + cx) * C + c;
         ox.insert(ox.end(), sorted_x_.begin() + cell_class_begin_[k], sorted_x_.begin() + cell_class_begin_[k + 1]);
         oy.insert(oy.end(), sorted_y_.begin() + cell_class_begin_[k], sorted_y_.begin() + cell_class_begin_[k + 1]);
-        if (!visible_.empty() || options_.box_centre)
+        if (!visible_.empty() || options_.box_centre || drift_block_ >= 0)
           oid.insert(oid.end(), sorted_id_.begin() + cell_class_begin_[k], sorted_id_.begin() + cell_class_begin_[k + 1]);
       }
   }
@@ -405,12 +459,55 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
         }
       }
     }
+    struct DriftUpdate {
+      int lane, id;
+      double innovation;  // rad, the bearing's error less the predicted drift
+    };
+    thread_local std::vector<DriftUpdate> drift_updates;
+    drift_updates.clear();
     for (size_t k = 0; k < cls.size(); ++k) {
       // max cos(error) over same-class objects (Eq. 4). Objects outside the
       // neighbourhood are out of range and would score 0: a class with any is floored at 0.
       const int c = cls[k];
       double best[kBlock];
       const double init = c < 0 ? -1.0 : (begin[c + 1] - begin[c] < class_count_[c] ? 0.0 : -1.0);
+      if (drift_block_ >= 0) {
+        // drift_sigma_rad: per lane, the candidate of least drift-corrected error (its
+        // drift from the particle's own Kalman filter), weighed by its predictive density;
+        // when that density is an inlier's more than an outlier's, the particle's Kalman
+        // update of that object's drift, applied once every bearing of the frame is
+        // weighed (all of them against the predicted drifts).
+        const double stationary = options_.drift_sigma_rad * options_.drift_sigma_rad;
+        for (int i = 0; i < kBlock; ++i) {
+          const double* row = cloud_.block(drift_block_, idx[std::min(b + i, m - 1)]);
+          const double dxi = ct[i] * ca[k] - st[i] * sa[k], dyi = st[i] * ca[k] + ct[i] * sa[k];
+          double cos_best = init, sin_best = 0;
+          int id_best = -1;
+          if (c >= 0) {
+            for (int j = begin[c]; j < begin[c + 1]; ++j) {
+              const double vx = ux[static_cast<size_t>(j) * kBlock + i], vy = uy[static_cast<size_t>(j) * kBlock + i];
+              if (vx == 0 && vy == 0) {  // out of range or sight: a 90-degree error, as above
+                cos_best = std::max(cos_best, 0.0);
+                continue;
+              }
+              const int id = oid[j];
+              const double mu = row[id], mu2 = mu * mu;
+              // cos and sin of (observed - predicted), then of that less the drift (the
+              // drift's cos and sin to fourth and third order: |drift| is a few degrees)
+              const double cr = dxi * vx + dyi * vy, sr = vx * dyi - vy * dxi;
+              const double cm = 1 - mu2 / 2 * (1 - mu2 / 12), sm = mu * (1 - mu2 / 6);
+              const double cos_error = cr * cm + sr * sm;
+              if (cos_error > cos_best) cos_best = cos_error, sin_best = sr * cm - cr * sm, id_best = id;
+            }
+          }
+          const double P = id_best >= 0 ? row[objects_ + id_best] : stationary;
+          double a;
+          sum[i] += DriftLogDensity(cos_best, P, &a);
+          if (id_best >= 0 && a > log_uniform_ && b + i < m)
+            drift_updates.push_back({i, id_best, std::atan2(sin_best, cos_best)});
+        }
+        continue;
+      }
       for (int i = 0; i < kBlock; ++i) best[i] = init;
       if (c >= 0) {
         double dx[kBlock], dy[kBlock];
@@ -451,6 +548,13 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
           }
         }
       }
+    }
+    const double w2 = options_.bearing_sigma_rad * options_.bearing_sigma_rad;
+    for (const DriftUpdate& u : drift_updates) {  // in bearing order: same bits for any thread count
+      double* row = cloud_.block(drift_block_, idx[b + u.lane]);
+      const double P = row[objects_ + u.id], gain = P / (P + w2);
+      row[u.id] += gain * u.innovation;
+      row[objects_ + u.id] = (1 - gain) * P;
     }
     for (int i = 0; i < kBlock && b + i < m; ++i) lw[idx[b + i]] = scale * sum[i];
   }
@@ -532,7 +636,9 @@ double SemanticMcl::LogLikelihood(const std::vector<BearingObservation>& z, doub
   const double ct = std::cos(theta), st = std::sin(theta);
   double sum = 0;
   for (size_t k = 0; k < z.size(); ++k) {
-    sum += TableLogLikelihood(BestCosine(cls[k], ct * ca[k] - st * sa[k], st * ca[k] + ct * sa[k], x, y));
+    const double best = BestCosine(cls[k], ct * ca[k] - st * sa[k], st * ca[k] + ct * sa[k], x, y);
+    sum += drift_block_ >= 0 ? DriftLogDensity(best, options_.drift_sigma_rad * options_.drift_sigma_rad)
+                             : TableLogLikelihood(best);
   }
   if (options_.detection_prob > 0) sum += MissedLogLikelihood(cls, ca, sa, x, y, ct, st);
   const double scale = options_.fusion == Fusion::kProduct ? 1.0 : options_.smoothing_lambda / z.size();

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -64,6 +65,18 @@ struct SemanticMclOptions {
   // obliquely from near: 22.5 degrees for a 3 m board from 1.5 m at 45 degrees off its
   // normal. Off: the seed's model, the map object as a point at its centre.
   bool box_centre = false;
+  // The detector's box-centre drift as a state of every particle: each map object's
+  // drift is a first-order Gauss-Markov process (stationary sigma drift_sigma_rad, time
+  // constant drift_tau_s) added to its bearings, and bearing_sigma_rad is the white rest.
+  // Given a particle's poses the drifts are linear-Gaussian, so each particle carries a
+  // Kalman filter of every object's drift (a Rao-Blackwellised particle filter): a
+  // bearing is matched to the same-class object whose drift-corrected error is least,
+  // weighed by its predictive density (drift variance plus white), and updates that
+  // object's drift in that particle. LogLikelihood() at a bare pose uses the stationary
+  // drift (mean 0, variance drift_sigma_rad^2). 0: off (the seed's model: every
+  // bearing's error independent of the last frame's).
+  double drift_sigma_rad = 0;
+  double drift_tau_s = 1.0;
   // IMU motion model noise
   double gyro_noise_rad_sqrt_s = 0.02;
   double velocity_noise_m_s_sqrt_s = 0.25;
@@ -129,11 +142,23 @@ class SemanticMcl {
   const std::vector<double>& theta() const { return cloud_.theta; }
   const std::vector<double>& weights() const { return cloud_.w; }
   const FilterOptions& filter_options() const { return cloud_.options(); }
+  // drift_sigma_rad: particle i's Kalman filter of an object's drift (object: its index
+  // in the map's objects), {mean, variance} in rad and rad^2; {0, 0} without.
+  std::array<double, 2> Drift(int i, int object) const;
   // The particles, for another sensor model to weigh (its own augmented-MCL channel).
   ParticleCloud* cloud() { return &cloud_; }
 
  private:
   void SampleFree(int i);
+  // drift_sigma_rad: particle i's drifts reset to the stationary prior; the drifts of every
+  // particle carried T seconds on (mean * phi, variance phi^2 P + sigma^2 (1 - phi^2),
+  // phi = exp(-T / tau)).
+  void ResetDrift(int i);
+  void CarryDrift(double T);
+  // The log of the outlier mixture's density of a bearing whose drift-corrected error
+  // has cosine cos_error, with drift variance P (drift_sigma_rad); *inlier: the inlier
+  // term's log alone.
+  double DriftLogDensity(double cos_error, double P, double* inlier = nullptr) const;
   // The best cosine of observation k's bearing error over the map objects of class c
   // (ScoreRun's rule: out of range scores 0, an unknown class -1).
   double BestCosine(int c, double dx, double dy, double x, double y) const;
@@ -153,7 +178,7 @@ class SemanticMcl {
   // cell, into lw[idx[i]].
   void ScoreRun(const int* idx, int m, const std::vector<int>& class_ids, const std::vector<double>& cos_a,
                 const std::vector<double>& sin_a, const std::vector<char>& needed_classes, double scale,
-                double* lw) const;
+                double* lw);  // with drift_sigma_rad also the run's particles' drifts
   int CellKey(double x, double y) const;  // the particle's index cell, clamped one beyond the grid
   static constexpr int kBlock = 32;       // particles scored together
   void BuildIndex();
@@ -192,6 +217,9 @@ class SemanticMcl {
   std::vector<double> table_;
   Eigen::Vector2d lo_, hi_;  // bounding box of the walls
   ParticleCloud cloud_;  // x, y, theta, vx, vy
+  // drift_sigma_rad: the cloud's block of each particle's drift means (objects_ of them,
+  // by object id) then their variances; -1 without.
+  int drift_block_ = -1;
   std::vector<double> log_weights_;                    // scratch of Update()
   std::vector<int> particle_key_, order_, key_begin_;  // scratch of Update(): particles by cell
   std::vector<double> mean_terms_;                     // scratch of Update()

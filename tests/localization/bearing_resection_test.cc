@@ -103,8 +103,10 @@ TEST(SemanticMcl, LogLikelihoodIsWhatUpdateWeighsParticlesBy) {
   walled.walls.push_back({{{7, 2}, {7, 8}}, 3.0});
   for (const bool occlusion : {false, true})
   for (const double detection_prob : {0.0, 0.6})
-  for (const Fusion fusion : {Fusion::kProduct, Fusion::kGeometricMean}) {
+  for (const Fusion fusion : {Fusion::kProduct, Fusion::kGeometricMean})
+  for (const double drift : {0.0, 0.05}) {  // drift: the first update's drifts are stationary
     SemanticMclOptions o;
+    o.drift_sigma_rad = drift;
     o.fusion = fusion;
     o.smoothing_lambda = 0.5;
     o.max_range_m = 6;  // some objects out of range of some particles
@@ -121,7 +123,7 @@ TEST(SemanticMcl, LogLikelihoodIsWhatUpdateWeighsParticlesBy) {
     const double best = *std::max_element(ll.begin(), ll.end());
     double total = 0;
     for (double& v : ll) total += v = std::exp(v - best);
-    for (int i = 0; i < mcl.size(); ++i) ASSERT_NEAR(ll[i] / total, mcl.weights()[i], 1e-12 + 1e-9 * mcl.weights()[i]) << i;
+    for (int i = 0; i < mcl.size(); ++i) ASSERT_NEAR(ll[i] / total, mcl.weights()[i], 1e-12 + 1e-9 * mcl.weights()[i]) << i << " occlusion " << occlusion << " detection_prob " << detection_prob << " drift " << drift << " at " << mcl.x()[i] << "," << mcl.y()[i];
   }
 }
 

@@ -4,6 +4,7 @@
 // bit the same for any thread count.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/angles.h"
@@ -146,6 +147,35 @@ TEST(MclIndex, BoxCentreWeightsAreTheSimulatorsBoxCentresForAnyThreadCount) {
   EXPECT_GT(moved, 0.01);  // the two models differ here
   EXPECT_EQ(weights[0], weights[1]);  // bit for bit
   EXPECT_EQ(weights[0], weights[2]);
+}
+
+// filter.semantic.drift_sigma: the drift-aware update writes each particle's drifts from
+// the thread that scores it; weights and drifts are the same for any thread count.
+TEST(MclIndex, DriftWeightsAndStatesAreTheSameForAnyThreadCount) {
+  const FloorPlan map = BigMap();
+  const std::vector<BearingObservation> z = {{"door", 0.3}, {"window", -1.0}, {"chair", 2.5}, {"board", 0.0}};
+  std::vector<double> weights[3], drifts[3];
+  for (int threads : {1, 2, 3}) {
+    FilterOptions filter;
+    filter.particles = 3000;
+    filter.threads = threads;
+    SemanticMclOptions o;
+    o.drift_sigma_rad = 0.05;
+    SemanticMcl mcl(map, filter, o);
+    mcl.InitializeUniform();
+    for (int k = 0; k < 3; ++k) {
+      mcl.PredictOdometry({k * 0.1, 0, 0, 0}, {k * 0.1 + 0.1, 0.05, 0, 0.01});
+      ASSERT_TRUE(mcl.Update(z));
+    }
+    weights[threads - 1] = mcl.weights();
+    for (int i = 0; i < mcl.size(); i += 7)
+      for (int j = 0; j < static_cast<int>(map.objects.size()); j += 5) drifts[threads - 1].push_back(mcl.Drift(i, j)[0]);
+  }
+  EXPECT_EQ(weights[0], weights[1]);
+  EXPECT_EQ(weights[0], weights[2]);
+  EXPECT_EQ(drifts[0], drifts[1]);
+  EXPECT_EQ(drifts[0], drifts[2]);
+  EXPECT_GT(*std::max_element(drifts[0].begin(), drifts[0].end()), 0);  // some bearing moved a drift
 }
 
 TEST(MclIndex, LaserUpdateIsTheSameForAnyThreadCount) {

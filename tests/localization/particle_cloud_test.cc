@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -289,6 +290,38 @@ TEST(ParticleCloud, ResamplesOnlyBelowTheEssThreshold) {
     EXPECT_GE(cloud.x[i], 80);
     EXPECT_EQ(cloud.vx[i], -cloud.x[i]);
   }
+}
+
+// A filter's own per-particle state (AddBlock) travels with its particle through
+// resampling, to a larger or smaller cloud, and a resize keeps the rows it keeps.
+TEST(ParticleCloud, ABlockTravelsWithItsParticle) {
+  FilterOptions o;
+  o.particles = 50;
+  ParticleCloud cloud(o, false, "block");
+  EXPECT_THROW(cloud.AddBlock(0), std::invalid_argument);
+  const int b = cloud.AddBlock(3);
+  cloud.Initialize([&](int i) {
+    cloud.x[i] = i;
+    double* row = cloud.block(b, i);
+    row[0] = i, row[1] = 2.0 * i, row[2] = -i;
+  });
+  std::vector<double> ll(50, -INFINITY);
+  for (const int i : {3, 17, 41}) ll[i] = 0;
+  cloud.MultiplyWeights(ll, 1.0);
+  for (const int n : {80, 20}) {
+    cloud.ResampleTo(n);
+    ASSERT_EQ(cloud.size(), n);
+    for (int i = 0; i < n; ++i) {
+      const double* row = cloud.block(b, i);
+      EXPECT_TRUE(cloud.x[i] == 3 || cloud.x[i] == 17 || cloud.x[i] == 41) << cloud.x[i];
+      EXPECT_EQ(row[0], cloud.x[i]);
+      EXPECT_EQ(row[1], 2 * cloud.x[i]);
+      EXPECT_EQ(row[2], -cloud.x[i]);
+    }
+  }
+  const double kept = cloud.x[5];
+  cloud.Resize(60);
+  EXPECT_EQ(cloud.block(b, 5)[1], 2 * kept);
 }
 
 TEST(ParticleCloud, SetLogWeightsIsMultiplyWeightsInLogSpace) {

@@ -1,7 +1,9 @@
 // SemanticMcl on a known room, and the composed pipeline through camera blackouts.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <stdexcept>
 
 #include "core/angles.h"
 #include "localization/mcl/semantic_mcl.h"
@@ -84,6 +86,47 @@ TEST(SemanticMcl, BoxCentreIsTheBisectorOfTheSilhouettesEnds) {
   SemanticMcl on_table(map, filter, o);
   EXPECT_NEAR(on_table.LogLikelihood({{"table", 0.0}}, 3.2, 3.1, 0.0), outlier_floor, 1e-6);
   EXPECT_NEAR(on_table.LogLikelihood({{"table", kPi / 2}}, 3.0, 2.0, 0.0), peak, 1e-9);  // from beside it: seen
+}
+
+// filter.semantic.drift_sigma: each particle's drift of an object is the Kalman filter of
+// a first-order Gauss-Markov process observed through the bearing's residual. A camera
+// standing still sees an object 0.03 rad off where the map puts it, frame after frame:
+// every particle's drift mean and variance follow a scalar Kalman filter's, written out
+// here; the bare-pose likelihood uses the stationary drift.
+TEST(SemanticMcl, DriftIsEachParticlesKalmanFilterOfTheBearingsOffset) {
+  FloorPlan map;
+  map.walls.push_back({{{-5, -5}, {5, -5}, {5, 5}, {-5, 5}, {-5, -5}}, 3.0});
+  MapObject board;
+  board.class_name = "board", board.x = 3;
+  map.objects.push_back(board);
+  FilterOptions filter;
+  filter.particles = 20;
+  filter.alpha_fast = 0;
+  SemanticMclOptions o;
+  o.drift_sigma_rad = 0.05, o.drift_tau_s = 1.0, o.bearing_sigma_rad = 0.02;
+  SemanticMcl mcl(map, filter, o);
+  mcl.InitializeGaussian(0, 0, 0, 0, 0);  // every particle at the camera's pose
+  const double offset = 0.03, dt = 1.0 / 15, w2 = 0.02 * 0.02, s2 = 0.05 * 0.05;
+  double mean = 0, var = s2;
+  for (int k = 0; k < 30; ++k) {
+    mcl.PredictOdometry({k * dt, 0, 0, 0}, {(k + 1) * dt, 0, 0, 0});  // standing still
+    ASSERT_TRUE(mcl.Update({{"board", offset}}));
+    const double phi = std::exp(-dt / o.drift_tau_s);
+    mean *= phi, var = phi * phi * var + s2 * (1 - phi * phi);
+    const double gain = var / (var + w2);
+    mean += gain * (offset - mean), var *= 1 - gain;
+    for (int i = 0; i < mcl.size(); ++i) {
+      ASSERT_NEAR(mcl.Drift(i, 0)[0], mean, 1e-9) << k;
+      ASSERT_NEAR(mcl.Drift(i, 0)[1], var, 1e-12) << k;
+    }
+  }
+  EXPECT_GT(mean, 0.8 * offset);  // the offset is the drift's, not a pose error
+  const double kappa = 1 / (s2 + w2);
+  EXPECT_NEAR(mcl.LogLikelihood({{"board", 0.0}}, 0, 0, 0),
+              std::log((1 - o.outlier_prob) * std::sqrt(kappa / kTwoPi) + o.outlier_prob / kTwoPi), 1e-12);
+  EXPECT_THROW(mcl.Drift(0, 1), std::out_of_range);
+  o.drift_sigma_rad = 0;
+  EXPECT_EQ(SemanticMcl(map, filter, o).Drift(0, 0), (std::array<double, 2>{0, 0}));
 }
 
 TEST(SemanticMcl, AFalsePositiveDoesNotKillTheTrueHypothesis) {
