@@ -6,6 +6,7 @@
 #include <minizip/unzip.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 
@@ -94,12 +95,18 @@ void CheckArchive(const std::string& path) {
                                     " of its archive cannot be read");
     }
     int read;
+    uint64_t total = 0;
     while ((read = unzReadCurrentFile(zip, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0) {
+      total += static_cast<uint64_t>(read);
     }
-    const int closed = unzCloseCurrentFile(zip);  // UNZ_CRCERROR when the bytes read do not match the CRC
-    if (read < 0 || closed != UNZ_OK) {
+    // UNZ_CRCERROR when the bytes read do not match the CRC -- but minizip checks the CRC
+    // only when it has read the directory's uncompressed size, so a size the data does
+    // not fill passes it; libtorch allocates that size (4 GB for one damaged byte, found
+    // by tests/fuzz/model_fuzz.cc).
+    const int closed = unzCloseCurrentFile(zip);
+    if (read < 0 || closed != UNZ_OK || total != info.uncompressed_size) {
       throw InputError(path, 0, std::string("damaged model file: entry '") + name +
-                                    "' of its archive does not match its CRC-32");
+                                    "' of its archive does not match its CRC-32 or its size");
     }
   }
   if (at != UNZ_END_OF_LIST_OF_FILE) throw InputError(path, 0, "truncated or damaged model file: its archive's directory");

@@ -318,6 +318,19 @@ TEST_F(RelocNetTest, LossFallsAndASavedModelPredictsIdentically) {
   EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "flipped.pt").string()); }).find("does not match its CRC-32"),
             std::string::npos)
       << message([&] { RelocationNet::Load((dir_ / "flipped.pt").string()); });
+  // An entry's size in the archive's directory that its data does not fill: minizip
+  // checks no CRC then, and libtorch would allocate the size (4 GB for the byte patched
+  // here, as the model fuzz target found: tests/fuzz/regressions/model/directory-size-4gb).
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const size_t entry = bytes.rfind(std::string("PK\x01\x02", 4));
+    ASSERT_NE(entry, std::string::npos);
+    bytes[entry + 27] = static_cast<char>(0xff);  // the top byte of the entry's uncompressed size
+    std::ofstream((dir_ / "sized.pt").string(), std::ios::binary) << bytes;
+  }
+  EXPECT_NE(message([&] { RelocationNet::Load((dir_ / "sized.pt").string()); }).find("or its size"), std::string::npos)
+      << message([&] { RelocationNet::Load((dir_ / "sized.pt").string()); });
 }
 
 }  // namespace
