@@ -2,6 +2,7 @@
 // constraint, and the class that takes the struct refuses an invalid one.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -42,6 +43,14 @@ TEST(Options, DefaultsAreValidAndEachViolationIsNamed) {
   GridMappingOptions g;
   g.free_p = 0.9;
   EXPECT_EQ(ErrorOf(g), "Violated constraint: mapping.0 < free_p < occupied_p < 1");
+  SemanticMclOptions sm;
+  sm.drift_sigma_rad = -0.01;
+  EXPECT_EQ(ErrorOf(sm), "Violated constraint: semantic.drift_sigma_rad in [0, pi]");
+  sm.drift_sigma_rad = NAN;
+  EXPECT_EQ(ErrorOf(sm), "Violated constraint: semantic.drift_sigma_rad in [0, pi]");
+  sm = {};
+  sm.drift_tau_s = 0;
+  EXPECT_EQ(ErrorOf(sm), "Violated constraint: semantic.drift_tau_s > 0");
 
   // The pipeline's own fields, and its parts' -- only the chosen method's.
   PipelineOptions p;
