@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "core/angles.h"
 #include "core/rng.h"
@@ -59,20 +60,29 @@ double BruteLogLikelihood(const FloorPlan& map, const SemanticMclOptions& o, dou
   return sum;
 }
 
+// 3000 particles spread uniformly over the map, then one update with z (no augmented MCL:
+// the weights are the likelihoods alone).
+std::unique_ptr<SemanticMcl> UpdatedFilter(const FloorPlan& map, const SemanticMclOptions& o, int threads,
+                                           const std::vector<BearingObservation>& z) {
+  FilterOptions filter;
+  filter.particles = 3000;
+  filter.threads = threads;
+  filter.alpha_fast = 0;
+  auto mcl = std::make_unique<SemanticMcl>(map, filter, o);
+  mcl->InitializeUniform();
+  EXPECT_TRUE(mcl->Update(z));
+  return mcl;
+}
+
 TEST(MclIndex, WeightsEqualBruteForceForAnyThreadCount) {
   const FloorPlan map = BigMap();
   const std::vector<BearingObservation> z = {{"door", 0.3}, {"window", -1.0}, {"chair", 2.5}, {"board", 0.0},
                                              {"plant", 1.0}};
   std::vector<std::vector<double>> weights;
   for (int threads : {1, 2, 3}) {
-    FilterOptions filter;
-    SemanticMclOptions o;
-    filter.particles = 3000;
-    filter.threads = threads;
-    filter.alpha_fast = 0;
-    SemanticMcl mcl(map, filter, o);
-    mcl.InitializeUniform();
-    ASSERT_TRUE(mcl.Update(z));
+    const SemanticMclOptions o;
+    const std::unique_ptr<SemanticMcl> filter = UpdatedFilter(map, o, threads, z);
+    const SemanticMcl& mcl = *filter;
     weights.push_back(mcl.weights());
     if (threads == 1) {
       std::vector<double> lw(mcl.size());
@@ -109,13 +119,8 @@ TEST(MclIndex, BoxCentreWeightsAreTheSimulatorsBoxCentresForAnyThreadCount) {
   std::vector<double> weights[3];
   double moved = 0;  // the largest difference of a best cosine from the seed's model's
   for (int threads : {1, 2, 3}) {
-    FilterOptions filter;
-    filter.particles = 3000;
-    filter.threads = threads;
-    filter.alpha_fast = 0;
-    SemanticMcl mcl(map, filter, o);
-    mcl.InitializeUniform();
-    ASSERT_TRUE(mcl.Update(z));
+    const std::unique_ptr<SemanticMcl> filter = UpdatedFilter(map, o, threads, z);
+    const SemanticMcl& mcl = *filter;
     weights[threads - 1] = mcl.weights();
     if (threads > 1) continue;
     std::vector<double> lw(mcl.size());
