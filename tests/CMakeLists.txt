@@ -135,6 +135,12 @@ endfunction()
 semloc_fault_test(classroom_camera_blackout classroom "{type: camera_blackout, t: 60, duration: 15}" "fault_recovery_s: 2.0, seeds: 3")
 # A 0.05 rad/s gyro bias from 30 s on: the mean error while it lasts stays under 0.3 m.
 semloc_fault_test(classroom_gyro_bias classroom "{type: imu_bias_step, t: 30, axis: gyro_z, size: 0.05}" "fault_position_error_mean_m: 0.3, seeds: 3")
+# A 0.2 rad/s gyro bias (11 deg/s, an uncalibrated part's) from 30 s on, with the bias as
+# each particle's state (filter.semantic.imu.gyro_bias_sigma): the mean error while it
+# lasts stays under 0.2 m (measured 0.145; 0.57 without the state: docs/results.md).
+semloc_fault_test(classroom_gyro_bias_state classroom "{type: imu_bias_step, t: 30, axis: gyro_z, size: 0.2}"
+                  "fault_position_error_mean_m: 0.2, seeds: 3"
+                  localization.filter.semantic.imu.gyro_bias_sigma=0.02 localization.filter.semantic.imu.gyro_bias_walk=0.01)
 # Five false detections per frame for 10 s: no worse than the classroom's own bound.
 semloc_fault_test(classroom_false_positives classroom "{type: false_positives, t: 40, duration: 10, rate: 5}" "fault_position_error_mean_m: 0.25, seeds: 3")
 # 30 % of the beams hit passers-by for 40 s: with the beam model, whose z_short term is

@@ -135,11 +135,15 @@ void ReadSemanticModel(sim::YamlSection sm, const FloorPlan& world, SemanticMclO
   imu.GetNonNegative("gyro_noise", &o->gyro_noise_rad_sqrt_s);
   imu.GetNonNegative("velocity_noise", &o->velocity_noise_m_s_sqrt_s);
   imu.GetNonNegative("position_noise", &o->position_noise_m_sqrt_s);
+  imu.Get("gyro_bias_sigma", &o->gyro_bias_sigma_rad_s);
+  imu.Get("gyro_bias_walk", &o->gyro_bias_walk_rad_s_sqrt_s);
   imu.Finish();
   if (std::string error; !o->IsValid(&error)) {
     for (const char* key : {"bearing_sigma", "outlier_prob", "max_range", "smoothing_lambda", "occlusion_cell",
                             "detection_prob", "miss_gate", "drift_sigma", "drift_tau"})
       if (error.find(key) != std::string::npos) sm.Fail(key, error);
+    for (const char* key : {"gyro_bias_sigma", "gyro_bias_walk"})
+      if (error.find(key) != std::string::npos) imu.Fail(key, error);
     sm.Fail("imu", error);
   }
   if (const double n = SemanticMcl::VisibilityTableEntries(world, *o); o->occlusion && n > SemanticMcl::kMaxVisibilityEntries) {

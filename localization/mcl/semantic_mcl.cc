@@ -52,6 +52,9 @@ bool SemanticMclOptions::IsValid(std::string* error) const {
   if (!(miss_gate_rad > 0 && miss_gate_rad <= kPi)) return fail("miss_gate_rad in (0, pi]");
   if (!(drift_sigma_rad >= 0 && drift_sigma_rad <= kPi)) return fail("drift_sigma_rad in [0, pi]");
   if (!(drift_tau_s > 0) || !std::isfinite(drift_tau_s)) return fail("drift_tau_s > 0");
+  if (!(gyro_bias_sigma_rad_s >= 0 && gyro_bias_sigma_rad_s <= 1)) return fail("gyro_bias_sigma_rad_s in [0, 1]");
+  if (!(gyro_bias_walk_rad_s_sqrt_s >= 0 && gyro_bias_walk_rad_s_sqrt_s <= 1))
+    return fail("gyro_bias_walk_rad_s_sqrt_s in [0, 1]");
   for (const double v : {gyro_noise_rad_sqrt_s, velocity_noise_m_s_sqrt_s, position_noise_m_sqrt_s,
                          initial_speed_sigma_m_s})
     if (!(v >= 0) || !std::isfinite(v)) return fail("IMU motion noise and initial_speed_sigma_m_s >= 0");
@@ -81,8 +84,9 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const FilterOptions& filter, cons
   }
   if (options_.drift_sigma_rad > 0 && objects_ > 0) {
     drift_block_ = cloud_.AddBlock(2 * objects_);
-    for (int i = 0; i < size(); ++i) ResetDrift(i);
   }
+  if (options_.gyro_bias_sigma_rad_s > 0) gyro_bias_block_ = cloud_.AddBlock(1);
+  for (int i = 0; i < size(); ++i) ResetStates(i);
   BuildLikelihoodTable();
   lo_ = Eigen::Vector2d::Constant(INFINITY);
   hi_ = Eigen::Vector2d::Constant(-INFINITY);
@@ -216,14 +220,21 @@ void SemanticMcl::SampleFree(int i) {
   cloud_.theta[i] = rng.Uniform(-kPi, kPi);
   cloud_.vx[i] = rng.Normal(options_.initial_speed_sigma_m_s);
   cloud_.vy[i] = rng.Normal(options_.initial_speed_sigma_m_s);
-  ResetDrift(i);
+  ResetStates(i);
 }
 
-void SemanticMcl::ResetDrift(int i) {
-  if (drift_block_ < 0) return;
-  double* row = cloud_.block(drift_block_, i);
-  std::fill(row, row + objects_, 0.0);
-  std::fill(row + objects_, row + 2 * objects_, options_.drift_sigma_rad * options_.drift_sigma_rad);
+void SemanticMcl::ResetStates(int i) {
+  if (drift_block_ >= 0) {
+    double* row = cloud_.block(drift_block_, i);
+    std::fill(row, row + objects_, 0.0);
+    std::fill(row + objects_, row + 2 * objects_, options_.drift_sigma_rad * options_.drift_sigma_rad);
+  }
+  if (gyro_bias_block_ >= 0) *cloud_.block(gyro_bias_block_, i) = cloud_.rng()->Normal(options_.gyro_bias_sigma_rad_s);
+}
+
+double SemanticMcl::GyroBias(int i) const {
+  if (i < 0 || i >= size()) throw std::out_of_range("SemanticMcl::GyroBias: no such particle");
+  return gyro_bias_block_ >= 0 ? *cloud_.block(gyro_bias_block_, i) : 0.0;
 }
 
 std::array<double, 2> SemanticMcl::Drift(int i, int object) const {
@@ -274,7 +285,7 @@ void SemanticMcl::InitializeGaussian(double x, double y, double theta, double sx
     cloud_.theta[i] = WrapAngle(theta + rng.Normal(sth));
     cloud_.vx[i] = rng.Normal(options_.initial_speed_sigma_m_s);
     cloud_.vy[i] = rng.Normal(options_.initial_speed_sigma_m_s);
-    ResetDrift(i);
+    ResetStates(i);
   });
 }
 
@@ -288,7 +299,7 @@ void SemanticMcl::InitializeAround(const std::vector<PoseHypothesis>& hypotheses
     cloud_.theta[i] = WrapAngle(h.theta + rng.Uniform(-half_angle_rad, half_angle_rad));
     cloud_.vx[i] = rng.Normal(options_.initial_speed_sigma_m_s);
     cloud_.vy[i] = rng.Normal(options_.initial_speed_sigma_m_s);
-    ResetDrift(i);
+    ResetStates(i);
   });
 }
 
@@ -313,13 +324,23 @@ void SemanticMcl::PredictImu(const std::vector<ImuSample>& samples, double t_fro
   const double sp = options_.position_noise_m_sqrt_s * std::sqrt(T);
   std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta, &vx = cloud_.vx, &vy = cloud_.vy;
   Rng& rng = *cloud_.rng();
+  // With a bias state the bias comes off the frame's heading change only: within the
+  // frame the accelerations are turned by the measured rates (an error of b T, 3 mrad
+  // for 0.05 rad/s over a 15 Hz frame).
+  const double sb = options_.gyro_bias_walk_rad_s_sqrt_s * std::sqrt(T);
   for (int i = 0; i < size(); ++i) {
     const double c = std::cos(theta[i]), s = std::sin(theta[i]);
     x[i] += vx[i] * T + c * dp.x() - s * dp.y() + rng.Normal(sp);
     y[i] += vy[i] * T + s * dp.x() + c * dp.y() + rng.Normal(sp);
     vx[i] += c * dv.x() - s * dv.y() + rng.Normal(sv);
     vy[i] += s * dv.x() + c * dv.y() + rng.Normal(sv);
-    theta[i] = WrapAngle(theta[i] + dth + rng.Normal(sg));
+    if (gyro_bias_block_ < 0) {
+      theta[i] = WrapAngle(theta[i] + dth + rng.Normal(sg));
+    } else {
+      double& b = *cloud_.block(gyro_bias_block_, i);
+      theta[i] = WrapAngle(theta[i] + (dth - b * T) + rng.Normal(sg));
+      b += rng.Normal(sb);
+    }
   }
   CarryDrift(T);
 }

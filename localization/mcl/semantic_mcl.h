@@ -79,6 +79,14 @@ struct SemanticMclOptions {
   double drift_tau_s = 1.0;
   // IMU motion model noise
   double gyro_noise_rad_sqrt_s = 0.02;
+  // The gyro's z bias as a state of every particle: drawn N(0, gyro_bias_sigma) where a
+  // particle is drawn, a random walk of gyro_bias_walk (rad/s/sqrt(s)) in each
+  // prediction, and taken off the gyro's heading change (b T over a prediction of T s).
+  // Particles whose bias is wrong turn away from the bearings and lose their weight, so
+  // the cloud's biases follow the gyro's (an uncalibrated part, or a bias step). 0: off
+  // (no state; gyro_noise alone absorbs a bias).
+  double gyro_bias_sigma_rad_s = 0;
+  double gyro_bias_walk_rad_s_sqrt_s = 0;
   double velocity_noise_m_s_sqrt_s = 0.25;
   double position_noise_m_sqrt_s = 0.03;
   double initial_speed_sigma_m_s = 0.1;
@@ -145,15 +153,18 @@ class SemanticMcl {
   // drift_sigma_rad: particle i's Kalman filter of an object's drift (object: its index
   // in the map's objects), {mean, variance} in rad and rad^2; {0, 0} without.
   std::array<double, 2> Drift(int i, int object) const;
+  // Particle i's gyro z bias (rad/s); 0 without the state (gyro_bias_sigma_rad_s 0).
+  double GyroBias(int i) const;
   // The particles, for another sensor model to weigh (its own augmented-MCL channel).
   ParticleCloud* cloud() { return &cloud_; }
 
  private:
   void SampleFree(int i);
-  // drift_sigma_rad: particle i's drifts reset to the stationary prior; the drifts of every
-  // particle carried T seconds on (mean * phi, variance phi^2 P + sigma^2 (1 - phi^2),
-  // phi = exp(-T / tau)).
-  void ResetDrift(int i);
+  // Particle i's states beyond the pose drawn afresh where the pose is: its drifts
+  // (drift_sigma_rad) reset to the stationary prior, its gyro bias (gyro_bias_sigma_rad_s)
+  // drawn from its prior. CarryDrift: the drifts of every particle carried T seconds on
+  // (mean * phi, variance phi^2 P + sigma^2 (1 - phi^2), phi = exp(-T / tau)).
+  void ResetStates(int i);
   void CarryDrift(double T);
   // The log of the outlier mixture's density of a bearing whose drift-corrected error
   // has cosine cos_error, with drift variance P (drift_sigma_rad); *inlier: the inlier
@@ -220,6 +231,7 @@ class SemanticMcl {
   // drift_sigma_rad: the cloud's block of each particle's drift means (objects_ of them,
   // by object id) then their variances; -1 without.
   int drift_block_ = -1;
+  int gyro_bias_block_ = -1;  // gyro_bias_sigma_rad_s: the block of each particle's gyro z bias; -1 without
   std::vector<double> log_weights_;                    // scratch of Update()
   std::vector<int> particle_key_, order_, key_begin_;  // scratch of Update(): particles by cell
   std::vector<double> mean_terms_;                     // scratch of Update()

@@ -51,6 +51,14 @@ TEST(Options, DefaultsAreValidAndEachViolationIsNamed) {
   sm = {};
   sm.drift_tau_s = 0;
   EXPECT_EQ(ErrorOf(sm), "Violated constraint: semantic.drift_tau_s > 0");
+  sm = {};
+  sm.gyro_bias_sigma_rad_s = -0.01;
+  EXPECT_EQ(ErrorOf(sm), "Violated constraint: semantic.gyro_bias_sigma_rad_s in [0, 1]");
+  sm.gyro_bias_sigma_rad_s = NAN;
+  EXPECT_EQ(ErrorOf(sm), "Violated constraint: semantic.gyro_bias_sigma_rad_s in [0, 1]");
+  sm = {};
+  sm.gyro_bias_walk_rad_s_sqrt_s = INFINITY;
+  EXPECT_EQ(ErrorOf(sm), "Violated constraint: semantic.gyro_bias_walk_rad_s_sqrt_s in [0, 1]");
 
   // The pipeline's own fields, and its parts' -- only the chosen method's.
   PipelineOptions p;

@@ -176,6 +176,46 @@ TEST(SemanticMcl, ImuPredictionMovesParticlesByTheIntegratedMotion) {
   EXPECT_NEAR(e.theta, kPi / 2 + 0.5, 1e-9);
 }
 
+// filter.semantic.imu.gyro_bias_sigma: a robot standing still whose gyro reads a
+// constant 0.1 rad/s. With the bias as a state the cloud's weighted mean bias comes to
+// the gyro's and the heading stays where the exact bearings put it; without, the cloud
+// turns with the gyro between frames and the bearings pull it back: its heading lags.
+TEST(SemanticMcl, GyroBiasIsEstimatedFromTheBearings) {
+  const FloorPlan map = Room();
+  const double x = 4.0, y = 5.5, th = 0.7, bias = 0.1, frame_s = 1.0 / 15;
+  auto run = [&](double bias_sigma, double* mean_bias) {
+    FilterOptions filter;
+    filter.particles = 2000;
+    SemanticMclOptions options;
+    options.gyro_bias_sigma_rad_s = bias_sigma;
+    options.gyro_bias_walk_rad_s_sqrt_s = 0.01;
+    SemanticMcl mcl(map, filter, options);
+    mcl.InitializeGaussian(x, y, th, 0.05, 0.02);
+    double heading_error = 0;
+    int n = 0;
+    for (int k = 0; k < 300; ++k) {  // 20 s
+      std::vector<ImuSample> imu;
+      for (int i = 1; i <= 13; ++i) imu.push_back({k * frame_s + i * frame_s / 13, {0, 0, bias}, {0, 0, 9.81}});
+      mcl.PredictImu(imu, k * frame_s, (k + 1) * frame_s);
+      mcl.Update(Observe(map, x, y, th));
+      mcl.ResampleIfNeeded();
+      if (k >= 150) heading_error += std::abs(AngleDiff(mcl.Estimate().theta, th)), ++n;  // the last 10 s
+    }
+    double sum = 0;
+    *mean_bias = 0;
+    for (int i = 0; i < mcl.size(); ++i) *mean_bias += mcl.weights()[i] * mcl.GyroBias(i), sum += mcl.weights()[i];
+    *mean_bias /= sum;
+    return heading_error / n;
+  };
+  double with_bias = 0, without_bias = 0;
+  const double with_error = run(0.05, &with_bias), without_error = run(0, &without_bias);
+  EXPECT_NEAR(with_bias, bias, 0.005);
+  EXPECT_EQ(without_bias, 0.0);
+  EXPECT_LT(with_error, 0.002);  // measured 0.0004 rad
+  EXPECT_GT(without_error, 0.01);  // measured 0.025 rad: the bias times about a quarter of a second
+  EXPECT_LT(with_error, 0.1 * without_error);
+}
+
 TEST(Pipeline, NoDetectionsAndLongBlackoutsDoNotCrash) {
   const FloorPlan map = Room();
   PipelineOptions options;

@@ -631,6 +631,22 @@ TEST(FusedMethod, ReadsBothModelsAndNamesWhatItCannotDo) {
             std::string::npos);
 }
 
+TEST(SemanticImuOptions, GyroBiasKeysAreReadAndNamedWhenWrong) {
+  const PipelineOptions o = ReadRoomOptions({"localization.filter.semantic.imu.gyro_bias_sigma=0.02",
+                                             "localization.filter.semantic.imu.gyro_bias_walk=0.01"});
+  EXPECT_EQ(o.semantic.gyro_bias_sigma_rad_s, 0.02);
+  EXPECT_EQ(o.semantic.gyro_bias_walk_rad_s_sqrt_s, 0.01);
+  EXPECT_EQ(ReadRoomOptions({}).semantic.gyro_bias_sigma_rad_s, 0.0);  // off unless asked for
+  EXPECT_NE(RoomOptionsError({"localization.filter.semantic.imu.gyro_bias_sigma=-1"})
+                .find("key 'localization.filter.semantic.imu.gyro_bias_sigma': Violated constraint: "
+                      "semantic.gyro_bias_sigma_rad_s in [0, 1]"),
+            std::string::npos)
+      << RoomOptionsError({"localization.filter.semantic.imu.gyro_bias_sigma=-1"});
+  EXPECT_NE(RoomOptionsError({"localization.filter.semantic.imu.gyro_bias_walk=2"})
+                .find("key 'localization.filter.semantic.imu.gyro_bias_walk'"),
+            std::string::npos);
+}
+
 TEST(ResectionOptions, ReadForTheCameraMethodsAndNamedWhenWrong) {
   const auto read = ReadRoomOptions;
   const auto error_of = RoomOptionsError;
