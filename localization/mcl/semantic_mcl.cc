@@ -85,7 +85,7 @@ SemanticMcl::SemanticMcl(const FloorPlan& map, const FilterOptions& filter, cons
   if (options_.drift_sigma_rad > 0 && objects_ > 0) {
     drift_block_ = cloud_.AddBlock(2 * objects_);
   }
-  if (options_.gyro_bias_sigma_rad_s > 0) gyro_bias_block_ = cloud_.AddBlock(1);
+  if (options_.gyro_bias_sigma_rad_s > 0 || options_.gyro_bias_walk_rad_s_sqrt_s > 0) gyro_bias_block_ = cloud_.AddBlock(1);
   for (int i = 0; i < size(); ++i) ResetStates(i);
   BuildLikelihoodTable();
   lo_ = Eigen::Vector2d::Constant(INFINITY);

@@ -83,8 +83,8 @@ struct SemanticMclOptions {
   // particle is drawn, a random walk of gyro_bias_walk (rad/s/sqrt(s)) in each
   // prediction, and taken off the gyro's heading change (b T over a prediction of T s).
   // Particles whose bias is wrong turn away from the bearings and lose their weight, so
-  // the cloud's biases follow the gyro's (an uncalibrated part, or a bias step). 0: off
-  // (no state; gyro_noise alone absorbs a bias).
+  // the cloud's biases follow the gyro's (an uncalibrated part, or a bias step). Both 0:
+  // off (no state; gyro_noise alone absorbs a bias).
   double gyro_bias_sigma_rad_s = 0;
   double gyro_bias_walk_rad_s_sqrt_s = 0;
   double velocity_noise_m_s_sqrt_s = 0.25;
@@ -153,7 +153,7 @@ class SemanticMcl {
   // drift_sigma_rad: particle i's Kalman filter of an object's drift (object: its index
   // in the map's objects), {mean, variance} in rad and rad^2; {0, 0} without.
   std::array<double, 2> Drift(int i, int object) const;
-  // Particle i's gyro z bias (rad/s); 0 without the state (gyro_bias_sigma_rad_s 0).
+  // Particle i's gyro z bias (rad/s); 0 without the state.
   double GyroBias(int i) const;
   // The particles, for another sensor model to weigh (its own augmented-MCL channel).
   ParticleCloud* cloud() { return &cloud_; }
@@ -231,7 +231,7 @@ class SemanticMcl {
   // drift_sigma_rad: the cloud's block of each particle's drift means (objects_ of them,
   // by object id) then their variances; -1 without.
   int drift_block_ = -1;
-  int gyro_bias_block_ = -1;  // gyro_bias_sigma_rad_s: the block of each particle's gyro z bias; -1 without
+  int gyro_bias_block_ = -1;  // the block of each particle's gyro z bias; -1 without the state
   std::vector<double> log_weights_;                    // scratch of Update()
   std::vector<int> particle_key_, order_, key_begin_;  // scratch of Update(): particles by cell
   std::vector<double> mean_terms_;                     // scratch of Update()

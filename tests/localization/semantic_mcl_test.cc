@@ -178,17 +178,18 @@ TEST(SemanticMcl, ImuPredictionMovesParticlesByTheIntegratedMotion) {
 
 // filter.semantic.imu.gyro_bias_sigma: a robot standing still whose gyro reads a
 // constant 0.1 rad/s. With the bias as a state the cloud's weighted mean bias comes to
-// the gyro's and the heading stays where the exact bearings put it; without, the cloud
-// turns with the gyro between frames and the bearings pull it back: its heading lags.
+// the gyro's and the heading stays where the exact bearings put it, also from a bias
+// that starts at 0 (gyro_bias_sigma 0, a walk only); without the state the cloud turns
+// with the gyro between frames and the bearings pull it back: its heading lags.
 TEST(SemanticMcl, GyroBiasIsEstimatedFromTheBearings) {
   const FloorPlan map = Room();
   const double x = 4.0, y = 5.5, th = 0.7, bias = 0.1, frame_s = 1.0 / 15;
-  auto run = [&](double bias_sigma, double* mean_bias) {
+  auto run = [&](double bias_sigma, double bias_walk, double* mean_bias) {
     FilterOptions filter;
     filter.particles = 2000;
     SemanticMclOptions options;
     options.gyro_bias_sigma_rad_s = bias_sigma;
-    options.gyro_bias_walk_rad_s_sqrt_s = 0.01;
+    options.gyro_bias_walk_rad_s_sqrt_s = bias_walk;
     SemanticMcl mcl(map, filter, options);
     mcl.InitializeGaussian(x, y, th, 0.05, 0.02);
     double heading_error = 0;
@@ -207,13 +208,16 @@ TEST(SemanticMcl, GyroBiasIsEstimatedFromTheBearings) {
     *mean_bias /= sum;
     return heading_error / n;
   };
-  double with_bias = 0, without_bias = 0;
-  const double with_error = run(0.05, &with_bias), without_error = run(0, &without_bias);
+  double with_bias = 0, without_bias = 0, walk_bias = 0;
+  const double with_error = run(0.05, 0.01, &with_bias), without_error = run(0, 0, &without_bias);
+  const double walk_error = run(0, 0.01, &walk_bias);  // a bias that starts at 0 and wanders
   EXPECT_NEAR(with_bias, bias, 0.005);
   EXPECT_EQ(without_bias, 0.0);
   EXPECT_LT(with_error, 0.002);  // measured 0.0004 rad
   EXPECT_GT(without_error, 0.01);  // measured 0.025 rad: the bias times about a quarter of a second
   EXPECT_LT(with_error, 0.1 * without_error);
+  EXPECT_NEAR(walk_bias, bias, 0.005);  // measured 0.098: the walk alone finds it within the first 10 s
+  EXPECT_LT(walk_error, 0.1 * without_error);
 }
 
 TEST(Pipeline, NoDetectionsAndLongBlackoutsDoNotCrash) {
