@@ -284,7 +284,8 @@ ParticleCloud::Clustering ParticleCloud::Cluster() const {
     const int k = result.label[i] = cluster_of_root[root];
     std::array<double, 5>& s = sums[k];
     s[0] += ew[i], s[1] += ew[i] * x[i], s[2] += ew[i] * y[i];
-    s[3] += ew[i] * std::cos(theta[i]), s[4] += ew[i] * std::sin(theta[i]);
+    const double th = theta[i];  // read once, so that cos and sin become one sincos (s may alias theta)
+    s[3] += ew[i] * std::cos(th), s[4] += ew[i] * std::sin(th);
   }
   double best = -1;
   for (size_t k = 0; k < sums.size(); ++k) {
@@ -338,7 +339,10 @@ PoseEstimate ParticleCloud::Neighbourhood(double cx, double cy, double* mass, He
   for (int i = 0; i < size(); ++i) {
     const double dx = x[i] - cx, dy = y[i] - cy;
     if (dx * dx + dy * dy > r2) continue;
-    if (!trig->taken[i]) trig->c[i] = std::cos(theta[i]), trig->s[i] = std::sin(theta[i]), trig->taken[i] = 1;
+    if (!trig->taken[i]) {
+      const double th = theta[i];  // read once: after the store to c, cos and sin would not become one sincos
+      trig->c[i] = std::cos(th), trig->s[i] = std::sin(th), trig->taken[i] = 1;
+    }
     m += ew[i];
     sx += ew[i] * x[i], sy += ew[i] * y[i];
     sc += ew[i] * trig->c[i], ss += ew[i] * trig->s[i];

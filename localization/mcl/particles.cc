@@ -31,9 +31,12 @@ void SampleOdometryMotion(const OdomSample& a, const OdomSample& b, const Odomet
   const double s_r2 = std::sqrt(o.alpha1 * rot2 * rot2 + o.alpha2 * trans * trans);
   for (size_t i = 0; i < x->size(); ++i) {
     const double r1 = rot1 - rng->Normal(s_r1), tr = trans - rng->Normal(s_tr), r2 = rot2 - rng->Normal(s_r2);
-    (*x)[i] += tr * std::cos((*theta)[i] + r1);
-    (*y)[i] += tr * std::sin((*theta)[i] + r1);
-    (*theta)[i] = WrapAngle((*theta)[i] + r1 + r2);
+    // The heading read once: the compiler cannot tell that x does not alias theta, and
+    // reading it again after the store to x kept cos and sin from becoming one sincos.
+    const double th = (*theta)[i], a = th + r1;
+    (*x)[i] += tr * std::cos(a);
+    (*y)[i] += tr * std::sin(a);
+    (*theta)[i] = WrapAngle(th + r1 + r2);
   }
 }
 

@@ -90,5 +90,24 @@ TEST(Angles, WrapAngleAndPositiveFmodAreTheFmodDefinitionBitForBit) {
   }
 }
 
+// The filters' outputs must not depend on whether the compiler joins a cos and a sin of
+// one angle into one sincos call (it does where it can prove the angle is the same value,
+// docs/performance.md): the C library's sincos gives the bits of its sin and cos.
+TEST(Angles, SincosIsSinAndCosBitForBit) {
+  std::vector<double> angles = {0.0, -0.0, kPi, -kPi, 1e300, -1e300, 5e-324, INFINITY, -INFINITY, std::nan("")};
+  Rng rng(6);
+  for (int i = 0; i < 300000; ++i) angles.push_back(rng.Uniform(-20, 20) * std::pow(10.0, rng.UniformInt(9) - 3));
+  for (int e = -1074; e < 1024; e += 3) angles.push_back(std::ldexp(1.5, e));
+  for (const double a : angles) {
+    volatile double va = a;  // two loads: the compiler cannot join the two calls below
+    double s, c;
+    ::sincos(va, &s, &c);
+    const double s1 = std::sin(va), c1 = std::cos(va);
+    ASSERT_TRUE((std::memcmp(&s, &s1, sizeof s) == 0 && std::memcmp(&c, &c1, sizeof c) == 0) ||
+                (std::isnan(s) && std::isnan(s1) && std::isnan(c) && std::isnan(c1)))
+        << std::hexfloat << a << ": sincos " << s << ", " << c << " vs " << s1 << ", " << c1;
+  }
+}
+
 }  // namespace
 }  // namespace semloc
