@@ -36,8 +36,10 @@ sensors:
   features: {}
   odometry: {rate: 20}
   laser: {rate: 10, height: 0.3}
-# The fused filter as it comes (bearings as a product over the frame). The bounds: the
-# means over seeds 1-5 of scenarios/sweeps/fused_ablation.yaml's config 2 plus about four
-# seed-to-seed standard deviations (convergence: above the worst 3-seed mean of those five, 17.5 s).
+# The fused filter as it comes (its defaults: bearings to box centres as a geometric mean
+# of weight 0.3). The bounds: the means over seeds 1-10 of that setting
+# (scenarios/sweeps/fused_box_centre.yaml's config 4, fused_heldout.yaml's config 3:
+# 0.053 m and 0.0108 rad) plus about four seed-to-seed standard deviations (0.012 m,
+# 0.0012 rad); convergence and kidnap recovery above the worst 3-seed means (26 s, 2.7 s).
 localization: {method: fused}
-expect: {position_error_mean_m: 0.13, orientation_error_mean_rad: 0.022, convergence_time_s: 30, kidnap_recovery_s: 5, seeds: 3}
+expect: {position_error_mean_m: 0.10, orientation_error_mean_rad: 0.016, convergence_time_s: 30, kidnap_recovery_s: 5, seeds: 3}

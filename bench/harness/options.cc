@@ -113,7 +113,7 @@ void ReadLaserModel(sim::YamlSection lm, LaserMclOptions* laser, ModeVerifierOpt
 
 // localization.filter.semantic: SemanticMclOptions (bearing likelihood, IMU motion model).
 void ReadSemanticModel(sim::YamlSection sm, const FloorPlan& world, SemanticMclOptions* o, bool* use_odometry) {
-  std::string fusion = "product";
+  std::string fusion = o->fusion == Fusion::kProduct ? "product" : "geometric";  // the method's default
   sm.Get("fusion", &fusion);
   if (fusion == "product") o->fusion = Fusion::kProduct;
   else if (fusion == "geometric") o->fusion = Fusion::kGeometricMean;
@@ -224,6 +224,14 @@ void ReadFilter(sim::YamlSection f, LocalizationMethod method, bool allow_large,
     f.Take("laser");
   }
   if (method != LocalizationMethod::kLaser) {
+    if (method == LocalizationMethod::kFused) {
+      // method: fused's own defaults (docs/scenario-format.md): a frame's bearings to box
+      // centres as a geometric mean of weight 0.3, the setting that kept the fused filter
+      // within the better sensor's spread on every ablation scene (docs/results.md).
+      o->semantic.fusion = Fusion::kGeometricMean;
+      o->semantic.smoothing_lambda = 0.3;
+      o->semantic.box_centre = true;
+    }
     ReadSemanticModel(f.Child("semantic"), world, &o->semantic, &o->use_odometry);
   } else {
     if (f.Has("semantic")) FailUnused(f, "semantic", "only with method: semantic or fused (this scenario runs method: laser)");

@@ -15,7 +15,7 @@ set: {sensors.camera.rate: 15}
 configurations:
   - {localization.method: laser}
   - {localization.method: semantic}
-  - {localization.method: fused}
-  - {localization.method: fused, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 1}
-  - {localization.method: fused, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.3}
-  - {localization.method: fused, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.1}
+  - {localization.method: fused, localization.filter.semantic.fusion: product, localization.filter.semantic.box_centre: false}
+  - {localization.method: fused, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 1, localization.filter.semantic.box_centre: false}
+  - {localization.method: fused, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.3, localization.filter.semantic.box_centre: false}
+  - {localization.method: fused, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.1, localization.filter.semantic.box_centre: false}

@@ -12,8 +12,8 @@ seeds: 5
 set: {sensors.camera.rate: 15}
 configurations:
   - {localization.method: laser}
-  - {localization.method: fused}
-  - {localization.method: fused, localization.filter.semantic.box_centre: true}
-  - {localization.method: fused, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.3}
+  - {localization.method: fused, localization.filter.semantic.fusion: product, localization.filter.semantic.box_centre: false}
+  - {localization.method: fused, localization.filter.semantic.fusion: product, localization.filter.semantic.box_centre: true}
+  - {localization.method: fused, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.3, localization.filter.semantic.box_centre: false}
   - {localization.method: fused, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.3, localization.filter.semantic.box_centre: true}
-  - {localization.method: fused, localization.filter.semantic.box_centre: true, localization.filter.semantic.drift_sigma: 0.0491, localization.filter.semantic.bearing_sigma: 0.0196}
+  - {localization.method: fused, localization.filter.semantic.fusion: product, localization.filter.semantic.box_centre: true, localization.filter.semantic.drift_sigma: 0.0491, localization.filter.semantic.bearing_sigma: 0.0196}

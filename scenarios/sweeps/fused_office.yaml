@@ -10,7 +10,7 @@ set: {sensors.odometry.rate: 20}
 configurations:
   - {localization.method: laser}
   - {localization.method: semantic, localization.filter.semantic.use_odometry: false}
-  - {localization.method: fused, localization.filter.semantic.use_odometry: false}
-  - {localization.method: fused, localization.filter.semantic.use_odometry: false, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 1}
-  - {localization.method: fused, localization.filter.semantic.use_odometry: false, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.3}
-  - {localization.method: fused, localization.filter.semantic.use_odometry: false, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.1}
+  - {localization.method: fused, localization.filter.semantic.use_odometry: false, localization.filter.semantic.fusion: product, localization.filter.semantic.box_centre: false}
+  - {localization.method: fused, localization.filter.semantic.use_odometry: false, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 1, localization.filter.semantic.box_centre: false}
+  - {localization.method: fused, localization.filter.semantic.use_odometry: false, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.3, localization.filter.semantic.box_centre: false}
+  - {localization.method: fused, localization.filter.semantic.use_odometry: false, localization.filter.semantic.fusion: geometric, localization.filter.semantic.smoothing_lambda: 0.1, localization.filter.semantic.box_centre: false}

@@ -618,6 +618,18 @@ TEST(FusedMethod, ReadsBothModelsAndNamesWhatItCannotDo) {
   EXPECT_EQ(o.method, LocalizationMethod::kFused);
   EXPECT_EQ(o.laser.max_beams, 30);
   EXPECT_EQ(o.semantic.bearing_sigma_rad, 0.1);
+  // method: fused's own defaults: box centres, a geometric mean of weight 0.3; the
+  // semantic method keeps the seed's product; either can be set.
+  EXPECT_EQ(o.semantic.fusion, Fusion::kGeometricMean);
+  EXPECT_EQ(o.semantic.smoothing_lambda, 0.3);
+  EXPECT_TRUE(o.semantic.box_centre);
+  const PipelineOptions semantic = read({});
+  EXPECT_EQ(semantic.semantic.fusion, Fusion::kProduct);
+  EXPECT_FALSE(semantic.semantic.box_centre);
+  const PipelineOptions product = read({"localization.method=fused", "localization.filter.semantic.fusion=product",
+                                        "localization.filter.semantic.box_centre=false"});
+  EXPECT_EQ(product.semantic.fusion, Fusion::kProduct);
+  EXPECT_FALSE(product.semantic.box_centre);
   EXPECT_TRUE(o.feature_points);  // the room has synthetic features
   EXPECT_NE(error_of({"localization.method=fused", "sensors.laser.enabled=false"}).find("sensors.camera and sensors.laser"),
             std::string::npos);
