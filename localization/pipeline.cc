@@ -231,7 +231,7 @@ void Pipeline::Resect(const std::vector<BearingObservation>& z, FrameEstimate* e
   const bool confirmed = !start && now.localized &&
                          mcl_->LogLikelihood(z, now.x, now.y, now.theta) >=
                              mcl_->LogLikelihood(z, modes[0].x, modes[0].y, modes[0].theta) - r.confirm_nats;
-  bearing_reloc_->Seeded();
+  bearing_reloc_->Seeded(/*reseeded=*/!confirmed);
   if (confirmed) return;
   if (start) {
     mcl_->InitializeAround(modes, r.radius_m, r.half_angle_rad, 1.0);

@@ -388,6 +388,7 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   rs.Get("half_angle", &res.half_angle_rad, 0.0);
   rs.GetProbability("trigger", &res.trigger);
   rs.Get("cooldown_frames", &res.cooldown_frames, 0);
+  rs.Get("check_frames", &res.check_frames, 0);
   rs.GetNonNegative("confirm_nats", &res.confirm_nats);
   rs.GetProbability("lost_fraction", &res.lost_fraction);
   if (std::string error; !res.IsValid(&error)) {

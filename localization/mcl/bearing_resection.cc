@@ -59,6 +59,7 @@ bool ResectionOptions::IsValid(std::string* error) const {
   if (!(trigger > 0 && trigger < 1)) return fail("trigger in (0, 1)");
   if (!(alpha_slow > 0 && alpha_slow < alpha_fast && alpha_fast <= 1)) return fail("0 < alpha_slow < alpha_fast <= 1");
   if (cooldown_frames < 0) return fail("cooldown_frames >= 0");
+  if (check_frames < 0) return fail("check_frames >= 0");
   if (!(confirm_nats >= 0) || !std::isfinite(confirm_nats)) return fail("confirm_nats >= 0");
   if (!(lost_fraction > 0 && lost_fraction <= 1)) return fail("lost_fraction in (0, 1]");
   return true;
@@ -183,13 +184,17 @@ std::vector<PoseHypothesis> BearingRelocalizer::Hypotheses(const std::vector<Bea
 }
 
 bool BearingRelocalizer::ShouldSeed(double mean_bearing_likelihood) {
-  if (!seeded_once_) return true;
+  if (!seeded_once_) return trigger_fired_ = true;
   fit_.Observe(mean_bearing_likelihood);
   ++frames_since_seed_;
-  return frames_since_seed_ > options_.cooldown_frames && fit_.InjectionProbability() > options_.trigger;
+  ++frames_since_check_;
+  trigger_fired_ = frames_since_seed_ > options_.cooldown_frames && fit_.InjectionProbability() > options_.trigger;
+  return trigger_fired_ || (options_.check_frames > 0 && frames_since_check_ >= options_.check_frames);
 }
 
-void BearingRelocalizer::Seeded() {
+void BearingRelocalizer::Seeded(bool reseeded) {
+  frames_since_check_ = 0;
+  if (!reseeded && !trigger_fired_) return;
   seeded_once_ = true;
   frames_since_seed_ = 0;
   fit_.Reset();

@@ -61,6 +61,11 @@ struct ResectionOptions {
   double confirm_nats = 13.8;
   int cooldown_frames = 30;
   double lost_fraction = 0.5;
+  // Every check_frames frames a round is held even when the trigger has not fired: the
+  // trigger sees only a fall of the fit, not a filter that has fitted a wrong place from
+  // its first frame. It re-seeds as above unless the filter is confirmed; a confirmed
+  // check leaves the trigger's averages and cooldown as they were. 0: off.
+  int check_frames = 0;
 
   bool IsValid(std::string* error) const;  // "Violated constraint: resection.modes >= 1"
 };
@@ -81,9 +86,11 @@ class BearingRelocalizer {
   // (SemanticMcl::mean_bearing_likelihood); true when the filter should be seeded from
   // this frame's Hypotheses: no seeding yet (with seed_at_start), or the trigger.
   bool ShouldSeed(double mean_bearing_likelihood);
-  // This frame's hypotheses were answered (the filter seeded around them, or found
-  // localized at the strongest): the trigger's averages and cooldown restart.
-  void Seeded();
+  // This frame's hypotheses were answered: the filter seeded around them (reseeded), or
+  // found localized at the strongest. The periodic check's count restarts; the trigger's
+  // averages and cooldown restart too unless a check (not the trigger) found the filter
+  // confirmed.
+  void Seeded(bool reseeded = true);
   bool seeded_once() const { return seeded_once_; }
   const ResectionOptions& options() const { return options_; }
 
@@ -93,6 +100,8 @@ class BearingRelocalizer {
   ResectionOptions options_;
   AugmentedMcl fit_;
   int frames_since_seed_ = 0;
+  int frames_since_check_ = 0;
+  bool trigger_fired_ = false;  // this round's: the trigger's, not the periodic check's
   bool seeded_once_;
 };
 

@@ -282,5 +282,33 @@ TEST(BearingRelocalizer, SeedsAtTheStartThenWhenTheBearingsStopFitting) {
   EXPECT_THROW(BearingRelocalizer(map, mcl, bad), std::invalid_argument);
 }
 
+// resection.check_frames: a round every check_frames frames although the bearings fit;
+// a check that finds the filter confirmed keeps the trigger's averages and cooldown, so
+// a collapse right after it still fires at once.
+TEST(BearingRelocalizer, ChecksEveryCheckFramesWithoutRestartingTheTrigger) {
+  const FloorPlan map = Room();
+  const SemanticMcl mcl(map, FilterOptions{}, SemanticMclOptions{});
+  ResectionOptions o;
+  o.cooldown_frames = 5;
+  o.check_frames = 10;
+  BearingRelocalizer reloc(map, mcl, o);
+  EXPECT_TRUE(reloc.ShouldSeed(1.0));
+  reloc.Seeded();
+  for (int round = 0; round < 3; ++round) {
+    for (int k = 0; k < 9; ++k) EXPECT_FALSE(reloc.ShouldSeed(1.0)) << round << " " << k;
+    EXPECT_TRUE(reloc.ShouldSeed(1.0)) << round;  // the tenth frame: a check
+    reloc.Seeded(/*reseeded=*/false);              // the filter was confirmed
+  }
+  EXPECT_FALSE(reloc.ShouldSeed(0.01));
+  EXPECT_TRUE(reloc.ShouldSeed(0.01));  // the trigger, its cooldown long past
+  reloc.Seeded();
+  for (int k = 0; k < 5; ++k) EXPECT_FALSE(reloc.ShouldSeed(0.01)) << k;  // a re-seeding restarts it
+  ResectionOptions bad = o;
+  bad.check_frames = -1;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("check_frames"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace semloc
