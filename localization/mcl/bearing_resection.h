@@ -84,7 +84,8 @@ class BearingRelocalizer {
 
   // Feeds the trigger with the filter's mean bearing likelihood after an update
   // (SemanticMcl::mean_bearing_likelihood); true when the filter should be seeded from
-  // this frame's Hypotheses: no seeding yet (with seed_at_start), or the trigger.
+  // this frame's Hypotheses: no seeding yet (with seed_at_start), the trigger, or the
+  // periodic check (check_frames).
   bool ShouldSeed(double mean_bearing_likelihood);
   // This frame's hypotheses were answered: the filter seeded around them (reseeded), or
   // found localized at the strongest. The periodic check's count restarts; the trigger's
