@@ -10,7 +10,10 @@
 // laser's height) with wheel odometry. method = kFused runs the semantic pipeline and
 // weighs the same particles by every laser scan too (LaserModel on the floor plan
 // rasterised at the laser's height): one filter, both likelihoods, each tempered by its
-// own options (semantic.fusion / smoothing_lambda, laser.independent_beams).
+// own options (semantic.fusion / smoothing_lambda, laser.independent_beams). A scenario's
+// `method: fused` starts the bearings from fusion geometric, smoothing_lambda 0.3 and
+// box_centre (bench/harness/options.cc; docs/scenario-format.md); these structs' own
+// defaults are the semantic method's.
 #pragma once
 
 #include <array>
