@@ -26,18 +26,63 @@ int Rng::UniformInt(int n) {
   return k < n ? k : n - 1;
 }
 
-double Rng::NormalPair() {
-  // Marsaglia's polar method.
-  double u, v, s;
+void Rng::PolarPair(double* u, double* v, double* s) {
+  // Marsaglia's polar method: a uniform point in the unit disc.
   do {
-    u = 2.0 * Uniform() - 1.0;
-    v = 2.0 * Uniform() - 1.0;
-    s = u * u + v * v;
-  } while (s >= 1.0 || s == 0.0);
-  const double m = std::sqrt(-2.0 * std::log(s) / s);
+    *u = 2.0 * Uniform() - 1.0;
+    *v = 2.0 * Uniform() - 1.0;
+    *s = *u * *u + *v * *v;
+  } while (*s >= 1.0 || *s == 0.0);
+}
+
+double Rng::NormalPair() {
+  double u, v, s;
+  PolarPair(&u, &v, &s);
+  const double m = PolarScale(s);
   spare_ = v * m;
   has_spare_ = true;
   return u * m;
+}
+
+void Rng::PlanNormals(int count, NormalPlan* plan) {
+  plan->count = count > 0 ? count : 0;
+  plan->has_first = false;
+  plan->u.clear(), plan->v.clear(), plan->s.clear();
+  int left = plan->count;
+  if (left > 0 && has_spare_) {
+    has_spare_ = false;
+    plan->has_first = true;
+    plan->first = spare_;
+    --left;
+  }
+  const int pairs = (left + 1) / 2;
+  plan->u.reserve(pairs), plan->v.reserve(pairs), plan->s.reserve(pairs);
+  for (int p = 0; p < pairs; ++p) {
+    double u, v, s;
+    PolarPair(&u, &v, &s);
+    plan->u.push_back(u), plan->v.push_back(v), plan->s.push_back(s);
+  }
+  if (left % 2 == 1) {  // the last pair's second draw is left as the spare
+    spare_ = plan->v.back() * PolarScale(plan->s.back());
+    has_spare_ = true;
+  }
+}
+
+void NormalPlan::Fill(double* out, int begin, int end) const {
+  int k = begin < 0 ? 0 : begin;
+  end = end < count ? end : count;
+  if (k == 0 && k < end && has_first) out[k++] = first;
+  const int offset = has_first ? 1 : 0;
+  while (k < end) {
+    const int j = k - offset, p = j / 2;
+    const double m = PolarScale(s[p]);
+    if (j % 2 == 0) {
+      out[k++] = u[p] * m;
+      if (k < end) out[k++] = v[p] * m;
+    } else {
+      out[k++] = v[p] * m;
+    }
+  }
 }
 
 int Rng::Poisson(double lambda) {

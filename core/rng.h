@@ -5,14 +5,32 @@
 // same numbers with any standard library.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <string_view>
+#include <vector>
 
 namespace semloc {
 
 // A 64-bit seed for the named stream of a run.
 uint64_t DeriveSeed(uint64_t run_seed, std::string_view stream);
+
+// The polar method's scale of an accepted pair (u, v) with s = u^2 + v^2: the draws are
+// u m and v m.
+inline double PolarScale(double s) { return std::sqrt(-2.0 * std::log(s) / s); }
+
+// count draws of Rng::Normal() made in two steps, so that the costly one can run in
+// parallel: Rng::PlanNormals draws the uniforms and makes the polar method's rejections
+// in order; Fill(out, begin, end) writes draws [begin, end) -- the logs and square roots --
+// for any split of [0, count) into blocks. Bit for bit the draws of count calls.
+struct NormalPlan {
+  int count = 0;
+  bool has_first = false;  // the stream's spare comes first
+  double first = 0.0;
+  std::vector<double> u, v, s;  // the accepted pairs, in order
+  void Fill(double* out, int begin, int end) const;
+};
 
 class Rng {
  public:
@@ -31,12 +49,15 @@ class Rng {
     return NormalPair();
   }
   double Normal(double sigma) { return sigma * Normal(); }
+  // The uniforms of count calls of Normal(), drawn now, and the spare left as they leave it.
+  void PlanNormals(int count, NormalPlan* plan);
   int Poisson(double lambda);             // lambda >= 0
   bool Bernoulli(double p) { return Uniform() < p; }
   uint64_t Bits() { return engine_(); }
 
  private:
   double NormalPair();  // the first of two draws; the second is kept as the spare
+  void PolarPair(double* u, double* v, double* s);  // the uniforms of one accepted pair
   std::mt19937_64 engine_;
   bool has_spare_ = false;
   double spare_ = 0.0;

@@ -271,7 +271,8 @@ int LaserMcl::MoveHeaviestMode(const PoseHypothesis& to, double radius_m, double
 }
 
 void LaserMcl::PredictOdometry(const OdomSample& previous, const OdomSample& current) {
-  SampleOdometryMotion(previous, current, filter_options().odometry, cloud_.rng(), &cloud_.x, &cloud_.y, &cloud_.theta);
+  SampleOdometryMotion(previous, current, filter_options().odometry, cloud_.rng(), &cloud_.x, &cloud_.y, &cloud_.theta,
+                       filter_options().threads);
 }
 
 namespace {

@@ -323,11 +323,25 @@ PoseEstimate ParticleCloud::ClusterEstimate(const Clustering& c, int k) const {
 struct ParticleCloud::HeadingTrig {
   std::vector<double> c, s;
   std::vector<char> taken;
-  // Scratch of the calling thread, cleared for a cloud of n particles.
-  static HeadingTrig* For(int n) {
+  // Scratch of the calling thread for the cloud's particles. On one thread each heading's
+  // cos and sin are taken when a neighbourhood first holds it; on more, all of them at
+  // once, in parallel (the same values).
+  static HeadingTrig* For(const std::vector<double>& theta, int threads) {
     thread_local HeadingTrig scratch;
+    const int n = static_cast<int>(theta.size());
     scratch.c.resize(n), scratch.s.resize(n);
-    scratch.taken.assign(n, 0);
+    if (threads <= 1) {
+      scratch.taken.assign(n, 0);
+      return &scratch;
+    }
+    scratch.taken.assign(n, 1);
+    HeadingTrig& t = scratch;  // in the pool's threads the name would be their own scratch
+    ParallelBlocks(n, threads, [&](int begin, int end) {
+      for (int i = begin; i < end; ++i) {
+        const double th = theta[i];
+        t.c[i] = std::cos(th), t.s[i] = std::sin(th);
+      }
+    });
     return &scratch;
   }
 };
@@ -445,9 +459,10 @@ Eigen::Matrix3d ParticleCloud::Covariance(const Eigen::Vector2d& centre, const P
 std::vector<PoseHypothesis> ParticleCloud::Modes(double min_mass) const {
   std::vector<PoseHypothesis> modes;
   // ~64 m picks in a mode of mass m
-  const std::vector<PoseHypothesis> all = options_.estimator == ModeEstimator::kNeighbourhood
-                                              ? NeighbourhoodModes(SystematicPicks(64), HeadingTrig::For(size()))
-                                              : Cluster().clusters;
+  const std::vector<PoseHypothesis> all =
+      options_.estimator == ModeEstimator::kNeighbourhood
+          ? NeighbourhoodModes(SystematicPicks(64), HeadingTrig::For(theta, options_.threads))
+          : Cluster().clusters;
   for (const PoseHypothesis& c : all)
     if (c.weight >= min_mass) modes.push_back(c);
   std::stable_sort(modes.begin(), modes.end(),
@@ -477,7 +492,7 @@ PoseEstimate ParticleCloud::Estimate() const {
   if (options_.estimator == ModeEstimator::kNeighbourhood) {
     double mass;
     Eigen::Vector2d centre;
-    PoseEstimate best = StrongestMode(&mass, &centre, HeadingTrig::For(size()));
+    PoseEstimate best = StrongestMode(&mass, &centre, HeadingTrig::For(theta, options_.threads));
     best.covariance = Covariance(centre, best);
     best.mode_mass = mass;
     best.position_spread_m = PositionSpread(x, y, ew);
@@ -498,7 +513,7 @@ PoseEstimate ParticleCloud::EstimateNear(const PoseEstimate& previous) const {
   if (options_.estimator == ModeEstimator::kNeighbourhood) {
     double best_mass;
     Eigen::Vector2d centre;
-    HeadingTrig* trig = HeadingTrig::For(size());
+    HeadingTrig* trig = HeadingTrig::For(theta, options_.threads);
     PoseEstimate e = StrongestMode(&best_mass, &centre, trig);
     double mass = best_mass;
     if (options_.mode_switch_ratio > 1) {

@@ -21,7 +21,7 @@ PoseHypothesis ApplyOdometry(const PoseHypothesis& h, const OdomSample& from, co
 }
 
 void SampleOdometryMotion(const OdomSample& a, const OdomSample& b, const OdometryNoise& o, Rng* rng,
-                          std::vector<double>* x, std::vector<double>* y, std::vector<double>* theta) {
+                          std::vector<double>* x, std::vector<double>* y, std::vector<double>* theta, int threads) {
   const double dx = b.x - a.x, dy = b.y - a.y;
   const double trans = std::hypot(dx, dy);
   const double rot1 = trans > 1e-6 ? AngleDiff(std::atan2(dy, dx), a.theta) : 0.0;
@@ -29,15 +29,29 @@ void SampleOdometryMotion(const OdomSample& a, const OdomSample& b, const Odomet
   const double s_r1 = std::sqrt(o.alpha1 * rot1 * rot1 + o.alpha2 * trans * trans);
   const double s_tr = std::sqrt(o.alpha3 * trans * trans + o.alpha4 * (rot1 * rot1 + rot2 * rot2));
   const double s_r2 = std::sqrt(o.alpha1 * rot2 * rot2 + o.alpha2 * trans * trans);
-  for (size_t i = 0; i < x->size(); ++i) {
-    const double r1 = rot1 - rng->Normal(s_r1), tr = trans - rng->Normal(s_tr), r2 = rot2 - rng->Normal(s_r2);
-    // The heading read once: the compiler cannot tell that x does not alias theta, and
-    // reading it again after the store to x kept cos and sin from becoming one sincos.
-    const double th = (*theta)[i], a = th + r1;
-    (*x)[i] += tr * std::cos(a);
-    (*y)[i] += tr * std::sin(a);
-    (*theta)[i] = WrapAngle(th + r1 + r2);
-  }
+  // Per particle three draws, r1's, tr's and r2's, in that order. Their uniforms come
+  // from the one stream in order; their logs and square roots, and the particles' sines,
+  // are taken block by block.
+  const int n = static_cast<int>(x->size());
+  thread_local NormalPlan plan_scratch;
+  thread_local std::vector<double> z_scratch;
+  // References: in the pool's threads the names would be those threads' own scratch.
+  NormalPlan& plan = plan_scratch;
+  std::vector<double>& z = z_scratch;
+  rng->PlanNormals(3 * n, &plan);
+  z.resize(3 * static_cast<size_t>(n));
+  ParallelBlocks(n, threads, [&](int begin, int end) {
+    plan.Fill(z.data(), 3 * begin, 3 * end);
+    for (int i = begin; i < end; ++i) {
+      const double r1 = rot1 - s_r1 * z[3 * i], tr = trans - s_tr * z[3 * i + 1], r2 = rot2 - s_r2 * z[3 * i + 2];
+      // The heading read once: the compiler cannot tell that x does not alias theta, and
+      // reading it again after the store to x kept cos and sin from becoming one sincos.
+      const double th = (*theta)[i], heading = th + r1;
+      (*x)[i] += tr * std::cos(heading);
+      (*y)[i] += tr * std::sin(heading);
+      (*theta)[i] = WrapAngle(th + r1 + r2);
+    }
+  });
 }
 
 namespace {

@@ -41,8 +41,10 @@ struct PoseHypothesis {
 struct OdometryNoise {
   double alpha1 = 0.05, alpha2 = 0.02, alpha3 = 0.05, alpha4 = 0.02;
 };
+// The particles' draws are those of a serial loop for any `threads` (ParallelBlocks).
 void SampleOdometryMotion(const OdomSample& previous, const OdomSample& current, const OdometryNoise& noise,
-                          Rng* rng, std::vector<double>* x, std::vector<double>* y, std::vector<double>* theta);
+                          Rng* rng, std::vector<double>* x, std::vector<double>* y, std::vector<double>* theta,
+                          int threads = 1);
 
 // A pose at odometry sample `from` moved by the odometry's motion up to `to` (no noise):
 // the relative motion in from's frame applied in the pose's frame. The weight is kept.

@@ -346,7 +346,8 @@ void SemanticMcl::PredictImu(const std::vector<ImuSample>& samples, double t_fro
 }
 
 void SemanticMcl::PredictOdometry(const OdomSample& a, const OdomSample& b) {
-  SampleOdometryMotion(a, b, filter_options().odometry, cloud_.rng(), &cloud_.x, &cloud_.y, &cloud_.theta);
+  SampleOdometryMotion(a, b, filter_options().odometry, cloud_.rng(), &cloud_.x, &cloud_.y, &cloud_.theta,
+                       filter_options().threads);
   CarryDrift(b.t - a.t);
 }
 

@@ -9,6 +9,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -541,6 +542,45 @@ TEST(ParallelBlocks, CoversEveryIndexOnceForAnyThreadCount) {
   int calls = 0;
   ParallelBlocks(0, 4, [&](int begin, int end) { calls += end - begin; });
   EXPECT_EQ(calls, 0);
+}
+
+// Probabilistic Robotics Table 5.6 written out as a serial loop of Normal() calls: the
+// motion model's particles are these bits for any thread count, and its stream ends where
+// this loop's does.
+TEST(SampleOdometryMotion, IsTheSerialLoopBitForBitForAnyThreadCount) {
+  const OdomSample a{0.0, 1.0, 2.0, 0.3}, b{0.1, 1.4, 2.1, 0.5};
+  const OdometryNoise o;
+  const int n = 5001;  // odd: the stream's spare is left over
+  std::vector<double> x0(n), y0(n), t0(n);
+  Rng init(11);
+  for (int i = 0; i < n; ++i) x0[i] = init.Uniform(-5, 5), y0[i] = init.Uniform(-5, 5), t0[i] = init.Uniform(-3, 3);
+  const double dx = b.x - a.x, dy = b.y - a.y, trans = std::hypot(dx, dy);
+  const double rot1 = AngleDiff(std::atan2(dy, dx), a.theta), rot2 = AngleDiff(AngleDiff(b.theta, a.theta), rot1);
+  const double s_r1 = std::sqrt(o.alpha1 * rot1 * rot1 + o.alpha2 * trans * trans);
+  const double s_tr = std::sqrt(o.alpha3 * trans * trans + o.alpha4 * (rot1 * rot1 + rot2 * rot2));
+  const double s_r2 = std::sqrt(o.alpha1 * rot2 * rot2 + o.alpha2 * trans * trans);
+  Rng serial(5);
+  serial.Normal();  // a spare waiting
+  std::vector<double> x = x0, y = y0, t = t0;
+  for (int i = 0; i < n; ++i) {
+    const double r1 = rot1 - serial.Normal(s_r1), tr = trans - serial.Normal(s_tr), r2 = rot2 - serial.Normal(s_r2);
+    const double th = t[i];
+    x[i] += tr * std::cos(th + r1), y[i] += tr * std::sin(th + r1), t[i] = WrapAngle(th + r1 + r2);
+  }
+  for (int threads : {1, 2, 3}) {
+    Rng rng(5);
+    rng.Normal();
+    std::vector<double> px = x0, py = y0, pt = t0;
+    SampleOdometryMotion(a, b, o, &rng, &px, &py, &pt, threads);
+    for (int i = 0; i < n; ++i) {
+      ASSERT_EQ(std::memcmp(&px[i], &x[i], sizeof(double)), 0) << "threads " << threads << " particle " << i;
+      ASSERT_EQ(std::memcmp(&py[i], &y[i], sizeof(double)), 0) << "threads " << threads << " particle " << i;
+      ASSERT_EQ(std::memcmp(&pt[i], &t[i], sizeof(double)), 0) << "threads " << threads << " particle " << i;
+    }
+    Rng after = serial;
+    EXPECT_EQ(rng.Normal(), after.Normal()) << "threads " << threads;
+    EXPECT_EQ(rng.Bits(), after.Bits()) << "threads " << threads;
+  }
 }
 
 }  // namespace
