@@ -79,13 +79,22 @@ void BM_MclPredictOdometry(benchmark::State& state) {
   FilterOptions filter;
   SemanticMclOptions options;
   filter.particles = static_cast<int>(state.range(0));
+  filter.threads = static_cast<int>(state.range(1));
   SemanticMcl mcl(map, filter, options);
   mcl.InitializeUniform();
   OdomSample a{0, 0, 0, 0}, b{0.05, 0.04, 0.01, 0.02};
   for (auto _ : state) mcl.PredictOdometry(a, b);
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
-BENCHMARK(BM_MclPredictOdometry)->Arg(1000)->Arg(10000)->Arg(100000);
+// particles, filter threads: CPU time of both threads, wall time beside it.
+BENCHMARK(BM_MclPredictOdometry)
+    ->Args({1000, 1})
+    ->Args({10000, 1})
+    ->Args({100000, 1})
+    ->Args({20000, 1})
+    ->Args({20000, 2})
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_MclResample(benchmark::State& state) {
   const FloorPlan map = Map(30);
