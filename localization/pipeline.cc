@@ -229,8 +229,8 @@ void Pipeline::Resect(const std::vector<BearingObservation>& z, FrameEstimate* e
   const bool start = !bearing_reloc_->seeded_once();
   const PoseEstimate now = mcl_->Estimate();
   const bool confirmed = !start && now.localized &&
-                         mcl_->LogLikelihood(z, now.x, now.y, now.theta) >=
-                             mcl_->LogLikelihood(z, modes[0].x, modes[0].y, modes[0].theta) - r.confirm_nats;
+                         bearing_reloc_->Confirmed(now, mcl_->LogLikelihood(z, now.x, now.y, now.theta), modes[0],
+                                                   mcl_->LogLikelihood(z, modes[0].x, modes[0].y, modes[0].theta));
   bearing_reloc_->Seeded(/*reseeded=*/!confirmed);
   if (confirmed) return;
   if (start) {

@@ -389,6 +389,7 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   rs.GetProbability("trigger", &res.trigger);
   rs.Get("cooldown_frames", &res.cooldown_frames, 0);
   rs.Get("check_frames", &res.check_frames, 0);
+  rs.Get("accumulate", &res.accumulate);
   rs.GetNonNegative("confirm_nats", &res.confirm_nats);
   rs.GetProbability("lost_fraction", &res.lost_fraction);
   if (std::string error; !res.IsValid(&error)) {

@@ -192,8 +192,27 @@ bool BearingRelocalizer::ShouldSeed(double mean_bearing_likelihood) {
   return trigger_fired_ || (options_.check_frames > 0 && frames_since_check_ >= options_.check_frames);
 }
 
+bool BearingRelocalizer::Confirmed(const PoseEstimate& now, double ll_now, const PoseHypothesis& best,
+                                   double ll_best) {
+  if (ll_now < ll_best - options_.confirm_nats) return false;
+  if (!options_.accumulate) return true;
+  const double advantage = ll_best - ll_now;
+  bool same = false;
+  if (last_round_) {
+    // The last round's hypothesis moved as the estimate has moved since.
+    const auto& [then, led] = *last_round_;
+    const PoseHypothesis carried = ApplyOdometry(led, {0, then.x, then.y, then.theta}, {0, now.x, now.y, now.theta});
+    same = std::hypot(carried.x - best.x, carried.y - best.y) < options_.min_separation_m &&
+           std::abs(AngleDiff(carried.theta, best.theta)) < options_.min_separation_rad;
+  }
+  evidence_nats_ = advantage <= 0 ? 0.0 : (same ? evidence_nats_ : 0.0) + advantage;
+  last_round_.emplace(now, best);
+  return evidence_nats_ <= options_.confirm_nats;
+}
+
 void BearingRelocalizer::Seeded(bool reseeded) {
   frames_since_check_ = 0;
+  if (reseeded) last_round_.reset(), evidence_nats_ = 0;
   if (!reseeded && !trigger_fired_) return;
   seeded_once_ = true;
   frames_since_seed_ = 0;

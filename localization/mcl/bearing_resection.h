@@ -25,6 +25,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "localization/mcl/particles.h"
@@ -66,6 +67,13 @@ struct ResectionOptions {
   // its first frame. It re-seeds as above unless the filter is confirmed; a confirmed
   // check leaves the trigger's averages and cooldown as they were. 0: off.
   int check_frames = 0;
+  // A strongest hypothesis that stays ahead of a localized filter's estimate from round
+  // to round (the same place, carried by the estimate's motion between the rounds: within
+  // min_separation) adds up its advantage, and the filter is re-seeded when the sum
+  // passes confirm_nats, as a single round's would. A round that the estimate wins, or
+  // whose strongest hypothesis is elsewhere, starts the sum again. For evidence that one
+  // frame gives too little of (check_frames rounds, most often). Off by default.
+  bool accumulate = false;
 
   bool IsValid(std::string* error) const;  // "Violated constraint: resection.modes >= 1"
 };
@@ -92,6 +100,10 @@ class BearingRelocalizer {
   // averages and cooldown restart too unless a check (not the trigger) found the filter
   // confirmed.
   void Seeded(bool reseeded = true);
+  // Whether a localized filter at `now` (bearing log-likelihood ll_now) stands against
+  // this round's strongest hypothesis `best` (ll_best): ll_now >= ll_best - confirm_nats,
+  // and with accumulate the summed advantage of the rounds before (above) too.
+  bool Confirmed(const PoseEstimate& now, double ll_now, const PoseHypothesis& best, double ll_best);
   bool seeded_once() const { return seeded_once_; }
   const ResectionOptions& options() const { return options_; }
 
@@ -103,6 +115,10 @@ class BearingRelocalizer {
   int frames_since_seed_ = 0;
   int frames_since_check_ = 0;
   bool trigger_fired_ = false;  // this round's: the trigger's, not the periodic check's
+  // accumulate: the last confirmed round's estimate and strongest hypothesis, and the
+  // advantage summed over the rounds that hypothesis has led.
+  std::optional<std::pair<PoseEstimate, PoseHypothesis>> last_round_;
+  double evidence_nats_ = 0;
   bool seeded_once_;
 };
 

@@ -663,10 +663,16 @@ TEST(ResectionOptions, ReadForTheCameraMethodsAndNamedWhenWrong) {
   const auto read = ReadRoomOptions;
   const auto error_of = RoomOptionsError;
   const PipelineOptions o = read({"localization.resection.enabled=true", "localization.resection.modes=4",
-                                  "localization.resection.confirm_nats=0"});
+                                  "localization.resection.confirm_nats=0", "localization.resection.check_frames=30",
+                                  "localization.resection.accumulate=true"});
   EXPECT_TRUE(o.resection.enabled);
   EXPECT_EQ(o.resection.modes, 4);
   EXPECT_EQ(o.resection.confirm_nats, 0.0);
+  EXPECT_EQ(o.resection.check_frames, 30);
+  EXPECT_TRUE(o.resection.accumulate);
+  EXPECT_FALSE(read({"localization.resection.enabled=true"}).resection.accumulate);
+  EXPECT_NE(error_of({"localization.resection.accumulate=3"}).find("localization.resection.accumulate"),
+            std::string::npos);
   EXPECT_TRUE(read({"localization.method=fused", "localization.resection.enabled=true"}).resection.enabled);
   EXPECT_NE(error_of({"localization.method=laser", "localization.resection.enabled=true"})
                 .find("localization.resection.enabled': only with method: semantic or fused"),
