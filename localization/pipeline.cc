@@ -228,9 +228,15 @@ void Pipeline::Resect(const std::vector<BearingObservation>& z, FrameEstimate* e
   const ResectionOptions& r = options_.resection;
   const bool start = !bearing_reloc_->seeded_once();
   const PoseEstimate now = mcl_->Estimate();
-  const bool confirmed = !start && now.localized &&
-                         bearing_reloc_->Confirmed(now, mcl_->LogLikelihood(z, now.x, now.y, now.theta), modes[0],
-                                                   mcl_->LogLikelihood(z, modes[0].x, modes[0].y, modes[0].theta));
+  const auto confirms = [&] {
+    std::vector<double> ll;  // the strongest's, or with accumulate every hypothesis's
+    for (size_t k = 0; k < (r.accumulate ? modes.size() : 1); ++k) {
+      ll.push_back(mcl_->LogLikelihood(z, modes[k].x, modes[k].y, modes[k].theta));
+    }
+    const std::vector<PoseHypothesis> scored(modes.begin(), modes.begin() + ll.size());
+    return bearing_reloc_->Confirmed(now, mcl_->LogLikelihood(z, now.x, now.y, now.theta), scored, ll);
+  };
+  const bool confirmed = !start && now.localized && confirms();
   bearing_reloc_->Seeded(/*reseeded=*/!confirmed);
   if (confirmed) return;
   if (start) {

@@ -194,25 +194,45 @@ bool BearingRelocalizer::ShouldSeed(double mean_bearing_likelihood) {
 
 bool BearingRelocalizer::Confirmed(const PoseEstimate& now, double ll_now, const PoseHypothesis& best,
                                    double ll_best) {
-  if (ll_now < ll_best - options_.confirm_nats) return false;
+  return Confirmed(now, ll_now, std::vector<PoseHypothesis>{best}, std::vector<double>{ll_best});
+}
+
+bool BearingRelocalizer::Confirmed(const PoseEstimate& now, double ll_now, const std::vector<PoseHypothesis>& modes,
+                                   const std::vector<double>& ll) {
+  if (modes.empty()) return true;
+  if (!(ll_now >= ll[0] - options_.confirm_nats)) return false;  // the round alone (false for NaN)
   if (!options_.accumulate) return true;
-  const double advantage = ll_best - ll_now;
-  bool same = false;
-  if (last_round_) {
-    // The last round's hypothesis moved as the estimate has moved since.
-    const auto& [then, led] = *last_round_;
-    const PoseHypothesis carried = ApplyOdometry(led, {0, then.x, then.y, then.theta}, {0, now.x, now.y, now.theta});
-    same = std::hypot(carried.x - best.x, carried.y - best.y) < options_.min_separation_m &&
-           std::abs(AngleDiff(carried.theta, best.theta)) < options_.min_separation_rad;
+  std::vector<std::pair<PoseHypothesis, double>> leads;
+  std::vector<char> taken(leads_.size(), 0);
+  double most = 0;
+  for (size_t k = 0; k < modes.size(); ++k) {
+    const double advantage = ll[k] - ll_now;
+    if (!(advantage > 0)) continue;
+    double sum = advantage;
+    for (size_t p = 0; p < leads_.size(); ++p) {
+      if (taken[p]) continue;
+      // The place as the estimate has moved since the last round.
+      const PoseHypothesis carried = ApplyOdometry(leads_[p].first, {0, last_estimate_->x, last_estimate_->y,
+                                                                     last_estimate_->theta},
+                                                   {0, now.x, now.y, now.theta});
+      if (std::hypot(carried.x - modes[k].x, carried.y - modes[k].y) < options_.min_separation_m &&
+          std::abs(AngleDiff(carried.theta, modes[k].theta)) < options_.min_separation_rad) {
+        sum += leads_[p].second;
+        taken[p] = 1;
+        break;
+      }
+    }
+    leads.emplace_back(modes[k], sum);
+    most = std::max(most, sum);
   }
-  evidence_nats_ = advantage <= 0 ? 0.0 : (same ? evidence_nats_ : 0.0) + advantage;
-  last_round_.emplace(now, best);
-  return evidence_nats_ <= options_.confirm_nats;
+  leads_ = std::move(leads);
+  last_estimate_ = now;
+  return most <= options_.confirm_nats;
 }
 
 void BearingRelocalizer::Seeded(bool reseeded) {
   frames_since_check_ = 0;
-  if (reseeded) last_round_.reset(), evidence_nats_ = 0;
+  if (reseeded) leads_.clear(), last_estimate_.reset();
   if (!reseeded && !trigger_fired_) return;
   seeded_once_ = true;
   frames_since_seed_ = 0;

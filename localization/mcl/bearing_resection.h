@@ -67,12 +67,12 @@ struct ResectionOptions {
   // its first frame. It re-seeds as above unless the filter is confirmed; a confirmed
   // check leaves the trigger's averages and cooldown as they were. 0: off.
   int check_frames = 0;
-  // A strongest hypothesis that stays ahead of a localized filter's estimate from round
-  // to round (the same place, carried by the estimate's motion between the rounds: within
-  // min_separation) adds up its advantage, and the filter is re-seeded when the sum
-  // passes confirm_nats, as a single round's would. A round that the estimate wins, or
-  // whose strongest hypothesis is elsewhere, starts the sum again. For evidence that one
-  // frame gives too little of (check_frames rounds, most often). Off by default.
+  // Each hypothesis that stays ahead of a localized filter's estimate from round to round
+  // (the same place, carried by the estimate's motion between the rounds: within
+  // min_separation) adds up its advantage, and the filter is re-seeded when a sum passes
+  // confirm_nats, as a single round's would. A place the estimate beats, or that is not
+  // among a round's hypotheses, starts again. For evidence that one frame gives too
+  // little of (check_frames rounds, most often). Off by default.
   bool accumulate = false;
 
   bool IsValid(std::string* error) const;  // "Violated constraint: resection.modes >= 1"
@@ -101,8 +101,12 @@ class BearingRelocalizer {
   // confirmed.
   void Seeded(bool reseeded = true);
   // Whether a localized filter at `now` (bearing log-likelihood ll_now) stands against
-  // this round's strongest hypothesis `best` (ll_best): ll_now >= ll_best - confirm_nats,
-  // and with accumulate the summed advantage of the rounds before (above) too.
+  // this round's hypotheses `modes` (strongest first; ll: their log-likelihoods):
+  // ll_now >= ll[0] - confirm_nats, and with accumulate every place's summed advantage
+  // (above) is at most confirm_nats too. Without accumulate only modes[0] is read.
+  bool Confirmed(const PoseEstimate& now, double ll_now, const std::vector<PoseHypothesis>& modes,
+                 const std::vector<double>& ll);
+  // The same with the strongest hypothesis alone.
   bool Confirmed(const PoseEstimate& now, double ll_now, const PoseHypothesis& best, double ll_best);
   bool seeded_once() const { return seeded_once_; }
   const ResectionOptions& options() const { return options_; }
@@ -115,10 +119,10 @@ class BearingRelocalizer {
   int frames_since_seed_ = 0;
   int frames_since_check_ = 0;
   bool trigger_fired_ = false;  // this round's: the trigger's, not the periodic check's
-  // accumulate: the last confirmed round's estimate and strongest hypothesis, and the
-  // advantage summed over the rounds that hypothesis has led.
-  std::optional<std::pair<PoseEstimate, PoseHypothesis>> last_round_;
-  double evidence_nats_ = 0;
+  // accumulate: the last confirmed round's estimate, and each place that was ahead of it
+  // with the advantage summed over the rounds it has been.
+  std::optional<PoseEstimate> last_estimate_;
+  std::vector<std::pair<PoseHypothesis, double>> leads_;  // each place ahead, its sum
   bool seeded_once_;
 };
 

@@ -311,8 +311,9 @@ TEST(BearingRelocalizer, ChecksEveryCheckFramesWithoutRestartingTheTrigger) {
 }
 
 // resection.accumulate: advantages below confirm_nats add up while the same place (carried
-// by the estimate's motion) leads; a round the estimate wins, or led by another place,
-// starts again; without it each round stands alone.
+// by the estimate's motion) stays ahead of the estimate; a place the estimate beats, or
+// that is not among the round's hypotheses, starts again; without it each round stands
+// alone.
 TEST(BearingRelocalizer, AccumulatesTheAdvantageOfAHypothesisThatKeepsTheLead) {
   const FloorPlan map = Room();
   const SemanticMcl mcl(map, FilterOptions{}, SemanticMclOptions{});
@@ -343,6 +344,19 @@ TEST(BearingRelocalizer, AccumulatesTheAdvantageOfAHypothesisThatKeepsTheLead) {
   const PoseHypothesis turned{elsewhere.x, elsewhere.y, elsewhere.theta + 1.0, 1};
   EXPECT_TRUE(reloc.Confirmed(moved, 0.0, turned, 8.0));  // turned by more than 0.5 rad: 8
   EXPECT_FALSE(reloc.Confirmed(moved, 0.0, turned, 8.0));  // the same again: 16
+
+  // Every hypothesis of a round keeps its own sum: a place second in one round, behind
+  // another, goes on adding; one the estimate beats drops out.
+  reloc.Seeded(/*reseeded=*/true);
+  const PoseHypothesis a{4, 1, 0.5, 1}, b{1, 4, -1.0, 1}, c{-2, 1, 2.0, 1};
+  EXPECT_TRUE(reloc.Confirmed(now, 0.0, {a, b, c}, {7.0, 6.0, -3.0}));  // a 7, b 6, c behind
+  EXPECT_TRUE(reloc.Confirmed(now, 0.0, {b, a, c}, {7.0, 5.0, 4.0}));   // b 13, a 12, c 4
+  EXPECT_FALSE(reloc.Confirmed(now, 0.0, {c, b}, {5.0, 1.0}));         // c 9, b 14 > 13.8
+  reloc.Seeded(/*reseeded=*/true);
+  EXPECT_TRUE(reloc.Confirmed(now, 0.0, {a, b}, {7.0, 6.0}));
+  EXPECT_TRUE(reloc.Confirmed(now, 0.0, {a, b}, {-1.0, 6.0}));  // the strongest behind: a drops, b 12
+  EXPECT_TRUE(reloc.Confirmed(now, 0.0, {a, b}, {7.0, 1.0}));   // a 7 again, b 13
+  EXPECT_FALSE(reloc.Confirmed(now, 0.0, {a, b}, {7.0, 1.0}));  // a 14
 }
 
 }  // namespace
