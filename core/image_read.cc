@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <mutex>
 
@@ -23,10 +24,33 @@ bool DecoderLine(const std::string& line) {
     if (line.find(mark) != std::string::npos) return true;
   return false;
 }
+
+// PNG, PNM (P1-P6, as OpenCV's PxM decoder recognises it), JPEG or BMP, by the file's
+// first bytes. cv::imread picks its decoder by content, and Debian's OpenCV also hands a
+// file to GDCM, which aborts the process on a damaged DICOM header (a file with "DICM"
+// at byte 128 that no earlier decoder takes), and to GDAL. Those are formats no map or
+// recording has.
+bool KnownImageFormat(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return true;  // imread says it cannot open it
+  unsigned char b[8] = {};
+  const size_t n = std::fread(b, 1, sizeof b, f);
+  std::fclose(f);
+  const auto space = [](unsigned char c) { return c == ' ' || (c >= '\t' && c <= '\r'); };
+  const bool png = n >= 8 && std::memcmp(b, "\x89PNG\r\n\x1a\n", 8) == 0;
+  const bool pnm = n >= 3 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6' && space(b[2]);
+  const bool jpeg = n >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF;
+  const bool bmp = n >= 2 && b[0] == 'B' && b[1] == 'M';
+  return png || pnm || jpeg || bmp;
+}
 }  // namespace
 
 cv::Mat ReadImage(const std::string& path, int flags, std::string* said) {
   said->clear();
+  if (!KnownImageFormat(path)) {
+    *said = "not a PNG, PGM/PPM, JPEG or BMP file";
+    return cv::Mat();
+  }
   const std::lock_guard<std::mutex> lock(capture_mutex);
   std::fflush(stderr);
   std::cerr.flush();

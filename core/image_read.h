@@ -11,8 +11,9 @@
 
 namespace semloc {
 
-// The image at path (cv::imread's flags); empty when it cannot be read. *said gets the
-// decoders' messages, one line ("" when they printed nothing). Redirects file
+// The image at path (cv::imread's flags); empty when it cannot be read, or when its first
+// bytes are not those of a PNG, PNM, JPEG or BMP file (which *said then says). *said gets
+// the decoders' messages, one line ("" when they printed nothing). Redirects file
 // descriptor 2 for the call, one call at a time (a mutex); lines other threads print in
 // that window are not the decoders' and are written back to stderr after it.
 cv::Mat ReadImage(const std::string& path, int flags, std::string* said);

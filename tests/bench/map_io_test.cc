@@ -230,6 +230,35 @@ TEST(MapIo, BadFilesAreClearErrors) {
   EXPECT_NE(error("image: [ok.png\n").find("m.yaml:"), std::string::npos);
 }
 
+// cv::imread chooses its decoder by content, and Debian's OpenCV hands a file with "DICM"
+// at byte 128 to GDCM, whose damaged-header assertion aborts the process (the map fuzzer
+// found it: tests/fuzz/regressions/map/gdcm-abort). Only PNG, PNM, JPEG and BMP reach
+// OpenCV; anything else is a clear error, and a PGM that happens to hold "DICM" at byte
+// 128 still reads as a PGM.
+TEST(MapIo, OnlyKnownImageFormatsReachTheDecoders) {
+  const fs::path d = TempDir("formats");
+  std::string dicom(200, '\0');
+  dicom.replace(0, 5, "P5\b12");  // not quite a PGM
+  dicom.replace(128, 4, "DICM");
+  WriteText(d / "dicom.pgm", dicom);
+  WriteText(d / "m.yaml", Yaml("dicom.pgm"));
+  std::string message = "no error";
+  try {
+    LoadMapServerMap((d / "m.yaml").string());
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("cannot read image"), std::string::npos) << message;
+  EXPECT_NE(message.find("not a PNG, PGM/PPM, JPEG or BMP file"), std::string::npos) << message;
+  std::string pgm = "P5 12 10 255\n" + std::string(120, '\xfe');
+  pgm.replace(128, 4, "DICM");
+  WriteText(d / "real.pgm", pgm);
+  WriteText(d / "m.yaml", Yaml("real.pgm"));
+  const OccupancyGrid g = LoadMapServerMap((d / "m.yaml").string());
+  EXPECT_EQ(g.width, 12);
+  EXPECT_EQ(g.height, 10);
+}
+
 TEST(MapIo, DecoderMessagesGoIntoTheErrorNotBeforeIt) {
   // OpenCV's log line and libpng's default handler printed to stderr ahead of semloc's
   // own error line; now what they say is part of the error, and stderr stays empty.
