@@ -229,12 +229,9 @@ void Pipeline::Resect(const std::vector<BearingObservation>& z, FrameEstimate* e
   const bool start = !bearing_reloc_->seeded_once();
   const PoseEstimate now = mcl_->Estimate();
   const auto confirms = [&] {
-    std::vector<double> ll;  // the strongest's, or with accumulate every hypothesis's
-    for (size_t k = 0; k < (r.accumulate ? modes.size() : 1); ++k) {
-      ll.push_back(mcl_->LogLikelihood(z, modes[k].x, modes[k].y, modes[k].theta));
-    }
-    const std::vector<PoseHypothesis> scored(modes.begin(), modes.begin() + ll.size());
-    return bearing_reloc_->Confirmed(now, mcl_->LogLikelihood(z, now.x, now.y, now.theta), scored, ll);
+    std::vector<double> ll;
+    for (const PoseHypothesis& m : modes) ll.push_back(mcl_->LogLikelihood(z, m.x, m.y, m.theta));
+    return bearing_reloc_->Confirmed(now, mcl_->LogLikelihood(z, now.x, now.y, now.theta), modes, ll);
   };
   const bool confirmed = !start && now.localized && confirms();
   bearing_reloc_->Seeded(/*reseeded=*/!confirmed);

@@ -192,11 +192,6 @@ bool BearingRelocalizer::ShouldSeed(double mean_bearing_likelihood) {
   return trigger_fired_ || (options_.check_frames > 0 && frames_since_check_ >= options_.check_frames);
 }
 
-bool BearingRelocalizer::Confirmed(const PoseEstimate& now, double ll_now, const PoseHypothesis& best,
-                                   double ll_best) {
-  return Confirmed(now, ll_now, std::vector<PoseHypothesis>{best}, std::vector<double>{ll_best});
-}
-
 bool BearingRelocalizer::Confirmed(const PoseEstimate& now, double ll_now, const std::vector<PoseHypothesis>& modes,
                                    const std::vector<double>& ll) {
   if (modes.empty()) return true;

@@ -106,8 +106,6 @@ class BearingRelocalizer {
   // (above) is at most confirm_nats too. Without accumulate only modes[0] is read.
   bool Confirmed(const PoseEstimate& now, double ll_now, const std::vector<PoseHypothesis>& modes,
                  const std::vector<double>& ll);
-  // The same with the strongest hypothesis alone.
-  bool Confirmed(const PoseEstimate& now, double ll_now, const PoseHypothesis& best, double ll_best);
   bool seeded_once() const { return seeded_once_; }
   const ResectionOptions& options() const { return options_; }
 

@@ -323,27 +323,27 @@ TEST(BearingRelocalizer, AccumulatesTheAdvantageOfAHypothesisThatKeepsTheLead) {
   const PoseHypothesis there{4, 1, 0.5, 1};
   {
     BearingRelocalizer alone(map, mcl, o);
-    for (int k = 0; k < 5; ++k) EXPECT_TRUE(alone.Confirmed(now, 0.0, there, 8.0)) << k;
-    EXPECT_FALSE(alone.Confirmed(now, 0.0, there, 14.0));  // one round past the margin
+    for (int k = 0; k < 5; ++k) EXPECT_TRUE(alone.Confirmed(now, 0.0, {there}, {8.0})) << k;
+    EXPECT_FALSE(alone.Confirmed(now, 0.0, {there}, {14.0}));  // one round past the margin
   }
   o.accumulate = true;
   BearingRelocalizer reloc(map, mcl, o);
-  EXPECT_TRUE(reloc.Confirmed(now, 0.0, there, 8.0));  // 8
+  EXPECT_TRUE(reloc.Confirmed(now, 0.0, {there}, {8.0}));  // 8
   // The estimate moved 1 m ahead and turned by 0.1 rad; the hypothesis moved with it in
   // its own frame: (4 + cos 0.5, 1 + sin 0.5), heading 0.6.
   PoseEstimate moved = now;
   moved.x = 2, moved.theta = 0.1;
   const PoseHypothesis carried{4 + std::cos(0.5), 1 + std::sin(0.5), 0.6, 1};
-  EXPECT_FALSE(reloc.Confirmed(moved, 0.0, carried, 8.0));  // 16 > 13.8: re-seed
+  EXPECT_FALSE(reloc.Confirmed(moved, 0.0, {carried}, {8.0}));  // 16 > 13.8: re-seed
   reloc.Seeded(/*reseeded=*/true);                           // which starts the sum again
-  EXPECT_TRUE(reloc.Confirmed(moved, 0.0, carried, 8.0));   // 8
-  EXPECT_TRUE(reloc.Confirmed(moved, 0.0, carried, -1.0));  // the estimate wins: 0
-  EXPECT_TRUE(reloc.Confirmed(moved, 0.0, carried, 8.0));   // 8
+  EXPECT_TRUE(reloc.Confirmed(moved, 0.0, {carried}, {8.0}));   // 8
+  EXPECT_TRUE(reloc.Confirmed(moved, 0.0, {carried}, {-1.0}));  // the estimate wins: 0
+  EXPECT_TRUE(reloc.Confirmed(moved, 0.0, {carried}, {8.0}));   // 8
   const PoseHypothesis elsewhere{carried.x, carried.y + 2, carried.theta, 1};
-  EXPECT_TRUE(reloc.Confirmed(moved, 0.0, elsewhere, 8.0));  // another place leads: 8
+  EXPECT_TRUE(reloc.Confirmed(moved, 0.0, {elsewhere}, {8.0}));  // another place leads: 8
   const PoseHypothesis turned{elsewhere.x, elsewhere.y, elsewhere.theta + 1.0, 1};
-  EXPECT_TRUE(reloc.Confirmed(moved, 0.0, turned, 8.0));  // turned by more than 0.5 rad: 8
-  EXPECT_FALSE(reloc.Confirmed(moved, 0.0, turned, 8.0));  // the same again: 16
+  EXPECT_TRUE(reloc.Confirmed(moved, 0.0, {turned}, {8.0}));  // turned by more than 0.5 rad: 8
+  EXPECT_FALSE(reloc.Confirmed(moved, 0.0, {turned}, {8.0}));  // the same again: 16
 
   // Every hypothesis of a round keeps its own sum: a place second in one round, behind
   // another, goes on adding; one the estimate beats drops out.
