@@ -136,19 +136,27 @@ void BM_BoxTracker(benchmark::State& state) {
 }
 BENCHMARK(BM_BoxTracker)->Arg(5)->Arg(20)->Arg(50);
 
-void BM_MclPredictImu(benchmark::State& state) {
+// One frame's IMU predict (13 samples at 200 Hz) of `particles` on `threads` filter threads.
+void PredictImu(benchmark::State& state, int particles, int threads) {
   const FloorPlan map = Map(30);
   FilterOptions filter;
   SemanticMclOptions options;
-  filter.particles = static_cast<int>(state.range(0));
+  filter.particles = particles;
+  filter.threads = threads;
   SemanticMcl mcl(map, filter, options);
   mcl.InitializeUniform();
   std::vector<ImuSample> imu;
   for (int i = 1; i <= 13; ++i) imu.push_back({i * 0.005, {0, 0, 0.1}, {0.1, 0, 9.81}});
   for (auto _ : state) mcl.PredictImu(imu, 0, 13 * 0.005);
-  state.SetItemsProcessed(state.iterations() * state.range(0));
+  state.SetItemsProcessed(state.iterations() * particles);
 }
+void BM_MclPredictImu(benchmark::State& state) { PredictImu(state, static_cast<int>(state.range(0)), 1); }
 BENCHMARK(BM_MclPredictImu)->Arg(2000);
+// particles, filter threads: CPU time of both threads, wall time beside it.
+void BM_MclPredictImuThreads(benchmark::State& state) {
+  PredictImu(state, static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+}
+BENCHMARK(BM_MclPredictImuThreads)->Args({20000, 1})->Args({20000, 2})->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_SphericalRansac(benchmark::State& state) {
   Rng rng(1);

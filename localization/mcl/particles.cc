@@ -29,19 +29,8 @@ void SampleOdometryMotion(const OdomSample& a, const OdomSample& b, const Odomet
   const double s_r1 = std::sqrt(o.alpha1 * rot1 * rot1 + o.alpha2 * trans * trans);
   const double s_tr = std::sqrt(o.alpha3 * trans * trans + o.alpha4 * (rot1 * rot1 + rot2 * rot2));
   const double s_r2 = std::sqrt(o.alpha1 * rot2 * rot2 + o.alpha2 * trans * trans);
-  // Per particle three draws, r1's, tr's and r2's, in that order. Their uniforms come
-  // from the one stream in order; their logs and square roots, and the particles' sines,
-  // are taken block by block.
-  const int n = static_cast<int>(x->size());
-  thread_local NormalPlan plan_scratch;
-  thread_local std::vector<double> z_scratch;
-  // References: in the pool's threads the names would be those threads' own scratch.
-  NormalPlan& plan = plan_scratch;
-  std::vector<double>& z = z_scratch;
-  rng->PlanNormals(3 * n, &plan);
-  z.resize(3 * static_cast<size_t>(n));
-  ParallelBlocks(n, threads, [&](int begin, int end) {
-    plan.Fill(z.data(), 3 * begin, 3 * end);
+  // Per particle three draws, r1's, tr's and r2's, in that order.
+  ParallelBlocksWithNormals(static_cast<int>(x->size()), 3, rng, threads, [&](int begin, int end, const double* z) {
     for (int i = begin; i < end; ++i) {
       const double r1 = rot1 - s_r1 * z[3 * i], tr = trans - s_tr * z[3 * i + 1], r2 = rot2 - s_r2 * z[3 * i + 2];
       // The heading read once: the compiler cannot tell that x does not alias theta, and
@@ -138,6 +127,23 @@ class WorkerPool {
 void ParallelBlocks(int n, int threads, const std::function<void(int, int)>& body) {
   threads = std::max(1, std::min(threads, n / 256));  // a block of fewer particles is not worth a thread
   if (threads <= 1 || !WorkerPool::Get().Run(n, threads, body)) body(0, n);
+}
+
+void ParallelBlocksWithNormals(int n, int per, Rng* rng, int threads,
+                               const std::function<void(int, int, const double*)>& body) {
+  // The uniforms come from the one stream in order; their logs and square roots are
+  // taken block by block, each block filling its own particles' draws.
+  thread_local NormalPlan plan_scratch;
+  thread_local std::vector<double> z_scratch;
+  // References: in the pool's threads the names would be those threads' own scratch.
+  NormalPlan& plan = plan_scratch;
+  std::vector<double>& z = z_scratch;
+  rng->PlanNormals(per * n, &plan);
+  z.resize(static_cast<size_t>(per) * n);
+  ParallelBlocks(n, threads, [&](int begin, int end) {
+    plan.Fill(z.data(), per * begin, per * end);
+    body(begin, end, z.data());
+  });
 }
 
 double EffectiveSampleSize(const std::vector<double>& w) {

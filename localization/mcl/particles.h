@@ -58,6 +58,13 @@ double EffectiveSampleSize(const std::vector<double>& w);
 // independent: the result is the same for any thread count.
 void ParallelBlocks(int n, int threads, const std::function<void(int, int)>& body);
 
+// ParallelBlocks with `per` draws of rng->Normal() for each of the n particles:
+// body(begin, end, z) finds particle i's at z[per * i] ... z[per * i + per - 1]. They are
+// bit for bit the draws of a serial loop that makes them particle by particle, for any
+// thread count (Rng::PlanNormals).
+void ParallelBlocksWithNormals(int n, int per, Rng* rng, int threads,
+                               const std::function<void(int, int, const double*)>& body);
+
 // Systematic (low-variance) resampling: indices of the `count` particles to keep.
 void SystematicResample(const std::vector<double>& w, Rng* rng, std::vector<int>* indices, int count);
 

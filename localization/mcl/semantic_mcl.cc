@@ -323,25 +323,31 @@ void SemanticMcl::PredictImu(const std::vector<ImuSample>& samples, double t_fro
   const double sv = options_.velocity_noise_m_s_sqrt_s * std::sqrt(T);
   const double sp = options_.position_noise_m_sqrt_s * std::sqrt(T);
   std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta, &vx = cloud_.vx, &vy = cloud_.vy;
-  Rng& rng = *cloud_.rng();
   // With a bias state the bias comes off the frame's heading change only: within the
   // frame the accelerations are turned by the measured rates (an error of b T, 3 mrad
   // for 0.05 rad/s over a 15 Hz frame).
   const double sb = options_.gyro_bias_walk_rad_s_sqrt_s * std::sqrt(T);
-  for (int i = 0; i < size(); ++i) {
-    const double c = std::cos(theta[i]), s = std::sin(theta[i]);
-    x[i] += vx[i] * T + c * dp.x() - s * dp.y() + rng.Normal(sp);
-    y[i] += vy[i] * T + s * dp.x() + c * dp.y() + rng.Normal(sp);
-    vx[i] += c * dv.x() - s * dv.y() + rng.Normal(sv);
-    vy[i] += s * dv.x() + c * dv.y() + rng.Normal(sv);
-    if (gyro_bias_block_ < 0) {
-      theta[i] = WrapAngle(theta[i] + dth + rng.Normal(sg));
-    } else {
-      double& b = *cloud_.block(gyro_bias_block_, i);
-      theta[i] = WrapAngle(theta[i] + (dth - b * T) + rng.Normal(sg));
-      b += rng.Normal(sb);
+  // Per particle the draws of x, y, vx, vy and theta, then the bias's, in that order.
+  const bool bias = gyro_bias_block_ >= 0;
+  const int per = bias ? 6 : 5;
+  const auto move = [&](int begin, int end, const double* z) {
+    for (int i = begin; i < end; ++i) {
+      const double* zi = z + static_cast<size_t>(per) * i;
+      const double th = theta[i], c = std::cos(th), s = std::sin(th);
+      x[i] += vx[i] * T + c * dp.x() - s * dp.y() + sp * zi[0];
+      y[i] += vy[i] * T + s * dp.x() + c * dp.y() + sp * zi[1];
+      vx[i] += c * dv.x() - s * dv.y() + sv * zi[2];
+      vy[i] += s * dv.x() + c * dv.y() + sv * zi[3];
+      if (!bias) {
+        theta[i] = WrapAngle(th + dth + sg * zi[4]);
+      } else {
+        double& b = *cloud_.block(gyro_bias_block_, i);
+        theta[i] = WrapAngle(th + (dth - b * T) + sg * zi[4]);
+        b += sb * zi[5];
+      }
     }
-  }
+  };
+  ParallelBlocksWithNormals(size(), per, cloud_.rng(), filter_options().threads, move);
   CarryDrift(T);
 }
 

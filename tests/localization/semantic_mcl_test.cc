@@ -3,7 +3,10 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <stdexcept>
+#include <string>
 
 #include "core/angles.h"
 #include "localization/mcl/semantic_mcl.h"
@@ -218,6 +221,73 @@ TEST(SemanticMcl, GyroBiasIsEstimatedFromTheBearings) {
   EXPECT_LT(with_error, 0.1 * without_error);
   EXPECT_NEAR(walk_bias, bias, 0.005);  // measured 0.098: the walk alone finds it within the first 10 s
   EXPECT_LT(walk_error, 0.1 * without_error);
+}
+
+// The IMU motion model written out as a serial loop of Normal() calls, for one IMU
+// sample (whose preintegration is exact: heading 0 at its start): PredictImu's
+// particles are these bits for any thread count, with and without the gyro bias state,
+// and the filter's stream ends where this loop's does.
+TEST(SemanticMcl, ImuPredictionIsTheSerialLoopBitForBitForAnyThreadCount) {
+  const FloorPlan map = Room();
+  const double t0 = 1.0, t1 = t0 + 1.0 / 15, ts = t0 + 0.004, w = 0.3, ax = 0.7, ay = -0.2;
+  const std::vector<ImuSample> imu = {{ts, {0, 0, w}, {ax, ay, 9.81}}};
+  for (const bool bias : {false, true}) {
+    auto make = [&](int threads) {
+      FilterOptions filter;
+      filter.particles = 1001;  // odd: five draws a particle leave the stream's spare over
+      filter.threads = threads;
+      SemanticMclOptions options;
+      options.initial_speed_sigma_m_s = 0.5;
+      if (bias) options.gyro_bias_sigma_rad_s = 0.05, options.gyro_bias_walk_rad_s_sqrt_s = 0.01;
+      auto mcl = std::make_unique<SemanticMcl>(map, filter, options);
+      mcl->InitializeGaussian(4, 5, 0.5, 1.0, 1.0);
+      return mcl;
+    };
+    const auto reference = make(1);
+    const int n = reference->size();
+    const SemanticMclOptions& o = reference->options();
+    ParticleCloud& ref = *reference->cloud();
+    std::vector<double> x = ref.x, y = ref.y, th = ref.theta, vx = ref.vx, vy = ref.vy, b(n);
+    for (int i = 0; i < n; ++i) b[i] = reference->GyroBias(i);
+    Rng serial = *ref.rng();
+    const double dt = ts - t0, T = t1 - t0;
+    const double dpx = 0 * dt + 0.5 * ax * dt * dt, dpy = 0 * dt + 0.5 * ay * dt * dt, dvx = ax * dt, dvy = ay * dt;
+    const double dth = w * dt;
+    const double sp = o.position_noise_m_sqrt_s * std::sqrt(T), sv = o.velocity_noise_m_s_sqrt_s * std::sqrt(T);
+    const double sg = o.gyro_noise_rad_sqrt_s * std::sqrt(T), sb = o.gyro_bias_walk_rad_s_sqrt_s * std::sqrt(T);
+    for (int i = 0; i < n; ++i) {
+      const double c = std::cos(th[i]), s = std::sin(th[i]);
+      x[i] += vx[i] * T + c * dpx - s * dpy + serial.Normal(sp);
+      y[i] += vy[i] * T + s * dpx + c * dpy + serial.Normal(sp);
+      vx[i] += c * dvx - s * dvy + serial.Normal(sv);
+      vy[i] += s * dvx + c * dvy + serial.Normal(sv);
+      if (!bias) {
+        th[i] = WrapAngle(th[i] + dth + serial.Normal(sg));
+      } else {
+        th[i] = WrapAngle(th[i] + (dth - b[i] * T) + serial.Normal(sg));
+        b[i] += serial.Normal(sb);
+      }
+    }
+    for (int threads : {1, 2, 3}) {
+      const auto mcl = make(threads);
+      mcl->PredictImu(imu, t0, t1);
+      const ParticleCloud& p = *mcl->cloud();
+      for (int i = 0; i < n; ++i) {
+        const std::string at = "bias " + std::to_string(bias) + " threads " + std::to_string(threads) +
+                               " particle " + std::to_string(i);
+        ASSERT_EQ(std::memcmp(&p.x[i], &x[i], sizeof(double)), 0) << at;
+        ASSERT_EQ(std::memcmp(&p.y[i], &y[i], sizeof(double)), 0) << at;
+        ASSERT_EQ(std::memcmp(&p.theta[i], &th[i], sizeof(double)), 0) << at;
+        ASSERT_EQ(std::memcmp(&p.vx[i], &vx[i], sizeof(double)), 0) << at;
+        ASSERT_EQ(std::memcmp(&p.vy[i], &vy[i], sizeof(double)), 0) << at;
+        const double gb = mcl->GyroBias(i);
+        ASSERT_EQ(std::memcmp(&gb, &b[i], sizeof(double)), 0) << at;
+      }
+      Rng after = serial;
+      EXPECT_EQ(mcl->cloud()->rng()->Normal(), after.Normal()) << "bias " << bias << " threads " << threads;
+      EXPECT_EQ(mcl->cloud()->rng()->Bits(), after.Bits()) << "bias " << bias << " threads " << threads;
+    }
+  }
 }
 
 TEST(Pipeline, NoDetectionsAndLongBlackoutsDoNotCrash) {
