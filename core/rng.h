@@ -1,13 +1,12 @@
 // Seeded randomness. Every random source is an explicitly passed Rng derived from the
 // run's seed and a stream name (OpenVINS style: one stream per sensor, so changing one
 // sensor's noise does not reshuffle another's). The distributions are written here
-// on top of std::mt19937_64 (whose sequence the standard fixes), so a seed gives the
-// same numbers with any standard library.
+// on top of the 64-bit Mersenne twister, std::mt19937_64's sequence (which the standard
+// fixes), so a seed gives the same numbers with any standard library.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
-#include <random>
 #include <string_view>
 #include <vector>
 
@@ -30,6 +29,29 @@ struct NormalPlan {
   double first = 0.0;
   std::vector<double> u, v, s;  // the accepted pairs, in order
   void Fill(double* out, int begin, int end) const;
+};
+
+// std::mt19937_64's sequence, bit for bit (the standard fixes it: the 10 000th output of
+// a default-seeded engine is 9981545732273789042), with a refill of its 312 words that
+// takes no branch. libstdc++'s branches on each word's low bit, which is random: the
+// mispredictions made the refill a third of the odometry sampling's time.
+class Mt19937_64 {
+ public:
+  explicit Mt19937_64(uint64_t seed);
+  uint64_t operator()() {
+    if (index_ >= kWords) Refill();
+    uint64_t y = state_[index_++];
+    y ^= (y >> 29) & 0x5555555555555555ULL;
+    y ^= (y << 17) & 0x71d67fffeda60000ULL;
+    y ^= (y << 37) & 0xfff7eee000000000ULL;
+    return y ^ (y >> 43);
+  }
+
+ private:
+  static constexpr int kWords = 312;
+  void Refill();
+  uint64_t state_[kWords];
+  int index_;
 };
 
 class Rng {
@@ -58,7 +80,7 @@ class Rng {
  private:
   double NormalPair();  // the first of two draws; the second is kept as the spare
   void PolarPair(double* u, double* v, double* s);  // the uniforms of one accepted pair
-  std::mt19937_64 engine_;
+  Mt19937_64 engine_;
   bool has_spare_ = false;
   double spare_ = 0.0;
 };

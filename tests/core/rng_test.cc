@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <random>
 #include <vector>
 
 namespace semloc {
@@ -32,6 +33,24 @@ TEST(NormalPlan, IsCountCallsOfNormalForAnySplitAndSpare) {
   for (int spare_first : {0, 1, 2, 3})
     for (int count : {0, 1, 2, 3, 7, 8, 1001})
       for (int block : {1, 2, 3, 64, 5000}) ExpectPlanIsSerial(17 + count, spare_first, count, block);
+}
+
+// The engine is std::mt19937_64's sequence: the standard's check value, then word for
+// word against the library's engine over many refills, for several seeds, and a copy
+// goes on where its original does.
+TEST(Mt19937_64, IsTheStandardEngineWordForWord) {
+  Mt19937_64 standard(5489);  // std::mt19937_64::default_seed
+  uint64_t v = 0;
+  for (int k = 0; k < 10000; ++k) v = standard();
+  EXPECT_EQ(v, 9981545732273789042ULL);  // [rand.predef]
+  const uint64_t seeds[] = {0, 1, 42, ~uint64_t{0}, DeriveSeed(7, "imu")};
+  for (uint64_t seed : seeds) {
+    Mt19937_64 ours(seed);
+    std::mt19937_64 theirs(seed);
+    for (int k = 0; k < 312 * 20 + 7; ++k) ASSERT_EQ(ours(), theirs()) << "seed " << seed << " word " << k;
+    Mt19937_64 copy = ours;
+    for (int k = 0; k < 1000; ++k) ASSERT_EQ(copy(), ours()) << "seed " << seed << " word " << k;
+  }
 }
 
 TEST(NormalPlan, DrawsAreStandardNormal) {
