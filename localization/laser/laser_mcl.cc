@@ -96,7 +96,8 @@ __attribute__((target("avx2"))) void EightSums(const CellPose* pose, const float
 }  // namespace
 
 void LikelihoodField::LogLikelihoods(const double* x, const double* y, const double* theta, int begin, int end,
-                                     const float* ex, const float* ey, int n, double* out) const {
+                                     const float* ex, const float* ey, int n, double* out,
+                                     const HeadingTrig* trig) const {
   int i = begin;
 #ifdef SEMLOC_LIKELIHOOD_AVX2
   // The gather's cell index is a 32-bit int.
@@ -110,9 +111,15 @@ void LikelihoodField::LogLikelihoods(const double* x, const double* y, const dou
       for (int j = 0; j < 8; ++j) {
         const double dx = x[i + j] - frame_.origin_x, dy = y[i + j] - frame_.origin_y;
         const double gx = c0 * dx + s0 * dy, gy = -s0 * dx + c0 * dy;
-        const double th = theta[i + j] - frame_.origin_yaw;
+        double ct, st;
+        if (trig) {
+          ct = trig->c(i + j), st = trig->s(i + j);
+        } else {
+          const double th = theta[i + j] - frame_.origin_yaw;
+          ct = std::cos(th), st = std::sin(th);
+        }
         pose[j] = {static_cast<float>(gx) * inv_resolution_, static_cast<float>(gy) * inv_resolution_,
-                   static_cast<float>(std::cos(th)) * inv_resolution_, static_cast<float>(std::sin(th)) * inv_resolution_};
+                   static_cast<float>(ct) * inv_resolution_, static_cast<float>(st) * inv_resolution_};
       }
       float sums[8];
       EightSums(pose, ex, ey, n, log_p_.data(), width_, w, h, log_p_outside_, sums);
@@ -336,10 +343,15 @@ bool LaserModel::Weigh(const LaserScan& scan, ParticleCloud* cloud, int channel)
   const std::vector<double>&x = cloud->x, &y = cloud->y, &theta = cloud->theta, &w = cloud->w;
   if (options_.beam_skip && !beam_ && cloud->Estimate().localized) return WeighSkippingBeams(n, cloud, channel);
   const double scale = std::min(1.0, options_.independent_beams / n);
+  // The headings' cos and sin, which the estimate reads next, when the field's are theirs.
+  HeadingTrig* trig = !beam_ && field_.HeadingsUnrotated() ? cloud->heading_trig() : nullptr;
+  if (trig) trig->Fit(np);
   ParallelBlocks(np, cloud->options().threads, [&](int begin, int end) {
     // The scan's log-likelihoods first (into log_weights_), then the weights from them.
+    if (trig)
+      for (int i = begin; i < end; ++i) trig->Take(i, theta[i]);
     if (!beam_) field_.LogLikelihoods(x.data(), y.data(), theta.data(), begin, end, ex_.data(), ey_.data(), n,
-                                      log_weights_.data());
+                                      log_weights_.data(), trig);
     // After a resampling every weight is the same: its log is taken once (the same bits).
     double w_last = std::nan(""), log_w_last = 0;
     for (int i = begin; i < end; ++i) {

@@ -7,6 +7,7 @@
 // within a radius and an angle window of given poses (the seed's Relo-Net seeding).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -42,8 +43,12 @@ class LikelihoodField {
   // LogLikelihood of the particles [begin, end) of (x, y, theta) into out[i], bit for bit:
   // on an AVX2 machine eight particles at a time, each lane summing its particle's beams
   // in the same order with the same float operations (the table read by a gather).
+  // With trig (only when HeadingsUnrotated()), the headings' cos and sin are its entries,
+  // current for [begin, end).
   void LogLikelihoods(const double* x, const double* y, const double* theta, int begin, int end, const float* ex,
-                      const float* ey, int n, double* out) const;
+                      const float* ey, int n, double* out, const HeadingTrig* trig = nullptr) const;
+  // The grid's yaw is +0: a heading in the grid's frame is the heading itself, bit for bit.
+  bool HeadingsUnrotated() const { return frame_.origin_yaw == 0 && !std::signbit(frame_.origin_yaw); }
   // Each endpoint's log p into log_p[k], and near[k] = 1 when its cell is within near_m
   // of an occupied cell (an endpoint off the grid is not near); the sum of log_p[k] in
   // order is LogLikelihood's.

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -209,6 +211,7 @@ void ParticleCloud::ResampleTo(int n) {
     }
   }
   x.swap(sx), y.swap(sy), theta.swap(st);
+  if (heading_trig_.size() == static_cast<int>(w.size())) heading_trig_.Gather(resample_index_);
   for (Block& b : blocks_) {
     b.scratch.resize(static_cast<size_t>(n) * b.width);
     for (int i = 0; i < n; ++i)
@@ -320,31 +323,43 @@ PoseEstimate ParticleCloud::ClusterEstimate(const Clustering& c, int k) const {
   return e;
 }
 
-struct ParticleCloud::HeadingTrig {
-  std::vector<double> c, s;
-  std::vector<char> taken;
-  // Scratch of the calling thread for the cloud's particles. On one thread each heading's
-  // cos and sin are taken when a neighbourhood first holds it; on more, all of them at
-  // once, in parallel (the same values).
-  static HeadingTrig* For(const std::vector<double>& theta, int threads) {
-    thread_local HeadingTrig scratch;
-    const int n = static_cast<int>(theta.size());
-    scratch.c.resize(n), scratch.s.resize(n);
-    if (threads <= 1) {
-      scratch.taken.assign(n, 0);
-      return &scratch;
-    }
-    scratch.taken.assign(n, 1);
-    HeadingTrig& t = scratch;  // in the pool's threads the name would be their own scratch
-    ParallelBlocks(n, threads, [&](int begin, int end) {
-      for (int i = begin; i < end; ++i) {
-        const double th = theta[i];
-        t.c[i] = std::cos(th), t.s[i] = std::sin(th);
-      }
-    });
-    return &scratch;
+void HeadingTrig::Fit(int n) {
+  if (size() == n) return;
+  // Empty: the bits of a NaN, with that NaN's own cos and sin (a heading of those very
+  // bits finds them right).
+  const double empty = std::numeric_limits<double>::quiet_NaN();
+  uint64_t bits;
+  std::memcpy(&bits, &empty, sizeof bits);
+  bits_.resize(n, bits), c_.resize(n, std::cos(empty)), s_.resize(n, std::sin(empty));
+}
+
+void HeadingTrig::TakeAll(const std::vector<double>& theta, int threads) {
+  Fit(static_cast<int>(theta.size()));
+  ParallelBlocks(size(), threads, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) Take(i, theta[i]);
+  });
+}
+
+void HeadingTrig::Gather(const std::vector<int>& index) {
+  const int n = static_cast<int>(index.size());
+  std::vector<uint64_t> bits(n);
+  for (int i = 0; i < n; ++i) bits[i] = bits_[index[i]];
+  bits_.swap(bits);
+  for (std::vector<double>* v : {&c_, &s_}) {
+    scratch_.resize(n);
+    for (int i = 0; i < n; ++i) scratch_[i] = (*v)[index[i]];
+    v->swap(scratch_);
   }
-};
+}
+
+HeadingTrig* ParticleCloud::EstimateTrig() const {
+  if (options_.threads > 1) {
+    heading_trig_.TakeAll(theta, options_.threads);
+  } else {
+    heading_trig_.Fit(size());
+  }
+  return &heading_trig_;
+}
 
 PoseEstimate ParticleCloud::Neighbourhood(double cx, double cy, double* mass, HeadingTrig* trig) const {
   const std::vector<double>& ew = EstimateWeights();
@@ -353,13 +368,10 @@ PoseEstimate ParticleCloud::Neighbourhood(double cx, double cy, double* mass, He
   for (int i = 0; i < size(); ++i) {
     const double dx = x[i] - cx, dy = y[i] - cy;
     if (dx * dx + dy * dy > r2) continue;
-    if (!trig->taken[i]) {
-      const double th = theta[i];  // read once: after the store to c, cos and sin would not become one sincos
-      trig->c[i] = std::cos(th), trig->s[i] = std::sin(th), trig->taken[i] = 1;
-    }
+    trig->Take(i, theta[i]);
     m += ew[i];
     sx += ew[i] * x[i], sy += ew[i] * y[i];
-    sc += ew[i] * trig->c[i], ss += ew[i] * trig->s[i];
+    sc += ew[i] * trig->c(i), ss += ew[i] * trig->s(i);
   }
   *mass = m;
   PoseEstimate e;
@@ -461,7 +473,7 @@ std::vector<PoseHypothesis> ParticleCloud::Modes(double min_mass) const {
   // ~64 m picks in a mode of mass m
   const std::vector<PoseHypothesis> all =
       options_.estimator == ModeEstimator::kNeighbourhood
-          ? NeighbourhoodModes(SystematicPicks(64), HeadingTrig::For(theta, options_.threads))
+          ? NeighbourhoodModes(SystematicPicks(64), EstimateTrig())
           : Cluster().clusters;
   for (const PoseHypothesis& c : all)
     if (c.weight >= min_mass) modes.push_back(c);
@@ -492,7 +504,7 @@ PoseEstimate ParticleCloud::Estimate() const {
   if (options_.estimator == ModeEstimator::kNeighbourhood) {
     double mass;
     Eigen::Vector2d centre;
-    PoseEstimate best = StrongestMode(&mass, &centre, HeadingTrig::For(theta, options_.threads));
+    PoseEstimate best = StrongestMode(&mass, &centre, EstimateTrig());
     best.covariance = Covariance(centre, best);
     best.mode_mass = mass;
     best.position_spread_m = PositionSpread(x, y, ew);
@@ -513,7 +525,7 @@ PoseEstimate ParticleCloud::EstimateNear(const PoseEstimate& previous) const {
   if (options_.estimator == ModeEstimator::kNeighbourhood) {
     double best_mass;
     Eigen::Vector2d centre;
-    HeadingTrig* trig = HeadingTrig::For(theta, options_.threads);
+    HeadingTrig* trig = EstimateTrig();
     PoseEstimate e = StrongestMode(&best_mass, &centre, trig);
     double mass = best_mass;
     if (options_.mode_switch_ratio > 1) {

@@ -27,7 +27,9 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <string>
 #include <vector>
@@ -109,6 +111,37 @@ struct FilterOptions {
 // 1))) z)^3, rounded up; 0 for k <= 1.
 int KldParticles(int k, double epsilon, double z);
 
+// Each particle's heading's cos and sin, kept between the stages that read them: the
+// IMU motion model, the measurement updates and the estimate take them of the same
+// headings, and resampling carries them with the particles. An entry is taken again
+// whenever its heading's bits are not those it was taken of, so whatever moves a heading
+// need tell no one, and the values are std::cos's and std::sin's, bit for bit. One
+// cloud's cache is not for concurrent stages; ParallelBlocks' blocks take their own
+// entries.
+class HeadingTrig {
+ public:
+  // n entries; new ones are empty. Call before blocks take entries.
+  void Fit(int n);
+  // Entry i made current for heading theta.
+  void Take(int i, double theta) {
+    uint64_t bits;
+    std::memcpy(&bits, &theta, sizeof bits);
+    if (bits_[i] == bits) return;
+    bits_[i] = bits, c_[i] = std::cos(theta), s_[i] = std::sin(theta);
+  }
+  // Fit and every entry current for theta, in blocks on `threads` threads.
+  void TakeAll(const std::vector<double>& theta, int threads);
+  // After a resampling of a cloud of this cache's size: entry i is the old entry index[i].
+  void Gather(const std::vector<int>& index);
+  int size() const { return static_cast<int>(bits_.size()); }
+  double c(int i) const { return c_[i]; }
+  double s(int i) const { return s_[i]; }
+
+ private:
+  std::vector<uint64_t> bits_;  // of the heading each entry was taken of
+  std::vector<double> c_, s_, scratch_;
+};
+
 class ParticleCloud {
  public:
   // Writes particle i's state (x, y, theta and, with velocity, vx, vy).
@@ -186,13 +219,17 @@ class ParticleCloud {
   // row's values unspecified until the filter's sampler writes them). Returns the
   // block's index for block().
   int AddBlock(int width);
+  // The headings' cos and sin (HeadingTrig), for the filters' stages and the estimate.
+  HeadingTrig* heading_trig() const { return &heading_trig_; }
+
   double* block(int index, int i) { return &blocks_[static_cast<size_t>(index)].values[static_cast<size_t>(i) * blocks_[static_cast<size_t>(index)].width]; }
   const double* block(int index, int i) const { return &blocks_[static_cast<size_t>(index)].values[static_cast<size_t>(i) * blocks_[static_cast<size_t>(index)].width]; }
 
  private:
-  // Each particle's cos and sin of its heading, taken the first time one of an estimate's
-  // neighbourhoods needs them (an estimate grows several over the same particles).
-  struct HeadingTrig;
+  // The estimate takes each heading's cos and sin when one of its neighbourhoods first
+  // holds it (an estimate grows several over the same particles), or all of them at once
+  // on more than one thread (EstimateTrig).
+  HeadingTrig* EstimateTrig() const;
   // kNeighbourhood. The weighted mean pose and mass of the particles within
   // mode_radius_m of (cx, cy).
   PoseEstimate Neighbourhood(double cx, double cy, double* mass, HeadingTrig* trig) const;
@@ -236,6 +273,7 @@ class ParticleCloud {
   AugmentedMcl& Channel(int channel);
   bool injected_ = false;           // the last resampling injected states no measurement has weighed
   std::vector<double> weighed_w_;   // then: EstimateWeights()
+  mutable HeadingTrig heading_trig_;
   std::vector<int> resample_index_;             // scratch of resampling
   std::array<std::vector<double>, 5> scratch_;  // of resampling: no allocation once grown
   struct Block {

@@ -330,10 +330,15 @@ void SemanticMcl::PredictImu(const std::vector<ImuSample>& samples, double t_fro
   // Per particle the draws of x, y, vx, vy and theta, then the bias's, in that order.
   const bool bias = gyro_bias_block_ >= 0;
   const int per = bias ? 6 : 5;
+  // The headings' cos and sin are those the last update and estimate took (HeadingTrig).
+  HeadingTrig& trig = *cloud_.heading_trig();
+  trig.Fit(size());
   const auto move = [&](int begin, int end, const double* z) {
     for (int i = begin; i < end; ++i) {
       const double* zi = z + static_cast<size_t>(per) * i;
-      const double th = theta[i], c = std::cos(th), s = std::sin(th);
+      const double th = theta[i];
+      trig.Take(i, th);
+      const double c = trig.c(i), s = trig.s(i);
       x[i] += vx[i] * T + c * dp.x() - s * dp.y() + sp * zi[0];
       y[i] += vy[i] * T + s * dp.x() + c * dp.y() + sp * zi[1];
       vx[i] += c * dv.x() - s * dv.y() + sv * zi[2];
@@ -394,7 +399,8 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
                            const std::vector<double>& sa, const std::vector<char>& needed, double scale,
                            double* lw) {
   const double r2max = options_.max_range_m * options_.max_range_m;
-  const std::vector<double>&x = cloud_.x, &y = cloud_.y, &theta = cloud_.theta;
+  const std::vector<double>&x = cloud_.x, &y = cloud_.y;
+  const HeadingTrig& trig = *cloud_.heading_trig();  // current: Update took every entry
   // The run's particles share an index cell: its 3 x 3 neighbourhood holds every object
   // within max_range of any of them. Candidates of the observed classes, class by class.
   const int C = static_cast<int>(class_names_.size());
@@ -426,7 +432,7 @@ void SemanticMcl::ScoreRun(const int* idx, int m, const std::vector<int>& cls, c
     double px[kBlock], py[kBlock], ct[kBlock], st[kBlock], sum[kBlock];
     for (int i = 0; i < kBlock; ++i) {
       const int p = idx[std::min(b + i, m - 1)];
-      px[i] = x[p], py[i] = y[p], ct[i] = std::cos(theta[p]), st[i] = std::sin(theta[p]), sum[i] = 0;
+      px[i] = x[p], py[i] = y[p], ct[i] = trig.c(p), st[i] = trig.s(p), sum[i] = 0;
     }
     // Unit directions to every candidate (0 when out of range, which scores as a
     // 90-degree error), once for all observations.
@@ -692,8 +698,13 @@ bool SemanticMcl::Update(const std::vector<BearingObservation>& z) {
   particle_key_.resize(n);
   order_.resize(n);
   const int threads = filter_options().threads;
+  HeadingTrig& trig = *cloud_.heading_trig();  // ScoreRun's headings, which the estimate reads next
+  trig.Fit(n);
   ParallelBlocks(n, threads, [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) particle_key_[i] = CellKey(cloud_.x[i], cloud_.y[i]);
+    for (int i = begin; i < end; ++i) {
+      particle_key_[i] = CellKey(cloud_.x[i], cloud_.y[i]);
+      trig.Take(i, cloud_.theta[i]);
+    }
   });
   for (int i = 0; i < n; ++i) ++key_begin_[particle_key_[i] + 1];
   for (int k = 0; k < keys; ++k) key_begin_[k + 1] += key_begin_[k];

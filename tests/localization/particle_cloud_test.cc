@@ -544,6 +544,47 @@ TEST(ParallelBlocks, CoversEveryIndexOnceForAnyThreadCount) {
   EXPECT_EQ(calls, 0);
 }
 
+// The headings' cache: std::cos and std::sin bit for bit, an entry whose heading moved
+// taken again (a NaN heading included), the same on any thread count, and carried by
+// resampling with its particle.
+TEST(HeadingTrig, IsCosAndSinOfTheHeadingsBitsWhateverMovedThem) {
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  const int n = 3001;
+  std::vector<double> theta(n);
+  Rng rng(4);
+  for (double& t : theta) t = rng.Uniform(-4, 4);
+  theta[5] = std::numeric_limits<double>::quiet_NaN(), theta[6] = -0.0, theta[7] = 0.0;
+  auto expect_current = [&](const HeadingTrig& trig, const std::string& what) {
+    ASSERT_EQ(trig.size(), n) << what;
+    for (int i = 0; i < n; ++i) {
+      ASSERT_TRUE(same(trig.c(i), std::cos(theta[i]))) << what << " particle " << i;
+      ASSERT_TRUE(same(trig.s(i), std::sin(theta[i]))) << what << " particle " << i;
+    }
+  };
+  for (int threads : {1, 2, 3}) {
+    HeadingTrig trig;
+    trig.TakeAll(theta, threads);
+    expect_current(trig, "threads " + std::to_string(threads));
+    for (int i = 0; i < n; i += 7) theta[i] = WrapAngle(theta[i] + 1e-13 * (i + 1));  // moved a little
+    theta[6] = 0.0, theta[7] = -0.0;                                                   // only the sign
+    trig.TakeAll(theta, threads);
+    expect_current(trig, "moved, threads " + std::to_string(threads));
+  }
+  // Entry by entry, as a neighbourhood takes them.
+  HeadingTrig lazy;
+  lazy.Fit(n);
+  for (int i = 0; i < n; ++i) lazy.Take(i, theta[i]);
+  expect_current(lazy, "taken one by one");
+  // Resampling: entry i follows particle index[i].
+  std::vector<int> index(n);
+  for (int i = 0; i < n; ++i) index[i] = (i * 17) % n;
+  std::vector<double> resampled(n);
+  for (int i = 0; i < n; ++i) resampled[i] = theta[index[i]];
+  lazy.Gather(index);
+  theta = resampled;
+  expect_current(lazy, "gathered");
+}
+
 // Probabilistic Robotics Table 5.6 written out as a serial loop of Normal() calls: the
 // motion model's particles are these bits for any thread count, and its stream ends where
 // this loop's does.
