@@ -2,6 +2,7 @@
 // the laser MCL, loading a map_server world, and Relocation-Net inference (one thread). Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
 
+#include "headings.h"
 #include "localization/laser/laser_mcl.h"
 #include "localization/reloc/relocation_net.h"
 #include "sim/sensors/laser_model.h"
@@ -34,8 +35,10 @@ void BM_LaserMclUpdate(benchmark::State& state) {
   LaserMcl mcl(grid, f, o);
   mcl.InitializeUniform();
   const LaserScan scan = CorridorScan();
-  for (auto _ : state) {  // from uniform weights every time, as BM_MclUpdate
+  long iteration = 0;
+  for (auto _ : state) {  // from uniform weights and turned headings every time, as BM_MclUpdate
     mcl.ResetWeights();
+    TurnHeadings(mcl.cloud(), iteration++);
     mcl.Update(scan);
   }
   state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));  // beam-particle evaluations

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "headings.h"
 #include "core/angles.h"
 #include "localization/frontend/box_tracker.h"
 #include "localization/mcl/semantic_mcl.h"
@@ -48,10 +49,13 @@ void BM_MclUpdate(benchmark::State& state) {
   for (int k = 0; k < state.range(1); ++k) z.push_back({classes[k % 5], -kPi + k * 0.6});
   // Every update starts from uniform weights, as a filter's does after resampling: without
   // the reset, 9 997 of 10 000 weights were exactly 0 after a few iterations (a
-  // degenerate filter). The reset, a fill of N doubles, is inside the timed region (about
-  // 1 % of the update).
+  // degenerate filter). And from turned headings, as after a predict (TurnHeadings). The
+  // reset and the turn, a fill and a pass over N doubles, are inside the timed region
+  // (about 1 % of the update each).
+  long iteration = 0;
   for (auto _ : state) {
     mcl.ResetWeights();
+    TurnHeadings(mcl.cloud(), iteration++);
     benchmark::DoNotOptimize(mcl.Update(z));
   }
   state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));

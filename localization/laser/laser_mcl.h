@@ -225,6 +225,7 @@ class LaserMcl {
   const std::vector<double>& x() const { return cloud_.x; }
   const std::vector<double>& y() const { return cloud_.y; }
   const std::vector<double>& theta() const { return cloud_.theta; }
+  ParticleCloud* cloud() { return &cloud_; }
   const std::vector<double>& weights() const { return cloud_.w; }
   const LikelihoodField& field() const { return model_.field(); }
   const OccupancyGrid& grid() const { return grid_; }
