@@ -328,9 +328,9 @@ void HeadingTrig::Fit(int n) {
   // Empty: the bits of a NaN, with that NaN's own cos and sin (a heading of those very
   // bits finds them right).
   const double empty = std::numeric_limits<double>::quiet_NaN();
-  uint64_t bits;
-  std::memcpy(&bits, &empty, sizeof bits);
-  bits_.resize(n, bits), c_.resize(n, std::cos(empty)), s_.resize(n, std::sin(empty));
+  Entry e{0, std::cos(empty), std::sin(empty)};
+  std::memcpy(&e.bits, &empty, sizeof e.bits);
+  entries_.resize(n, e);
 }
 
 void HeadingTrig::TakeAll(const std::vector<double>& theta, int threads) {
@@ -342,14 +342,9 @@ void HeadingTrig::TakeAll(const std::vector<double>& theta, int threads) {
 
 void HeadingTrig::Gather(const std::vector<int>& index) {
   const int n = static_cast<int>(index.size());
-  std::vector<uint64_t> bits(n);
-  for (int i = 0; i < n; ++i) bits[i] = bits_[index[i]];
-  bits_.swap(bits);
-  for (std::vector<double>* v : {&c_, &s_}) {
-    scratch_.resize(n);
-    for (int i = 0; i < n; ++i) scratch_[i] = (*v)[index[i]];
-    v->swap(scratch_);
-  }
+  scratch_.resize(n);
+  for (int i = 0; i < n; ++i) scratch_[i] = entries_[index[i]];
+  entries_.swap(scratch_);
 }
 
 HeadingTrig* ParticleCloud::EstimateTrig() const {

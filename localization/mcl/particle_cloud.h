@@ -126,20 +126,24 @@ class HeadingTrig {
   void Take(int i, double theta) {
     uint64_t bits;
     std::memcpy(&bits, &theta, sizeof bits);
-    if (bits_[i] == bits) return;
-    bits_[i] = bits, c_[i] = std::cos(theta), s_[i] = std::sin(theta);
+    Entry& e = entries_[i];
+    if (e.bits == bits) return;
+    e.bits = bits, e.c = std::cos(theta), e.s = std::sin(theta);
   }
   // Fit and every entry current for theta, in blocks on `threads` threads.
   void TakeAll(const std::vector<double>& theta, int threads);
   // After a resampling of a cloud of this cache's size: entry i is the old entry index[i].
   void Gather(const std::vector<int>& index);
-  int size() const { return static_cast<int>(bits_.size()); }
-  double c(int i) const { return c_[i]; }
-  double s(int i) const { return s_[i]; }
+  int size() const { return static_cast<int>(entries_.size()); }
+  double c(int i) const { return entries_[i].c; }
+  double s(int i) const { return entries_[i].s; }
 
  private:
-  std::vector<uint64_t> bits_;  // of the heading each entry was taken of
-  std::vector<double> c_, s_, scratch_;
+  struct Entry {
+    uint64_t bits;  // of the heading it was taken of
+    double c, s;
+  };
+  std::vector<Entry> entries_, scratch_;  // scratch: of Gather (one pass), no allocation once grown
 };
 
 class ParticleCloud {
@@ -219,11 +223,11 @@ class ParticleCloud {
   // row's values unspecified until the filter's sampler writes them). Returns the
   // block's index for block().
   int AddBlock(int width);
-  // The headings' cos and sin (HeadingTrig), for the filters' stages and the estimate.
-  HeadingTrig* heading_trig() const { return &heading_trig_; }
-
   double* block(int index, int i) { return &blocks_[static_cast<size_t>(index)].values[static_cast<size_t>(i) * blocks_[static_cast<size_t>(index)].width]; }
   const double* block(int index, int i) const { return &blocks_[static_cast<size_t>(index)].values[static_cast<size_t>(i) * blocks_[static_cast<size_t>(index)].width]; }
+  // The headings' cos and sin (HeadingTrig), for the filters' stages and the estimate: a
+  // cache, so a const cloud hands it out too.
+  HeadingTrig* heading_trig() const { return &heading_trig_; }
 
  private:
   // The estimate takes each heading's cos and sin when one of its neighbourhoods first
