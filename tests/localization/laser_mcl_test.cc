@@ -292,14 +292,23 @@ TEST_F(LaserMclTest, BatchedLikelihoodsAreTheScalarOnesBitForBit) {
       theta.push_back(rng.Uniform(-10, 10));
     }
     x[5] = std::nan(""), y[17] = std::nan(""), theta[40] = std::nan(""), x[41] = 1e30;
-    for (const int begin : {0, 3}) {
-      std::vector<double> out(x.size(), -1);
-      field.LogLikelihoods(x.data(), y.data(), theta.data(), begin, static_cast<int>(x.size()), ex.data(), ey.data(),
-                           61, out.data());
-      for (size_t i = 0; i < x.size(); ++i) {
-        const double expected =
-            static_cast<int>(i) < begin ? -1.0 : field.LogLikelihood(x[i], y[i], theta[i], ex.data(), ey.data(), 61);
-        ASSERT_EQ(std::memcmp(&out[i], &expected, sizeof(double)), 0) << i << ": " << out[i] << " vs " << expected;
+    // On the unturned map also with the cloud's cached cos and sin of the headings.
+    HeadingTrig trig;
+    trig.TakeAll(theta, 1);
+    EXPECT_EQ(field.HeadingsUnrotated(), g == &grid_);
+    const HeadingTrig* const paths[] = {nullptr, &trig};
+    for (const HeadingTrig* cached : paths) {
+      if (cached && !field.HeadingsUnrotated()) continue;
+      for (const int begin : {0, 3}) {
+        std::vector<double> out(x.size(), -1);
+        field.LogLikelihoods(x.data(), y.data(), theta.data(), begin, static_cast<int>(x.size()), ex.data(),
+                             ey.data(), 61, out.data(), cached);
+        for (size_t i = 0; i < x.size(); ++i) {
+          const double expected =
+              static_cast<int>(i) < begin ? -1.0 : field.LogLikelihood(x[i], y[i], theta[i], ex.data(), ey.data(), 61);
+          ASSERT_EQ(std::memcmp(&out[i], &expected, sizeof(double)), 0)
+              << i << ": " << out[i] << " vs " << expected << (cached ? " (cached headings)" : "");
+        }
       }
     }
   }
