@@ -2,6 +2,7 @@
 // ablate and benchmark. Only this file decides exit codes.
 #include <CLI/CLI.hpp>
 #include <malloc.h>
+#include <signal.h>
 
 #include <cstdio>
 #include <exception>
@@ -18,6 +19,7 @@
 #include "bench/harness/sweep.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/output_files.h"
 
 namespace {
 
@@ -48,6 +50,14 @@ int main(int argc, char** argv) {
   // 4.4 -> 0.4 s (docs/performance.md).
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  // A file over `ulimit -f` is a write error (EFBIG) that semloc reports and cleans up
+  // after, not a SIGXFSZ that kills it with its temporaries left behind.
+  signal(SIGXFSZ, SIG_IGN);
+  {
+    std::string command_line;
+    for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
+    semloc::SetOutputCommandLine(command_line);  // recorded in each output directory's marker
+  }
   CLI::App app{"semloc: simulation-and-benchmark harness for indoor localization"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "semloc " SEMLOC_VERSION);
@@ -296,6 +306,32 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
+    // An output that is, holds or lies inside one of the command's inputs is refused
+    // before anything is read (semloc run D.yaml --dataset D -o D would replace D).
+    using semloc::RefuseOutputOverInputs;
+    auto with = [](std::vector<std::string> list, const std::string& one) {
+      list.push_back(one);
+      return list;
+    };
+    if (sim_cmd->parsed()) RefuseOutputOverInputs(sim.output_dir, {sim.scenario});
+    if (run_cmd->parsed()) RefuseOutputOverInputs(run.output_dir, {run.scenario, run.dataset});
+    if (ablate_cmd->parsed()) RefuseOutputOverInputs(ablate.output, {ablate.scenario});
+    if (train_cmd->parsed()) RefuseOutputOverInputs(train.output, train.scenarios);
+    if (eval_cmd->parsed()) RefuseOutputOverInputs(eval.output, with(eval.scenarios, eval.model));
+    if (channels_cmd->parsed()) RefuseOutputOverInputs(channels.output, channels.scenarios);
+    if (replay_cmd->parsed()) RefuseOutputOverInputs(replay.output, with(with(replay.scenarios, replay.dataset), replay.model));
+    // A report may go beside the run's files (RUN/report.html), not over them.
+    if (report_cmd->parsed()) RefuseOutputOverInputs(report.output, {report.input}, /*may_lie_inside=*/true);
+    // A video goes into its run's directory by default: only the files it reads are inputs.
+    if (video_cmd->parsed()) RefuseOutputOverInputs(video.output, {video.run_dir + "/particles.bin", video.run_dir + "/metrics.json"});
+    if (bench_cmd->parsed()) RefuseOutputOverInputs(bench_out, {bench_json});
+    if (merge_cmd->parsed()) RefuseOutputOverInputs(merge.output, {});
+    if (sweep_cmd->parsed()) RefuseOutputOverInputs(sweep.output, {sweep.sweep});
+    if (export_cmd->parsed()) RefuseOutputOverInputs(map_export.output, {map_export.scenario});
+    if (build_cmd->parsed()) RefuseOutputOverInputs(map_build.output, {map_build.dataset});
+    if (carmen_cmd->parsed()) RefuseOutputOverInputs(carmen.output, {carmen.log});
+    if (rosbag_in_cmd->parsed()) RefuseOutputOverInputs(rosbag_in.output, {rosbag_in.bag});
+    if (rosbag_out_cmd->parsed()) RefuseOutputOverInputs(rosbag_out.output, {rosbag_out.dataset});
     if (sim_cmd->parsed()) return semloc::harness::RunSimCommand(sim);
     if (run_cmd->parsed()) return semloc::harness::RunPipelineCommand(run);
     if (ablate_cmd->parsed()) return semloc::harness::RunAblateCommand(ablate);

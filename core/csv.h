@@ -55,35 +55,6 @@ bool IsRegularFile(const std::filesystem::path& path);
 // Appends to a string buffer with printf formatting; the writer owns the file.
 void AppendF(std::string* out, const char* format, ...) __attribute__((format(printf, 2, 3)));
 
-// Writes text to path via a temporary file and rename, so a failure never leaves a
-// half-written file. Throws InputError when the file cannot be written.
-void WriteFileAtomically(const std::string& path, std::string_view text);
-// Several files that belong together (a map's YAML and image): every one is written to
-// its temporary file before any is renamed, so a write failure leaves all of them as they
-// were; then they are renamed in order, the last being the one a reader opens first.
-void WriteFilesAtomically(const std::vector<std::pair<std::string, std::string_view>>& files);
-
-// An output directory that appears whole or not at all. Everything is written into
-// path() (DIR.partial/, emptied first); Commit() moves an existing DIR aside, puts the
-// new one in its place and only then removes the old one. Destroyed without Commit()
-// (an error part-way), the staging directory is removed and DIR is as it was; killed
-// part-way, DIR is as it was and the next run clears the stale DIR.partial/.
-class StagedDirectory {
- public:
-  // Throws InputError when DIR exists and is not a directory, is the current directory
-  // or holds it, or the staging directory cannot be made.
-  explicit StagedDirectory(const std::string& target);
-  ~StagedDirectory();
-  StagedDirectory(const StagedDirectory&) = delete;
-  StagedDirectory& operator=(const StagedDirectory&) = delete;
-  const std::string& path() const { return staging_; }
-  void Commit();  // throws InputError when the directories cannot be renamed
-
- private:
-  std::string target_, staging_;
-  bool committed_ = false;
-};
-
 // Reads a whole file; throws InputError naming the file when it cannot.
 std::string ReadFile(const std::string& path);
 

@@ -13,6 +13,7 @@
 #include "core/angles.h"
 #include "core/columnar.h"
 #include "core/csv.h"
+#include "core/output_files.h"
 #include "core/error.h"
 #include "core/image_read.h"
 #include "core/json_int.h"

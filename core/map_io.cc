@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "core/csv.h"
+#include "core/output_files.h"
 #include "core/error.h"
 #include "core/image_read.h"
 

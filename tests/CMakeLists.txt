@@ -22,6 +22,7 @@ semloc_test(core LIBRARIES semloc_core SOURCES
   core/columnar_test.cc
   core/equirect_test.cc
   core/geometry2d_test.cc
+  core/output_files_test.cc
   core/read_ahead_test.cc
   core/rng_test.cc)
 semloc_test(sim LIBRARIES semloc_sim SOURCES

@@ -11,6 +11,7 @@
 
 #include "bench/harness/plot.h"
 #include "core/error.h"
+#include "core/output_files.h"
 
 namespace semloc::harness {
 namespace {
@@ -122,12 +123,9 @@ int RunBenchPlot(const std::string& path, const std::string& out) {
                  path.c_str(), skipped);
   }
   const auto plots = DrawBenchPlots(rows);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec || !std::filesystem::is_directory(out)) {
-    throw InputError(out, 0, "cannot create the output directory" + (ec ? ": " + ec.message() : std::string(": a file is in the way")));
-  }
-  for (const auto& [file, image] : plots) WriteImagePng((std::filesystem::path(out) / file).string(), image);
+  StagedDirectory dir(out);  // the plots appear together, replacing only an output of semloc's
+  for (const auto& [file, image] : plots) WriteImagePng((std::filesystem::path(dir.path()) / file).string(), image);
+  dir.Commit();
   std::printf("semloc bench-plot: %zu plot(s) from %zu benchmark rows into %s\n", plots.size(), rows.size(), out.c_str());
   return 0;
 }

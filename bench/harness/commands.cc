@@ -17,6 +17,7 @@
 #include "bench/harness/statistics.h"
 #include "core/dataset.h"
 #include "core/csv.h"
+#include "core/output_files.h"
 #include "core/read_ahead.h"
 #include "core/error.h"
 #include "localization/pipeline.h"

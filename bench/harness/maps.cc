@@ -11,6 +11,7 @@
 #include "core/angles.h"
 #include "core/carmen_log.h"
 #include "core/csv.h"
+#include "core/output_files.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "localization/laser/grid_mapping.h"

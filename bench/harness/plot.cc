@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/csv.h"
+#include "core/output_files.h"
 #include "core/error.h"
 
 namespace semloc::harness {

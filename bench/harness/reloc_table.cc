@@ -6,6 +6,7 @@
 #include "bench/harness/plot.h"
 #include "bench/harness/statistics.h"
 #include "core/csv.h"
+#include "core/output_files.h"
 
 namespace semloc::harness {
 

@@ -8,6 +8,7 @@
 #include "bench/harness/progress.h"
 #include "bench/harness/statistics.h"
 #include "core/csv.h"
+#include "core/output_files.h"
 #include "bench/harness/reloc.h"
 #include "bench/harness/reloc_scene.h"
 #include "bench/harness/reloc_table.h"

@@ -13,6 +13,7 @@
 #include "bench/harness/metrics.h"
 #include "bench/harness/statistics.h"
 #include "core/csv.h"
+#include "core/output_files.h"
 #include "core/error.h"
 #include "core/json_int.h"
 

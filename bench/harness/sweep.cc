@@ -22,6 +22,7 @@
 #include "bench/harness/progress.h"
 #include "bench/harness/statistics.h"
 #include "core/csv.h"
+#include "core/output_files.h"
 #include "core/error.h"
 #include "core/json_int.h"
 #include "sim/world/scenario.h"
@@ -649,6 +650,7 @@ int RunSweep(const SweepArgs& a) {
     return 0;
   }
   const fs::path dir(a.output);
+  PrepareOutputDirectory(a.output);  // a new or empty directory, or a sweep's
   std::error_code ec;
   fs::create_directories(dir / "cells", ec);
   if (ec) throw InputError(a.output, 0, "cannot create the sweep's output directory: " + ec.message());
@@ -740,6 +742,7 @@ int RunSweepMerge(const SweepMergeArgs& a) {
     throw InputError(a.shards[0], 0, std::to_string(missing.size()) + " cell(s) in no shard: " + list +
                                          (missing.size() > 10 ? ", ..." : ""));
   }
+  PrepareOutputDirectory(a.output);  // a new or empty directory, or a sweep's
   fs::create_directories(out / "cells");
   for (const auto& [index, p] : from) {
     const fs::path dst = out / "cells" / CellName(index);

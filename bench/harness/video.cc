@@ -16,6 +16,7 @@
 
 #include "bench/harness/plot.h"
 #include "core/csv.h"
+#include "core/output_files.h"
 #include "core/error.h"
 #include "core/occupancy_grid.h"
 
@@ -393,8 +394,8 @@ double VideoRecorder::Render(const std::string& path, const VideoOptions& option
   for (int i = 0; i < 256; ++i) ramp.at<uchar>(i) = static_cast<uchar>(i);
   cv::applyColorMap(ramp, lut, cv::COLORMAP_VIRIDIS);
   // The writer, via a temporary name that keeps the container's extension.
-  const fs::path final_path(path);
-  const fs::path tmp = final_path.parent_path() / (final_path.stem().string() + ".partial" + final_path.extension().string());
+  StagedFile file(path);
+  const fs::path tmp(file.path());
   cv::VideoWriter writer;
   const bool still = options.still_s >= 0;
   if (still && options.still_s > t.back()) {
@@ -527,9 +528,7 @@ double VideoRecorder::Render(const std::string& path, const VideoOptions& option
     for (; written < until; ++written) writer.write(frame);
   }
   writer.release();
-  std::error_code ec;
-  fs::rename(tmp, final_path, ec);
-  if (ec) throw InputError(path, 0, "cannot write the video: " + ec.message());
+  file.Commit();
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 

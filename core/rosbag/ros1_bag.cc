@@ -96,7 +96,17 @@ Writer::Writer(const std::string& path) : impl_(std::make_unique<Impl>()) {
   });
 }
 
-Writer::~Writer() = default;
+Writer::~Writer() {
+  // rosbag::Bag's destructor closes the file and throws BagIOException when that write
+  // fails (a full disk), which would end the program from a destructor. Close here, and
+  // after a failure leave the Bag unreleased: one leaked handle on an error path.
+  try {
+    impl_->bag.close();
+    return;
+  } catch (const std::exception&) {
+  }
+  static_cast<void>(impl_.release());
+}
 
 void Writer::Write(const std::string& topic, const Scan& s) {
   sensor_msgs::LaserScan m;

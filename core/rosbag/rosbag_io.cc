@@ -8,6 +8,7 @@
 #include "core/angles.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/output_files.h"
 #include "core/rosbag/ros1_bag.h"
 
 namespace semloc {
@@ -275,8 +276,8 @@ RosbagExport WriteRosbag(const std::string& dir, const std::string& path, const 
   }
   const LaserInfo& laser = *meta.laser;
   const std::string base = "base_link", laser_frame = "laser", odom_frame = "odom", map_frame = "map";
-  const fs::path target(path);
-  const fs::path tmp = target.string() + ".partial";
+  StagedFile file(path);  // the bag appears whole or not at all
+  const fs::path tmp(file.path());
   RosbagExport report;
   try {
     ros1::Writer bag(tmp.string());
@@ -311,17 +312,10 @@ RosbagExport WriteRosbag(const std::string& dir, const std::string& path, const 
     }
     bag.Close();
   } catch (const std::exception& e) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
     if (dynamic_cast<const InputError*>(&e)) throw;
-    throw InputError(path, 0, std::string("cannot write the bag: ") + e.what());
+    throw InputError(path, 0, std::string("write failed: ") + e.what());
   }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path, 0, "cannot write the bag: " + ec.message());
-  }
+  file.Commit();
   return report;
 }
 

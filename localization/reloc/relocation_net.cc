@@ -12,6 +12,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/output_files.h"
 #include "localization/reloc/torch_module.h"
 
 namespace semloc {
@@ -145,7 +146,18 @@ int64_t RelocationNet::parameter_count() const { return impl_->parameter_count()
 
 void SetTorchThreads(int threads) { Torch().set_threads(threads); }
 
-void RelocationNet::Save(const std::string& path) const { impl_->Save(path); }
+void RelocationNet::Save(const std::string& path) const {
+  StagedFile file(path);  // the model appears whole or not at all
+  try {
+    impl_->Save(file.path());
+  } catch (const InputError& e) {  // named by the temporary: name the model
+    const std::string what = e.what(), prefix = file.path() + ": ";
+    throw InputError(path, 0, what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+  } catch (const std::exception& e) {
+    throw InputError(path, 0, std::string("write failed: ") + e.what());
+  }
+  file.Commit();
+}
 
 RelocationNet RelocationNet::Load(const std::string& path) {
   if (!PathExists(path)) throw InputError(path, 0, "no such model file");

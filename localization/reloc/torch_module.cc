@@ -133,15 +133,14 @@ class TorchNet final : public RelocationBackend {
     archive.write("scene_names", c10::IValue(names));
     archive.write("scene_bounds", bounds, /*is_buffer=*/true);
     archive.write("content_crc32", c10::IValue(ContentChecksum(*net_)));
-    const std::string tmp = path + ".tmp";
+    // path is a fresh temporary of the caller's (RelocationNet::Save), renamed into place
+    // there: any failure here is the caller's to clean up.
     try {
-      archive.save_to(tmp);
-    } catch (const c10::Error& e) {
-      throw InputError(path, 0, std::string("cannot write the model: ") + e.what_without_backtrace());
+      archive.save_to(path);
+    } catch (const std::exception& e) {
+      const auto* c10_error = dynamic_cast<const c10::Error*>(&e);
+      throw InputError(path, 0, std::string("write failed: ") + (c10_error ? c10_error->what_without_backtrace() : e.what()));
     }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw InputError(path, 0, "cannot write the model: " + ec.message());
   }
 
   std::vector<RelocEpoch> Train(std::vector<RelocSample> train, const std::vector<RelocSample>& validation,

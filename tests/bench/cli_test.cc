@@ -2,6 +2,7 @@
 // a write failure or a kill part-way leaves an existing output as it was; --set is
 // repeatable and leaves the positional arguments alone; --version.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <csignal>
@@ -53,10 +54,64 @@ std::map<std::string, std::string> Snapshot(const std::filesystem::path& dir) {
   return files;
 }
 
+// A successful command never replaces what semloc did not write: a user's directory, an
+// input of the command, or a DIR.old / DIR.partial of the user's next to the output.
+TEST(Outputs, ADirectoryOfTheUsersOrAnInputIsRefusedAndItsFilesSurvive) {
+  namespace fs = std::filesystem;
+  const fs::path dir = testing::FreshTempDir("semloc_users_data");
+  std::ofstream(dir / "room.yaml") << testing::RoomScenarioYaml();
+  const std::string room = (dir / "room.yaml").string();
+  std::string out;
+  auto refused = [&](const std::string& args, const std::string& why) {
+    SCOPED_TRACE(args);
+    EXPECT_EQ(Semloc(args, dir, &out), 2) << out;
+    EXPECT_NE(out.find("error: "), std::string::npos) << out;
+    EXPECT_NE(out.find(why), std::string::npos) << out;
+  };
+  // mkdir mydata && echo precious > mydata/thesis.txt && semloc sim ... -o mydata
+  fs::create_directories(dir / "mydata");
+  std::ofstream(dir / "mydata" / "thesis.txt") << "precious\n";
+  refused("sim " + room + " --set duration=2 -o " + (dir / "mydata").string(), "was not written by semloc");
+  EXPECT_EQ(testing::Slurp(dir / "mydata" / "thesis.txt"), "precious\n");
+  // A dataset semloc wrote is still an input: run --dataset D -o D, sim D/s.yaml -o D.
+  const std::string data = (dir / "data").string();
+  ASSERT_EQ(Semloc("sim " + room + " --set duration=2 -q -o " + data, dir, &out), 0) << out;
+  fs::copy_file(dir / "room.yaml", dir / "data" / "s.yaml");
+  const auto dataset = Snapshot(dir / "data");
+  refused("run " + room + " --dataset " + data + " -q -o " + data, "is the input " + data);
+  refused("run " + room + " --dataset " + data + " -q -o " + data + "/run", "lies inside the input");
+  refused("sim " + data + "/s.yaml --set duration=2 -q -o " + data, "holds the input");
+  EXPECT_EQ(Snapshot(dir / "data"), dataset);
+  // A user's D.old/ and D.partial/ next to D.
+  for (const char* name : {"data.old", "data.partial"}) {
+    fs::create_directories(dir / name);
+    std::ofstream(dir / name / "notes.txt") << "the user's";
+    refused("sim " + room + " --set duration=2 -q -o " + data, std::string(name) + ": exists and was not written by semloc");
+    EXPECT_EQ(testing::Slurp(dir / name / "notes.txt"), "the user's");
+    fs::remove_all(dir / name);
+  }
+  EXPECT_EQ(Snapshot(dir / "data"), dataset);
+  // A single-file output: a device node (a FIFO stands in for /dev/null) or a symlink is
+  // refused, and a symlink planted at the name a fixed-suffix writer used is not followed.
+  const std::string run = (dir / "run").string();
+  ASSERT_EQ(Semloc("run " + room + " --set localization.filter.particles=300 -q -o " + run, dir, &out), 0) << out;
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0600), 0);
+  refused("report " + run + " -o " + (dir / "fifo").string(), "is not a regular file");
+  EXPECT_TRUE(fs::is_fifo(fs::symlink_status(dir / "fifo")));
+  std::ofstream(dir / "victim.txt") << "the user's";
+  fs::create_symlink(dir / "victim.txt", dir / "link.html");
+  refused("report " + run + " -o " + (dir / "link.html").string(), "is a symbolic link");
+  fs::create_symlink(dir / "victim.txt", dir / "r.html.tmp");
+  ASSERT_EQ(Semloc("report " + run + " -o " + (dir / "r.html").string(), dir, &out), 0) << out;
+  EXPECT_EQ(testing::Slurp(dir / "victim.txt"), "the user's");
+  EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(dir / "r.html")));
+  fs::remove_all(dir);
+}
+
 TEST(Outputs, AWriteFailureOrAKillPartWayLeavesTheExistingOutputAsItWas) {
-  // A file-size limit (ulimit -f, 512-byte blocks) makes a write fail part-way: with
-  // SIGXFSZ ignored the write returns EFBIG (an error, exit 2); with its default action
-  // the process is killed there. Either way the previous output stays as it was.
+  // A file-size limit (ulimit -f, 512-byte blocks) makes a write fail part-way: semloc
+  // ignores SIGXFSZ, so the write returns EFBIG (an error, exit 2). A run killed part-way
+  // (SIGKILL) leaves its staging behind. Either way the previous output stays as it was.
   namespace fs = std::filesystem;
   const fs::path dir = testing::FreshTempDir("semloc_atomic_outputs");
   std::ofstream(dir / "room.yaml") << testing::RoomScenarioYaml();
@@ -87,16 +142,21 @@ TEST(Outputs, AWriteFailureOrAKillPartWayLeavesTheExistingOutputAsItWas) {
       {run + " --set seed=8", dir / "run.partial"},
       {import + " --range-max 20", dir / "imported.partial"},
       {import + " --format binary", dir / "imported.partial"},
-      {map + " --resolution 0.02", dir / "map" / "room.pgm.tmp"},
+      {map + " --resolution 0.02", dir / "map" / ".room.tmp-*"},  // no temporary: the snapshot below
       {sweep, dir / "sweep" / "cells" / ".0001.partial"}};
   for (const auto& [cmd, staging] : commands) {
     for (const bool killed : {false, true}) {
+      // semloc ignores SIGXFSZ (a write over ulimit -f is an error it reports); a kill
+      // part-way is SIGKILL a second into a run made long enough to be still going then.
+      const bool long_run = cmd.rfind("sim ", 0) == 0 || cmd.rfind("run ", 0) == 0;
+      if (killed && !long_run) continue;
       SCOPED_TRACE(cmd + (killed ? " (killed)" : " (EFBIG)"));
-      const std::string shell = std::string("ulimit -f 16; ") + (killed ? "" : "trap '' XFSZ; ") + "exec " +
-                                SEMLOC_BINARY + " " + cmd;
+      const std::string shell = killed ? "exec timeout -s KILL 1 " + std::string(SEMLOC_BINARY) + " " + cmd +
+                                             " --set duration=3000"
+                                       : "ulimit -f 16; exec " + std::string(SEMLOC_BINARY) + " " + cmd;
       const int status = std::system(("sh -c \"" + shell + "\" > " + (dir / "log.txt").string() + " 2>&1").c_str());
-      if (killed) {  // the shell system() runs reports the signal as 128 + its number
-        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 128 + SIGXFSZ) << status;
+      if (killed) {  // timeout reports a KILLed command as 128 + 9
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 128 + SIGKILL) << status;
       } else {
         ASSERT_TRUE(WIFEXITED(status));
         EXPECT_EQ(WEXITSTATUS(status), 2);
@@ -110,7 +170,7 @@ TEST(Outputs, AWriteFailureOrAKillPartWayLeavesTheExistingOutputAsItWas) {
       EXPECT_EQ(Snapshot(dir / "imported"), imported);
       // A killed map build may leave its temporary files; the map pair is as it was.
       auto map_now = Snapshot(dir / "map");
-      map_now.erase("room.pgm.tmp"), map_now.erase("room.yaml.tmp");
+      std::erase_if(map_now, [&](const auto& file) { return killed && file.first.starts_with(".room.tmp-"); });
       EXPECT_EQ(map_now, maps);
       // A killed sweep may leave the cell's staging (.0001.partial/ and the run's own
       // .0001.partial.partial/); the finished cell is as it was and 0001 is absent.
@@ -148,7 +208,7 @@ TEST(Cli, InputCausedFailuresExitTwoNamingTheInput) {
       {"bench-plot " + (dir / "bad.json").string() + " -o " + (dir / "plots").string(),
        "error: " + (dir / "bad.json").string() + ": not Google Benchmark JSON"},
       {"bench-plot " + (dir / "ok.json").string() + " -o " + (dir / "a_file").string(),
-       "error: " + (dir / "a_file").string() + ": cannot create the output directory"},
+       "error: " + (dir / "a_file").string() + ": exists and is not a directory"},
       {"sim " + (dir / "map_world.yaml").string() + " -o " + (dir / "out").string(),
        "is a directory, expected a map_server YAML file"},
       {"reloc train " + corridor + " -o " + (dir / "m.pt").string() + " --size 0", "error: <command line>: --size: "},
@@ -169,13 +229,19 @@ TEST(Cli, InputCausedFailuresExitTwoNamingTheInput) {
     EXPECT_EQ(out.find("internal error"), std::string::npos) << args << "\n" << out;
   }
   // An output replaces its directory whole, so `-o .` (run from the temp dir, which it
-  // would otherwise replace) is refused before anything is written.
-  const int status = std::system(("cd " + dir.string() + " && " + SEMLOC_BINARY + " sim room.yaml -o . > log.txt 2>&1").c_str());
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2);
-  std::ifstream log(dir / "log.txt");
-  const std::string text((std::istreambuf_iterator<char>(log)), {});
-  EXPECT_NE(text.find("error: .: is the current directory or holds it"), std::string::npos) << text;
-  EXPECT_TRUE(fs::exists(dir / "room.yaml"));
+  // would otherwise replace) is refused before anything is written: as the directory
+  // that holds the input, and with the input elsewhere as the current directory.
+  fs::create_directories(dir / "work");
+  for (const auto& [scenario, why] : {std::pair<std::string, std::string>{"room.yaml", "holds the input room.yaml"},
+                                      {"../room.yaml", "is the current directory or holds it"}}) {
+    const fs::path cwd = scenario == "room.yaml" ? dir : dir / "work";
+    const int status = std::system(
+        ("cd " + cwd.string() + " && " + SEMLOC_BINARY + " sim " + scenario + " -o . > " + (dir / "log.txt").string() + " 2>&1").c_str());
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2);
+    const std::string text = testing::Slurp(dir / "log.txt");
+    EXPECT_NE(text.find("error: .: " + why), std::string::npos) << text;
+    EXPECT_TRUE(fs::exists(dir / "room.yaml"));
+  }
   fs::remove_all(dir);
 }
 

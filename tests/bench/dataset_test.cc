@@ -1,6 +1,7 @@
 // The recorded dataset: byte-identical for a seed, read back through FrameSource, and
 // damaged files rejected (or glitches skipped and counted) with file and line.
 #include "core/dataset.h"
+#include "core/output_files.h"
 
 #include <gtest/gtest.h>
 
@@ -78,6 +79,8 @@ TEST_F(DatasetTest, SameSeedGivesByteIdenticalDatasets) {
     const fs::path relative = fs::relative(entry.path(), root_ / "a");
     const fs::path other = root_ / "b" / relative;
     ASSERT_TRUE(fs::exists(other)) << other;
+    // The output marker records when it was written (core/output_files.h): not data.
+    if (relative == kOutputMarker) continue;
     EXPECT_EQ(Slurp(entry.path()), Slurp(other)) << relative;
     ++(relative.parent_path() == "images" ? images : files);
   }
