@@ -38,10 +38,11 @@ add_subdirectory(sim)
 add_subdirectory(bench)
 
 # cmake --install: the three libraries, their headers under include/semloc/, and the
-# package that find_package(semloc) reads (semloc::core, semloc::sim, semloc::localization).
+# package that find_package(semloc) reads (semloc::core, semloc::sim, semloc::localization,
+# and semloc::plugin_api, the headers a localization plugin builds against).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS semloc_core semloc_sim semloc_localization EXPORT semlocTargets
+install(TARGETS semloc_core semloc_sim semloc_localization semloc_plugin_api EXPORT semlocTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY core/ DESTINATION include/semloc/core FILES_MATCHING PATTERN "*.h")
 install(DIRECTORY sim/ DESTINATION include/semloc/sim FILES_MATCHING PATTERN "*.h")

@@ -33,6 +33,10 @@ add_executable(semloc semloc_main.cc)
 semloc_warnings(semloc)
 target_link_libraries(semloc PRIVATE semloc_harness CLI11::CLI11)
 target_compile_definitions(semloc PRIVATE SEMLOC_VERSION="${PROJECT_VERSION}")
+# A localization plugin (localization/plugin.h) may call semloc's own functions (its
+# filters, models, the registry of methods): the program exports its symbols to the
+# libraries it loads, as an interpreter does to its extension modules.
+set_target_properties(semloc PROPERTIES ENABLE_EXPORTS ON)
 
 if(SEMLOC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -77,8 +77,8 @@ struct SensorFrame {
   std::optional<LaserScan> scan;
 };
 
-// Which of a frame's streams a consumer reads (Pipeline: ConsumedStreams in
-// localization/pipeline.h), so that a source may produce only those: the simulator
+// Which of a frame's streams a consumer reads (a Localizer: LocalizerTraits in
+// localization/localizer.h), so that a source may produce only those: the simulator
 // leaves the others out of every frame.
 struct SensorStreams {
   bool detections = true;  // camera frames' boxes

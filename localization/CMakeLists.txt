@@ -12,7 +12,11 @@ add_library(semloc_localization
   mcl/particles.cc
   mcl/bearing_resection.cc
   mcl/semantic_mcl.cc
+  laser_localizer.cc
+  localizer.cc
+  plugin.cc
   pipeline.cc
+  semantic_localizer.cc
 )
 add_library(semloc::localization ALIAS semloc_localization)
 set_target_properties(semloc_localization PROPERTIES EXPORT_NAME localization)
@@ -20,7 +24,22 @@ semloc_public_folder(semloc_localization localization)
 semloc_warnings(semloc_localization)
 target_link_libraries(semloc_localization
   PUBLIC semloc_core
-  PRIVATE opencv_imgproc opencv_features2d)
+  PRIVATE opencv_imgproc opencv_features2d ${CMAKE_DL_LIBS})
+# semloc::plugin_api: what a localization plugin (localization/plugin.h) compiles against:
+# semloc's core and localization headers and their header-only dependencies, and no
+# library of semloc's -- the semloc program that loads the plugin holds those, and
+# exports their symbols to it (bench/CMakeLists.txt: ENABLE_EXPORTS).
+add_library(semloc_plugin_api INTERFACE)
+add_library(semloc::plugin_api ALIAS semloc_plugin_api)
+set_target_properties(semloc_plugin_api PROPERTIES EXPORT_NAME plugin_api)
+target_compile_features(semloc_plugin_api INTERFACE cxx_std_20)
+target_include_directories(semloc_plugin_api INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include/semloc_core>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include/semloc_localization>
+  $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>
+  $<INSTALL_INTERFACE:include/semloc>)
+target_link_libraries(semloc_plugin_api INTERFACE Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json)
+
 # Nothing reads errno or enables floating-point traps: without them sqrt/exp need no
 # error branch and masked loops (the semantic MCL's directions) can vectorise. Values are
 # unchanged (no -ffast-math: IEEE results, same bytes).

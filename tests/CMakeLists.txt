@@ -42,6 +42,7 @@ semloc_test(localization LIBRARIES semloc_localization semloc_sim SOURCES
   localization/box_tracker_test.cc
   localization/fused_test.cc
   localization/laser_mcl_test.cc
+  localization/localizer_test.cc
   localization/mcl_index_test.cc
   localization/mode_verifier_test.cc
   localization/options_test.cc
@@ -81,8 +82,9 @@ add_test(NAME layers.check COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/sc
 add_test(NAME layers.self_test COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
 # An outside project built against the installed package.
 add_test(NAME package.consumer COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
-         -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/package -DWORK=${PROJECT_BINARY_DIR}/package_consumer
-         -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
+         -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/package -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/dead_reckoning
+         -DSEMLOC=$<TARGET_FILE:semloc> -DSCENARIO=${PROJECT_SOURCE_DIR}/scenarios/classroom.yaml
+         -DWORK=${PROJECT_BINARY_DIR}/package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
 # docs/scale-out.md's GNU parallel recipe, run as written: shards merged equal one sweep.
 add_test(NAME scaleout.gnu_parallel COMMAND ${PROJECT_SOURCE_DIR}/tests/scaleout/gnu_parallel.sh $<TARGET_FILE:semloc>
          ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/scaleout_gnu_parallel)

@@ -20,7 +20,7 @@
 #include "core/output_files.h"
 #include "core/read_ahead.h"
 #include "core/error.h"
-#include "localization/pipeline.h"
+#include "localization/localizer.h"
 #include "sim/simulator.h"
 #include "sim/world/scenario.h"
 
@@ -116,8 +116,10 @@ struct RunResult {
   long glitches = 0;
   std::vector<std::pair<std::string, long>> glitch_list;
   double observations_per_frame = 0;
-  std::string method;    // LocalizationMethodName: "semantic", "laser", "fused"
-  std::string features;  // "none" (raw boxes), "synthetic", "akaze", "orb"; "laser" (laser MCL)
+  std::string method;    // the registered method's name: "semantic", "laser", "fused"
+  std::string features;  // "none" (raw boxes), "synthetic", "akaze", "orb"; "laser" (laser MCL); a plugin's
+  bool feature_points = false;
+  std::string description;  // of the method, for the summary
   double keypoints_per_frame = 0, correspondences_per_frame = 0, inlier_ratio = 0;
   std::vector<double> relocalizations;  // times the laser relocalizer re-seeded the filter
   std::string scenario_as_run;           // scenario.yaml
@@ -134,7 +136,7 @@ struct RunResult {
 
 // What the video shows of a frame: the filter's state after it, and what it weighed.
 VideoFrameData VideoFrameOf(const SensorFrame& frame, const FrameEstimate& e, const GroundTruthPose& truth,
-                            const Pipeline& pipeline, int particles) {
+                            const Localizer& localizer, bool draws_scan, int particles) {
   VideoFrameData v;
   v.t = e.t;
   v.truth = {truth.position.x(), truth.position.y(), truth.yaw};
@@ -143,9 +145,9 @@ VideoFrameData VideoFrameOf(const SensorFrame& frame, const FrameEstimate& e, co
   v.localized = e.pose.localized;
   v.error_m = std::hypot(e.pose.x - truth.position.x(), e.pose.y - truth.position.y());
   v.mode_mass = e.pose.mode_mass;
-  v.particles = pipeline.SampleParticles(particles);
+  v.particles = localizer.SampleParticles(particles);
   for (const BearingObservation& b : e.bearings) v.bearings.emplace_back(b.class_name, static_cast<float>(b.bearing_rad));
-  if (frame.scan && pipeline.method() != LocalizationMethod::kSemantic) {
+  if (frame.scan && draws_scan) {
     const LaserScan& s = *frame.scan;
     for (size_t i = 0; i < s.ranges.size(); ++i) {
       const double r = s.ranges[i];
@@ -161,7 +163,7 @@ VideoFrameData VideoFrameOf(const SensorFrame& frame, const FrameEstimate& e, co
 // A live run simulates only what the pipeline reads (and, for a video, the camera's
 // boxes and images, which its inset shows), of what the scenario enables.
 SensorStreams StreamsToSimulate(const sim::Scenario& scenario, const PipelineOptions& options, bool video) {
-  SensorStreams consumed = ConsumedStreams(options, scenario.sensors.odometry.enabled);
+  SensorStreams consumed = TraitsOf(options, scenario.sensors.odometry.enabled).consumed;
   if (video) consumed.detections = consumed.images = true;
   return sim::EnabledStreams(scenario).And(consumed);
 }
@@ -206,18 +208,20 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     r.seed = reader->meta().seed;
   }
   r.scenario_as_run = scenario.as_run;
-  Pipeline pipeline(r.map, options);
+  const std::unique_ptr<Localizer> localizer = MakeLocalizer(r.map, options);
+  // The streams it reads (as the simulator was told), what it localizes from, and whether
+  // the bound's noise model is its own.
+  const LocalizerTraits traits = TraitsOf(options, scenario.sensors.odometry.enabled);
   if (video) r.video.emplace(r.map, *video, r.scenario);
-  r.method = LocalizationMethodName(options.method);
-  r.features = options.method == LocalizationMethod::kLaser ? "laser"
-               : options.feature_points                       ? FeatureMethodName(options.features)
-                                                              : "none";
+  r.method = options.method;
+  r.features = traits.features;
+  r.feature_points = traits.feature_points;
+  r.description = traits.description;
   // The Cramér-Rao bound (bench/harness/pcrlb.h), where it applies to this run.
-  const bool odometry_used = options.method == LocalizationMethod::kLaser ||
-                             (options.use_odometry && scenario.sensors.odometry.enabled);  // as ConsumedStreams
-  r.pcrlb_unsupported = options.method == LocalizationMethod::kFused
-                            ? "the bound of both sensors together is not computed (method: fused)"
-                            : PcrlbUnsupported(scenario, options.method == LocalizationMethod::kSemantic, odometry_used);
+  const bool odometry_used = traits.consumed.odometry && scenario.sensors.odometry.enabled;
+  r.pcrlb_unsupported = traits.bound_model.empty()
+                            ? traits.why_no_bound
+                            : PcrlbUnsupported(scenario, traits.bound_model == "semantic", odometry_used);
   // The bound follows the scenario's own walk: a recording of another (an imported log)
   // has none.
   if (reader && (reader->meta().scenario != scenario.name || reader->meta().seed != scenario.seed)) {
@@ -225,7 +229,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
                           reader->meta().scenario + ", seed " + std::to_string(reader->meta().seed) + ")";
   }
   std::unique_ptr<PcrlbTracker> pcrlb;
-  if (r.pcrlb_unsupported.empty() && options.method == LocalizationMethod::kLaser) {
+  if (r.pcrlb_unsupported.empty() && traits.bound_model == "laser") {
     r.pcrlb_model = "laser, odometry motion model";
     pcrlb = MakeLaserPcrlb(scenario);
   } else if (r.pcrlb_unsupported.empty()) {
@@ -251,7 +255,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   while (source->Next(&frame)) {
     if (progress) progress->Advance();
     const auto t0 = std::chrono::steady_clock::now();
-    r.estimates.push_back(pipeline.Process(frame));
+    r.estimates.push_back(localizer->Process(frame));
     pipeline_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const FrameEstimate& e = r.estimates.back();
     obs += e.observations;
@@ -261,7 +265,8 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     if (e.relocalized) r.relocalizations.push_back(e.t);
     if (simulator) r.truth.push_back(ahead ? ahead->truth() : truth_of());
     if (r.video && r.estimates.size() <= r.truth.size()) {
-      r.video->Add(VideoFrameOf(frame, e, r.truth[r.estimates.size() - 1], pipeline, video->particles));
+      r.video->Add(VideoFrameOf(frame, e, r.truth[r.estimates.size() - 1], *localizer, traits.consumed.laser,
+                                video->particles));
     }
   }
   if (reader) {
@@ -295,8 +300,8 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   if (simulator) {
     for (const sim::FaultSpec& f : scenario.faults) r.faults.emplace_back(f, EvaluateFault(r.eval, f.t, f.t + f.duration_s));
   }
-  r.times = pipeline.times();
-  r.rejected_modes = pipeline.rejected_relocalizer_modes();
+  r.times = localizer->times();
+  r.rejected_modes = localizer->rejected_relocalizer_modes();
   r.duration_s = r.truth.empty() ? 0 : r.truth.back().t - r.truth.front().t;
   r.pipeline_s = pipeline_s;
   r.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -322,7 +327,7 @@ nlohmann::json MetricsJson(const RunResult& r) {
   j["scenario"] = r.scenario;
   j["seed"] = r.seed;
   j["frames"] = r.estimates.size();
-  j["feature_points"] = r.features != "none" && r.features != "laser";
+  j["feature_points"] = r.feature_points;
   j["method"] = r.method;
   j["features"] = r.features;
   j["position_error_m"] = StatsJson(r.eval.position, true);
@@ -359,7 +364,7 @@ nlohmann::json MetricsJson(const RunResult& r) {
   for (const auto& k : r.eval.kidnap_recovery_s) rec.push_back(k ? nlohmann::json(*k) : nlohmann::json());
   j["kidnap_recovery_s"] = rec;
   j["observations_per_frame"] = r.observations_per_frame;
-  if (r.features != "none" && r.features != "laser") {
+  if (r.feature_points) {
     j["keypoints_per_frame"] = r.keypoints_per_frame;
     j["correspondences_per_frame"] = r.correspondences_per_frame;
     j["inlier_ratio"] = r.inlier_ratio;
@@ -456,12 +461,8 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
 void PrintSummary(const RunResult& r) {
   const Evaluation& e = r.eval;
   std::printf("semloc run: %s, seed %llu, %zu frames, %s\n", r.scenario.c_str(),
-              static_cast<unsigned long long>(r.seed), r.estimates.size(),
-              r.features == "laser" ? "laser MCL (likelihood field) with wheel odometry"
-              : r.features == "none" ? (r.method == "fused" ? "fused: raw boxes and laser scans" : "raw boxes (no feature points)")
-              : ((r.method == "fused" ? "fused: laser scans and boxes + " : "boxes + ") + r.features +
-                 " feature points (Kalman tracks)").c_str());
-  if (r.features != "none" && r.features != "laser") {
+              static_cast<unsigned long long>(r.seed), r.estimates.size(), r.description.c_str());
+  if (r.feature_points) {
     std::printf("  feature points: %.0f keypoints/frame, %.0f correspondences/frame, RANSAC inlier ratio %.3f\n",
                 r.keypoints_per_frame, r.correspondences_per_frame, r.inlier_ratio);
   }
@@ -513,7 +514,7 @@ void PrintSummary(const RunResult& r) {
   }
   std::printf("  %.2f %s per frame; pipeline %.2f s for %.1f s of data: %.0f frames/s, real-time factor %.1f"
               " (run incl. simulation %.2f s)\n",
-              r.observations_per_frame, r.features == "laser" ? "scans" : "bearings", r.pipeline_s, r.duration_s, r.estimates.size() / std::max(r.pipeline_s, 1e-9),
+              r.observations_per_frame, r.features == "laser" ? "scans" : r.method == "plugin" ? "observations" : "bearings", r.pipeline_s, r.duration_s, r.estimates.size() / std::max(r.pipeline_s, 1e-9),
               r.duration_s / std::max(r.pipeline_s, 1e-9), r.total_s);
   std::printf("  %-16s %10s %10s %10s\n", "stage", "mean ms", "p95 ms", "max ms");
   for (const std::string& s : r.times.Stages()) {

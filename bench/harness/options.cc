@@ -1,12 +1,16 @@
 #include "bench/harness/options.h"
 
 #include <algorithm>
+#include <charconv>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <cmath>
 #include <memory>
 #include <string>
 #include <utility>
 
 #include "core/error.h"
+#include "localization/plugin.h"
 #include "localization/reloc/laser_image.h"
 #include "bench/harness/reloc_scene.h"
 #include "localization/reloc/relocation_net.h"
@@ -156,7 +160,7 @@ void ReadSemanticModel(sim::YamlSection sm, const FloorPlan& world, SemanticMclO
 
 // localization.filter: FilterOptions, then the chosen method's sensor models nested under
 // it (fused: both). A method's block is an error under a method without its sensor.
-void ReadFilter(sim::YamlSection f, LocalizationMethod method, bool allow_large, const FloorPlan& world,
+void ReadFilter(sim::YamlSection f, const std::string& method, bool allow_large, const FloorPlan& world,
                 PipelineOptions* o) {
   FilterOptions& filter = o->filter;
   f.Get("particles", &filter.particles, 1);
@@ -213,18 +217,19 @@ void ReadFilter(sim::YamlSection f, LocalizationMethod method, bool allow_large,
     const bool radius = error.find("mode_radius") != std::string::npos;
     f.Fail(augmented ? "augmented" : theta ? "cluster_cell_theta" : radius ? "mode_radius" : "cluster_cell_xy", error);
   }
-  if (method != LocalizationMethod::kSemantic) {
+  const bool reads_laser = method == "laser" || method == "fused", reads_bearings = method == "semantic" || method == "fused";
+  if (reads_laser) {
     sim::YamlSection lm = f.Child("laser");
-    if (method == LocalizationMethod::kFused && lm.Has("verify")) {
+    if (method == "fused" && lm.Has("verify")) {
       FailUnused(lm, "verify", "only with method: laser (this scenario runs method: fused)");
     }
     ReadLaserModel(lm, &o->laser, &o->laser_verifier);
   } else {
-    if (f.Has("laser")) FailUnused(f, "laser", "only with method: laser or fused (this scenario runs method: semantic)");
+    if (f.Has("laser")) FailUnused(f, "laser", "only with method: laser or fused (this scenario runs method: " + method + ")");
     f.Take("laser");
   }
-  if (method != LocalizationMethod::kLaser) {
-    if (method == LocalizationMethod::kFused) {
+  if (reads_bearings) {
+    if (method == "fused") {
       // method: fused's own defaults (docs/scenario-format.md): a frame's bearings to box
       // centres as a geometric mean of weight 0.3, the setting that kept the fused filter
       // within the better sensor's spread on every ablation scene (docs/results.md).
@@ -234,10 +239,67 @@ void ReadFilter(sim::YamlSection f, LocalizationMethod method, bool allow_large,
     }
     ReadSemanticModel(f.Child("semantic"), world, &o->semantic, &o->use_odometry);
   } else {
-    if (f.Has("semantic")) FailUnused(f, "semantic", "only with method: semantic or fused (this scenario runs method: laser)");
+    if (f.Has("semantic")) {
+      FailUnused(f, "semantic", "only with method: semantic or fused (this scenario runs method: " + method + ")");
+    }
     f.Take("semantic");
   }
   f.Finish();
+}
+
+// A YAML value as JSON: maps, sequences, null, and scalars as booleans, integers and
+// numbers where they read as one (a quoted scalar stays a string).
+nlohmann::json YamlToJson(const YAML::Node& n) {
+  if (n.IsMap()) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& kv : n) j[kv.first.as<std::string>()] = YamlToJson(kv.second);
+    return j;
+  }
+  if (n.IsSequence()) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& v : n) j.push_back(YamlToJson(v));
+    return j;
+  }
+  if (!n.IsScalar()) return nullptr;
+  const std::string& text = n.Scalar();
+  if (n.Tag() == "!") return text;  // quoted
+  if (text == "true" || text == "false") return text == "true";
+  if (text == "null" || text == "~") return nullptr;
+  long long integer = 0;
+  if (auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), integer);
+      ec == std::errc() && ptr == text.data() + text.size()) {
+    return integer;
+  }
+  double number = 0;
+  if (auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), number);
+      ec == std::errc() && ptr == text.data() + text.size() && std::isfinite(number)) {
+    return number;
+  }
+  return text;
+}
+
+// localization.plugin: the library and its options, handed to it as JSON. The library is loaded here, so that a missing file or
+// another ABI is an error naming the key before anything runs.
+void ReadPlugin(sim::YamlSection p, const sim::Scenario& s, PipelineOptions* o) {
+  if (!p.Has("library")) p.Fail("library", "method: plugin needs plugin.library: PATH.so (docs/plugins.md)");
+  std::filesystem::path library(p.RequireString("library"));
+  // Written in the scenario: relative to its folder; given by --set (or a sweep's set):
+  // relative to the current directory, as reloc.model.
+  const bool from_command_line = s.overridden && s.overridden->count(p.Path("library"));
+  if (library.is_relative() && !s.file.empty() && !from_command_line) {
+    library = std::filesystem::path(s.file).parent_path() / library;
+  }
+  o->plugin_library = library.lexically_normal().string();
+  try {
+    LoadLocalizerPlugin(o->plugin_library);
+  } catch (const InputError& e) {
+    p.Fail("library", e.what());
+  }
+  const YAML::Node options = p.Take("options");
+  if (options && !options.IsNull() && !options.IsMap()) p.Fail("options", "expected a map of the plugin's options");
+  o->plugin_options = options && options.IsMap() ? YamlToJson(options).dump() : "{}";
+  p.Finish();
+  o->feature_points = false;  // the plugin's front end is its own
 }
 
 }  // namespace
@@ -258,7 +320,6 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   if (method == "laser") {
     if (!s.sensors.laser.enabled) l.Fail("method", "method: laser needs sensors.laser");
     if (!s.sensors.odometry.enabled) l.Fail("method", "method: laser needs wheel odometry (sensors.odometry)");
-    o.method = LocalizationMethod::kLaser;
     o.feature_points = false;
     o.laser_height_m = s.sensors.laser.height_m;
     o.laser.field.range_max_m = s.sensors.laser.range_max_m;
@@ -268,18 +329,23 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
     if (!s.sensors.camera.enabled || !s.sensors.laser.enabled) {
       l.Fail("method", "method: fused needs sensors.camera and sensors.laser");
     }
-    o.method = LocalizationMethod::kFused;
     o.laser_height_m = s.sensors.laser.height_m;
     o.laser.field.range_max_m = s.sensors.laser.range_max_m;
+  } else if (method == "plugin") {
+    ReadPlugin(l.Child("plugin"), s, &o);
   } else {
-    l.Fail("method", "expected 'semantic', 'laser' or 'fused', found '" + method + "'");
+    l.Fail("method", "expected 'semantic', 'laser', 'fused' or 'plugin', found '" + method + "'");
   }
-  const bool laser = o.method == LocalizationMethod::kLaser;
+  if (method != "plugin" && l.Has("plugin")) {
+    FailUnused(l, "plugin", "only with method: plugin (this scenario runs method: " + method + ")");
+  }
+  o.method = method;
+  const bool laser = o.method == "laser", bearings = o.method == "semantic" || o.method == "fused";
   if (!laser && l.Has("reloc")) {
     FailUnused(l, "reloc", std::string("only with method: laser (this scenario runs method: ") + method + ")");
   }
   for (const char* key : {"features", "image_features", "tracker", "ransac"})
-    if (laser && l.Has(key)) FailUnused(l, key, "only with method: semantic or fused (this scenario runs method: laser)");
+    if (!bearings && l.Has(key)) FailUnused(l, key, "only with method: semantic or fused (this scenario runs method: " + method + ")");
   ReadFilter(l.Child("filter"), o.method, s.allow_large, s.world, &o);
   // Relocation-Net as the laser method's relocalizer (seed 2).
   sim::YamlSection rl = l.Child("reloc");
@@ -319,7 +385,7 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   }
   rl.Finish();
   l.Get("feature_points", &o.feature_points);
-  if (laser && o.feature_points) l.Fail("feature_points", "not with method: laser");
+  if (!bearings && o.feature_points) l.Fail("feature_points", "not with method: " + method);
   if (l.Has("features")) {
     std::string name;
     l.Get("features", &name);
@@ -374,7 +440,9 @@ PipelineOptions ReadPipelineOptions(const sim::Scenario& s) {
   if (std::string error; !o.ransac.IsValid(&error)) r.Fail("iterations", error);
   r.Finish();
   // Camera-only relocalization by bearing resection (localization/mcl/bearing_resection.h).
-  if (laser && l.Has("resection")) FailUnused(l, "resection", "only with method: semantic or fused (this scenario runs method: laser)");
+  if (!bearings && l.Has("resection")) {
+    FailUnused(l, "resection", "only with method: semantic or fused (this scenario runs method: " + method + ")");
+  }
   sim::YamlSection rs = l.Child("resection");
   ResectionOptions& res = o.resection;
   rs.Get("enabled", &res.enabled);

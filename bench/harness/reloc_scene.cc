@@ -18,11 +18,11 @@ std::vector<std::unique_ptr<Scene>> LoadScenes(const std::vector<std::string>& f
     s->scenario = sim::LoadScenario(f, overrides);
     const PipelineOptions pipeline = ReadPipelineOptions(s->scenario);
     s->pipeline = pipeline;
-    s->camera = allow_camera && pipeline.method == LocalizationMethod::kSemantic;
+    s->camera = allow_camera && pipeline.method == "semantic";
     if (s->camera && !s->scenario.sensors.camera.enabled) {
       throw InputError(f, 0, "camera relocation (localization.method: semantic) needs a camera (sensors.camera)");
     }
-    if (!s->camera && pipeline.method != LocalizationMethod::kLaser) {
+    if (!s->camera && pipeline.method != "laser") {
       throw InputError(f, 0, allow_camera ? "relocation needs localization.method: laser (Relo-Net) or semantic "
                                             "(bearing resection)"
                                           : "Relo-Net needs localization.method: laser");

@@ -124,7 +124,7 @@ sim::ScanSequence SiteTrial(const Scene& sc, const Eigen::Vector2d& site, int tr
   return sim::RotateInPlace(*sc.world, &laser, &odometry, site, theta0, omega, n, rate);
 }
 
-TrialOutcome RunTrial(Pipeline* pipeline, const TrialInput& in, size_t start) {
+TrialOutcome RunTrial(LaserLocalizer* localizer, const TrialInput& in, size_t start) {
   TrialOutcome out;
   const size_t n = in.scans.size();
   std::vector<char> ok(n, 0);
@@ -134,13 +134,13 @@ TrialOutcome RunTrial(Pipeline* pipeline, const TrialInput& in, size_t start) {
     frame.t = k / in.rate_hz;
     frame.odom = {in.odom[k]};
     frame.scan = in.scans[k];
-    out.last = pipeline->Process(frame).pose;
+    out.last = localizer->Process(frame).pose;
     ok[k] = Within(out.last, in.truth[k]);
   }
   Score(ok, start, in.rate_hz, &out);
   if (!out.success && !out.ended_within) {
     // Each scan's beams are selected once, not once per pose scored.
-    const LaserMcl& mcl = *pipeline->laser_filter();
+    const LaserMcl& mcl = localizer->filter();
     std::vector<LaserMcl::ScanBeams> beams(n);
     for (size_t k = start; k < n; ++k) beams[k] = mcl.Beams(in.scans[k]);
     const FrameLogLikelihood scan_ll = [&](size_t k, double x, double y, double theta) {
@@ -172,7 +172,7 @@ CameraTrial SimulateCameraTrial(const Scene& sc, const Eigen::Vector2d& site, in
   tr.gait = sim::GaitSpec{};
   s.faults.clear();
   const bool odometry = s.sensors.odometry.enabled;
-  sim::Simulator simulator(s, sim::EnabledStreams(s).And(ConsumedStreams(sc.pipeline, odometry)));
+  sim::Simulator simulator(s, sim::EnabledStreams(s).And(TraitsOf(sc.pipeline, odometry).consumed));
   CameraTrial out;
   out.rate_hz = simulator.frame_rate_hz();
   for (SensorFrame frame; simulator.Next(&frame);) {
@@ -188,19 +188,19 @@ TrialOutcome RunCameraMethod(Method m, const Scene& sc, const CameraTrial& in, c
   if (m == kOracle) throw std::logic_error("RunCameraMethod: camera scenes have no true-pose seed");
   PipelineOptions o = BaseOptions(m, sc, ms, stream);
   o.resection.enabled = m == kReloNet;
-  Pipeline pipeline(sc.scenario.world, o);
+  SemanticLocalizer localizer(sc.scenario.world, o, /*fuse_laser=*/false);
   TrialOutcome out;
   std::vector<char> ok(in.frames.size(), 0);
   std::vector<std::vector<BearingObservation>> bearings(in.frames.size());
   for (size_t k = 0; k < in.frames.size(); ++k) {
-    FrameEstimate e = pipeline.Process(in.frames[k]);
+    FrameEstimate e = localizer.Process(in.frames[k]);
     out.last = e.pose;
     ok[k] = Within(e.pose, in.truth[k]);
     bearings[k] = std::move(e.bearings);
   }
   Score(ok, 0, in.rate_hz, &out);
   if (!out.success && !out.ended_within) {
-    const SemanticMcl& mcl = *pipeline.semantic_filter();
+    const SemanticMcl& mcl = localizer.filter();
     const FrameLogLikelihood bearing_ll = [&](size_t k, double x, double y, double theta) {
       return bearings[k].empty() ? 0.0 : mcl.LogLikelihood(bearings[k], x, y, theta);
     };
@@ -260,12 +260,12 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
                        const MethodSettings& ms, const std::string& stream, CnnStats* cnn) {
   PipelineOptions o = MethodOptions(m, sc, scene_index, in, net, ms, stream);
   if (m == kOracle) {
-    Pipeline pipeline(sc.grid, o);
-    return RunTrial(&pipeline, in, static_cast<size_t>(ScansForChannels(net->image_options().channels)) - 1);
+    LaserLocalizer localizer(sc.grid, o);
+    return RunTrial(&localizer, in, static_cast<size_t>(ScansForChannels(net->image_options().channels)) - 1);
   }
   if (m != kReloNet) {
-    Pipeline pipeline(sc.grid, o);
-    return RunTrial(&pipeline, in, 0);
+    LaserLocalizer localizer(sc.grid, o);
+    return RunTrial(&localizer, in, 0);
   }
   std::vector<double> inference_ms;
   o.relocalizer_predictor = [&inference_ms, cnn_predictor = o.relocalizer_predictor](
@@ -275,9 +275,9 @@ TrialOutcome RunMethod(Method m, const Scene& sc, int scene_index, const TrialIn
     inference_ms.push_back(1000 * Seconds(t0));
     return p;
   };
-  Pipeline pipeline(sc.grid, o);
-  TrialOutcome out = RunTrial(&pipeline, in, 0);
-  const std::optional<Relocalizer::Round>& round = pipeline.last_relocalization();
+  LaserLocalizer localizer(sc.grid, o);
+  TrialOutcome out = RunTrial(&localizer, in, 0);
+  const std::optional<Relocalizer::Round>& round = localizer.last_relocalization();
   if (!round) throw std::logic_error("RunMethod: the trial ended before its relocalization round");
   // The CNN alone at the first query.
   const RelocPrediction& first = round->predictions.front();

@@ -11,7 +11,8 @@
 
 #include "bench/harness/reloc_scene.h"
 #include "core/messages.h"
-#include "localization/pipeline.h"
+#include "localization/laser_localizer.h"
+#include "localization/semantic_localizer.h"
 #include "localization/reloc/relocation_net.h"
 #include "sim/relocation_data.h"
 
@@ -72,7 +73,7 @@ sim::ScanSequence SiteTrial(const Scene& sc, const Eigen::Vector2d& site, int tr
 
 // Runs the laser pipeline (the one `semloc run` runs) over a trial's scans from scan
 // `start`. Success: within 0.5 m and 10 degrees for the last second.
-TrialOutcome RunTrial(Pipeline* pipeline, const TrialInput& in, size_t start);
+TrialOutcome RunTrial(LaserLocalizer* localizer, const TrialInput& in, size_t start);
 
 // A camera scene's trial: the frames semloc run's simulator makes of the scenario's
 // world and sensors (the streams its pipeline reads) while the camera turns in place at

@@ -11,7 +11,7 @@
 #include "core/angles.h"
 #include "localization/frontend/box_tracker.h"
 #include "localization/mcl/semantic_mcl.h"
-#include "localization/pipeline.h"
+#include "localization/localizer.h"
 #include "sim/simulator.h"
 
 namespace semloc {
@@ -182,9 +182,9 @@ void BM_ClassroomSimulationAndPipeline(benchmark::State& state) {
     sim::Simulator simulator(s);
     PipelineOptions options;
     options.filter.particles = 2000;
-    Pipeline pipeline(s.world, options);
+    const std::unique_ptr<Localizer> localizer = MakeLocalizer(s.world, options);
     SensorFrame f;
-    while (simulator.Next(&f)) benchmark::DoNotOptimize(pipeline.Process(f));
+    while (simulator.Next(&f)) benchmark::DoNotOptimize(localizer->Process(f));
   }
   state.SetLabel("180 s classroom, 2000 particles, feature points");
 }

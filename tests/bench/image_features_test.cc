@@ -12,7 +12,7 @@
 #include "core/angles.h"
 #include "core/error.h"
 #include "localization/frontend/spherical_ransac.h"
-#include "localization/pipeline.h"
+#include "localization/localizer.h"
 #include "sim/sensors/camera_model.h"
 #include "sim/sensors/renderer.h"
 #include "sim/simulator.h"
@@ -168,11 +168,11 @@ TEST(ImagePipeline, SameSeedSameEstimatesAndOptionsAreChecked) {
   std::vector<FrameEstimate> runs[2];
   for (auto& run : runs) {
     sim::Simulator simulator(s);
-    Pipeline pipeline(s.world, options);
+    const std::unique_ptr<Localizer> pipeline = MakeLocalizer(s.world, options);
     SensorFrame frame;
     while (simulator.Next(&frame)) {
       ASSERT_FALSE(frame.camera->image.empty());
-      run.push_back(pipeline.Process(frame));
+      run.push_back(pipeline->Process(frame));
     }
   }
   ASSERT_EQ(runs[0].size(), runs[1].size());

@@ -13,7 +13,7 @@
 #include "core/occupancy_grid.h"
 #include "localization/laser/laser_mcl.h"
 #include "localization/mcl/semantic_mcl.h"
-#include "localization/pipeline.h"
+#include "localization/localizer.h"
 
 namespace semloc {
 namespace {
@@ -136,11 +136,11 @@ TEST(Fused, LaserModelWeighsAnyCloudAsLaserMclWeighsItsOwn) {
 
 TEST(Fused, PipelineReadsBothSensorsAndChecksBothModels) {
   PipelineOptions o;
-  o.method = LocalizationMethod::kFused;
-  const SensorStreams s = ConsumedStreams(o, /*odometry_available=*/true);
+  o.method = "fused";
+  const SensorStreams s = TraitsOf(o, /*odometry_available=*/true).consumed;
   EXPECT_TRUE(s.detections && s.laser && s.features && s.odometry);
   EXPECT_FALSE(s.imu);
-  EXPECT_TRUE(ConsumedStreams(o, false).imu);  // no odometry: the IMU drives the motion model
+  EXPECT_TRUE(TraitsOf(o, false).consumed.imu);  // no odometry: the IMU drives the motion model
   std::string error;
   EXPECT_TRUE(o.IsValid(&error)) << error;
   o.laser.max_beams = 0;
@@ -154,23 +154,23 @@ TEST(Fused, PipelineReadsBothSensorsAndChecksBothModels) {
   o.laser_verifier.enabled = true;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("laser_verifier"), std::string::npos) << error;
-  EXPECT_STREQ(LocalizationMethodName(o.method), "fused");
+  EXPECT_EQ(TraitsOf(o, true).bound_model, "");  // no bound of both sensors together
 
   // Frames with a scan weigh it; the estimate stays finite through frames without one.
   o.laser_verifier.enabled = false;
   o.filter.particles = 2000;
   const FloorPlan map = SymmetricRoom();
-  Pipeline pipeline(map, o);
+  const std::unique_ptr<Localizer> pipeline = MakeLocalizer(map, o);
   const LaserScan scan = Scan(RasterizeFloorPlan(map, 0.05, kLaserHeight));
   for (int k = 0; k < 20; ++k) {
     SensorFrame frame;
     frame.index = k, frame.t = k * 0.1;
     if (k % 2 == 0) frame.scan = scan;
-    const FrameEstimate e = pipeline.Process(frame);
+    const FrameEstimate e = pipeline->Process(frame);
     EXPECT_EQ(e.scan_weighed, k % 2 == 0) << k;
     EXPECT_TRUE(std::isfinite(e.pose.x) && std::isfinite(e.pose.y));
   }
-  EXPECT_EQ(pipeline.times().Stats("laser_update").count, 10u);
+  EXPECT_EQ(pipeline->times().Stats("laser_update").count, 10u);
 }
 
 }  // namespace

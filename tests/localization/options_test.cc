@@ -11,7 +11,7 @@
 #include "localization/frontend/spherical_ransac.h"
 #include "localization/laser/grid_mapping.h"
 #include "localization/laser/mode_verifier.h"
-#include "localization/pipeline.h"
+#include "localization/localizer.h"
 
 namespace semloc {
 namespace {
@@ -67,12 +67,12 @@ TEST(Options, DefaultsAreValidAndEachViolationIsNamed) {
   p = {};
   p.laser.max_beams = 0;
   EXPECT_TRUE(p.IsValid(&e));  // the semantic method does not use the laser model
-  p.method = LocalizationMethod::kLaser;
+  p.method = "laser";
   EXPECT_EQ(ErrorOf(p).rfind("Violated constraint: laser.max_beams", 0), 0u) << ErrorOf(p);
   p = {};
   p.tracker.min_track_length = 0;
   EXPECT_EQ(ErrorOf(p), "Violated constraint: tracker.min_track_length >= 1");
-  p.method = LocalizationMethod::kLaser;
+  p.method = "laser";
   EXPECT_TRUE(p.IsValid(&e)) << e;
 }
 
@@ -81,7 +81,10 @@ TEST(Options, TheClassesRefuseInvalidOptions) {
   plan.walls = {Wall{{{0, 0}, {4, 0}, {4, 4}, {0, 4}, {0, 0}}, 2.0}};
   PipelineOptions p;
   p.filter.particles = 0;
-  EXPECT_THROW(Pipeline(plan, p), std::invalid_argument);
+  EXPECT_THROW(MakeLocalizer(plan, p), std::invalid_argument);
+  p = {};
+  p.method = "no such method";
+  EXPECT_THROW(MakeLocalizer(plan, p), std::invalid_argument);
   EXPECT_THROW(BoxTracker(EquirectCamera{}, TrackerOptions{0}), std::invalid_argument);
   GridMappingOptions g;
   g.resolution_m = -1;

@@ -10,7 +10,7 @@
 
 #include "core/angles.h"
 #include "localization/mcl/semantic_mcl.h"
-#include "localization/pipeline.h"
+#include "localization/localizer.h"
 
 namespace semloc {
 namespace {
@@ -294,13 +294,13 @@ TEST(Pipeline, NoDetectionsAndLongBlackoutsDoNotCrash) {
   const FloorPlan map = Room();
   PipelineOptions options;
   options.filter.particles = 300;
-  Pipeline pipeline(map, options);
+  const std::unique_ptr<Localizer> pipeline = MakeLocalizer(map, options);
   for (int k = 0; k < 100; ++k) {
     SensorFrame f;
     f.index = k;
     f.t = k / 15.0;
     if (k < 20 || k > 80) f.camera = CameraFrame{};  // frames 20..80: camera blackout
-    const FrameEstimate e = pipeline.Process(f);
+    const FrameEstimate e = pipeline->Process(f);
     EXPECT_TRUE(std::isfinite(e.pose.x) && std::isfinite(e.pose.y) && std::isfinite(e.pose.theta));
   }
 }

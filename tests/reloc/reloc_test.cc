@@ -19,7 +19,7 @@
 #include "core/angles.h"
 #include "core/error.h"
 #include "core/rng.h"
-#include "localization/pipeline.h"
+#include "localization/localizer.h"
 #include "sim/simulator.h"
 #include "test_util.h"
 
@@ -615,7 +615,7 @@ TEST(FusedMethod, ReadsBothModelsAndNamesWhatItCannotDo) {
   const auto error_of = RoomOptionsError;
   const PipelineOptions o = read({"localization.method=fused", "localization.filter.laser.max_beams=30",
                                   "localization.filter.semantic.bearing_sigma=0.1"});
-  EXPECT_EQ(o.method, LocalizationMethod::kFused);
+  EXPECT_EQ(o.method, "fused");
   EXPECT_EQ(o.laser.max_beams, 30);
   EXPECT_EQ(o.semantic.bearing_sigma_rad, 0.1);
   // method: fused's own defaults: box centres, a geometric mean of weight 0.3; the
@@ -792,13 +792,13 @@ TEST(Relocalizer, ReseedsAtTheStartAndAfterAKidnap) {
         return p;
       };
     }
-    Pipeline pipeline(s.world, o);
+    const std::unique_ptr<Localizer> pipeline = MakeLocalizer(s.world, o);
     SensorFrame f;
     *relocalizations = 0;
     while (simulator.Next(&f)) {
       const GroundTruthPose& g = simulator.truth();
       truth = {g.position.x(), g.position.y(), g.yaw};
-      const FrameEstimate e = pipeline.Process(f);
+      const FrameEstimate e = pipeline->Process(f);
       *relocalizations += e.relocalized;
       if (f.t > 11.0) error_after->push_back(std::hypot(e.pose.x - truth.x(), e.pose.y - truth.y()));
     }
@@ -829,17 +829,17 @@ TEST(Relocalizer, GuessesThatAreNotNumbersOrNotInTheFreeSpaceSeedNothingAndAreCo
       p.x = p.modes[0].x, p.y = p.modes[0].y, p.theta = p.modes[0].theta;
       return p;
     };
-    Pipeline pipeline(s.world, o);
+    const std::unique_ptr<Localizer> pipeline = MakeLocalizer(s.world, o);
     sim::Simulator simulator(s);
     SensorFrame f;
     int relocalized = 0;
     while (simulator.Next(&f)) {
-      const FrameEstimate e = pipeline.Process(f);
+      const FrameEstimate e = pipeline->Process(f);
       relocalized += e.relocalized;
       EXPECT_TRUE(std::isfinite(e.pose.x) && std::isfinite(e.pose.y)) << bad_x;
     }
     EXPECT_EQ(relocalized, 0) << bad_x;
-    EXPECT_GE(pipeline.rejected_relocalizer_modes(), 1) << bad_x;
+    EXPECT_GE(pipeline->rejected_relocalizer_modes(), 1) << bad_x;
   }
 }
 

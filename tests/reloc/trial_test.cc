@@ -12,7 +12,7 @@
 #include "bench/harness/reloc.h"
 #include "bench/harness/reloc_scene.h"
 #include "bench/harness/reloc_trial.h"
-#include "localization/pipeline.h"
+#include "localization/laser_localizer.h"
 #include "localization/reloc/relocation_net.h"
 
 namespace semloc {
@@ -60,7 +60,7 @@ TEST(RelocTrial, RunAndEvalDriveOneTrialThroughTheSameRelocalizer) {
 
   PipelineOptions run_same_stream = run;
   run_same_stream.filter.seed = eval.filter.seed;  // the one difference: each trial's RNG stream
-  Pipeline a(sc.grid, eval), b(sc.grid, run_same_stream);
+  LaserLocalizer a(sc.grid, eval), b(sc.grid, run_same_stream);
   PoseEstimate last;
   for (size_t k = 0; k < trial.scans.size(); ++k) {
     SensorFrame frame;
@@ -88,7 +88,7 @@ TEST(RelocTrial, RunAndEvalDriveOneTrialThroughTheSameRelocalizer) {
     EXPECT_EQ(ra.modes[i].weight, rb.modes[i].weight);
   }
   // And the eval's own trial runner, on that pipeline, gives the last estimate above.
-  Pipeline c(sc.grid, eval);
+  LaserLocalizer c(sc.grid, eval);
   const harness::TrialOutcome out = harness::RunTrial(&c, in, 0);
   EXPECT_EQ(out.last.x, last.x);
   EXPECT_EQ(out.last.theta, last.theta);
