@@ -11,6 +11,7 @@ add_library(semloc_harness
   harness/options.cc
   harness/pcrlb.cc
   harness/progress.cc
+  harness/provenance.cc
   harness/reloc_eval.cc
   harness/report.cc
   harness/reloc_replay.cc
@@ -27,7 +28,18 @@ semloc_warnings(semloc_harness)
 target_link_libraries(semloc_harness
   PUBLIC semloc_sim semloc_localization
   PRIVATE semloc_reloc semloc_rosbag ${OpenCV_LIBS} nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB)
-target_compile_definitions(semloc_harness PRIVATE SEMLOC_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(semloc_harness PRIVATE SEMLOC_VERSION="${PROJECT_VERSION}"
+                           SEMLOC_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+# The commit every output records (bench/harness/provenance.h), taken again at each build.
+set(_semloc_commit_cc ${PROJECT_BINARY_DIR}/generated/build_commit.cc)
+execute_process(COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DOUTPUT=${_semloc_commit_cc}
+                -P ${PROJECT_SOURCE_DIR}/cmake/provenance.cmake)
+add_custom_target(semloc_build_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DOUTPUT=${_semloc_commit_cc}
+          -P ${PROJECT_SOURCE_DIR}/cmake/provenance.cmake
+  BYPRODUCTS ${_semloc_commit_cc} VERBATIM)
+target_sources(semloc_harness PRIVATE ${_semloc_commit_cc})
+add_dependencies(semloc_harness semloc_build_commit)
 
 add_executable(semloc semloc_main.cc)
 semloc_warnings(semloc)

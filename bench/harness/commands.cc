@@ -14,6 +14,7 @@
 #include "bench/harness/pcrlb.h"
 #include "bench/harness/plot.h"
 #include "bench/harness/progress.h"
+#include "bench/harness/provenance.h"
 #include "bench/harness/statistics.h"
 #include "core/dataset.h"
 #include "core/csv.h"
@@ -324,6 +325,8 @@ nlohmann::json StatsJson(const ErrorStats& s, bool p95) {
 
 nlohmann::json MetricsJson(const RunResult& r) {
   nlohmann::json j;
+  j["schema_version"] = kSchemaVersion;  // docs/metrics.md
+  j["semloc"] = ProvenanceJson();        // what made this file
   j["scenario"] = r.scenario;
   j["seed"] = r.seed;
   j["frames"] = r.estimates.size();

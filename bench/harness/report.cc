@@ -201,6 +201,13 @@ std::string Fixed(const nlohmann::json& v, const char* format) {
   return s;
 }
 
+// "semloc 0.1.0, commit C (Release)" from a file's "semloc" provenance; "-" before it was recorded.
+std::string MadeBy(const nlohmann::json& j) {
+  const nlohmann::json p = j.value("semloc", nlohmann::json::object());
+  if (p.empty()) return "-";
+  return "semloc " + p.value("version", "?") + ", commit " + p.value("commit", "?") + " (" + p.value("build_type", "?") + ")";
+}
+
 std::string RunReport(const fs::path& dir, const fs::path& output) {
   const nlohmann::json m = ReadJsonFile(dir / "metrics.json");
   std::string body;
@@ -213,6 +220,7 @@ std::string RunReport(const fs::path& dir, const fs::path& output) {
       {"scenario, seed", m.value("scenario", "") + ", seed " + std::to_string(m.value("seed", 0ULL))},
       {"method", m.value("method", "") + " (features: " + m.value("features", "") + ")"},
       {"frames", std::to_string(m.value("frames", 0))},
+      {"made by", MadeBy(m)},
       {"converged after (s)", Fixed(at("/convergence_time_s"), "%.1f")},
       {"position error after convergence (m): mean / rmse / p95 / max",
        Fixed(at("/position_error_m/mean"), "%.3f") + " / " + Fixed(at("/position_error_m/rmse"), "%.3f") + " / " +
@@ -280,8 +288,8 @@ std::string SweepReport(const fs::path& dir) {
   std::string body;
   const auto keys = s.at("option_keys").get<std::vector<std::string>>();
   const auto metrics = s.at("metrics").get<std::vector<std::string>>();
-  AppendF(&body, "<p>%d of %d cells. Each figure: estimate [%s].</p>\n", JsonInt<int>(s, "cells_present"),
-          JsonInt<int>(s, "cells"), Escape(s.at("interval").get<std::string>()).c_str());
+  AppendF(&body, "<p>%d of %d cells. Each figure: estimate [%s]. Summarized by %s.</p>\n", JsonInt<int>(s, "cells_present"),
+          JsonInt<int>(s, "cells"), Escape(s.at("interval").get<std::string>()).c_str(), Escape(MadeBy(s)).c_str());
   std::vector<std::string> header = {"config", "scenario"};
   header.insert(header.end(), keys.begin(), keys.end());
   header.push_back("seeds");

@@ -20,6 +20,7 @@
 #include "bench/harness/commands.h"
 #include "bench/harness/plot.h"
 #include "bench/harness/progress.h"
+#include "bench/harness/provenance.h"
 #include "bench/harness/statistics.h"
 #include "core/csv.h"
 #include "core/output_files.h"
@@ -449,7 +450,7 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
   std::string csv = "cell,config,scenario,seed";
   for (const std::string& k : sw.option_keys) csv += "," + k;
   for (const std::string& m : MetricNames()) csv += "," + m;
-  csv += "\n";
+  csv += ",semloc_version,semloc_commit\n";  // of the build that ran the cell (its metrics.json)
   std::map<std::pair<int, std::string>, Group> groups;  // (config, scenario)
   int present = 0;
   for (const Cell& c : sw.cells) {
@@ -461,7 +462,8 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
     AppendF(&csv, "%d,%d,%s,%llu", c.index, c.config, c.scenario_name.c_str(), static_cast<unsigned long long>(c.seed));
     for (const std::string& k : sw.option_keys) AppendF(&csv, ",\"%s\"", OptionValue(c, k).c_str());
     for (double x : v) AppendF(&csv, std::isnan(x) ? ",nan" : ",%.6g", x);
-    csv += "\n";
+    const nlohmann::json made_by = j.value("semloc", nlohmann::json::object());
+    csv += "," + made_by.value("version", std::string()) + "," + made_by.value("commit", std::string()) + "\n";
     Group& g = groups[{c.config, c.scenario_name}];
     if (!g.first) g.first = &c;
     g.seeds.push_back(c.seed);
@@ -570,6 +572,8 @@ int Summarize(const fs::path& dir, const Sweep& sw) {
                        {"seeds", g.values.size()}, {"intervals", ints}});
   }
   js["configurations"] = jgroups;
+  js["schema_version"] = kSchemaVersion;  // docs/metrics.md
+  js["semloc"] = ProvenanceJson();        // the build that summarized the cells
   js["interval"] = "95 %: Wilson over pooled trials for rates (converged, kidnaps_recovered), Student t over seeds otherwise";
   std::set<std::string> scenario_names;
   for (const auto& [key, st] : stats) scenario_names.insert(key.second);
