@@ -192,6 +192,16 @@ int main(int argc, char** argv) {
   channels_cmd->add_option("--seed", channels.seed, "seed");
   channels_cmd->add_option("-o,--output", channels.output, "also write the table (markdown) to this file");
 
+  semloc::harness::EvalArgs evaluate;
+  CLI::App* evaluate_cmd = app.add_subcommand("eval", "score any trajectory (TUM) against a dataset's ground truth with semloc's metrics");
+  evaluate_cmd->add_option("dataset", evaluate.dataset, "dataset directory (its groundtruth.tum, events.csv, meta.json, map.json)")->required();
+  evaluate_cmd->add_option("estimate", evaluate.estimate, "the trajectory: TUM lines 't x y z qx qy qz qw'")->required();
+  evaluate_cmd->add_option("-o,--output", evaluate.output, "write metrics.json, errors.csv, the trajectories and plots here");
+  evaluate_cmd->add_option("--covariance", evaluate.covariance,
+                           "the estimate's covariance, mode mass and localized flags (default: estimate_covariance.csv beside it, if there)");
+  evaluate_cmd->add_option("--max-dt", evaluate.max_dt_s, "pair each pose with the ground truth within this many seconds");
+  evaluate_cmd->add_flag("-q,--quiet", evaluate.quiet, "no summary");
+
   CLI::App* map_cmd = app.add_subcommand("map", "ROS map_server maps: export a scenario's, build one from a dataset");
   map_cmd->require_subcommand(1);
   semloc::harness::MapExportArgs map_export;
@@ -332,6 +342,10 @@ int main(int argc, char** argv) {
     if (carmen_cmd->parsed()) RefuseOutputOverInputs(carmen.output, {carmen.log});
     if (rosbag_in_cmd->parsed()) RefuseOutputOverInputs(rosbag_in.output, {rosbag_in.bag});
     if (rosbag_out_cmd->parsed()) RefuseOutputOverInputs(rosbag_out.output, {rosbag_out.dataset});
+    if (evaluate_cmd->parsed()) {
+      RefuseOutputOverInputs(evaluate.output, {evaluate.dataset, evaluate.estimate, evaluate.covariance});
+      return semloc::harness::RunEvalCommand(evaluate);
+    }
     if (sim_cmd->parsed()) return semloc::harness::RunSimCommand(sim);
     if (run_cmd->parsed()) return semloc::harness::RunPipelineCommand(run);
     if (ablate_cmd->parsed()) return semloc::harness::RunAblateCommand(ablate);

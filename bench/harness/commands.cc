@@ -414,7 +414,7 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
   std::string est_tum, truth_tum, errors =
       "t,position_error_m,orientation_error_rad,observations,spread_m,localized,pcrlb_position_m,pcrlb_orientation_rad\n";
   // estimate.tum's companion: the estimate's covariance (its mode's particles), frame by frame.
-  std::string covariance = "t,xx_m2,xy_m2,xtheta_m_rad,yy_m2,ytheta_m_rad,thetatheta_rad2,mode_mass\n";
+  std::string covariance = "t,xx_m2,xy_m2,xtheta_m_rad,yy_m2,ytheta_m_rad,thetatheta_rad2,mode_mass,localized\n";
   Track truth{"ground truth", {}, {0, 90, 200}}, estimate{"estimate (MCL)", {}, {220, 40, 40}};
   for (size_t i = 0; i < r.estimates.size(); ++i) {
     const FrameEstimate& e = r.estimates[i];
@@ -428,8 +428,8 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
       AppendF(&errors, "%.6f,%.6f\n", r.pcrlb[i].position_m, r.pcrlb[i].orientation_rad);
     }
     const Eigen::Matrix3d& c = e.pose.covariance;
-    AppendF(&covariance, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6f\n", e.t, c(0, 0), c(0, 1), c(0, 2), c(1, 1),
-            c(1, 2), c(2, 2), e.pose.mode_mass);
+    AppendF(&covariance, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6f,%d\n", e.t, c(0, 0), c(0, 1), c(0, 2), c(1, 1),
+            c(1, 2), c(2, 2), e.pose.mode_mass, e.pose.localized ? 1 : 0);
     truth.xy.push_back(r.truth[i].position.head<2>());
     estimate.xy.emplace_back(e.pose.x, e.pose.y);
   }
@@ -444,7 +444,7 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
   WriteFileAtomically(d / "estimate_covariance.csv", covariance);
   WriteFileAtomically(d / "timings.csv", timings);
   WriteFileAtomically(d / "metrics.json", MetricsJson(r).dump(1) + "\n");
-  WriteFileAtomically(d / "scenario.yaml", r.scenario_as_run);
+  if (!r.scenario_as_run.empty()) WriteFileAtomically(d / "scenario.yaml", r.scenario_as_run);  // none for semloc eval
   WriteFloorPlanPng((d / "trajectory.png").string(), r.map, {truth, estimate},
                     r.scenario + ": true and estimated trajectories");
   std::vector<Series> error_series = {
@@ -515,6 +515,7 @@ void PrintSummary(const RunResult& r) {
     std::printf("  skipped sensor samples: %ld\n", r.glitches);
     for (const auto& [k, v] : r.glitch_list) std::printf("    %s: %ld\n", k.c_str(), v);
   }
+  if (r.method == "external") return;  // semloc eval: no pipeline ran
   std::printf("  %.2f %s per frame; pipeline %.2f s for %.1f s of data: %.0f frames/s, real-time factor %.1f"
               " (run incl. simulation %.2f s)\n",
               r.observations_per_frame, r.features == "laser" ? "scans" : r.method == "plugin" ? "observations" : "bearings", r.pipeline_s, r.duration_s, r.estimates.size() / std::max(r.pipeline_s, 1e-9),
@@ -549,7 +550,117 @@ bool CheckExpect(const ExpectSpec& expect, const std::vector<RunResult>& runs) {
   return ok;
 }
 
+// The companion of an estimate: covariance, mode mass and localized, row by row
+// (estimate_covariance.csv; `localized` optional, every frame localized without it).
+void ReadEstimateCompanion(const std::string& path, const std::vector<GroundTruthPose>& estimate,
+                           std::vector<FrameEstimate>* frames) {
+  CsvReader csv(path, {});
+  const std::vector<std::string> full = {"t", "xx_m2", "xy_m2", "xtheta_m_rad", "yy_m2", "ytheta_m_rad",
+                                         "thetatheta_rad2", "mode_mass", "localized"};
+  const std::vector<std::string>& h = csv.header();
+  const bool with_localized = h == full;
+  if (!with_localized && h != std::vector<std::string>(full.begin(), full.end() - 1)) {
+    csv.Fail("expected the header " + std::string("t,xx_m2,xy_m2,xtheta_m_rad,yy_m2,ytheta_m_rad,thetatheta_rad2,mode_mass[,localized]"));
+  }
+  size_t k = 0;
+  while (csv.Next()) {
+    csv.ExpectColumns(h.size());
+    if (k >= estimate.size()) csv.Fail("more rows than the estimate's " + std::to_string(estimate.size()) + " poses");
+    const double t = csv.Double(0);
+    if (!(std::abs(t - estimate[k].t) <= 1e-6)) {
+      csv.Fail("time " + std::to_string(t) + " is not the estimate's " + std::to_string(estimate[k].t));
+    }
+    PoseEstimate& p = (*frames)[k].pose;
+    p.covariance << csv.Double(1), csv.Double(2), csv.Double(3), csv.Double(2), csv.Double(4), csv.Double(5),
+        csv.Double(3), csv.Double(5), csv.Double(6);
+    p.mode_mass = csv.Double(7);
+    if (with_localized) {
+      const long long l = csv.Int(8);
+      if (l != 0 && l != 1) csv.Fail("column 'localized': expected 0 or 1");
+      p.localized = l == 1;
+    }
+    if (!p.covariance.allFinite()) csv.Fail("a covariance entry is not a finite number");
+    ++k;
+  }
+  if (k != estimate.size()) {
+    throw InputError(path, 0, "has " + std::to_string(k) + " rows for the estimate's " + std::to_string(estimate.size()) + " poses");
+  }
+}
+
 }  // namespace
+
+int RunEvalCommand(const EvalArgs& a) {
+  if (!(a.max_dt_s >= 0) || !std::isfinite(a.max_dt_s)) {
+    throw InputError("<command line>", 0, "--max-dt: expected a finite time >= 0 (s)");
+  }
+  const fs::path data(a.dataset);
+  if (!IsRegularFile(data / "meta.json")) throw InputError(a.dataset, 0, "not a dataset directory (no meta.json)");
+  const DatasetMeta meta = DatasetMetaFromJson(ReadFile((data / "meta.json").string()), (data / "meta.json").string());
+  const std::vector<GroundTruthPose> truth = ReadGroundTruth(a.dataset);
+  if (truth.empty()) {
+    throw InputError((data / "groundtruth.tum").string(), 0, "has no poses: this recording has no ground truth to score against");
+  }
+  const std::vector<GroundTruthPose> estimate = ReadTum(a.estimate);
+  std::vector<FrameEstimate> frames(estimate.size());
+  for (size_t k = 0; k < estimate.size(); ++k) {
+    frames[k].t = estimate[k].t;
+    frames[k].pose.x = estimate[k].position.x(), frames[k].pose.y = estimate[k].position.y();
+    frames[k].pose.theta = estimate[k].yaw;
+    frames[k].pose.localized = true;  // unless the companion says otherwise
+  }
+  std::string companion = a.covariance;
+  if (companion.empty()) {
+    const fs::path beside = fs::path(a.estimate).parent_path() / "estimate_covariance.csv";
+    if (IsRegularFile(beside)) companion = beside.string();
+  }
+  if (!companion.empty()) ReadEstimateCompanion(companion, estimate, &frames);
+  // Each estimate with the truth nearest in time, one to one (both are in time order).
+  RunResult r;
+  size_t j = 0;
+  long unpaired = 0;
+  for (FrameEstimate& f : frames) {
+    while (j + 1 < truth.size() && std::abs(truth[j + 1].t - f.t) <= std::abs(truth[j].t - f.t)) ++j;
+    if (j < truth.size() && std::abs(truth[j].t - f.t) <= a.max_dt_s) {
+      r.truth.push_back(truth[j]);
+      r.estimates.push_back(std::move(f));
+      ++j;
+    } else {
+      ++unpaired;
+    }
+  }
+  if (r.estimates.empty()) {
+    throw InputError(a.estimate, 0, "no pose within --max-dt " + std::to_string(a.max_dt_s) + " s of a ground-truth pose");
+  }
+  if (unpaired > 0) {
+    std::fprintf(stderr, "warning: %s: %ld of %zu poses have no ground-truth pose within %g s and are left out\n",
+                 a.estimate.c_str(), unpaired, estimate.size(), a.max_dt_s);
+  }
+  std::vector<Eigen::Vector3d> est;
+  std::vector<Eigen::Matrix3d> covariances;
+  std::vector<bool> localized;
+  for (const FrameEstimate& e : r.estimates) {
+    est.emplace_back(e.pose.x, e.pose.y, e.pose.theta);
+    covariances.push_back(e.pose.covariance);
+    localized.push_back(e.pose.localized);
+  }
+  r.kidnaps = IsRegularFile(data / "events.csv") ? ReadEvents(a.dataset) : std::vector<KidnapEvent>{};
+  r.eval = Evaluate(r.truth, est, r.kidnaps, companion.empty() ? std::vector<Eigen::Matrix3d>{} : covariances, localized);
+  r.scenario = meta.scenario;
+  r.seed = meta.seed;
+  r.method = "external";
+  r.features = "unknown";
+  r.description = "the trajectory " + a.estimate + (companion.empty() ? "" : " with " + companion);
+  r.pcrlb_unsupported = "not computed for a trajectory semloc did not make (semloc eval)";
+  r.glitches = unpaired;
+  if (unpaired > 0) r.glitch_list.emplace_back("poses without a ground-truth pose within --max-dt", unpaired);
+  if (IsRegularFile(data / "map.json")) {
+    r.map = FloorPlanFromJson(ReadFile((data / "map.json").string()), (data / "map.json").string());
+  }
+  r.duration_s = r.truth.back().t - r.truth.front().t;
+  if (!a.quiet) PrintSummary(r);
+  if (!a.output.empty()) WriteRunOutputs(a.output, r);
+  return 0;
+}
 
 void RunScenarioInto(const std::string& scenario_file, const std::vector<std::string>& overrides,
                      const std::string& dir) {

@@ -42,6 +42,19 @@ struct RunArgs {
 };
 int RunPipelineCommand(const RunArgs& args);
 
+// `semloc eval DATASET ESTIMATE.tum`: any trajectory scored with semloc's metrics
+// against the dataset's ground truth and kidnap events. Each estimate is paired with
+// the ground-truth pose nearest in time (one to one, within max_dt); the estimate's
+// companion estimate_covariance.csv (beside it, or `covariance`) gives the covariance,
+// the mode mass and the `localized` flags (every frame localized without one). Writes
+// metrics.json, errors.csv, the trajectories and plots into `output` when given.
+struct EvalArgs {
+  std::string dataset, estimate, output, covariance;
+  double max_dt_s = 0.01;  // evo's default t_max_diff
+  bool quiet = false;
+};
+int RunEvalCommand(const EvalArgs& args);
+
 // `semloc video RUN_DIR`: RUN_DIR/particles.bin rendered into `output` (RUN_DIR/video.mp4
 // when empty).
 struct VideoArgs {
