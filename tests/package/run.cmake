@@ -52,3 +52,14 @@ foreach(kind abi layout)
     message(FATAL_ERROR "package.consumer: the ${kind} plugin gave ${rc}:\n${out}")
   endif()
 endforeach()
+
+# semloc's semantic method through the plugin path gives the in-tree run's estimate.
+set(classroom ${SEMLOC} run ${SCENARIO} -q --set duration=20)
+run_step(${classroom} -o ${WORK}/in_tree)
+run_step(${classroom} --set localization.method=plugin
+         --set localization.plugin.library=${WORK}/plugins/libbuiltin_semantic.so -o ${WORK}/through_plugin)
+file(READ ${WORK}/in_tree/estimate.tum in_tree)
+file(READ ${WORK}/through_plugin/estimate.tum through_plugin)
+if(NOT in_tree STREQUAL through_plugin)
+  message(FATAL_ERROR "package.consumer: the semantic method through the plugin path estimated otherwise")
+endif()
