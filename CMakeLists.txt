@@ -28,6 +28,17 @@ find_package(nlohmann_json 3 REQUIRED)
 # Header-only: the harness's exact t and normal quantiles (bench/harness/statistics.h).
 find_package(Boost 1.74 REQUIRED)
 
+# The Python module (python/) is a shared object holding semloc's static libraries: their
+# code is position-independent; -fno-semantic-interposition keeps GCC inlining and
+# optimizing calls within a library as it does for the semloc program.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
+# Debian's Python 3, whose pybind11, numpy and pytest the module and its tests use, rather
+# than one a version manager put first on PATH.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python 3 interpreter")
+endif()
+
 # Per-library include roots and warning flags (not global ones): cmake/SemlocLibrary.cmake.
 include(cmake/SemlocLibrary.cmake)
 
@@ -36,6 +47,7 @@ add_subdirectory(core)
 add_subdirectory(localization)
 add_subdirectory(sim)
 add_subdirectory(bench)
+add_subdirectory(python)
 
 # cmake --install: the three libraries, their headers under include/semloc/, and the
 # package that find_package(semloc) reads (semloc::core, semloc::sim, semloc::localization,
@@ -57,7 +69,7 @@ install(FILES ${PROJECT_BINARY_DIR}/semlocConfig.cmake ${PROJECT_BINARY_DIR}/sem
 
 # Each library's direct links, for scripts/check_layers.py --build (the layers table).
 set(_links "")
-foreach(t semloc_core semloc_rosbag semloc_sim semloc_localization semloc_reloc semloc_torch semloc_harness semloc semloc_micro_benchmarks)
+foreach(t semloc_core semloc_rosbag semloc_sim semloc_localization semloc_reloc semloc_torch semloc_harness semloc semloc_micro_benchmarks semloc_python)
   if(TARGET ${t})
     string(APPEND _links "${t}: $<TARGET_PROPERTY:${t},LINK_LIBRARIES>\n")
   endif()

@@ -819,21 +819,24 @@ DatasetReader::DatasetReader(const std::string& dir, ReadOptions options) : dir_
     if (frame_times_.empty()) frames->Fail("no frames");
   }
   const bool strict = options_.strict;
-  if (meta_.imu) {
+  const SensorStreams& read = options_.streams;
+  if (meta_.imu && read.imu) {
     streams_.push_back(std::make_unique<ImuStream>(rows(kImu, "imu.csv", kImuHeader), frame_times_, strict, &glitches_));
   }
-  if (meta_.odometry) {
+  if (meta_.odometry && read.odometry) {
     streams_.push_back(
         std::make_unique<OdometryStream>(rows(kOdom, "odometry.csv", kOdomHeader), frame_times_, strict, &glitches_));
   }
-  if (meta_.camera) {
+  if (meta_.camera && read.detections) {
     streams_.push_back(std::make_unique<DetectionStream>(rows(kDetections, "detections.csv", kDetHeader), frame_times_,
                                                          strict, &glitches_, meta_.classes));
+  }
+  if (meta_.camera && read.features) {
     std::unique_ptr<Rows> features = rows(kFeatures, "features.csv", kFeatHeader);
     if (binary_) features = std::make_unique<FeatureRows>(std::move(features), *meta_.camera);
     streams_.push_back(std::make_unique<FeatureStream>(std::move(features), frame_times_, strict, &glitches_));
   }
-  if (meta_.laser) {
+  if (meta_.laser && read.laser) {
     streams_.push_back(std::make_unique<LaserStream>(rows(kLaser, "laser.csv", LaserColumns(meta_.laser->beams)),
                                                      frame_times_, strict, &glitches_, *meta_.laser));
   }
@@ -859,7 +862,7 @@ bool DatasetReader::Next(SensorFrame* frame) {
     frame->camera.reset();
   }
   for (const auto& s : streams_) s->Fill(frame);
-  if (meta_.images && frame->camera) {
+  if (meta_.images && frame->camera && options_.streams.images) {
     // Loaded frame by frame: a recording's images do not all fit in memory.
     const std::string path = DatasetImagePath(dir_, frame->index);
     std::string said;
@@ -917,6 +920,7 @@ std::vector<GroundTruthPose> ReadGroundTruth(const std::string& dir, std::vector
 }
 
 std::vector<KidnapEvent> ReadEvents(const std::string& dir) {
+  if (!PathExists(fs::path(dir) / "events.csv")) return {};  // a recording without kidnaps may leave it out
   CsvReader csv((fs::path(dir) / "events.csv").string(), kEventsHeader);
   std::vector<KidnapEvent> out;
   while (csv.Next()) {

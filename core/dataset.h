@@ -86,6 +86,9 @@ struct ReadOptions {
   // strict: every non-finite value or backwards timestamp is an error naming file and
   // line. Otherwise such sensor samples are skipped and counted (docs/dataset-format.md).
   bool strict = false;
+  // The streams to read (a localizer's LocalizerTraits::consumed): the files of the
+  // others are neither opened nor required, and their frames' fields stay empty.
+  SensorStreams streams;
 };
 
 // images/NNNNNN.png: the camera image of frame `index`.

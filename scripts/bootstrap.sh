@@ -10,7 +10,8 @@ packages=(build-essential cmake ccache pkg-config
           libtorch-dev zlib1g-dev libminizip-dev libboost-math-dev
           librosbag-storage-dev libsensor-msgs-dev libnav-msgs-dev libtf2-msgs-dev libstd-msgs-dev
           clang libclang-rt-14-dev
-          libgtest-dev libbenchmark-dev python3 chromium parallel)
+          libgtest-dev libbenchmark-dev python3 chromium parallel
+          pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -85,6 +85,13 @@ add_test(NAME package.consumer COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY
          -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/package -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/dead_reckoning
          -DSEMLOC=$<TARGET_FILE:semloc> -DSCENARIO=${PROJECT_SOURCE_DIR}/scenarios/classroom.yaml
          -DWORK=${PROJECT_BINARY_DIR}/package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
+# The Python module (docs/python.md), with Debian's pytest and numpy.
+if(SEMLOC_PYTHON_MODULE)
+  add_test(NAME python.pytest COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES LABELS unit ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SEMLOC_SOURCE_DIR=${PROJECT_SOURCE_DIR};SEMLOC_BINARY=$<TARGET_FILE:semloc>;MPLBACKEND=Agg")
+endif()
 # docs/scale-out.md's GNU parallel recipe, run as written: shards merged equal one sweep.
 add_test(NAME scaleout.gnu_parallel COMMAND ${PROJECT_SOURCE_DIR}/tests/scaleout/gnu_parallel.sh $<TARGET_FILE:semloc>
          ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/scaleout_gnu_parallel)

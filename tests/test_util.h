@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include "core/error.h"
+
 namespace semloc::testing {
 
 // `text` with the first `from` replaced by `to`; a test failure when `from` is absent
@@ -30,6 +32,17 @@ inline std::filesystem::path FreshTempDir(const std::string& name) {
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
+}
+
+// The message of the InputError f() throws; "" when it throws none.
+template <class F>
+std::string InputErrorOf(F f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 // A file's bytes ("" when it cannot be read).

@@ -15,6 +15,7 @@
 #include "bench/harness/plot.h"
 #include "bench/harness/progress.h"
 #include "bench/harness/provenance.h"
+#include "bench/harness/run.h"
 #include "bench/harness/statistics.h"
 #include "core/dataset.h"
 #include "core/csv.h"
@@ -124,6 +125,8 @@ struct RunResult {
   double keypoints_per_frame = 0, correspondences_per_frame = 0, inlier_ratio = 0;
   std::vector<double> relocalizations;  // times the laser relocalizer re-seeded the filter
   std::string scenario_as_run;           // scenario.yaml
+  bool has_truth = true;                 // false: a recording without ground truth, nothing scored
+  bool replay = false;                   // of a recorded dataset
   long rejected_modes = 0;               // relocalizer guesses not finite or not in free space
   std::vector<std::pair<sim::FaultSpec, FaultFigures>> faults;  // a live run's faults: (scenario faults:)
   std::optional<VideoRecorder> video;    // when a video or a particle dump was asked for
@@ -163,24 +166,45 @@ VideoFrameData VideoFrameOf(const SensorFrame& frame, const FrameEstimate& e, co
 
 // A live run simulates only what the pipeline reads (and, for a video, the camera's
 // boxes and images, which its inset shows), of what the scenario enables.
-SensorStreams StreamsToSimulate(const sim::Scenario& scenario, const PipelineOptions& options, bool video) {
-  SensorStreams consumed = TraitsOf(options, scenario.sensors.odometry.enabled).consumed;
+SensorStreams StreamsToSimulate(const sim::Scenario& scenario, const LocalizerTraits& traits, bool video) {
+  SensorStreams consumed = traits.consumed;
   if (video) consumed.detections = consumed.images = true;
   return sim::EnabledStreams(scenario).And(consumed);
 }
 
+// A replay reads the sensors, the trajectory and the faults from the recording: the
+// scenario keys set for them on the command line do nothing, and are listed.
+void WarnOfIgnoredKeys(const sim::Scenario& scenario, const std::string& dataset) {
+  if (!scenario.overridden) return;
+  std::string ignored;
+  for (const std::string& key : *scenario.overridden) {
+    for (const char* prefix : {"duration", "sensors", "trajectory", "faults"}) {
+      const std::string p(prefix);
+      if (key == p || key.rfind(p + ".", 0) == 0) ignored += (ignored.empty() ? "" : ", ") + key;
+    }
+  }
+  if (!ignored.empty()) {
+    std::fprintf(stderr, "warning: %s: a replay takes its sensors, trajectory and faults from the recording; these "
+                 "--set keys do nothing: %s\n", dataset.c_str(), ignored.c_str());
+  }
+}
+
 // progress: advanced frame by frame (sized here) when given; video: record the frames
 // for a video or a particle dump.
+// external: run that method instead of the one options name.
 RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options, const std::string& dataset,
                   bool strict = false, Progress* progress = nullptr, const VideoOptions* video = nullptr,
-                  bool simulate_all = false, bool read_ahead = true) {
+                  bool simulate_all = false, bool read_ahead = true, const ExternalMethod* external = nullptr) {
   RunResult r;
+  // The streams the method reads (the simulator simulates only those), what it localizes
+  // from, and whether the bound's noise model is its own.
+  const LocalizerTraits traits = external ? external->traits : TraitsOf(options, scenario.sensors.odometry.enabled);
   const auto start = std::chrono::steady_clock::now();
   std::optional<sim::Simulator> simulator;
   std::optional<DatasetReader> reader;
   FrameSource* source;
   if (dataset.empty()) {
-    simulator.emplace(scenario, simulate_all ? SensorStreams{} : StreamsToSimulate(scenario, options, video != nullptr));
+    simulator.emplace(scenario, simulate_all ? SensorStreams{} : StreamsToSimulate(scenario, traits, video != nullptr));
     source = &*simulator;
     r.simulated = simulator->produced().Describe();
     const SensorStreams left_out = sim::EnabledStreams(scenario).Without(simulator->produced());
@@ -191,7 +215,8 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     r.scenario = scenario.name;
     r.seed = scenario.seed;
   } else {
-    reader.emplace(dataset, ReadOptions{.strict = strict});
+    // Only the streams the method reads: a recording may leave out the others' files.
+    reader.emplace(dataset, ReadOptions{.strict = strict, .streams = traits.consumed});
     if (options.feature_points && options.features != FeatureMethod::kSynthetic && !reader->meta().images) {
       throw InputError(dataset + "/meta.json", 0,
                        std::string("localization.features: ") + FeatureMethodName(options.features) +
@@ -203,18 +228,21 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     // recording of a map_server world keeps only its traced boundaries in map.json, not
     // the grid the laser localizes in: then localize in the scenario's world.
     if ((r.map.walls.empty() && r.map.objects.empty()) || scenario.world.grid) r.map = scenario.world;
-    r.truth = ReadGroundTruth(dataset);
+    // A recording without ground truth (no groundtruth.tum, or an empty one) is run and
+    // its estimates written; nothing is scored.
+    if (PathExists(fs::path(dataset) / "groundtruth.tum")) r.truth = ReadGroundTruth(dataset);
+    r.has_truth = !r.truth.empty();
+    r.replay = true;
+    WarnOfIgnoredKeys(scenario, dataset);
     r.kidnaps = ReadEvents(dataset);
     r.scenario = reader->meta().scenario;
     r.seed = reader->meta().seed;
   }
   r.scenario_as_run = scenario.as_run;
-  const std::unique_ptr<Localizer> localizer = MakeLocalizer(r.map, options);
-  // The streams it reads (as the simulator was told), what it localizes from, and whether
-  // the bound's noise model is its own.
-  const LocalizerTraits traits = TraitsOf(options, scenario.sensors.odometry.enabled);
+  std::unique_ptr<Localizer> owned;
+  Localizer* const localizer = external ? external->localizer : (owned = MakeLocalizer(r.map, options)).get();
   if (video) r.video.emplace(r.map, *video, r.scenario);
-  r.method = options.method;
+  r.method = external ? external->name : options.method;
   r.features = traits.features;
   r.feature_points = traits.feature_points;
   r.description = traits.description;
@@ -274,36 +302,37 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
     for (const auto& [k, v] : reader->glitches().skipped) r.glitch_list.emplace_back(k, v);
     r.glitches = reader->glitches().Total();
   }
-  if (r.truth.empty() && !r.estimates.empty()) {
-    throw InputError(dataset + "/groundtruth.tum", 0,
-                     "has no poses: this recording has no ground truth to score the run against (a bag imported "
-                     "without its truth topic: semloc import rosbag --truth TOPIC)");
-  }
-  if (r.truth.size() != r.estimates.size()) {
-    throw InputError(dataset + "/groundtruth.tum", 0,
-                     "has " + std::to_string(r.truth.size()) + " poses for " + std::to_string(r.estimates.size()) +
-                         " frames");
-  }
-  std::vector<Eigen::Vector3d> est;
-  std::vector<Eigen::Matrix3d> covariances;
-  std::vector<bool> localized;
-  for (const FrameEstimate& e : r.estimates) {
-    est.emplace_back(e.pose.x, e.pose.y, e.pose.theta);
-    covariances.push_back(e.pose.covariance);
-    localized.push_back(e.pose.localized);
-  }
-  r.eval = Evaluate(r.truth, est, r.kidnaps, covariances, localized);
-  // A replayed recording's bound, from its frames' times (a live run's was stepped frame
-  // by frame above).
-  if (pcrlb && r.pcrlb.empty()) {
-    for (const double t : r.eval.t) r.pcrlb.push_back(pcrlb->Step(t, nullptr));
-  }
-  if (simulator) {
-    for (const sim::FaultSpec& f : scenario.faults) r.faults.emplace_back(f, EvaluateFault(r.eval, f.t, f.t + f.duration_s));
+  if (r.has_truth) {
+    if (r.truth.size() != r.estimates.size()) {
+      throw InputError(dataset + "/groundtruth.tum", 0,
+                       "has " + std::to_string(r.truth.size()) + " poses for " + std::to_string(r.estimates.size()) +
+                           " frames");
+    }
+    std::vector<Eigen::Vector3d> est;
+    std::vector<Eigen::Matrix3d> covariances;
+    std::vector<bool> localized;
+    for (const FrameEstimate& e : r.estimates) {
+      est.emplace_back(e.pose.x, e.pose.y, e.pose.theta);
+      covariances.push_back(e.pose.covariance);
+      localized.push_back(e.pose.localized);
+    }
+    r.eval = Evaluate(r.truth, est, r.kidnaps, covariances, localized);
+    // A replayed recording's bound, from its frames' times (a live run's was stepped frame
+    // by frame above).
+    if (pcrlb && r.pcrlb.empty()) {
+      for (const double t : r.eval.t) r.pcrlb.push_back(pcrlb->Step(t, nullptr));
+    }
+    if (simulator) {
+      for (const sim::FaultSpec& f : scenario.faults) r.faults.emplace_back(f, EvaluateFault(r.eval, f.t, f.t + f.duration_s));
+    }
+  } else {
+    r.pcrlb_unsupported = "the recording has no ground truth";
   }
   r.times = localizer->times();
   r.rejected_modes = localizer->rejected_relocalizer_modes();
-  r.duration_s = r.truth.empty() ? 0 : r.truth.back().t - r.truth.front().t;
+  r.duration_s = !r.truth.empty()       ? r.truth.back().t - r.truth.front().t
+                 : !r.estimates.empty() ? r.estimates.back().t - r.estimates.front().t
+                                        : 0;
   r.pipeline_s = pipeline_s;
   r.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double frames = std::max<double>(1, r.estimates.size());
@@ -341,6 +370,8 @@ nlohmann::json MetricsJson(const RunResult& r) {
   j["lost_frames"] = r.eval.lost_frames;
   j["frames_over_1m"] = r.eval.frames_over_1m;
   j["whole_run"]["lost_frames"] = r.eval.lost_frames_all;
+  j["ground_truth"] = r.has_truth;  // false: a recording without it, nothing scored (every figure null)
+  if (!r.has_truth) j["lost_frames"] = j["frames_over_1m"] = j["whole_run"]["lost_frames"] = nullptr;
   // The bound's RMS over the frames from convergence on, and the efficiency: the RMS
   // error after convergence over it (1: as good as any estimator could be).
   auto bound_rms = [&](auto field) -> nlohmann::json {
@@ -418,6 +449,14 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
   Track truth{"ground truth", {}, {0, 90, 200}}, estimate{"estimate (MCL)", {}, {220, 40, 40}};
   for (size_t i = 0; i < r.estimates.size(); ++i) {
     const FrameEstimate& e = r.estimates[i];
+    const Eigen::Matrix3d& c = e.pose.covariance;
+    AppendF(&covariance, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6f,%d\n", e.t, c(0, 0), c(0, 1), c(0, 2), c(1, 1),
+            c(1, 2), c(2, 2), e.pose.mode_mass, e.pose.localized ? 1 : 0);
+    estimate.xy.emplace_back(e.pose.x, e.pose.y);
+    if (!r.has_truth) {  // the estimate alone, at the height 0
+      AppendTumLine(&est_tum, e.t, {e.pose.x, e.pose.y, 0.0}, e.pose.theta);
+      continue;
+    }
     AppendTumLine(&est_tum, e.t, {e.pose.x, e.pose.y, r.truth[i].position.z()}, e.pose.theta);
     AppendTumLine(&truth_tum, r.truth[i].t, r.truth[i].position, r.truth[i].yaw);
     AppendF(&errors, "%.6f,%.6f,%.6f,%d,%.6f,%d,", e.t, r.eval.position_error[i], r.eval.orientation_error[i],
@@ -427,11 +466,7 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
     } else {
       AppendF(&errors, "%.6f,%.6f\n", r.pcrlb[i].position_m, r.pcrlb[i].orientation_rad);
     }
-    const Eigen::Matrix3d& c = e.pose.covariance;
-    AppendF(&covariance, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6f,%d\n", e.t, c(0, 0), c(0, 1), c(0, 2), c(1, 1),
-            c(1, 2), c(2, 2), e.pose.mode_mass, e.pose.localized ? 1 : 0);
     truth.xy.push_back(r.truth[i].position.head<2>());
-    estimate.xy.emplace_back(e.pose.x, e.pose.y);
   }
   std::string timings = "stage,mean_ms,p50_ms,p95_ms,max_ms,count\n";
   for (const std::string& s : r.times.Stages()) {
@@ -439,12 +474,19 @@ void WriteRunOutputs(const std::string& dir, const RunResult& r, const RunArgs* 
     AppendF(&timings, "%s,%.6f,%.6f,%.6f,%.6f,%zu\n", s.c_str(), st.mean_ms, st.p50_ms, st.p95_ms, st.max_ms, st.count);
   }
   WriteFileAtomically(d / "estimate.tum", est_tum);
-  WriteFileAtomically(d / "groundtruth.tum", truth_tum);
-  WriteFileAtomically(d / "errors.csv", errors);
+  if (r.has_truth) {  // no truth: no errors to write
+    WriteFileAtomically(d / "groundtruth.tum", truth_tum);
+    WriteFileAtomically(d / "errors.csv", errors);
+  }
   WriteFileAtomically(d / "estimate_covariance.csv", covariance);
   WriteFileAtomically(d / "timings.csv", timings);
   WriteFileAtomically(d / "metrics.json", MetricsJson(r).dump(1) + "\n");
   if (!r.scenario_as_run.empty()) WriteFileAtomically(d / "scenario.yaml", r.scenario_as_run);  // none for semloc eval
+  if (!r.has_truth) {
+    WriteFloorPlanPng((d / "trajectory.png").string(), r.map, {estimate}, r.scenario + ": estimated trajectory (no ground truth)");
+    out.Commit();
+    return;
+  }
   WriteFloorPlanPng((d / "trajectory.png").string(), r.map, {truth, estimate},
                     r.scenario + ": true and estimated trajectories");
   std::vector<Series> error_series = {
@@ -465,6 +507,10 @@ void PrintSummary(const RunResult& r) {
   const Evaluation& e = r.eval;
   std::printf("semloc run: %s, seed %llu, %zu frames, %s\n", r.scenario.c_str(),
               static_cast<unsigned long long>(r.seed), r.estimates.size(), r.description.c_str());
+  if (!r.has_truth) {
+    std::printf("  no ground truth: the estimates are written (estimate.tum), nothing is scored\n");
+    return;
+  }
   if (r.feature_points) {
     std::printf("  feature points: %.0f keypoints/frame, %.0f correspondences/frame, RANSAC inlier ratio %.3f\n",
                 r.keypoints_per_frame, r.correspondences_per_frame, r.inlier_ratio);
@@ -487,6 +533,10 @@ void PrintSummary(const RunResult& r) {
     std::printf("  Cramér-Rao bound   position m:  rms %.4f   orient rad: rms %.5f   the rmse is %.1f x / %.1f x it\n",
                 m.at("pcrlb_position_rms_m").get<double>(), m.at("pcrlb_orientation_rms_rad").get<double>(),
                 m.at("efficiency_position").get<double>(), m.at("efficiency_orientation").get<double>());
+    std::printf("                     model: %s%s\n", r.pcrlb_model.c_str(),
+                r.replay ? "; the simulator's noise of this scenario, assumed to be the recording's" : "");
+  } else if (r.pcrlb_unsupported.empty()) {  // a bound, but no after-convergence errors to hold against it
+    std::printf("  Cramér-Rao bound   no ratio: the run did not converge (model: %s)\n", r.pcrlb_model.c_str());
   } else {
     std::printf("  Cramér-Rao bound   none: %s\n", m.at("pcrlb").get<std::string>().c_str());
   }
@@ -589,6 +639,19 @@ void ReadEstimateCompanion(const std::string& path, const std::vector<GroundTrut
 
 }  // namespace
 
+RunOutcome RunScenario(const sim::Scenario& scenario, const std::string& dataset, const ExternalMethod* method) {
+  const PipelineOptions options = ReadPipelineOptions(scenario);
+  RunResult r = RunOnce(scenario, options, dataset, /*strict=*/false, nullptr, nullptr, /*simulate_all=*/false,
+                        /*read_ahead=*/true, method);
+  RunOutcome out;
+  out.metrics = MetricsJson(r);
+  out.estimates = std::move(r.estimates);
+  out.truth = std::move(r.truth);
+  out.eval = std::move(r.eval);
+  out.times = std::move(r.times);
+  return out;
+}
+
 int RunEvalCommand(const EvalArgs& a) {
   if (!(a.max_dt_s >= 0) || !std::isfinite(a.max_dt_s)) {
     throw InputError("<command line>", 0, "--max-dt: expected a finite time >= 0 (s)");
@@ -685,7 +748,7 @@ int RunPipelineCommand(const RunArgs& args) {
   const bool record = args.video || args.dump_particles;
   if (!args.quiet && args.dataset.empty()) {
     const SensorStreams made =
-        args.simulate_all ? sim::EnabledStreams(scenario) : StreamsToSimulate(scenario, options, record);
+        args.simulate_all ? sim::EnabledStreams(scenario) : StreamsToSimulate(scenario, TraitsOf(options, scenario.sensors.odometry.enabled), record);
     const SensorStreams left_out = sim::EnabledStreams(scenario).Without(made);
     std::fprintf(stderr, "semloc run: simulating %s", made.Describe().c_str());
     if (left_out.Any()) {

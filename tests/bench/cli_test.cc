@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -278,6 +279,53 @@ TEST(Cli, VersionPrintsTheProjectVersion) {
   EXPECT_EQ(Semloc("--version", dir, &out), 0);
   EXPECT_EQ(out, "semloc " SEMLOC_VERSION "\n");
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace semloc
+
+namespace semloc {
+namespace {
+
+// A replay needs only the files its method reads; a recording without ground truth runs
+// and is not scored; scenario keys the replay does not read are named in a warning.
+TEST(Replay, AMethodReadsOnlyItsFilesAndARecordingWithoutTruthRuns) {
+  namespace fs = std::filesystem;
+  const fs::path dir = testing::FreshTempDir("semloc_replay_files");
+  std::ofstream(dir / "room.yaml") << testing::RoomScenarioYaml();
+  const std::string room = (dir / "room.yaml").string(), data = (dir / "data").string();
+  std::string out;
+  ASSERT_EQ(testing::Semloc("sim " + room + " -q -o " + data, dir, &out), 0) << out;
+  const std::string raw = "run " + room + " --dataset " + data + " --set localization.feature_points=false " +
+                          "--set localization.filter.particles=300 -q -o ";
+  ASSERT_EQ(testing::Semloc(raw + (dir / "all").string(), dir, &out), 0) << out;
+  // Raw boxes read neither the feature points nor the laser; a recording may lack events.
+  for (const char* f : {"features.csv", "laser.csv", "events.csv"}) fs::remove(dir / "data" / f);
+  ASSERT_EQ(testing::Semloc(raw + (dir / "some").string(), dir, &out), 0) << out;
+  EXPECT_EQ(testing::Slurp(dir / "some" / "estimate.tum"), testing::Slurp(dir / "all" / "estimate.tum"));
+  // A method that reads them still needs them, and says which file is missing.
+  EXPECT_EQ(testing::Semloc("run " + room + " --dataset " + data + " -q -o " + (dir / "tracked").string(), dir, &out), 2);
+  EXPECT_NE(out.find("features.csv"), std::string::npos) << out;
+  // --set keys of the sensors, trajectory and duration do nothing in a replay: named.
+  ASSERT_EQ(testing::Semloc(raw + (dir / "keys").string() + " --set duration=3 --set sensors.camera.center_white_px=100",
+                            dir, &out), 0) << out;
+  EXPECT_NE(out.find("these --set keys do nothing: duration, sensors.camera.center_white_px"), std::string::npos) << out;
+  EXPECT_EQ(testing::Slurp(dir / "keys" / "estimate.tum"), testing::Slurp(dir / "all" / "estimate.tum"));
+  // Without ground truth: the estimates, nothing scored.
+  fs::remove(dir / "data" / "groundtruth.tum");
+  ASSERT_EQ(testing::Semloc("run " + room + " --dataset " + data + " --set localization.feature_points=false " +
+                                "--set localization.filter.particles=300 -o " + (dir / "blind").string(), dir, &out), 0)
+      << out;
+  EXPECT_NE(out.find("no ground truth: the estimates are written"), std::string::npos) << out;
+  const std::string metrics = testing::Slurp(dir / "blind" / "metrics.json");
+  EXPECT_NE(metrics.find("\"ground_truth\": false"), std::string::npos) << metrics;
+  EXPECT_NE(metrics.find("\"convergence_time_s\": null"), std::string::npos) << metrics;
+  EXPECT_FALSE(fs::exists(dir / "blind" / "errors.csv"));
+  // The same estimates as with the truth, at the height 0 (the truth's z is the camera's).
+  const std::string blind = testing::Slurp(dir / "blind" / "estimate.tum"), seen = testing::Slurp(dir / "all" / "estimate.tum");
+  EXPECT_EQ(std::count(blind.begin(), blind.end(), '\n'), std::count(seen.begin(), seen.end(), '\n'));
+  EXPECT_EQ(blind.substr(0, blind.find(' ', blind.find(' ') + 1)), seen.substr(0, seen.find(' ', seen.find(' ') + 1)));
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -131,7 +131,7 @@ TEST_F(DatasetTest, MissingImageIsSkippedAndCountedOrAnErrorAndAWrongSizeIsAnErr
     EXPECT_EQ(without, 1);
     EXPECT_EQ(reader.glitches().Total(), 1);
   }
-  DatasetReader strict(dir.string(), ReadOptions{true});
+  DatasetReader strict(dir.string(), ReadOptions{.strict = true, .streams = {}});
   try {
     while (strict.Next(&f)) {
     }
@@ -210,7 +210,7 @@ TEST(DatasetMeta, IntegerKeysTakeOnlyIntegersThatFit) {
 TEST_F(DatasetTest, NanIsAnErrorWhenStrictAndSkippedAndCountedOtherwise) {
   const fs::path dir = Damaged("imu.csv", 10, "0.040000,nan,0,0,0,0,9.81");
   try {
-    ReadAll(dir, {.strict = true});
+    ReadAll(dir, {.strict = true, .streams = {}});
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("imu.csv:10: non-finite value"), std::string::npos) << e.what();
@@ -218,11 +218,13 @@ TEST_F(DatasetTest, NanIsAnErrorWhenStrictAndSkippedAndCountedOtherwise) {
   const GlitchCounts tolerant = ReadAll(dir);
   EXPECT_EQ(tolerant.Total(), 1);
   EXPECT_EQ(tolerant.skipped.at("imu.csv: non-finite value"), 1);
-  // `semloc run --dataset DIR --strict` reads the same way: the error, nothing written.
+  // `semloc run --dataset DIR --strict` reads the same way: the error, nothing written
+  // (with the IMU as its motion model: a replay reads only the streams its method does).
   harness::RunArgs run;
   run.scenario = (root_ / "room.yaml").string();
   run.output_dir = (root_ / "strict_run").string();
   run.dataset = dir.string();
+  run.overrides = {"localization.filter.semantic.use_odometry=false"};
   run.quiet = run.strict = true;
   EXPECT_THROW(harness::RunPipelineCommand(run), InputError);
   EXPECT_FALSE(fs::exists(root_ / "strict_run"));
@@ -230,7 +232,7 @@ TEST_F(DatasetTest, NanIsAnErrorWhenStrictAndSkippedAndCountedOtherwise) {
 
 TEST_F(DatasetTest, TimeGoingBackwardsIsAnErrorOrASkippedSample) {
   const fs::path dir = Damaged("imu.csv", 10, "0.001000,0,0,0,0,0,9.81");
-  EXPECT_THROW(ReadAll(dir, {.strict = true}), InputError);
+  EXPECT_THROW(ReadAll(dir, {.strict = true, .streams = {}}), InputError);
   EXPECT_EQ(ReadAll(dir).skipped.at("imu.csv: time does not increase"), 1);
   const fs::path frames = Damaged("frames.csv", 5, "3,0.010000");
   try {
@@ -252,7 +254,7 @@ TEST_F(DatasetTest, AHugeTimestampIsOneSkippedSampleNotTheEndOfTheStream) {
   EXPECT_EQ(damaged.glitches().skipped.at("imu.csv: time more than 1 s after the last frame"), 1);
   EXPECT_EQ(damaged.glitches().Total(), 1);
   EXPECT_EQ(kept, all - 1);
-  EXPECT_THROW(ReadAll(dir, {.strict = true}), InputError);
+  EXPECT_THROW(ReadAll(dir, {.strict = true, .streams = {}}), InputError);
 }
 
 TEST_F(DatasetTest, ALaserFrameGoingBackwardsIsAnError) {
@@ -523,7 +525,7 @@ TEST(BinaryDataset, DamagedSamplesAreSkippedAndCountedAsInCsv) {
   EXPECT_EQ(renamed, csv.skipped);
   EXPECT_EQ(csv.Total(), 8);  // NaN gyro, backwards, 1e300, NaN odometry, sofa, NaN box, NaN pixel, NaN range
   try {
-    ReadAll(root / "bin", {.strict = true});
+    ReadAll(root / "bin", {.strict = true, .streams = {}});
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("sensors.bin: imu row 18: non-finite value"), std::string::npos) << e.what();

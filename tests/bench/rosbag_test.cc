@@ -34,16 +34,6 @@ nlohmann::json Untimed(const fs::path& p) {
   return j;
 }
 
-// InputError's message for `f`, or "" when it does not throw.
-template <class F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(Rosbag, ASimulatedRunExportedAndReimportedReplaysToTheSameMetrics) {
   const fs::path root = testing::FreshTempDir("semloc_rosbag_roundtrip");
@@ -140,7 +130,7 @@ TEST(Rosbag, ADriversBagImportsWithItsMountingAndItsQuirksCounted) {
   EXPECT_EQ(odom, 9);
   EXPECT_EQ(in.messages.at("/odom"), 10);
   // Strict: a quirk is an error naming the topic and message.
-  EXPECT_NE(ErrorOf([&] { ReadRosbag((root / "driver.bag").string(), RosbagTopics{}, true); })
+  EXPECT_NE(testing::InputErrorOf([&] { ReadRosbag((root / "driver.bag").string(), RosbagTopics{}, true); })
                 .find("/odom: message 3: time does not increase"),
             std::string::npos);
   // A driver that never set header.stamp: the record times, counted.
@@ -158,22 +148,22 @@ TEST(Rosbag, AMissingTopicAWrongTypeAndATruncatedBagAreClearErrors) {
   const std::string bag = (root / "driver.bag").string();
   RosbagTopics topics;
   topics.scan = "/base_scan";
-  const std::string missing = ErrorOf([&] { ReadRosbag(bag, topics); });
+  const std::string missing = testing::InputErrorOf([&] { ReadRosbag(bag, topics); });
   EXPECT_NE(missing.find("topic /base_scan: not in the bag (choose another with --scan)"), std::string::npos) << missing;
   EXPECT_NE(missing.find("/scan (sensor_msgs/LaserScan)"), std::string::npos) << missing;  // what it has
   topics = {};
   topics.odom = "/scan";
-  EXPECT_NE(ErrorOf([&] { ReadRosbag(bag, topics); }).find("topic /scan: expected nav_msgs/Odometry, found sensor_msgs/LaserScan"),
+  EXPECT_NE(testing::InputErrorOf([&] { ReadRosbag(bag, topics); }).find("topic /scan: expected nav_msgs/Odometry, found sensor_msgs/LaserScan"),
             std::string::npos);
   // Cut off in the middle: rosbag's own error, under the file's name.
   const std::string whole = Slurp(bag);
   std::ofstream(root / "cut.bag", std::ios::binary) << whole.substr(0, whole.size() / 2);
-  const std::string cut = ErrorOf([&] { ReadRosbag((root / "cut.bag").string(), RosbagTopics{}); });
+  const std::string cut = testing::InputErrorOf([&] { ReadRosbag((root / "cut.bag").string(), RosbagTopics{}); });
   EXPECT_EQ(cut.rfind((root / "cut.bag").string() + ": cannot read the bag", 0), 0u) << cut;
-  EXPECT_NE(ErrorOf([&] { ReadRosbag((root / "none.bag").string(), RosbagTopics{}); }).find("no such bag file"),
+  EXPECT_NE(testing::InputErrorOf([&] { ReadRosbag((root / "none.bag").string(), RosbagTopics{}); }).find("no such bag file"),
             std::string::npos);
   // A failed export leaves an existing bag as it was.
-  EXPECT_NE(ErrorOf([&] { WriteRosbag((root / "no_dataset").string(), bag, RosbagTopics{}); }), "");
+  EXPECT_NE(testing::InputErrorOf([&] { WriteRosbag((root / "no_dataset").string(), bag, RosbagTopics{}); }), "");
   EXPECT_EQ(Slurp(bag), whole);
   EXPECT_FALSE(fs::exists(bag + ".partial"));
   fs::remove_all(root);

@@ -30,22 +30,12 @@ std::vector<std::string> Names(const fs::path& dir) {
   return names;
 }
 
-// The message of the InputError f throws ("" when it throws none).
-template <class F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(StagedDirectory, RefusesADirectorySemlocDidNotWriteAndItsFilesSurvive) {
   const fs::path root = testing::FreshTempDir("semloc_staged_user_dir");
   fs::create_directories(root / "mydata");
   std::ofstream(root / "mydata" / "thesis.txt") << "precious";
-  const std::string message = ErrorOf([&] { StagedDirectory out((root / "mydata").string()); });
+  const std::string message = testing::InputErrorOf([&] { StagedDirectory out((root / "mydata").string()); });
   EXPECT_NE(message.find("was not written by semloc"), std::string::npos) << message;
   EXPECT_EQ(Slurp(root / "mydata" / "thesis.txt"), "precious");
   EXPECT_EQ(Names(root), std::vector<std::string>{"mydata"});  // no staging left either
@@ -73,7 +63,7 @@ TEST(StagedDirectory, RemovesOnlyStagingNamesThatCarryTheMarker) {
     SCOPED_TRACE(name);
     fs::create_directories(root / name);
     std::ofstream(root / name / "notes.txt") << "the user's";
-    const std::string message = ErrorOf([&] { StagedDirectory out((root / "out").string()); });
+    const std::string message = testing::InputErrorOf([&] { StagedDirectory out((root / "out").string()); });
     EXPECT_NE(message.find(std::string(name) + ": exists and was not written by semloc"), std::string::npos) << message;
     EXPECT_EQ(Slurp(root / name / "notes.txt"), "the user's");
     fs::remove_all(root / name);
@@ -111,11 +101,11 @@ TEST(StagedFile, RefusesToReplaceWhatIsNotARegularFile) {
   fs::create_directories(root / "dir");
   std::ofstream(root / "real.txt") << "kept";
   fs::create_symlink(root / "real.txt", root / "link.txt");
-  EXPECT_NE(ErrorOf([&] { WriteFileAtomically((root / "fifo").string(), "x"); }).find("is not a regular file"),
+  EXPECT_NE(testing::InputErrorOf([&] { WriteFileAtomically((root / "fifo").string(), "x"); }).find("is not a regular file"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { WriteFileAtomically((root / "dir").string(), "x"); }).find("is not a regular file"),
+  EXPECT_NE(testing::InputErrorOf([&] { WriteFileAtomically((root / "dir").string(), "x"); }).find("is not a regular file"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { WriteFileAtomically((root / "link.txt").string(), "x"); }).find("symbolic link"),
+  EXPECT_NE(testing::InputErrorOf([&] { WriteFileAtomically((root / "link.txt").string(), "x"); }).find("symbolic link"),
             std::string::npos);
   EXPECT_EQ(Slurp(root / "real.txt"), "kept");
   EXPECT_TRUE(fs::is_fifo(fs::symlink_status(root / "fifo")));
@@ -154,7 +144,7 @@ TEST(StagedFile, AFailedWriteLeavesTheTargetAsItWasAndNoTemporary) {
   auto* previous = std::signal(SIGXFSZ, SIG_IGN);
   ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &limit), 0);
   const std::string big(10000, 'x');
-  const std::string message = ErrorOf([&] {
+  const std::string message = testing::InputErrorOf([&] {
     WriteFilesAtomically({{(root / "a.txt").string(), "new a"}, {(root / "b.txt").string(), big}});
   });
   ::setrlimit(RLIMIT_FSIZE, &before);
@@ -175,7 +165,7 @@ TEST(PrepareOutputDirectory, TakesANewEmptyOrMarkedDirectoryOnly) {
   EXPECT_EQ(Slurp(root / "new" / "cell"), "kept");
   fs::create_directories(root / "user");
   std::ofstream(root / "user" / "thesis.txt") << "precious";
-  EXPECT_NE(ErrorOf([&] { PrepareOutputDirectory((root / "user").string()); }).find("was not written by semloc"),
+  EXPECT_NE(testing::InputErrorOf([&] { PrepareOutputDirectory((root / "user").string()); }).find("was not written by semloc"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(root / "user" / kOutputMarker));
   fs::remove_all(root);
@@ -186,27 +176,27 @@ TEST(RefuseOutputOverInputs, RefusesAnOutputThatIsHoldsOrLiesInsideAnInput) {
   fs::create_directories(root / "data");
   std::ofstream(root / "data" / "s.yaml") << "name: s\n";
   const std::string data = (root / "data").string(), scenario = (root / "data" / "s.yaml").string();
-  EXPECT_NE(ErrorOf([&] { RefuseOutputOverInputs(data, {data}); }).find("is the input"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { RefuseOutputOverInputs(data + "/", {data}); }).find("is the input"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { RefuseOutputOverInputs(data, {scenario}); }).find("holds the input"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { RefuseOutputOverInputs(root.string(), {scenario}); }).find("holds the input"),
+  EXPECT_NE(testing::InputErrorOf([&] { RefuseOutputOverInputs(data, {data}); }).find("is the input"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { RefuseOutputOverInputs(data + "/", {data}); }).find("is the input"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { RefuseOutputOverInputs(data, {scenario}); }).find("holds the input"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { RefuseOutputOverInputs(root.string(), {scenario}); }).find("holds the input"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { RefuseOutputOverInputs(data + "/run", {data}); }).find("lies inside the input"),
+  EXPECT_NE(testing::InputErrorOf([&] { RefuseOutputOverInputs(data + "/run", {data}); }).find("lies inside the input"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { RefuseOutputOverInputs(data + "/../data/./", {scenario}); }).find("holds the input"),
+  EXPECT_NE(testing::InputErrorOf([&] { RefuseOutputOverInputs(data + "/../data/./", {scenario}); }).find("holds the input"),
             std::string::npos);
   // Through a symlink, and through the staging names semloc would use for the output.
   fs::create_symlink(root / "data", root / "alias");
-  EXPECT_NE(ErrorOf([&] { RefuseOutputOverInputs((root / "alias").string(), {data}); }).find("is the input"),
+  EXPECT_NE(testing::InputErrorOf([&] { RefuseOutputOverInputs((root / "alias").string(), {data}); }).find("is the input"),
             std::string::npos);
   fs::create_directories(root / "out.partial");
-  EXPECT_NE(ErrorOf([&] { RefuseOutputOverInputs((root / "out").string(), {(root / "out.partial").string()}); }),
+  EXPECT_NE(testing::InputErrorOf([&] { RefuseOutputOverInputs((root / "out").string(), {(root / "out.partial").string()}); }),
             "");
-  EXPECT_EQ(ErrorOf([&] { RefuseOutputOverInputs(data + "/report.html", {data}, /*may_lie_inside=*/true); }), "");
-  EXPECT_NE(ErrorOf([&] { RefuseOutputOverInputs(data, {data}, /*may_lie_inside=*/true); }), "");
+  EXPECT_EQ(testing::InputErrorOf([&] { RefuseOutputOverInputs(data + "/report.html", {data}, /*may_lie_inside=*/true); }), "");
+  EXPECT_NE(testing::InputErrorOf([&] { RefuseOutputOverInputs(data, {data}, /*may_lie_inside=*/true); }), "");
   // Siblings that only share a prefix of their names are apart.
-  EXPECT_EQ(ErrorOf([&] { RefuseOutputOverInputs((root / "data2").string(), {data}); }), "");
-  EXPECT_EQ(ErrorOf([&] { RefuseOutputOverInputs((root / "run").string(), {data, scenario, ""}); }), "");
+  EXPECT_EQ(testing::InputErrorOf([&] { RefuseOutputOverInputs((root / "data2").string(), {data}); }), "");
+  EXPECT_EQ(testing::InputErrorOf([&] { RefuseOutputOverInputs((root / "run").string(), {data, scenario, ""}); }), "");
   fs::remove_all(root);
 }
 
