@@ -19,6 +19,7 @@
 #include "bench/harness/sweep.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/output_files.h"
 
 namespace {
@@ -53,6 +54,8 @@ int main(int argc, char** argv) {
   // A file over `ulimit -f` is a write error (EFBIG) that semloc reports and cleans up
   // after, not a SIGXFSZ that kills it with its temporaries left behind.
   signal(SIGXFSZ, SIG_IGN);
+  // SIGINT / SIGTERM: stop at the next frame or cell, clean up, exit 130 (core/interrupt.h).
+  semloc::InstallInterruptHandlers();
   {
     std::string command_line;
     for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
@@ -369,7 +372,14 @@ int main(int argc, char** argv) {
     if (carmen_cmd->parsed()) return semloc::harness::RunImportCarmen(carmen);
     if (rosbag_in_cmd->parsed()) return semloc::harness::RunImportRosbag(rosbag_in);
     if (rosbag_out_cmd->parsed()) return semloc::harness::RunExportRosbag(rosbag_out);
+  } catch (const semloc::InterruptedError&) {
+    std::fprintf(stderr, "interrupted\n");
+    return 130;
   } catch (const semloc::InputError& e) {
+    if (semloc::Interrupted()) {  // a sweep's cell cut short reports itself as its error
+      std::fprintf(stderr, "interrupted\n");
+      return 130;
+    }
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

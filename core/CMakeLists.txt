@@ -6,6 +6,7 @@ add_library(semloc_core
   carmen_log.cc
   columnar.cc
   csv.cc
+  interrupt.cc
   output_files.cc
   dataset.cc
   equirect.cc

@@ -22,6 +22,7 @@
 #include "core/output_files.h"
 #include "core/read_ahead.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "localization/localizer.h"
 #include "sim/simulator.h"
 #include "sim/world/scenario.h"
@@ -58,6 +59,7 @@ int RunSimCommand(const SimArgs& args) {
   Progress progress("semloc sim", static_cast<long>(scenario.duration_s * simulator.frame_rate_hz()), "frames",
                     args.quiet);
   while (simulator.Next(&frame)) {
+    ThrowIfInterrupted();  // the staging directory goes with the unwinding
     progress.Advance();
     writer.Add(frame, simulator.truth());
     ++frames;
@@ -282,6 +284,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
   SensorFrame frame;
   double pipeline_s = 0, obs = 0, keypoints = 0, correspondences = 0, inliers = 0;
   while (source->Next(&frame)) {
+    ThrowIfInterrupted();
     if (progress) progress->Advance();
     const auto t0 = std::chrono::steady_clock::now();
     r.estimates.push_back(localizer->Process(frame));

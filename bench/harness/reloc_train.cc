@@ -6,6 +6,7 @@
 
 #include "bench/harness/plot.h"
 #include "bench/harness/progress.h"
+#include "core/interrupt.h"
 #include "bench/harness/statistics.h"
 #include "core/csv.h"
 #include "core/output_files.h"
@@ -32,6 +33,7 @@ std::vector<RelocSample> MakeSamples(const Scene& s, int scene_index, int count,
   std::vector<RelocSample> out;
   out.reserve(count);
   while (static_cast<int>(out.size()) < count) {
+    ThrowIfInterrupted();
     const std::optional<sim::ScanSequence> q =
         sim::SampleApproach(*s.free, *s.world, &laser, s.scenario.sensors.laser.rate_hz, scans, &rng);
     if (!q) continue;
@@ -92,6 +94,7 @@ Trained TrainOn(const std::vector<std::unique_ptr<Scene>>& scenes, const LaserIm
   r.history = r.net.Train(
       std::move(train), validation, options,
       [&](int epoch, int batch, int batches, double loss) {
+        ThrowIfInterrupted();  // after a batch: the model file is not written
         if (!progress) progress.emplace("semloc reloc train", static_cast<long>(batches) * options.epochs, "batches", quiet);
         char note[48];
         std::snprintf(note, sizeof note, "epoch %d/%d, loss %.4f", epoch, options.epochs, loss);

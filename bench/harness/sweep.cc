@@ -22,6 +22,7 @@
 #include "bench/harness/progress.h"
 #include "bench/harness/provenance.h"
 #include "bench/harness/statistics.h"
+#include "core/interrupt.h"
 #include "core/csv.h"
 #include "core/output_files.h"
 #include "core/error.h"
@@ -688,6 +689,7 @@ int RunSweep(const SweepArgs& a) {
   std::string error;
   auto worker = [&] {
     for (size_t k; (k = next++) < todo.size();) {
+      if (Interrupted()) break;  // the finished cells stay: the sweep resumes from them
       const Cell& c = *todo[k];
       const fs::path tmp = dir / "cells" / std::string(".").append(CellName(c.index)).append(".partial");
       try {
@@ -707,6 +709,7 @@ int RunSweep(const SweepArgs& a) {
   for (int t = 0; t < std::min<int>(jobs, static_cast<int>(todo.size())); ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   progress.Finish();
+  ThrowIfInterrupted();
   if (!error.empty()) throw InputError(a.sweep, 0, error);
   const int present = Summarize(dir, sw);
   if (!a.quiet) {

@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/output_files.h"
 #include "test_util.h"
 
 namespace semloc {
@@ -325,6 +326,64 @@ TEST(Replay, AMethodReadsOnlyItsFilesAndARecordingWithoutTruthRuns) {
   const std::string blind = testing::Slurp(dir / "blind" / "estimate.tum"), seen = testing::Slurp(dir / "all" / "estimate.tum");
   EXPECT_EQ(std::count(blind.begin(), blind.end(), '\n'), std::count(seen.begin(), seen.end(), '\n'));
   EXPECT_EQ(blind.substr(0, blind.find(' ', blind.find(' ') + 1)), seen.substr(0, seen.find(' ', seen.find(' ') + 1)));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace semloc
+
+namespace semloc {
+namespace {
+
+// Runs `semloc ARGS` in the background, waits (at most 10 s) for `ready` to exist, then
+// `delay` more, then sends SIGINT; the exit status, and the output in *log.
+int InterruptWhen(const std::string& args, const std::filesystem::path& ready, const std::string& delay,
+                  const std::filesystem::path& dir, std::string* log) {
+  std::ofstream(dir / "int.sh") << SEMLOC_BINARY << " " << args << " > '" << (dir / "int.log").string()
+                                 << "' 2>&1 &\npid=$!\nn=0\nwhile [ ! -e '" << ready.string()
+                                 << "' ] && [ $n -lt 200 ]; do sleep 0.05; n=$((n+1)); done\nsleep " << delay
+                                 << "\nkill -INT $pid\nwait $pid\n";
+  const int status = std::system(("bash '" + (dir / "int.sh").string() + "'").c_str());
+  *log = testing::Slurp(dir / "int.log");
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// SIGINT part-way: `interrupted`, exit 130, the staging directory removed and nothing
+// else written; a sweep keeps its finished cells and resumes from them.
+TEST(Outputs, SigintStopsCleanlyAndASweepResumes) {
+  namespace fs = std::filesystem;
+  const fs::path dir = testing::FreshTempDir("semloc_sigint");
+  std::ofstream(dir / "room.yaml") << testing::RoomScenarioYaml();
+  const std::string room = (dir / "room.yaml").string();
+  std::string log;
+  // sim: once its staging directory is there; run (which stages its files at the end):
+  // a second in, with the scenario (the room's file) as the thing that exists.
+  for (const auto& [cmd, ready] :
+       {std::pair<std::string, fs::path>{"sim " + room + " --set duration=3000 -q -o " + (dir / "data").string(),
+                                         dir / "data.partial" / kOutputMarker},
+        {"run " + room + " --set duration=3000 --set localization.filter.particles=300 -q -o " + (dir / "data").string(),
+         dir / "room.yaml"}}) {
+    SCOPED_TRACE(cmd);
+    EXPECT_EQ(InterruptWhen(cmd, ready, "1", dir, &log), 130) << log;
+    EXPECT_NE(log.find("interrupted"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(dir / "data.partial"));
+    EXPECT_FALSE(fs::exists(dir / "data"));
+  }
+  // A sweep of cells of about a second each, interrupted as its first cell is done.
+  std::ofstream(dir / "sweep.yaml") << "name: eight\nscenarios: [room.yaml]\nseeds: 8\n"
+                                       "set: {duration: 200, localization.filter.particles: 300}\n";
+  const std::string sweep = "sweep " + (dir / "sweep.yaml").string() + " -j 1 -q -o " + (dir / "sweep").string();
+  EXPECT_EQ(InterruptWhen(sweep, dir / "sweep" / "cells" / "0000", "0.1", dir, &log), 130) << log;
+  EXPECT_NE(log.find("interrupted"), std::string::npos) << log;
+  int done = 0;
+  for (const auto& e : fs::directory_iterator(dir / "sweep" / "cells")) {
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+    ++done;
+  }
+  EXPECT_GE(done, 1);
+  EXPECT_LT(done, 8);
+  ASSERT_EQ(testing::Semloc(sweep, dir, &log), 0) << log;  // resumes: the rest of the cells
+  EXPECT_TRUE(fs::exists(dir / "sweep" / "cells" / "0007" / "metrics.json"));
   fs::remove_all(dir);
 }
 
