@@ -316,7 +316,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // semloc's one error form, with where to look for the usage.
+    std::fprintf(stderr, "error: <command line>: %s\nRun 'semloc --help' or 'semloc COMMAND --help' for the usage.\n",
+                 e.what());
+    return 2;
   }
   try {
     // An output that is, holds or lies inside one of the command's inputs is refused

@@ -109,6 +109,7 @@ Sweep LoadSweep(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw InputError(path, e.mark.line + 1, e.msg);
   }
+  sim::CheckNoDuplicateKeys(root, path);  // and no alias bomb: bounded before it is walked
   if (!root.IsMap()) throw InputError(path, 1, "expected a YAML map (name, scenarios, seeds, grid or configurations)");
   sim::CheckNoDuplicateKeys(root, path);
   sim::YamlSection top(root, "", path);

@@ -226,6 +226,14 @@ std::string ApplyOverride(YAML::Node root, const std::string& assignment) {
   } catch (const YAML::Exception& e) {
     throw InputError(kCommandLine, 0, "'" + assignment + "': bad value: " + e.msg);
   }
+  try {
+    CheckNoDuplicateKeys(value, kCommandLine);  // a value is a document too
+  } catch (const InputError& e) {
+    // e names the value's own line: keep its message only.
+    const std::string what = e.what();
+    const size_t at = what.find(": ", std::string(kCommandLine).size());
+    throw InputError(kCommandLine, 0, "'" + path + "': " + (at == std::string::npos ? what : what.substr(at + 2)));
+  }
   std::vector<std::string> keys;
   std::stringstream ss(path);
   for (std::string k; std::getline(ss, k, '.');) {
@@ -251,9 +259,16 @@ std::string ApplyOverride(YAML::Node root, const std::string& assignment) {
 }
 
 namespace {
-void CheckNode(const YAML::Node& n, const std::string& file, const std::string& path) {
+// nodes: those visited so far, an alias's target counted each time it is reached, so
+// that a document whose aliases expand it (a "billion laughs") is refused in bounded time.
+void CheckNode(const YAML::Node& n, const std::string& file, const std::string& path, int depth, long* nodes) {
+  if (++*nodes > kMaxYamlNodes || depth > kMaxYamlDepth) {
+    throw InputError(file, n.Mark().line + 1,
+                     "the document expands to more than " + std::to_string(kMaxYamlNodes) + " nodes or " +
+                         std::to_string(kMaxYamlDepth) + " levels (aliases nested in aliases?) at '" + path + "'");
+  }
   if (n.IsSequence()) {
-    for (size_t i = 0; i < n.size(); ++i) CheckNode(n[i], file, path + "[" + std::to_string(i) + "]");
+    for (size_t i = 0; i < n.size(); ++i) CheckNode(n[i], file, path + "[" + std::to_string(i) + "]", depth + 1, nodes);
     return;
   }
   if (!n.IsMap()) return;
@@ -266,11 +281,14 @@ void CheckNode(const YAML::Node& n, const std::string& file, const std::string& 
     if (!inserted) {
       throw InputError(file, line, "key '" + full + "' appears twice (first at line " + std::to_string(it->second) + ")");
     }
-    CheckNode(kv.second, file, full);
+    CheckNode(kv.second, file, full, depth + 1, nodes);
   }
 }
 }  // namespace
 
-void CheckNoDuplicateKeys(const YAML::Node& root, const std::string& file) { CheckNode(root, file, ""); }
+void CheckNoDuplicateKeys(const YAML::Node& root, const std::string& file) {
+  long nodes = 0;
+  CheckNode(root, file, "", 0, &nodes);
+}
 
 }  // namespace semloc::sim

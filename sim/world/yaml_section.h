@@ -71,7 +71,11 @@ std::string ApplyOverride(YAML::Node root, const std::string& assignment);
 
 // A key that appears twice in one map of the document (YAML forbids it; yaml-cpp keeps
 // the first silently) is an InputError naming the file, the second one's line and the
-// first one's.
+// first one's. So is a document that expands, through its aliases, to more than
+// kMaxYamlNodes nodes or kMaxYamlDepth levels: about 400 bytes of aliases nested in
+// aliases expand to 10^9 nodes, which no reader could walk.
+inline constexpr long kMaxYamlNodes = 1'000'000;
+inline constexpr int kMaxYamlDepth = 64;
 void CheckNoDuplicateKeys(const YAML::Node& root, const std::string& file);
 
 }  // namespace semloc::sim

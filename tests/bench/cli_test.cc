@@ -205,6 +205,15 @@ TEST(Cli, InputCausedFailuresExitTwoNamingTheInput) {
   const std::string sweep = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/sweeps/seed1_table1.yaml";
   const std::string corridor = std::string(SEMLOC_SOURCE_DIR) + "/scenarios/corridor_symmetric.yaml";
   const std::string too_long = (dir / std::string(300, 'n')).string();
+  {
+    std::ofstream bomb(dir / "bomb.yaml");
+    bomb << "name: bomb\na0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+    for (int k = 1; k <= 9; ++k) {
+      bomb << "a" << k << ": &a" << k << " [";
+      for (int i = 0; i < 10; ++i) bomb << (i ? ", *a" : "*a") << k - 1;
+      bomb << "]\n";
+    }
+  }
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"sweep " + sweep + " -q -o " + (dir / "a_file").string(), "error: " + (dir / "a_file").string() + ": "},
       {"bench-plot " + (dir / "bad.json").string() + " -o " + (dir / "plots").string(),
@@ -223,6 +232,12 @@ TEST(Cli, InputCausedFailuresExitTwoNamingTheInput) {
       {"run " + (dir / "room.yaml").string() + " --dataset " + too_long + " -o " + (dir / "out").string(),
        "error: " + too_long + ": not a dataset directory"},
       {"report " + too_long + " -o " + (dir / "r.html").string(), "error: " + too_long + ": expected a run directory"},
+      // CLI11's parse errors in semloc's one form, with where the usage is.
+      {"run -o " + (dir / "out").string(), "error: <command line>: scenario is required\nRun 'semloc --help'"},
+      {"sim " + (dir / "room.yaml").string() + " -o " + (dir / "out").string() + " --nonsense",
+       "error: <command line>: The following argument was not expected: --nonsense"},
+      // A YAML alias bomb: refused before it is walked (sim/world/yaml_section.h).
+      {"sim " + (dir / "bomb.yaml").string() + " -o " + (dir / "out").string(), "aliases nested in aliases?"},
   };
   for (const auto& [args, expected] : cases) {
     std::string out;

@@ -4,11 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <memory>
 #include <set>
 #include <string>
 
 #include "core/error.h"
+#include "sim/world/scenario.h"
+#include "test_util.h"
 
 namespace semloc::sim {
 namespace {
@@ -100,6 +103,50 @@ TEST(YamlSection, AKeyTwiceInOneMapIsAnErrorNamingBothLines) {
   EXPECT_EQ(ErrorOf([&] { CheckNoDuplicateKeys(fine, "f.yaml"); }), "");
   const YAML::Node listed = YAML::Load("list:\n  - {x: 1, x: 2}\n");
   EXPECT_EQ(ErrorOf([&] { CheckNoDuplicateKeys(listed, "l.yaml"); }), "l.yaml:2: key 'list[0].x' appears twice (first at line 2)");
+}
+
+}  // namespace
+}  // namespace semloc::sim
+
+namespace semloc::sim {
+namespace {
+
+// About 400 bytes whose aliases nest nine levels deep (each level ten of the one below):
+// 10^9 nodes when walked. Refused in bounded time, in a scenario, a sweep and a --set
+// value; so is a key twice in a --set value.
+TEST(YamlSection, AnAliasBombIsRefusedInBoundedTime) {
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int k = 1; k <= 9; ++k) {
+    bomb += "a" + std::to_string(k) + ": &a" + std::to_string(k) + " [";
+    for (int i = 0; i < 10; ++i) bomb += (i ? ", *a" : "*a") + std::to_string(k - 1);
+    bomb += "]\n";
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const std::string message = testing::InputErrorOf([&] { ParseScenario("name: bomb\n" + bomb, "bomb.yaml", {}); });
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+  EXPECT_NE(message.find("bomb.yaml:"), std::string::npos) << message;
+  EXPECT_NE(message.find("more than 1000000 nodes"), std::string::npos) << message;
+  // In a --set value: seven levels of ten, 10^7 nodes.
+  std::string seven = "[&b0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]";
+  for (int k = 1; k < 7; ++k) {
+    seven += ", &b" + std::to_string(k) + " [";
+    for (int i = 0; i < 10; ++i) seven += (i ? ", *b" : "*b") + std::to_string(k - 1);
+    seven += "]";
+  }
+  YAML::Node root = YAML::Load("name: x\n");
+  const std::string set_bomb = testing::InputErrorOf([&] { ApplyOverride(root, "world.bomb=" + seven + "]"); });
+  EXPECT_NE(set_bomb.find("<command line --set>: 'world.bomb': the document expands"), std::string::npos) << set_bomb;
+  const std::string value = testing::InputErrorOf([&] { ApplyOverride(root, "world.twice={a: 1, a: 2}"); });
+  EXPECT_NE(value.find("<command line --set>: 'world.twice': key 'a' appears twice"), std::string::npos) << value;
+  EXPECT_NE(value.find("appears twice"), std::string::npos) << value;
+  // A document of 10^6 nodes or less is read as ever: the bound is on expansion.
+  std::string fine = "name: fine\nlist: [";
+  for (int i = 0; i < 1000; ++i) fine += (i ? ", " : "") + std::to_string(i);
+  EXPECT_EQ(testing::InputErrorOf([&] {
+              YAML::Node root = YAML::Load(fine + "]\n");
+              CheckNoDuplicateKeys(root, "fine.yaml");
+            }),
+            "");
 }
 
 }  // namespace
