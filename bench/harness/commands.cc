@@ -174,6 +174,21 @@ SensorStreams StreamsToSimulate(const sim::Scenario& scenario, const LocalizerTr
   return sim::EnabledStreams(scenario).And(consumed);
 }
 
+// The evaluator on a method's estimates (their covariances for the NEES when
+// with_covariance).
+Evaluation EvaluateEstimates(const std::vector<GroundTruthPose>& truth, const std::vector<FrameEstimate>& estimates,
+                             const std::vector<KidnapEvent>& kidnaps, bool with_covariance) {
+  std::vector<Eigen::Vector3d> est;
+  std::vector<Eigen::Matrix3d> covariances;
+  std::vector<bool> localized;
+  for (const FrameEstimate& e : estimates) {
+    est.emplace_back(e.pose.x, e.pose.y, e.pose.theta);
+    if (with_covariance) covariances.push_back(e.pose.covariance);
+    localized.push_back(e.pose.localized);
+  }
+  return Evaluate(truth, est, kidnaps, covariances, localized);
+}
+
 // A replay reads the sensors, the trajectory and the faults from the recording: the
 // scenario keys set for them on the command line do nothing, and are listed.
 void WarnOfIgnoredKeys(const sim::Scenario& scenario, const std::string& dataset) {
@@ -311,15 +326,7 @@ RunResult RunOnce(const sim::Scenario& scenario, const PipelineOptions& options,
                        "has " + std::to_string(r.truth.size()) + " poses for " + std::to_string(r.estimates.size()) +
                            " frames");
     }
-    std::vector<Eigen::Vector3d> est;
-    std::vector<Eigen::Matrix3d> covariances;
-    std::vector<bool> localized;
-    for (const FrameEstimate& e : r.estimates) {
-      est.emplace_back(e.pose.x, e.pose.y, e.pose.theta);
-      covariances.push_back(e.pose.covariance);
-      localized.push_back(e.pose.localized);
-    }
-    r.eval = Evaluate(r.truth, est, r.kidnaps, covariances, localized);
+    r.eval = EvaluateEstimates(r.truth, r.estimates, r.kidnaps, /*with_covariance=*/true);
     // A replayed recording's bound, from its frames' times (a live run's was stepped frame
     // by frame above).
     if (pcrlb && r.pcrlb.empty()) {
@@ -701,16 +708,8 @@ int RunEvalCommand(const EvalArgs& a) {
     std::fprintf(stderr, "warning: %s: %ld of %zu poses have no ground-truth pose within %g s and are left out\n",
                  a.estimate.c_str(), unpaired, estimate.size(), a.max_dt_s);
   }
-  std::vector<Eigen::Vector3d> est;
-  std::vector<Eigen::Matrix3d> covariances;
-  std::vector<bool> localized;
-  for (const FrameEstimate& e : r.estimates) {
-    est.emplace_back(e.pose.x, e.pose.y, e.pose.theta);
-    covariances.push_back(e.pose.covariance);
-    localized.push_back(e.pose.localized);
-  }
-  r.kidnaps = IsRegularFile(data / "events.csv") ? ReadEvents(a.dataset) : std::vector<KidnapEvent>{};
-  r.eval = Evaluate(r.truth, est, r.kidnaps, companion.empty() ? std::vector<Eigen::Matrix3d>{} : covariances, localized);
+  r.kidnaps = ReadEvents(a.dataset);  // none without events.csv
+  r.eval = EvaluateEstimates(r.truth, r.estimates, r.kidnaps, /*with_covariance=*/!companion.empty());
   r.scenario = meta.scenario;
   r.seed = meta.seed;
   r.method = "external";
