@@ -42,6 +42,15 @@ void AddFormat(CLI::App* command, semloc::DatasetMeta::Storage* format) {
       ->default_str("csv");
 }
 
+// A seed is an unsigned 64-bit integer: "-1" would otherwise wrap to 2^64 - 1.
+CLI::Validator SeedValidator() {
+  return CLI::Validator(
+      [](std::string& value) {
+        return !value.empty() && value[0] == '-' ? "expected a seed, an integer >= 0, found " + value : std::string();
+      },
+      "", "seed");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -133,7 +142,7 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--modes", train.modes,
                         "pose modes: 1 = the seed's regressor, K > 1 = K weighted modes (winner-takes-all head)");
   train_cmd->add_option("--threads", train.threads, "libtorch threads");
-  train_cmd->add_option("--seed", train.seed, "seed of the samples and the weights");
+  train_cmd->add_option("--seed", train.seed, "seed of the samples and the weights")->check(SeedValidator());
   train_cmd->add_flag("-q,--quiet", train.quiet, "no progress bar or summary");
 
   semloc::harness::RelocEvalArgs eval;
@@ -158,7 +167,7 @@ int main(int argc, char** argv) {
                        "K-mode models: seed around every mode at least this heavy");
   eval_cmd->add_option("--queries", eval.queries,
                        "ask the CNN at this many scans 1 s apart and seed around all their modes");
-  eval_cmd->add_option("--seed", eval.seed, "seed of the trials");
+  eval_cmd->add_option("--seed", eval.seed, "seed of the trials")->check(SeedValidator());
   eval_cmd->add_option("-o,--output", eval.output, "also write the tables (markdown) to this file");
   eval_cmd->add_flag("-v,--verbose", eval.verbose, "print each failed trial's true and final pose");
 
@@ -180,7 +189,7 @@ int main(int argc, char** argv) {
                          "K-mode models: seed around every mode at least this heavy");
   replay_cmd->add_option("--queries", replay.queries,
                          "ask the CNN at this many scans 1 s apart and seed around all their modes");
-  replay_cmd->add_option("--seed", replay.seed, "seed of the filters");
+  replay_cmd->add_option("--seed", replay.seed, "seed of the filters")->check(SeedValidator());
   replay_cmd->add_option("-o,--output", replay.output, "also write the table (markdown) to this file");
 
   semloc::harness::RelocChannelsArgs channels;
@@ -192,7 +201,7 @@ int main(int argc, char** argv) {
   channels_cmd->add_option("--epochs", channels.epochs, "epochs per model");
   channels_cmd->add_flag("--canonical", channels.canonical, "canonical-frame inputs (see reloc train)");
   channels_cmd->add_option("--threads", channels.threads, "libtorch threads");
-  channels_cmd->add_option("--seed", channels.seed, "seed");
+  channels_cmd->add_option("--seed", channels.seed, "seed")->check(SeedValidator());
   channels_cmd->add_option("-o,--output", channels.output, "also write the table (markdown) to this file");
 
   semloc::harness::EvalArgs evaluate;
@@ -239,7 +248,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   carmen_cmd->add_option("--range-max", carmen.range_max_m,
                          "no-return at or beyond this, m (default: PARAM robot_front_laser_max, else 80)");
-  carmen_cmd->add_option("--seed", carmen.seed, "seed of simulated odometry");
+  carmen_cmd->add_option("--seed", carmen.seed, "seed of simulated odometry")->check(SeedValidator());
   AddFormat(carmen_cmd, &carmen.format);
   carmen_cmd->add_flag("-q,--quiet", carmen.quiet, "print nothing on success");
 

@@ -220,6 +220,7 @@ std::string ApplyOverride(YAML::Node root, const std::string& assignment) {
     throw InputError(kCommandLine, 0, "'" + assignment + "': expected key.path=value");
   }
   const std::string path = assignment.substr(0, eq);
+  if (path.back() == '.') throw InputError(kCommandLine, 0, "'" + assignment + "': empty key in path");
   YAML::Node value;
   try {
     value = YAML::Load(assignment.substr(eq + 1));

@@ -236,6 +236,11 @@ TEST(Cli, InputCausedFailuresExitTwoNamingTheInput) {
       {"run -o " + (dir / "out").string(), "error: <command line>: scenario is required\nRun 'semloc --help'"},
       {"sim " + (dir / "room.yaml").string() + " -o " + (dir / "out").string() + " --nonsense",
        "error: <command line>: The following argument was not expected: --nonsense"},
+      {"import carmen " + std::string(SEMLOC_SOURCE_DIR) + "/data/laser/orebro-corrected.log.gz -q --seed -1 -o " +
+           (dir / "out").string(),
+       "error: <command line>: --seed"},
+      {"sim " + (dir / "room.yaml").string() + " --set duration.=1 -o " + (dir / "out").string(),
+       "'duration.=1': empty key in path"},
       // A YAML alias bomb: refused before it is walked (sim/world/yaml_section.h).
       {"sim " + (dir / "bomb.yaml").string() + " -o " + (dir / "out").string(), "aliases nested in aliases?"},
   };
