@@ -10,7 +10,7 @@
 // the image is set as 0 degrees"); moving right in the image turns clockwise, so
 //     alpha = pi - 2*pi*u / W        (u = W/2 -> 0, u -> 0 is +pi, u -> W is -pi)
 //     elev  = pi/2 - pi*v / H        (v = 0 is straight up)
-// DESIGN.md wrote alpha = 360*u/W - 180 "positive to the left"; those two statements
+// The design sketch wrote alpha = 360*u/W - 180 "positive to the left"; those two statements
 // only agree for a mirrored image, so semloc keeps real image orientation and the
 // counter-clockwise bearing (docs/architecture.md). The seam alpha = +-pi is u = 0 == W.
 #pragma once

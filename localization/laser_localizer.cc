@@ -8,14 +8,7 @@
 namespace semloc {
 
 bool LaserLocalizer::Valid(const PipelineOptions& o, std::string* error) {
-  if (!o.laser.IsValid(error)) return false;
-  if (!(o.laser_height_m >= 0) || !std::isfinite(o.laser_height_m)) {
-    return ViolatedConstraint(error, "pipeline", "laser_height_m >= 0");
-  }
-  if (!(o.laser_grid_resolution_m > 0) || !std::isfinite(o.laser_grid_resolution_m)) {
-    return ViolatedConstraint(error, "pipeline", "laser_grid_resolution_m > 0");
-  }
-  return o.laser_verifier.IsValid(error) && o.relocalizer.IsValid(error);
+  return o.LaserValid(error) && o.laser_verifier.IsValid(error) && o.relocalizer.IsValid(error);
 }
 
 LocalizerTraits LaserLocalizer::Traits(const PipelineOptions&) {

@@ -18,6 +18,17 @@ bool PipelineOptions::CommonValid(std::string* error) const {
   return true;
 }
 
+bool PipelineOptions::LaserValid(std::string* error) const {
+  if (!laser.IsValid(error)) return false;
+  if (!(laser_height_m >= 0) || !std::isfinite(laser_height_m)) {
+    return ViolatedConstraint(error, "pipeline", "laser_height_m >= 0");
+  }
+  if (!(laser_grid_resolution_m > 0) || !std::isfinite(laser_grid_resolution_m)) {
+    return ViolatedConstraint(error, "pipeline", "laser_grid_resolution_m > 0");
+  }
+  return true;
+}
+
 bool PipelineOptions::IsValid(std::string* error) const {
   const LocalizerEntry* entry = FindLocalizer(method);
   if (!entry) return ViolatedConstraint(error, "pipeline", "method is a registered method (found '" + method + "')");

@@ -69,6 +69,8 @@ struct PipelineOptions {
   bool IsValid(std::string* error) const;
   // What every method reads: the filter's IsValid and the prior's fields.
   bool CommonValid(std::string* error) const;
+  // What the methods that weigh scans read: the laser model and the floor plan's cut.
+  bool LaserValid(std::string* error) const;
 };
 
 struct FrameEstimate {

@@ -10,13 +10,7 @@ namespace semloc {
 
 bool SemanticLocalizer::Valid(const PipelineOptions& o, std::string* error, bool fuse_laser) {
   if (fuse_laser) {
-    if (!o.laser.IsValid(error)) return false;
-    if (!(o.laser_height_m >= 0) || !std::isfinite(o.laser_height_m)) {
-      return ViolatedConstraint(error, "pipeline", "laser_height_m >= 0");
-    }
-    if (!(o.laser_grid_resolution_m > 0) || !std::isfinite(o.laser_grid_resolution_m)) {
-      return ViolatedConstraint(error, "pipeline", "laser_grid_resolution_m > 0");
-    }
+    if (!o.LaserValid(error)) return false;
     if (o.laser_verifier.enabled) return ViolatedConstraint(error, "pipeline", "laser_verifier.enabled only with method laser");
   }
   if (!o.semantic.IsValid(error) || !o.tracker.IsValid(error) || !o.ransac.IsValid(error) || !o.resection.IsValid(error)) {

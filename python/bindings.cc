@@ -133,7 +133,9 @@ SensorStreams StreamsNamed(const std::vector<std::string>& names) {
 py::dict Outcome(const harness::RunOutcome& o) {
   py::dict d;
   const size_t n = o.estimates.size();
-  d["t"] = Rows(n, 1, [&](size_t r, double* p) { p[0] = o.estimates[r].t; }).attr("ravel")();
+  std::vector<double> t(n);
+  for (size_t r = 0; r < n; ++r) t[r] = o.estimates[r].t;
+  d["t"] = Vector(t);
   d["estimate"] = Rows(n, 3, [&](size_t r, double* p) {
     const PoseEstimate& e = o.estimates[r].pose;
     p[0] = e.x, p[1] = e.y, p[2] = e.theta;
